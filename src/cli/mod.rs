@@ -1,0 +1,71 @@
+//! Command-line interface: one file per subcommand, each only turning flags
+//! into library calls.
+
+mod common;
+mod compare;
+mod error_vs_time;
+mod figures;
+mod info;
+mod render;
+mod stress;
+mod sweep;
+mod tables;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "curvipeel",
+    version,
+    about = "Parallel peeling of curvilinear grids (Grimm et al. 2004) on headless OpenGL"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a grid with the paper's parallel peeling (the embedded default scene without arguments).
+    Render(render::RenderArgs),
+    /// Print GL_VENDOR, GL_RENDERER, GL_VERSION and the limits the renderer relies on.
+    Info(info::InfoArgs),
+    /// The paper's Table 2 (datasets, grid type, cells) from the files themselves.
+    Table2(tables::Table2Args),
+    /// The paper's Table 1 (statistics per view) beside the published values.
+    Table1(tables::Table1Args),
+    /// Error metrics between two PNG images.
+    Compare(compare::CompareArgs),
+    /// Figure 12: a 360° rotation, time and rendered cells per frame.
+    Sweep(sweep::SweepArgs),
+    /// Figure 9: remaining cells and accumulated image at chosen iterations.
+    Steps(figures::StepsArgs),
+    /// Figure 4: triangles in line mode, by ID, by data value, and the depth buffer.
+    Figure4(figures::Figure4Args),
+    /// Figure 3: LOX Post with and without re-entry.
+    Figure3(figures::Figure3Args),
+    /// Figure 10: the four final renderings.
+    Figure10(figures::Figure10Args),
+    /// Error against run time over sample distance, depth and value formats, image size.
+    ErrorVsTime(error_vs_time::ErrorVsTimeArgs),
+    /// Stiff and extreme cases: error against the reference, iterations, time.
+    Stress(stress::StressArgs),
+}
+
+pub fn run() -> curvipeel::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Render(a) => render::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Table2(a) => tables::run_table2(a),
+        Command::Table1(a) => tables::run_table1(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Steps(a) => figures::run_steps(a),
+        Command::Figure4(a) => figures::run_figure4(a),
+        Command::Figure3(a) => figures::run_figure3(a),
+        Command::Figure10(a) => figures::run_figure10(a),
+        Command::ErrorVsTime(a) => error_vs_time::run(a),
+        Command::Stress(a) => stress::run(a),
+    }
+}

@@ -1,0 +1,193 @@
+//! What one frame takes and gives, shared by the GL peeling renderer and the
+//! CPU reference: the frame configuration, the image and the statistics.
+
+use crate::error::{Error, Result};
+use crate::integrate::IntegrationSettings;
+use crate::scene::CameraSpec;
+use serde::Serialize;
+use std::path::Path;
+
+/// Depth-buffer format of the GL passes. The paper's card had 24-bit fixed
+/// point; 32-bit float is offered for the error-against-time study.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum DepthFormat {
+    Depth24,
+    Depth32F,
+}
+
+/// Format of the data-value pass: R32F (exact), or 8 bits as a 2004 card's
+/// RGBA8 framebuffer would have held it (values normalised to the scalar range).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum ValueFormat {
+    R32F,
+    Unorm8,
+}
+
+/// Everything a frame needs besides the grid and the transfer function.
+#[derive(Clone, Debug)]
+pub struct FrameConfig {
+    pub width: usize,
+    pub height: usize,
+    pub camera: CameraSpec,
+    pub integration: IntegrationSettings,
+    pub depth_format: DepthFormat,
+    pub value_format: ValueFormat,
+    /// Take the GL_GREATER re-entry into account (§3.2); off reproduces Figure 3(a).
+    pub reentry: bool,
+    /// §4.2's mitigation: a segment is never shorter than this (world units).
+    pub min_segment_length: Option<f64>,
+}
+
+impl FrameConfig {
+    pub fn new(width: usize, height: usize, camera: CameraSpec) -> Self {
+        FrameConfig {
+            width,
+            height,
+            camera,
+            integration: IntegrationSettings::default(),
+            depth_format: DepthFormat::Depth24,
+            value_format: ValueFormat::R32F,
+            reentry: true,
+            min_segment_length: None,
+        }
+    }
+
+    /// Rejects sizes and sampling the renderer cannot honour.
+    pub fn validate(&self, max_size: usize) -> Result<()> {
+        if self.width == 0 || self.height == 0 || self.width > max_size || self.height > max_size {
+            return Err(Error::argument(
+                "--size",
+                format!("width and height in 1..={max_size}"),
+                format!("{}x{}", self.width, self.height),
+            ));
+        }
+        let ds = self.integration.sample_distance;
+        if !(ds > 0.0 && ds.is_finite()) {
+            return Err(Error::argument(
+                "--sample-distance",
+                "a finite distance > 0",
+                format!("{ds}"),
+            ));
+        }
+        let t = self.integration.termination_opacity;
+        if !(t > 0.0 && t <= 1.0) {
+            return Err(Error::argument(
+                "--termination",
+                "an opacity in (0, 1]",
+                format!("{t}"),
+            ));
+        }
+        self.camera.validate("--camera")
+    }
+}
+
+/// A rendered image: premultiplied RGB and accumulated opacity per pixel,
+/// row 0 at the *bottom* (glReadPixels order), index y·width + x.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    pub rgba: Vec<[f32; 4]>,
+}
+
+impl Image {
+    pub fn new(width: usize, height: usize) -> Image {
+        Image {
+            width,
+            height,
+            rgba: vec![[0.0; 4]; width * height],
+        }
+    }
+
+    /// 8-bit RGB over a black background (the paper's figures), top row first.
+    pub fn to_rgb8(&self) -> image::RgbImage {
+        image::RgbImage::from_fn(self.width as u32, self.height as u32, |x, y| {
+            let row = self.height - 1 - y as usize;
+            let p = self.rgba[row * self.width + x as usize];
+            image::Rgb([to_u8(p[0]), to_u8(p[1]), to_u8(p[2])])
+        })
+    }
+
+    /// 8-bit RGBA: premultiplied colour and opacity, top row first. Used by
+    /// `compare`, which measures RGB and alpha.
+    pub fn to_rgba8(&self) -> image::RgbaImage {
+        image::RgbaImage::from_fn(self.width as u32, self.height as u32, |x, y| {
+            let row = self.height - 1 - y as usize;
+            let p = self.rgba[row * self.width + x as usize];
+            image::Rgba([to_u8(p[0]), to_u8(p[1]), to_u8(p[2]), to_u8(p[3])])
+        })
+    }
+
+    /// Writes the image as PNG (RGB over black).
+    pub fn save_png(&self, path: &Path) -> Result<()> {
+        if let Some(dir) = path.parent() {
+            if !dir.as_os_str().is_empty() {
+                std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            }
+        }
+        self.to_rgb8()
+            .save(path)
+            .map_err(|e| Error::Other(format!("{}: cannot write PNG: {e}", path.display())))
+    }
+}
+
+fn to_u8(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// Statistics of one frame, printed and written as JSON (`--stats`). Keys
+/// follow the paper's Table 1 columns.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct FrameStats {
+    pub renderer: String,
+    pub iterations: usize,
+    /// Sum over iterations of the cells drawn (Table 1 "# Rendered cells").
+    pub rendered_cells: usize,
+    /// Cells drawn at least once.
+    pub distinct_cells: usize,
+    /// Pixels whose ray enters the grid.
+    pub rays: usize,
+    pub rays_with_reentry: usize,
+    pub gl_s: f64,
+    pub cpu_s: f64,
+    pub total_s: f64,
+    pub gl_percent: f64,
+    pub cpu_percent: f64,
+    /// The algorithm's own data structures (Table 1 "Memory [MB]").
+    pub memory_mb: f64,
+    pub peak_rss_mb: f64,
+    pub sample_distance: f64,
+    pub width: usize,
+    pub height: usize,
+    /// Work that this scene did not need and that was left out, in words.
+    pub skipped: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_rmse: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_max: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_s: Option<f64>,
+}
+
+impl FrameStats {
+    pub fn finish_percentages(&mut self) {
+        let busy = self.gl_s + self.cpu_s;
+        if busy > 0.0 {
+            self.gl_percent = 100.0 * self.gl_s / busy;
+            self.cpu_percent = 100.0 * self.cpu_s / busy;
+        }
+        self.peak_rss_mb = peak_rss_mb();
+    }
+}
+
+/// Peak resident set size of this process (Linux: VmHWM in /proc/self/status).
+pub fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
+}

@@ -1,0 +1,342 @@
+//! Grid input: the curvilinear grid model shared by every part of the renderer.
+//!
+//! A curvilinear grid is a rectilinear index space (ni × nj × nk nodes, i
+//! fastest) mapped to arbitrary positions in space; every node carries one
+//! scalar. Cells are the (ni−1)(nj−1)(nk−1) hexahedra between neighbouring
+//! nodes. Positions are kept in f64 so that grids far from the origin can be
+//! re-centred exactly before they go to the GPU in f32 (see `gl_positions`).
+
+pub mod datasets;
+pub mod plot3d;
+pub mod q_functions;
+pub mod raw;
+pub mod synthetic;
+
+use crate::error::{Error, Result};
+use glam::DVec3;
+
+/// How the grid's positions were given. Rectilinear volumes (Neghip) have
+/// implicit positions; the renderer treats both kinds the same way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GridKind {
+    Curvilinear,
+    Rectilinear,
+}
+
+impl GridKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GridKind::Curvilinear => "curvilinear",
+            GridKind::Rectilinear => "rectilinear",
+        }
+    }
+}
+
+/// Axis-aligned bounds of the node positions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub min: DVec3,
+    pub max: DVec3,
+}
+
+impl Bounds {
+    pub fn center(&self) -> DVec3 {
+        0.5 * (self.min + self.max)
+    }
+    pub fn diagonal(&self) -> f64 {
+        (self.max - self.min).length()
+    }
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+    pub fn corners(&self) -> [DVec3; 8] {
+        let (a, b) = (self.min, self.max);
+        [
+            DVec3::new(a.x, a.y, a.z),
+            DVec3::new(b.x, a.y, a.z),
+            DVec3::new(a.x, b.y, a.z),
+            DVec3::new(b.x, b.y, a.z),
+            DVec3::new(a.x, a.y, b.z),
+            DVec3::new(b.x, a.y, b.z),
+            DVec3::new(a.x, b.y, b.z),
+            DVec3::new(b.x, b.y, b.z),
+        ]
+    }
+}
+
+/// A structured grid: node positions and one scalar per node, i fastest.
+#[derive(Clone, Debug)]
+pub struct CurvilinearGrid {
+    name: String,
+    kind: GridKind,
+    node_dims: [usize; 3],
+    positions: Vec<DVec3>,
+    scalars: Vec<f32>,
+    scalar_name: String,
+    iblank: Option<Vec<i32>>,
+}
+
+/// Upper bound on the number of nodes a grid may have: a guard against dims
+/// read from a corrupt header that would otherwise ask for terabytes.
+pub const MAX_NODES: usize = 1 << 28;
+
+impl CurvilinearGrid {
+    /// Builds a grid and checks that it can be rendered: at least one cell
+    /// along every axis, one position and one scalar per node, every position
+    /// finite. Scalars may be any finite value.
+    pub fn new(
+        name: impl Into<String>,
+        kind: GridKind,
+        node_dims: [usize; 3],
+        positions: Vec<DVec3>,
+        scalars: Vec<f32>,
+        scalar_name: impl Into<String>,
+        iblank: Option<Vec<i32>>,
+    ) -> Result<Self> {
+        let name = name.into();
+        let nodes = checked_node_count(&name, node_dims)?;
+        if positions.len() != nodes {
+            return Err(Error::grid(
+                &name,
+                format!("{nodes} node positions for dims {node_dims:?}"),
+                format!("{}", positions.len()),
+            ));
+        }
+        if scalars.len() != nodes {
+            return Err(Error::grid(
+                &name,
+                format!("{nodes} scalars for dims {node_dims:?}"),
+                format!("{}", scalars.len()),
+            ));
+        }
+        if let Some(bad) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::grid(
+                &name,
+                "finite node coordinates",
+                format!("{:?} at node {bad}", positions[bad]),
+            ));
+        }
+        if let Some(bad) = scalars.iter().position(|s| !s.is_finite()) {
+            return Err(Error::grid(
+                &name,
+                "finite scalar values",
+                format!("{} at node {bad}", scalars[bad]),
+            ));
+        }
+        if let Some(ib) = &iblank {
+            if ib.len() != nodes {
+                return Err(Error::grid(
+                    &name,
+                    format!("{nodes} iblank values"),
+                    format!("{}", ib.len()),
+                ));
+            }
+        }
+        Ok(CurvilinearGrid {
+            name,
+            kind,
+            node_dims,
+            positions,
+            scalars,
+            scalar_name: scalar_name.into(),
+            iblank,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn kind(&self) -> GridKind {
+        self.kind
+    }
+    pub fn node_dims(&self) -> [usize; 3] {
+        self.node_dims
+    }
+    /// Cells along each axis: one fewer than nodes.
+    pub fn cell_dims(&self) -> [usize; 3] {
+        [
+            self.node_dims[0] - 1,
+            self.node_dims[1] - 1,
+            self.node_dims[2] - 1,
+        ]
+    }
+    pub fn node_count(&self) -> usize {
+        self.positions.len()
+    }
+    /// (ni−1)(nj−1)(nk−1): the number the paper's Table 2 lists.
+    pub fn cell_count(&self) -> usize {
+        let c = self.cell_dims();
+        c[0] * c[1] * c[2]
+    }
+    pub fn positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+    pub fn scalars(&self) -> &[f32] {
+        &self.scalars
+    }
+    pub fn scalar_name(&self) -> &str {
+        &self.scalar_name
+    }
+    pub fn iblank(&self) -> Option<&[i32]> {
+        self.iblank.as_deref()
+    }
+    /// Linear node index, i fastest.
+    pub fn node_index(&self, i: usize, j: usize, k: usize) -> usize {
+        i + self.node_dims[0] * (j + self.node_dims[1] * k)
+    }
+    pub fn position(&self, i: usize, j: usize, k: usize) -> DVec3 {
+        self.positions[self.node_index(i, j, k)]
+    }
+    pub fn bounds(&self) -> Bounds {
+        let mut min = DVec3::splat(f64::INFINITY);
+        let mut max = DVec3::splat(f64::NEG_INFINITY);
+        for p in &self.positions {
+            min = min.min(*p);
+            max = max.max(*p);
+        }
+        Bounds { min, max }
+    }
+    /// (min, max) of the scalar field.
+    pub fn scalar_range(&self) -> (f32, f32) {
+        self.scalars
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &s| {
+                (lo.min(s), hi.max(s))
+            })
+    }
+    /// Replaces the scalar field (e.g. another PLOT3D function on the same grid).
+    pub fn with_scalars(
+        mut self,
+        scalars: Vec<f32>,
+        scalar_name: impl Into<String>,
+    ) -> Result<Self> {
+        if scalars.len() != self.positions.len() {
+            return Err(Error::grid(
+                &self.name,
+                format!("{} scalars", self.positions.len()),
+                format!("{}", scalars.len()),
+            ));
+        }
+        self.scalars = scalars;
+        self.scalar_name = scalar_name.into();
+        Ok(self)
+    }
+    /// Moves every node by `offset` (used by precision tests far from the origin).
+    pub fn translated(mut self, offset: DVec3) -> Self {
+        for p in &mut self.positions {
+            *p += offset;
+        }
+        self
+    }
+
+    /// Positions for the GPU: re-centred on the bounds' centre in f64, then
+    /// rounded to f32. A grid at 1e6 with cells of 1e-3 would lose every digit
+    /// of its cell size in f32 without the re-centring (issue: precision far
+    /// from the origin). The camera is re-centred by the same `origin`.
+    pub fn gl_positions(&self) -> (DVec3, Vec<[f32; 3]>) {
+        let origin = self.bounds().center();
+        let local = self
+            .positions
+            .iter()
+            .map(|p| {
+                let q = *p - origin;
+                [q.x as f32, q.y as f32, q.z as f32]
+            })
+            .collect();
+        (origin, local)
+    }
+}
+
+/// ni·nj·nk with every check a corrupt header needs: each dim ≥ 2 (a grid
+/// needs a cell along every axis), no overflow, at most `MAX_NODES`.
+pub fn checked_node_count(name: &str, dims: [usize; 3]) -> Result<usize> {
+    if dims.iter().any(|&d| d < 2) {
+        return Err(Error::grid(
+            name,
+            "at least 2 nodes along every axis",
+            format!("node dims {dims:?}"),
+        ));
+    }
+    let nodes = dims[0]
+        .checked_mul(dims[1])
+        .and_then(|n| n.checked_mul(dims[2]))
+        .ok_or_else(|| {
+            Error::grid(
+                name,
+                "a node count that fits in memory",
+                format!("{}×{}×{} overflows", dims[0], dims[1], dims[2]),
+            )
+        })?;
+    if nodes > MAX_NODES {
+        return Err(Error::grid(
+            name,
+            format!("at most {MAX_NODES} nodes"),
+            format!("{nodes} nodes for dims {dims:?}"),
+        ));
+    }
+    Ok(nodes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_cube() -> CurvilinearGrid {
+        let mut p = Vec::new();
+        for k in 0..2 {
+            for j in 0..2 {
+                for i in 0..2 {
+                    p.push(DVec3::new(i as f64, j as f64, k as f64));
+                }
+            }
+        }
+        CurvilinearGrid::new(
+            "cube",
+            GridKind::Rectilinear,
+            [2, 2, 2],
+            p,
+            vec![1.0; 8],
+            "one",
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn one_cell_counts() {
+        let g = unit_cube();
+        assert_eq!(g.cell_count(), 1);
+        assert_eq!(g.node_index(1, 1, 1), 7);
+        assert_eq!(g.bounds().center(), DVec3::splat(0.5));
+    }
+
+    #[test]
+    fn rejects_degenerate_dims_and_overflow() {
+        assert!(checked_node_count("x", [1, 5, 5]).is_err());
+        assert!(checked_node_count("x", [0, 5, 5]).is_err());
+        assert!(checked_node_count("x", [usize::MAX, 2, 2]).is_err());
+        assert!(checked_node_count("x", [1 << 20, 1 << 20, 2]).is_err());
+    }
+
+    #[test]
+    fn rejects_nan_positions() {
+        let mut p = vec![DVec3::ZERO; 8];
+        p[3].y = f64::NAN;
+        let e = CurvilinearGrid::new(
+            "n",
+            GridKind::Curvilinear,
+            [2, 2, 2],
+            p,
+            vec![0.0; 8],
+            "s",
+            None,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("finite node coordinates") && e.contains("node 3"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,31 @@
+//! curvipeel: *Parallel Peeling of Curvilinear Grids* (Grimm, Meissner,
+//! Kanitsar, Gröller 2004) on the OpenGL pipeline, headless on Mesa.
+//!
+//! The modules follow the paper:
+//!
+//! | paper                         | module                         |
+//! |-------------------------------|--------------------------------|
+//! | grid input (datasets, Table 2) | [`grid`]                      |
+//! | §3.1 pre-processing            | [`preprocess`]                |
+//! | §3.2 entry and re-entry        | [`peel::entry`]               |
+//! | §3.3 parallel peeling          | [`peel::peeling`]             |
+//! | §3.4 volume integration        | [`integrate`]                 |
+//! | §4 results harness             | [`harness`]                   |
+//!
+//! GL plumbing (EGL context, shaders, framebuffers) lives apart in [`gl`];
+//! the exact CPU reference that tests and error reports measure against is
+//! [`reference`]; the CLI in `main.rs` only parses flags and calls these.
+
+pub mod error;
+pub mod frame;
+pub mod gl;
+pub mod grid;
+pub mod harness;
+pub mod integrate;
+pub mod metrics;
+pub mod peel;
+pub mod preprocess;
+pub mod reference;
+pub mod scene;
+
+pub use error::{Error, Result};

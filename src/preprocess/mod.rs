@@ -1,0 +1,425 @@
+//! §3.1 Pre-processing: cells → twelve triangles with implicit IDs.
+//!
+//! Every cell's six faces are split into two triangles each; the triangles of
+//! cell `c` get the consecutive IDs `12c .. 12c+11` in the paper's relative
+//! order (footnote 1): faces toward −X, −Y, −Z, +X, +Y, +Z of the grid's
+//! *index* space, two triangles per face. With that order the neighbour cell
+//! and the neighbour triangle follow from arithmetic alone:
+//!
+//! ```text
+//! Cell_ID            = Triangle_ID / 12
+//! Triangle_ID_rel    = Triangle_ID − 12·Cell_ID
+//! Cell_ID_neighbour  = Cell_ID + LUT[Triangle_ID_rel]
+//! Triangle_ID_neigh  = 12·Cell_ID_neighbour + (Triangle_ID_rel + 6) % 12
+//! ```
+//!
+//! A face shared by two cells must be split along the *same* diagonal from
+//! both sides, or rays fall through the crack between two different
+//! triangulations. Both sides here use the diagonal from the face's corner
+//! (0,0) to (1,1) in the face's own (u,v) index coordinates, and triangle
+//! `2f` / `2f+1` of one side is the same point set as triangle
+//! `2f+6` / `2f+7` (mod 12) of the other, only wound the other way.
+//!
+//! Triangles are wound counter-clockwise seen from outside their cell, so the
+//! GL's default front face (CCW) is exactly "outward normal toward the
+//! viewer": back-face culling keeps entry faces, front-face culling keeps exit
+//! faces (Figure 2). Cells whose index→space map is left-handed (negative
+//! Jacobian, e.g. a grid with one axis mirrored) have every winding flipped;
+//! this is detected per cell, never assumed.
+
+pub mod seams;
+
+use crate::grid::CurvilinearGrid;
+use glam::{DVec3, Vec3};
+
+/// Triangles per hexahedral cell: six faces, two triangles each.
+pub const TRIANGLES_PER_CELL: u32 = 12;
+
+/// A face of a cell in index space: `axis` 0/1/2 = i/j/k, `positive` = the
+/// face at the larger index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Face {
+    pub axis: usize,
+    pub positive: bool,
+}
+
+impl Face {
+    /// Face of a relative triangle ID (footnote 1 order: −X −Y −Z +X +Y +Z).
+    pub fn of_relative(rel: u32) -> Face {
+        let f = (rel / 2) as usize;
+        Face {
+            axis: f % 3,
+            positive: f >= 3,
+        }
+    }
+}
+
+/// Index arithmetic of the cell lattice: cell IDs, outer cells and the LUT.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellLattice {
+    pub cells: [usize; 3],
+}
+
+impl CellLattice {
+    pub fn new(cells: [usize; 3]) -> Self {
+        CellLattice { cells }
+    }
+    pub fn cell_count(&self) -> usize {
+        self.cells[0] * self.cells[1] * self.cells[2]
+    }
+    pub fn cell_id(&self, i: usize, j: usize, k: usize) -> u32 {
+        (i + self.cells[0] * (j + self.cells[1] * k)) as u32
+    }
+    pub fn cell_coords(&self, cell: u32) -> [usize; 3] {
+        let c = cell as usize;
+        let i = c % self.cells[0];
+        let j = (c / self.cells[0]) % self.cells[1];
+        let k = c / (self.cells[0] * self.cells[1]);
+        [i, j, k]
+    }
+
+    /// The paper's LUT: cell-ID offset of the neighbour through each relative
+    /// triangle (§3.1 table: −1, −Cells_x, −Cells_x·Cells_y, +1, +Cells_x, +Cells_x·Cells_y).
+    pub fn lut(&self) -> [i64; 12] {
+        let cx = self.cells[0] as i64;
+        let cxy = cx * self.cells[1] as i64;
+        let steps = [-1, -cx, -cxy, 1, cx, cxy];
+        let mut lut = [0i64; 12];
+        for (rel, slot) in lut.iter_mut().enumerate() {
+            *slot = steps[rel / 2];
+        }
+        lut
+    }
+
+    /// Whether the face through relative triangle `rel` lies on the index
+    /// boundary (no neighbour cell): the paper's "compare x, y, z with 0 and
+    /// the maximum number of cells along each axis".
+    pub fn is_boundary_face(&self, cell: u32, rel: u32) -> bool {
+        let c = self.cell_coords(cell);
+        let face = Face::of_relative(rel);
+        if face.positive {
+            c[face.axis] + 1 == self.cells[face.axis]
+        } else {
+            c[face.axis] == 0
+        }
+    }
+
+    /// Outer cells have at least one boundary face.
+    pub fn is_outer_cell(&self, cell: u32) -> bool {
+        let c = self.cell_coords(cell);
+        (0..3).any(|a| c[a] == 0 || c[a] + 1 == self.cells[a])
+    }
+
+    /// Neighbour cell through relative triangle `rel` by the LUT, or `None`
+    /// on the index boundary.
+    pub fn lut_neighbor(&self, cell: u32, rel: u32) -> Option<u32> {
+        if self.is_boundary_face(cell, rel) {
+            None
+        } else {
+            Some((cell as i64 + self.lut()[rel as usize]) as u32)
+        }
+    }
+}
+
+/// Splits a triangle ID into (Cell_ID, Triangle_ID_relative).
+#[inline]
+pub fn split_triangle_id(triangle: u32) -> (u32, u32) {
+    (triangle / TRIANGLES_PER_CELL, triangle % TRIANGLES_PER_CELL)
+}
+
+/// The triangle on the other side of a shared face: 12·neighbour + (rel+6)%12.
+#[inline]
+pub fn mirrored_triangle(neighbor_cell: u32, rel: u32) -> u32 {
+    TRIANGLES_PER_CELL * neighbor_cell + (rel + 6) % TRIANGLES_PER_CELL
+}
+
+/// The four corners of a face as (di, dj, dk) offsets from the cell's first
+/// node, in the face's (u, v) order q0=(0,0) q1=(1,0) q2=(1,1) q3=(0,1),
+/// where (u, v) are the two other axes in cyclic order (j,k), (k,i), (i,j):
+/// cyclic order makes e_u × e_v = +e_axis in index space.
+fn face_corners(face: Face) -> [[usize; 3]; 4] {
+    let a = face.axis;
+    let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+    let w = usize::from(face.positive);
+    let corner = |du: usize, dv: usize| {
+        let mut d = [0usize; 3];
+        d[a] = w;
+        d[u] = du;
+        d[v] = dv;
+        d
+    };
+    [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)]
+}
+
+/// Corner offsets of relative triangle `rel`, wound CCW seen from outside a
+/// right-handed cell. Both triangles of a face share the diagonal q0–q2.
+pub fn triangle_corner_offsets(rel: u32) -> [[usize; 3]; 3] {
+    let face = Face::of_relative(rel);
+    let q = face_corners(face);
+    let second = rel % 2 == 1;
+    // (q0,q1,q2) and (q0,q2,q3) have normal +e_axis: right for the + face.
+    let tri = if second {
+        [q[0], q[2], q[3]]
+    } else {
+        [q[0], q[1], q[2]]
+    };
+    if face.positive {
+        tri
+    } else {
+        [tri[0], tri[2], tri[1]]
+    }
+}
+
+/// The preprocessed grid: everything §3.1 computes once per grid.
+pub struct PeelingMesh {
+    pub lattice: CellLattice,
+    /// +1 for cells with a right-handed index→space map, −1 for left-handed.
+    pub cell_orientation: Vec<i8>,
+    /// Outward unit normal of every triangle (precomputed, as the paper
+    /// trades memory for speed); zero for degenerate triangles.
+    pub normals: Vec<Vec3>,
+    /// Boundary faces that coincide with another boundary face (periodic
+    /// seams, multi-block interfaces): triangle → triangle on the other side.
+    pub seams: seams::SeamTable,
+    node_dims: [usize; 3],
+}
+
+impl PeelingMesh {
+    /// §3.1: decompose every cell into 12 triangles and precompute normals.
+    pub fn new(grid: &CurvilinearGrid) -> Self {
+        let lattice = CellLattice::new(grid.cell_dims());
+        let node_dims = grid.node_dims();
+        let mut mesh = PeelingMesh {
+            lattice,
+            cell_orientation: Vec::new(),
+            normals: Vec::new(),
+            seams: seams::SeamTable::default(),
+            node_dims,
+        };
+        let cells = lattice.cell_count() as u32;
+        let majority = grid_orientation(grid);
+        mesh.cell_orientation = (0..cells)
+            .map(|c| {
+                let s = cell_jacobian_sign(grid, lattice.cell_coords(c));
+                if s == 0 {
+                    majority
+                } else {
+                    s
+                }
+            })
+            .collect();
+        let mut normals = Vec::with_capacity(cells as usize * 12);
+        for c in 0..cells {
+            for rel in 0..TRIANGLES_PER_CELL {
+                let [a, b, cc] = mesh.triangle_nodes(c * TRIANGLES_PER_CELL + rel);
+                let p = grid.positions();
+                let n = (p[b] - p[a]).cross(p[cc] - p[a]);
+                let len = n.length();
+                normals.push(if len > 0.0 {
+                    (n / len).as_vec3()
+                } else {
+                    Vec3::ZERO
+                });
+            }
+        }
+        mesh.normals = normals;
+        mesh
+    }
+
+    /// Same as `new`, and connects coincident boundary faces (seams) so that
+    /// rays cross them instead of ending there.
+    pub fn with_seams(grid: &CurvilinearGrid) -> Self {
+        let mut mesh = PeelingMesh::new(grid);
+        mesh.seams = seams::SeamTable::detect(grid, &mesh);
+        mesh
+    }
+
+    pub fn cell_count(&self) -> usize {
+        self.lattice.cell_count()
+    }
+    pub fn triangle_count(&self) -> usize {
+        self.cell_count() * TRIANGLES_PER_CELL as usize
+    }
+
+    /// Node indices of a triangle, wound CCW seen from outside its cell.
+    pub fn triangle_nodes(&self, triangle: u32) -> [usize; 3] {
+        let (cell, rel) = split_triangle_id(triangle);
+        let [ci, cj, ck] = self.lattice.cell_coords(cell);
+        let mut offs = triangle_corner_offsets(rel);
+        if self
+            .cell_orientation
+            .get(cell as usize)
+            .copied()
+            .unwrap_or(1)
+            < 0
+        {
+            offs.swap(1, 2);
+        }
+        let nd = self.node_dims;
+        offs.map(|d| (ci + d[0]) + nd[0] * ((cj + d[1]) + nd[1] * (ck + d[2])))
+    }
+
+    /// The 8 node indices of a cell, (di,dj,dk) in binary order.
+    pub fn cell_nodes(&self, cell: u32) -> [usize; 8] {
+        let [ci, cj, ck] = self.lattice.cell_coords(cell);
+        let nd = self.node_dims;
+        std::array::from_fn(|n| {
+            let (di, dj, dk) = (n & 1, (n >> 1) & 1, (n >> 2) & 1);
+            (ci + di) + nd[0] * ((cj + dj) + nd[1] * (ck + dk))
+        })
+    }
+
+    /// Neighbour cell through a triangle: the LUT inside the grid, the seam
+    /// table on connected boundary faces, `None` on the outer hull.
+    pub fn neighbor_cell(&self, triangle: u32) -> Option<u32> {
+        let (cell, rel) = split_triangle_id(triangle);
+        match self.lattice.lut_neighbor(cell, rel) {
+            Some(n) => Some(n),
+            None => self.seams.partner(triangle).map(|t| t / TRIANGLES_PER_CELL),
+        }
+    }
+
+    /// Neighbour triangle (the same face seen from the other cell).
+    pub fn neighbor_triangle(&self, triangle: u32) -> Option<u32> {
+        let (cell, rel) = split_triangle_id(triangle);
+        match self.lattice.lut_neighbor(cell, rel) {
+            Some(n) => Some(mirrored_triangle(n, rel)),
+            None => self.seams.partner(triangle),
+        }
+    }
+
+    /// A triangle is on the outer hull when no cell lies behind it.
+    pub fn is_hull_triangle(&self, triangle: u32) -> bool {
+        self.neighbor_triangle(triangle).is_none()
+    }
+
+    /// Every hull triangle: what the entry passes render (§3.2, rows 1–2).
+    pub fn hull_triangles(&self) -> Vec<u32> {
+        let mut out = Vec::new();
+        for cell in 0..self.cell_count() as u32 {
+            if !self.lattice.is_outer_cell(cell) {
+                continue;
+            }
+            for rel in 0..TRIANGLES_PER_CELL {
+                let t = cell * TRIANGLES_PER_CELL + rel;
+                if self.is_hull_triangle(t) {
+                    out.push(t);
+                }
+            }
+        }
+        out
+    }
+
+    /// Number of cells with a left-handed (negative Jacobian) map.
+    pub fn left_handed_cells(&self) -> usize {
+        self.cell_orientation.iter().filter(|&&o| o < 0).count()
+    }
+}
+
+/// Sign of the Jacobian at a cell's centre: det[∂x/∂i, ∂x/∂j, ∂x/∂k] with each
+/// derivative the mean of the cell's four edges along that axis. 0 when the
+/// cell is degenerate (collapsed face, zero volume).
+fn cell_jacobian_sign(grid: &CurvilinearGrid, c: [usize; 3]) -> i8 {
+    let p = |di: usize, dj: usize, dk: usize| grid.position(c[0] + di, c[1] + dj, c[2] + dk);
+    let mut d = [DVec3::ZERO; 3];
+    for a in 0..2 {
+        for b in 0..2 {
+            d[0] += p(1, a, b) - p(0, a, b);
+            d[1] += p(a, 1, b) - p(a, 0, b);
+            d[2] += p(a, b, 1) - p(a, b, 0);
+        }
+    }
+    let det = d[0].dot(d[1].cross(d[2]));
+    let scale = d[0].length() * d[1].length() * d[2].length();
+    if scale == 0.0 || det.abs() <= 1e-12 * scale {
+        0
+    } else if det > 0.0 {
+        1
+    } else {
+        -1
+    }
+}
+
+/// The orientation most cells have; used for degenerate cells.
+fn grid_orientation(grid: &CurvilinearGrid) -> i8 {
+    let cd = grid.cell_dims();
+    let mut sum = 0i64;
+    // A sparse sample is enough to decide the majority.
+    let step = |n: usize| (n / 8).max(1);
+    for k in (0..cd[2]).step_by(step(cd[2])) {
+        for j in (0..cd[1]).step_by(step(cd[1])) {
+            for i in (0..cd[0]).step_by(step(cd[0])) {
+                sum += cell_jacobian_sign(grid, [i, j, k]) as i64;
+            }
+        }
+    }
+    if sum < 0 {
+        -1
+    } else {
+        1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::synthetic;
+
+    #[test]
+    fn lut_matches_paper_table() {
+        let l = CellLattice::new([5, 4, 3]);
+        assert_eq!(l.lut(), [-1, -1, -5, -5, -20, -20, 1, 1, 5, 5, 20, 20]);
+    }
+
+    #[test]
+    fn neighbor_triangle_is_the_same_face_from_the_other_side() {
+        let g = synthetic::warped(4, 3, 5, 0.2);
+        let m = PeelingMesh::new(&g);
+        let mut shared = 0;
+        for t in 0..m.triangle_count() as u32 {
+            if let Some(n) = m.neighbor_triangle(t) {
+                let mut a = m.triangle_nodes(t);
+                let mut b = m.triangle_nodes(n);
+                a.sort();
+                b.sort();
+                assert_eq!(a, b, "triangle {t} and its neighbour {n} differ");
+                assert_eq!(m.neighbor_triangle(n), Some(t));
+                shared += 1;
+            }
+        }
+        assert!(shared > 0);
+    }
+
+    #[test]
+    fn normals_point_out_of_the_cell() {
+        for mirror in [false, true] {
+            let mut g = synthetic::warped(3, 3, 3, 0.15);
+            if mirror {
+                g = synthetic::mirrored_x(&g);
+            }
+            let m = PeelingMesh::new(&g);
+            for cell in 0..m.cell_count() as u32 {
+                let nodes = m.cell_nodes(cell);
+                let centre = nodes.iter().map(|&n| g.positions()[n]).sum::<DVec3>() / 8.0;
+                for rel in 0..12 {
+                    let t = cell * 12 + rel;
+                    let [a, ..] = m.triangle_nodes(t);
+                    let out = g.positions()[a] - centre;
+                    assert!(
+                        m.normals[t as usize].as_dvec3().dot(out) > 0.0,
+                        "mirror={mirror} cell {cell} rel {rel} normal points inward"
+                    );
+                }
+            }
+            assert_eq!(m.left_handed_cells() > 0, mirror);
+        }
+    }
+
+    #[test]
+    fn hull_is_the_index_boundary() {
+        let g = synthetic::rectilinear(3, 4, 5);
+        let m = PeelingMesh::new(&g);
+        // 2 triangles per boundary face: 2·(3·4 + 4·5 + 3·5)·2 faces.
+        assert_eq!(m.hull_triangles().len(), 2 * 2 * (3 * 4 + 4 * 5 + 3 * 5));
+    }
+}

@@ -1,0 +1,10 @@
+//! What a frame looks at: the camera (VTK's terms) and the transfer function
+//! (ParaView's colormap presets). Both are plain data, read from JSON files
+//! by the CLI and the harness, and shared by the GL renderer and the CPU
+//! reference.
+
+pub mod camera;
+pub mod transfer;
+
+pub use camera::{Camera, CameraSpec};
+pub use transfer::TransferFunction;
