@@ -1,0 +1,449 @@
+//! Headless OpenGL 4.5 core on Mesa through EGL, no window, no X, no
+//! environment variables (issue 2, item 2).
+//!
+//! There is **one EGL display per process**, kept in a `OnceLock` and never
+//! terminated: Mesa hands the same `EGLDisplay` to every caller of
+//! `eglGetPlatformDisplay`, so an `eglTerminate` in one thread breaks
+//! `eglCreateContext` in another (measured: 4 failures in 6 runs of parallel
+//! tests; see shared/notes/headless-gl-on-llvmpipe.md §1). Each
+//! [`GlContext`] is its own EGL context on that display, made current without
+//! any surface (EGL_KHR_surfaceless_context); rendering goes to framebuffer
+//! objects only.
+//!
+//! Display selection, in order:
+//! 1. `eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA)`;
+//! 2. `eglGetPlatformDisplay(EGL_PLATFORM_DEVICE_EXT)` on the device whose
+//!    extensions name `EGL_MESA_device_software` (llvmpipe), found with
+//!    `eglQueryDevicesEXT`.
+//!
+//! `eglGetDisplay(EGL_DEFAULT_DISPLAY)` is deliberately not tried: without X
+//! or Wayland it fails unless `EGL_PLATFORM=surfaceless` is set.
+
+use crate::error::{Error, Result};
+use glow::HasContext;
+use khronos_egl as egl;
+use std::ffi::c_void;
+use std::marker::PhantomData;
+use std::sync::OnceLock;
+
+/// EGL_PLATFORM_SURFACELESS_MESA (EGL_MESA_platform_surfaceless).
+const PLATFORM_SURFACELESS_MESA: egl::Enum = 0x31DD;
+/// EGL_PLATFORM_DEVICE_EXT (EGL_EXT_platform_device).
+const PLATFORM_DEVICE_EXT: egl::Enum = 0x313F;
+
+/// The Debian packages that provide EGL and the llvmpipe driver.
+pub const DEBIAN_PACKAGES: &str = "libegl1 libegl-mesa0 libgl1-mesa-dri";
+
+fn unavailable(detail: impl std::fmt::Display) -> Error {
+    Error::GlUnavailable(format!(
+        "headless OpenGL (EGL + Mesa) is not available: {detail}. \
+         Install the Debian packages {DEBIAN_PACKAGES} \
+         (apt-get install -y {DEBIAN_PACKAGES})"
+    ))
+}
+
+type EglInstance = egl::DynamicInstance<egl::EGL1_5>;
+
+/// The process-wide EGL display and the config every context uses.
+struct Display {
+    egl: EglInstance,
+    display: egl::Display,
+    config: egl::Config,
+    platform: &'static str,
+}
+
+// SAFETY: an EGLDisplay is a process-wide handle that EGL allows any thread to
+// use; the instance holds only the loaded library and function pointers.
+unsafe impl Send for Display {}
+unsafe impl Sync for Display {}
+
+static DISPLAY: OnceLock<std::result::Result<Display, String>> = OnceLock::new();
+
+fn display() -> Result<&'static Display> {
+    DISPLAY
+        .get_or_init(open_display)
+        .as_ref()
+        .map_err(unavailable)
+}
+
+fn open_display() -> std::result::Result<Display, String> {
+    // SAFETY: dlopen of libEGL.so.1; the library stays loaded for the process.
+    let egl = unsafe { EglInstance::load_required() }
+        .map_err(|e| format!("cannot load libEGL.so.1 ({e})"))?;
+    let client_ext = egl
+        .query_string(None, egl::EXTENSIONS)
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut tried = Vec::new();
+
+    if client_ext.contains("EGL_MESA_platform_surfaceless") {
+        // SAFETY: the surfaceless platform takes EGL_DEFAULT_DISPLAY (null).
+        let d = unsafe {
+            egl.get_platform_display(
+                PLATFORM_SURFACELESS_MESA,
+                egl::DEFAULT_DISPLAY,
+                &[egl::ATTRIB_NONE],
+            )
+        };
+        match d.map_err(|e| e.to_string()).and_then(|d| init(&egl, d)) {
+            Ok(config_display) => {
+                return Ok(Display {
+                    config: config_display.1,
+                    display: config_display.0,
+                    egl,
+                    platform: "EGL surfaceless (EGL_PLATFORM_SURFACELESS_MESA)",
+                })
+            }
+            Err(e) => tried.push(format!("surfaceless platform: {e}")),
+        }
+    } else {
+        tried.push("EGL_MESA_platform_surfaceless not offered".into());
+    }
+
+    if client_ext.contains("EGL_EXT_platform_device") {
+        match software_device(&egl).and_then(|dev| {
+            // SAFETY: `dev` came from eglQueryDevicesEXT on this instance.
+            let d =
+                unsafe { egl.get_platform_display(PLATFORM_DEVICE_EXT, dev, &[egl::ATTRIB_NONE]) }
+                    .map_err(|e| e.to_string())?;
+            init(&egl, d)
+        }) {
+            Ok((display, config)) => {
+                return Ok(Display {
+                    egl,
+                    display,
+                    config,
+                    platform: "EGL device (EGL_MESA_device_software)",
+                })
+            }
+            Err(e) => tried.push(format!("device platform: {e}")),
+        }
+    } else {
+        tried.push("EGL_EXT_platform_device not offered".into());
+    }
+
+    if client_ext.is_empty() {
+        tried.push("the EGL client extension string is empty (no Mesa EGL vendor library)".into());
+    }
+    Err(tried.join("; "))
+}
+
+/// eglInitialize, bind the desktop GL API and choose a config that needs no
+/// window (pbuffer-capable or, failing that, any GL-renderable one).
+fn init(
+    egl: &EglInstance,
+    display: egl::Display,
+) -> std::result::Result<(egl::Display, egl::Config), String> {
+    egl.initialize(display)
+        .map_err(|e| format!("eglInitialize: {e}"))?;
+    egl.bind_api(egl::OPENGL_API)
+        .map_err(|e| format!("eglBindAPI(OPENGL): {e}"))?;
+    let with_pbuffer = [
+        egl::RENDERABLE_TYPE,
+        egl::OPENGL_BIT,
+        egl::SURFACE_TYPE,
+        egl::PBUFFER_BIT,
+        egl::NONE,
+    ];
+    let any_surface = [
+        egl::RENDERABLE_TYPE,
+        egl::OPENGL_BIT,
+        egl::SURFACE_TYPE,
+        0,
+        egl::NONE,
+    ];
+    for attribs in [&with_pbuffer[..], &any_surface[..]] {
+        if let Ok(Some(config)) = egl.choose_first_config(display, attribs) {
+            return Ok((display, config));
+        }
+    }
+    Err("no EGL config renders desktop OpenGL".into())
+}
+
+/// The llvmpipe software device from eglQueryDevicesEXT (not wrapped by
+/// khronos-egl, so it is loaded with eglGetProcAddress).
+fn software_device(egl: &EglInstance) -> std::result::Result<*mut c_void, String> {
+    type QueryDevices = unsafe extern "system" fn(i32, *mut *mut c_void, *mut i32) -> u32;
+    type QueryDeviceString = unsafe extern "system" fn(*mut c_void, i32) -> *const i8;
+    let query_devices = egl
+        .get_proc_address("eglQueryDevicesEXT")
+        .ok_or("eglQueryDevicesEXT missing")?;
+    let query_string = egl
+        .get_proc_address("eglQueryDeviceStringEXT")
+        .ok_or("eglQueryDeviceStringEXT missing")?;
+    // SAFETY: both symbols have the signatures of EGL_EXT_device_enumeration
+    // and EGL_EXT_device_query.
+    let (query_devices, query_string): (QueryDevices, QueryDeviceString) = unsafe {
+        (
+            std::mem::transmute::<extern "system" fn(), QueryDevices>(query_devices),
+            std::mem::transmute::<extern "system" fn(), QueryDeviceString>(query_string),
+        )
+    };
+    let mut devices = [std::ptr::null_mut::<c_void>(); 16];
+    let mut count = 0i32;
+    // SAFETY: the buffer holds 16 entries and EGL writes at most that many.
+    if unsafe { query_devices(16, devices.as_mut_ptr(), &mut count) } == 0 {
+        return Err("eglQueryDevicesEXT failed".into());
+    }
+    for &dev in &devices[..count.clamp(0, 16) as usize] {
+        // SAFETY: a device handle from eglQueryDevicesEXT; EGL returns a
+        // NUL-terminated static string or null.
+        let ext = unsafe { query_string(dev, egl::EXTENSIONS) };
+        if !ext.is_null() {
+            let ext = unsafe { std::ffi::CStr::from_ptr(ext) }.to_string_lossy();
+            if ext.contains("EGL_MESA_device_software") {
+                return Ok(dev);
+            }
+        }
+    }
+    Err(format!(
+        "none of {count} EGL devices is EGL_MESA_device_software"
+    ))
+}
+
+/// What the driver is and the limits the renderer relies on.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct GlInfo {
+    pub vendor: String,
+    pub renderer: String,
+    pub version: String,
+    pub shading_language_version: String,
+    /// Which EGL path gave the display.
+    pub platform: String,
+    /// Largest colour/depth renderbuffer side (bounds the image size).
+    pub max_renderbuffer_size: i32,
+    /// Largest viewport (width, height), also bounds the image size.
+    pub max_viewport_dims: [i32; 2],
+    pub max_texture_size: i32,
+    /// The triangle-ID list of one pass lives in a shader storage buffer.
+    pub max_shader_storage_block_size: i64,
+    pub max_fragment_shader_storage_blocks: i32,
+    /// Sub-pixel precision of the rasteriser (vertex snapping, §4.2 accuracy).
+    pub subpixel_bits: i32,
+}
+
+impl GlInfo {
+    /// Largest image side the renderer can honour.
+    pub fn max_image_size(&self) -> usize {
+        self.max_renderbuffer_size
+            .min(self.max_viewport_dims[0])
+            .min(self.max_viewport_dims[1])
+            .max(0) as usize
+    }
+
+    fn query(gl: &glow::Context, platform: &str) -> GlInfo {
+        // SAFETY: plain queries on the current context. GL_MAX_VIEWPORT_DIMS
+        // returns two values and goes through the slice variant: the scalar
+        // one writes past its single i32 (observed segfault, notes §4).
+        unsafe {
+            let mut viewport = [0i32; 2];
+            gl.get_parameter_i32_slice(glow::MAX_VIEWPORT_DIMS, &mut viewport);
+            let mut ssbo = [0i64; 1];
+            gl.get_parameter_i64_slice(glow::MAX_SHADER_STORAGE_BLOCK_SIZE, &mut ssbo);
+            GlInfo {
+                vendor: gl.get_parameter_string(glow::VENDOR),
+                renderer: gl.get_parameter_string(glow::RENDERER),
+                version: gl.get_parameter_string(glow::VERSION),
+                shading_language_version: gl.get_parameter_string(glow::SHADING_LANGUAGE_VERSION),
+                platform: platform.to_string(),
+                max_renderbuffer_size: gl.get_parameter_i32(glow::MAX_RENDERBUFFER_SIZE),
+                max_viewport_dims: viewport,
+                max_texture_size: gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE),
+                max_shader_storage_block_size: ssbo[0],
+                max_fragment_shader_storage_blocks: gl
+                    .get_parameter_i32(glow::MAX_FRAGMENT_SHADER_STORAGE_BLOCKS),
+                subpixel_bits: gl.get_parameter_i32(glow::SUBPIXEL_BITS),
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for GlInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "GL_VENDOR                          {}", self.vendor)?;
+        writeln!(f, "GL_RENDERER                        {}", self.renderer)?;
+        writeln!(f, "GL_VERSION                         {}", self.version)?;
+        writeln!(
+            f,
+            "GL_SHADING_LANGUAGE_VERSION        {}",
+            self.shading_language_version
+        )?;
+        writeln!(f, "EGL display                        {}", self.platform)?;
+        writeln!(
+            f,
+            "GL_MAX_RENDERBUFFER_SIZE           {}",
+            self.max_renderbuffer_size
+        )?;
+        writeln!(
+            f,
+            "GL_MAX_VIEWPORT_DIMS               {} x {}",
+            self.max_viewport_dims[0], self.max_viewport_dims[1]
+        )?;
+        writeln!(
+            f,
+            "GL_MAX_TEXTURE_SIZE                {}",
+            self.max_texture_size
+        )?;
+        writeln!(
+            f,
+            "GL_MAX_SHADER_STORAGE_BLOCK_SIZE   {}",
+            self.max_shader_storage_block_size
+        )?;
+        writeln!(
+            f,
+            "GL_MAX_FRAGMENT_SHADER_STORAGE_BLOCKS {}",
+            self.max_fragment_shader_storage_blocks
+        )?;
+        write!(
+            f,
+            "GL_SUBPIXEL_BITS                   {}",
+            self.subpixel_bits
+        )
+    }
+}
+
+/// One GL 4.5 core context on the process-wide display, with the glow
+/// function table. Not `Send`: a context is current in one thread at a time,
+/// so it stays in the thread that made it (tests in parallel threads each
+/// make their own). Several contexts in one thread are fine: every user calls
+/// [`GlContext::make_current`] before issuing GL commands.
+pub struct GlContext {
+    gl: glow::Context,
+    context: egl::Context,
+    display: &'static Display,
+    info: GlInfo,
+    _not_send: PhantomData<*const ()>,
+}
+
+impl GlContext {
+    /// Creates a GL 4.5 core context and makes it current in this thread.
+    /// Fails with [`Error::GlUnavailable`] (naming the Debian packages) when
+    /// EGL or the Mesa driver is missing.
+    pub fn new() -> Result<GlContext> {
+        let d = display()?;
+        // eglBindAPI is per thread (the default is OpenGL ES): bind desktop
+        // GL in every thread that creates or makes current a context.
+        d.egl
+            .bind_api(egl::OPENGL_API)
+            .map_err(|e| Error::Gl(format!("eglBindAPI(OPENGL): {e}")))?;
+        let attribs = [
+            egl::CONTEXT_MAJOR_VERSION,
+            4,
+            egl::CONTEXT_MINOR_VERSION,
+            5,
+            egl::CONTEXT_OPENGL_PROFILE_MASK,
+            egl::CONTEXT_OPENGL_CORE_PROFILE_BIT,
+            egl::NONE,
+        ];
+        let context = d
+            .egl
+            .create_context(d.display, d.config, None, &attribs)
+            .map_err(|e| {
+                Error::Gl(format!(
+                    "eglCreateContext(GL 4.5 core) on {}: {e}",
+                    d.platform
+                ))
+            })?;
+        d.egl
+            .make_current(d.display, None, None, Some(context))
+            .map_err(|e| Error::Gl(format!("eglMakeCurrent without surface: {e}")))?;
+        // SAFETY: a context is current; the loader returns EGL's entry points.
+        let gl = unsafe {
+            glow::Context::from_loader_function(|name| {
+                d.egl
+                    .get_proc_address(name)
+                    .map_or(std::ptr::null(), |f| f as *const c_void)
+            })
+        };
+        let info = GlInfo::query(&gl, d.platform);
+        Ok(GlContext {
+            gl,
+            context,
+            display: d,
+            info,
+            _not_send: PhantomData,
+        })
+    }
+
+    /// Makes this context current in the calling thread (a no-op when it is).
+    pub fn make_current(&self) -> Result<()> {
+        let egl = &self.display.egl;
+        if egl.get_current_context() == Some(self.context) {
+            return Ok(());
+        }
+        egl.bind_api(egl::OPENGL_API)
+            .map_err(|e| Error::Gl(format!("eglBindAPI(OPENGL): {e}")))?;
+        egl.make_current(self.display.display, None, None, Some(self.context))
+            .map_err(|e| Error::Gl(format!("eglMakeCurrent: {e}")))
+    }
+
+    /// The GL function table. Call [`GlContext::make_current`] first when
+    /// several contexts share the thread.
+    pub fn gl(&self) -> &glow::Context {
+        &self.gl
+    }
+
+    pub fn info(&self) -> &GlInfo {
+        &self.info
+    }
+}
+
+impl Drop for GlContext {
+    fn drop(&mut self) {
+        // Release and destroy only this context; the display stays (see the
+        // module comment). GL objects go with the context.
+        let egl = &self.display.egl;
+        let _ = egl.bind_api(egl::OPENGL_API);
+        if egl.get_current_context() == Some(self.context) {
+            let _ = egl.make_current(self.display.display, None, None, None);
+        }
+        let _ = egl.destroy_context(self.display.display, self.context);
+    }
+}
+
+/// Debug builds: checks `glGetError` after a group of GL calls and turns a
+/// pending error into [`Error::Gl`] naming the group. Release builds: nothing.
+#[inline]
+pub fn check_gl(gl: &glow::Context, what: &str) -> Result<()> {
+    if cfg!(debug_assertions) {
+        // SAFETY: glGetError has no preconditions.
+        let mut codes = Vec::new();
+        loop {
+            let e = unsafe { gl.get_error() };
+            if e == glow::NO_ERROR || codes.len() >= 8 {
+                break;
+            }
+            codes.push(e);
+        }
+        if !codes.is_empty() {
+            let names: Vec<String> = codes.iter().map(|&c| gl_error_name(c)).collect();
+            return Err(Error::Gl(format!("{what}: {}", names.join(", "))));
+        }
+    }
+    Ok(())
+}
+
+fn gl_error_name(code: u32) -> String {
+    match code {
+        glow::INVALID_ENUM => "GL_INVALID_ENUM".into(),
+        glow::INVALID_VALUE => "GL_INVALID_VALUE".into(),
+        glow::INVALID_OPERATION => "GL_INVALID_OPERATION".into(),
+        glow::INVALID_FRAMEBUFFER_OPERATION => "GL_INVALID_FRAMEBUFFER_OPERATION".into(),
+        glow::OUT_OF_MEMORY => "GL_OUT_OF_MEMORY".into(),
+        other => format!("GL error 0x{other:04X}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn missing_gl_error_names_the_debian_packages() {
+        let e = unavailable("cannot load libEGL.so.1").to_string();
+        for package in ["libegl1", "libegl-mesa0", "libgl1-mesa-dri"] {
+            assert!(e.contains(package), "{e}");
+        }
+        assert!(matches!(unavailable("x"), Error::GlUnavailable(_)));
+    }
+}

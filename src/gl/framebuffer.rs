@@ -1,0 +1,234 @@
+//! The offscreen target every pass renders into: one framebuffer object with
+//!
+//! * colour attachment 0, RGBA8: triangle IDs, packed so that
+//!   `glReadPixels(GL_BGRA, GL_UNSIGNED_BYTE)` returns each pixel's ID as a
+//!   little-endian `u32` (bit-exact for every 32-bit ID, notes §2);
+//! * colour attachment 1: data values, R32F (exact, unclamped) or R8 (a
+//!   2004 card's 8-bit framebuffer, values normalised to the scalar range);
+//! * depth: DEPTH_COMPONENT24 (the paper's card) or DEPTH_COMPONENT32F,
+//!   read back as float.
+//!
+//! Rows come back bottom row first (window y = 0), index y·width + x, which
+//! is also `frame::Image`'s order.
+
+use super::context::check_gl;
+use crate::error::{Error, Result};
+use crate::frame::{DepthFormat, ValueFormat};
+use glow::HasContext;
+
+/// Clear colour of the ID attachment: reads back as 0xFFFFFFFF, "no triangle".
+pub const NO_TRIANGLE: u32 = u32::MAX;
+
+/// Which colour attachment a pass writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Attachment {
+    Ids,
+    Values,
+}
+
+pub struct OffscreenTarget {
+    pub width: usize,
+    pub height: usize,
+    pub depth_format: DepthFormat,
+    pub value_format: ValueFormat,
+    fbo: glow::Framebuffer,
+    renderbuffers: [glow::Renderbuffer; 3],
+}
+
+impl OffscreenTarget {
+    pub fn new(
+        gl: &glow::Context,
+        width: usize,
+        height: usize,
+        depth_format: DepthFormat,
+        value_format: ValueFormat,
+    ) -> Result<OffscreenTarget> {
+        let depth_internal = match depth_format {
+            DepthFormat::Depth24 => glow::DEPTH_COMPONENT24,
+            DepthFormat::Depth32F => glow::DEPTH_COMPONENT32F,
+        };
+        let value_internal = match value_format {
+            ValueFormat::R32F => glow::R32F,
+            ValueFormat::Unorm8 => glow::R8,
+        };
+        // SAFETY: object creation and attachment on the current context;
+        // completeness is checked before the target is handed out.
+        unsafe {
+            let fbo = gl
+                .create_framebuffer()
+                .map_err(|e| Error::Gl(format!("glCreateFramebuffers: {e}")))?;
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(fbo));
+            let mut rbs = Vec::new();
+            for (internal, attachment) in [
+                (glow::RGBA8, glow::COLOR_ATTACHMENT0),
+                (value_internal, glow::COLOR_ATTACHMENT1),
+                (depth_internal, glow::DEPTH_ATTACHMENT),
+            ] {
+                let rb = gl
+                    .create_renderbuffer()
+                    .map_err(|e| Error::Gl(format!("glCreateRenderbuffers: {e}")))?;
+                gl.bind_renderbuffer(glow::RENDERBUFFER, Some(rb));
+                gl.renderbuffer_storage(glow::RENDERBUFFER, internal, width as i32, height as i32);
+                gl.framebuffer_renderbuffer(
+                    glow::FRAMEBUFFER,
+                    attachment,
+                    glow::RENDERBUFFER,
+                    Some(rb),
+                );
+                rbs.push(rb);
+            }
+            gl.bind_renderbuffer(glow::RENDERBUFFER, None);
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            check_gl(gl, "offscreen framebuffer")?;
+            let target = OffscreenTarget {
+                width,
+                height,
+                depth_format,
+                value_format,
+                fbo,
+                renderbuffers: [rbs[0], rbs[1], rbs[2]],
+            };
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                target.delete(gl);
+                return Err(Error::Gl(format!(
+                    "framebuffer {width}x{height} ({depth_format:?}, {value_format:?}) incomplete: 0x{status:04X}"
+                )));
+            }
+            Ok(target)
+        }
+    }
+
+    pub fn matches(&self, w: usize, h: usize, d: DepthFormat, v: ValueFormat) -> bool {
+        self.width == w && self.height == h && self.depth_format == d && self.value_format == v
+    }
+
+    pub fn pixel_count(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// Binds the framebuffer for drawing into one colour attachment, and for
+    /// reading from it; sets the viewport to the whole target.
+    pub fn bind(&self, gl: &glow::Context, attachment: Attachment) {
+        let buffer = match attachment {
+            Attachment::Ids => glow::COLOR_ATTACHMENT0,
+            Attachment::Values => glow::COLOR_ATTACHMENT1,
+        };
+        // SAFETY: state changes on the current context.
+        unsafe {
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.fbo));
+            gl.draw_buffers(&[buffer]);
+            gl.read_buffer(buffer);
+            gl.viewport(0, 0, self.width as i32, self.height as i32);
+        }
+    }
+
+    /// Triangle IDs of the last ID pass (bind with `Attachment::Ids` first).
+    pub fn read_ids(&self, gl: &glow::Context, out: &mut Vec<u32>) -> Result<()> {
+        out.resize(self.pixel_count(), 0);
+        // SAFETY: `out` holds width·height u32 = 4 bytes per BGRA pixel;
+        // PACK_ALIGNMENT 4 adds no row padding for 4-byte pixels.
+        unsafe {
+            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+            let bytes = std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4);
+            gl.read_pixels(
+                0,
+                0,
+                self.width as i32,
+                self.height as i32,
+                glow::BGRA,
+                glow::UNSIGNED_BYTE,
+                glow::PixelPackData::Slice(Some(bytes)),
+            );
+        }
+        // BGRA bytes in memory are B,G,R,A = ID bytes 0,1,2,3: on a
+        // big-endian host the u32 must be byte-swapped.
+        if cfg!(target_endian = "big") {
+            for id in out.iter_mut() {
+                *id = id.swap_bytes();
+            }
+        }
+        check_gl(gl, "glReadPixels(GL_BGRA, GL_UNSIGNED_BYTE)")
+    }
+
+    /// Window depth in [0, 1] of the last pass, as float.
+    pub fn read_depth(&self, gl: &glow::Context, out: &mut Vec<f32>) -> Result<()> {
+        out.resize(self.pixel_count(), 0.0);
+        // SAFETY: `out` holds width·height f32.
+        unsafe {
+            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+            let bytes = std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4);
+            gl.read_pixels(
+                0,
+                0,
+                self.width as i32,
+                self.height as i32,
+                glow::DEPTH_COMPONENT,
+                glow::FLOAT,
+                glow::PixelPackData::Slice(Some(bytes)),
+            );
+        }
+        check_gl(gl, "glReadPixels(GL_DEPTH_COMPONENT, GL_FLOAT)")
+    }
+
+    /// Data values of the last value pass (bind with `Attachment::Values`
+    /// first). R32F is read as is; R8 is de-normalised from [0, 1] back to
+    /// `range` (lo, hi), the inverse of the value shader's normalisation.
+    pub fn read_values(
+        &self,
+        gl: &glow::Context,
+        range: (f32, f32),
+        bytes_scratch: &mut Vec<u8>,
+        out: &mut Vec<f32>,
+    ) -> Result<()> {
+        let n = self.pixel_count();
+        out.resize(n, 0.0);
+        // SAFETY: destination sizes match width·height pixels of the format
+        // read; PACK_ALIGNMENT 1 for the 1-byte R8 rows.
+        unsafe {
+            match self.value_format {
+                ValueFormat::R32F => {
+                    gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+                    let bytes = std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, n * 4);
+                    gl.read_pixels(
+                        0,
+                        0,
+                        self.width as i32,
+                        self.height as i32,
+                        glow::RED,
+                        glow::FLOAT,
+                        glow::PixelPackData::Slice(Some(bytes)),
+                    );
+                }
+                ValueFormat::Unorm8 => {
+                    bytes_scratch.resize(n, 0);
+                    gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+                    gl.read_pixels(
+                        0,
+                        0,
+                        self.width as i32,
+                        self.height as i32,
+                        glow::RED,
+                        glow::UNSIGNED_BYTE,
+                        glow::PixelPackData::Slice(Some(&mut bytes_scratch[..])),
+                    );
+                    let (lo, hi) = range;
+                    for (v, &b) in out.iter_mut().zip(bytes_scratch.iter()) {
+                        *v = lo + (hi - lo) * (b as f32 / 255.0);
+                    }
+                }
+            }
+        }
+        check_gl(gl, "glReadPixels(GL_RED)")
+    }
+
+    pub fn delete(&self, gl: &glow::Context) {
+        // SAFETY: deleting objects this target created.
+        unsafe {
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            gl.delete_framebuffer(self.fbo);
+            for rb in self.renderbuffers {
+                gl.delete_renderbuffer(rb);
+            }
+        }
+    }
+}
