@@ -148,6 +148,8 @@ pub struct FrameStats {
     /// Pixels whose ray enters the grid.
     pub rays: usize,
     pub rays_with_reentry: usize,
+    /// Rays the peeling loop gave up on (no progress or iteration cap).
+    pub stuck_rays: usize,
     pub gl_s: f64,
     pub cpu_s: f64,
     pub total_s: f64,

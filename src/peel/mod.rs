@@ -1,1 +1,543 @@
-//! (being written)
+//! The parallel peeling renderer (§3), on the GL pipeline, step by step as
+//! the paper's Figure 6:
+//!
+//! | Figure 6 | what                                           | module       |
+//! |----------|------------------------------------------------|--------------|
+//! | 01–09    | entry and re-entry from the hull (§3.2)        | [`entry`]    |
+//! | (§3.2)   | run-length encoding of image space (Levoy)     | [`rle`]      |
+//! | 10–19    | peeling the active cells (§3.3)                | [`peeling`]  |
+//! | 17       | volume integration (§3.4)                      | `integrate`  |
+//! | 3,6,12,15| the ID / value passes and their readbacks      | [`passes`]   |
+//!
+//! Per-ray state lives in [`rays`]. A frame: `PeelingRenderer::render`.
+//!
+//! Work a given scene does not need is left out, exactly (the image does
+//! not change; tests compare bits), and said in `FrameStats::skipped`:
+//! the GREATER re-entry passes when re-entry is off or the hull is convex,
+//! the value passes when the transfer function is constant, integration
+//! when it is fully transparent, and the all-cells entry passes when the eye
+//! is outside the grid's bounds.
+
+pub mod entry;
+pub mod passes;
+pub mod peeling;
+pub mod rays;
+pub mod rle;
+
+pub use passes::{Cull, DepthTest, Fill, PassState};
+pub use peeling::{resolve_stuck_rays, StuckContext, StuckRayPolicy, StuckReason};
+pub use rays::{RayState, RayStatus};
+
+use crate::error::{Error, Result};
+use crate::frame::{FrameConfig, FrameStats, Image};
+use crate::grid::{Bounds, CurvilinearGrid};
+use crate::integrate::IntegrationSettings;
+use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
+use crate::scene::{Camera, TransferFunction};
+use glam::{DVec3, Mat4};
+use passes::{GridPasses, TriangleSource, TriangleStream};
+use peeling::LoopBuffers;
+use rays::Rays;
+use rle::ImageRle;
+use std::time::{Duration, Instant};
+
+/// What the observer of `render_observed` sees after every peeling
+/// iteration (Figure 9: remaining cells and the image accumulated so far).
+pub struct IterationView<'a> {
+    /// 1 for the first iteration of rows 10–19.
+    pub iteration: usize,
+    /// The cells rendered in this iteration (sorted IDs).
+    pub active_cells: &'a [u32],
+    /// Rays still active after this iteration.
+    pub active_rays: usize,
+    pub image: &'a Image,
+}
+
+/// The shortcuts that leave out work a scene does not need. All on by
+/// default; each one can be turned off to check it changes nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shortcuts {
+    /// Skip the GREATER re-entry passes when the hull is convex.
+    pub reentry_only_if_possible: bool,
+    /// Skip the value passes when the transfer function is constant.
+    pub values_only_if_needed: bool,
+    /// Skip integration when the transfer function is fully transparent.
+    pub integrate_only_if_visible: bool,
+    /// Use the hull for entries (not all cells) when the eye is outside.
+    pub hull_entry_when_outside: bool,
+}
+
+impl Default for Shortcuts {
+    fn default() -> Self {
+        Shortcuts {
+            reentry_only_if_possible: true,
+            values_only_if_needed: true,
+            integrate_only_if_visible: true,
+            hull_entry_when_outside: true,
+        }
+    }
+}
+
+impl Shortcuts {
+    pub const NONE: Shortcuts = Shortcuts {
+        reentry_only_if_possible: false,
+        values_only_if_needed: false,
+        integrate_only_if_visible: false,
+        hull_entry_when_outside: false,
+    };
+}
+
+/// Per-frame constants the steps share.
+pub struct FrameView<'a> {
+    pub camera: Camera,
+    pub view_projection: Mat4,
+    pub settings: IntegrationSettings,
+    pub min_segment_length: Option<f64>,
+    pub tf: &'a TransferFunction,
+    pub need_values: bool,
+    pub need_reentry: bool,
+    pub integrate: bool,
+}
+
+impl FrameView<'_> {
+    /// (x, y) of a pixel index y·width + x.
+    #[inline]
+    pub fn grid_xy(&self, pixel: usize) -> (usize, usize) {
+        (pixel % self.camera.width, pixel / self.camera.width)
+    }
+
+    /// The data value read at `pixel` in the last value pass (0 when the
+    /// value passes are skipped: a constant transfer function ignores it).
+    #[inline]
+    pub fn value_at(&self, passes: &GridPasses, pixel: usize) -> f32 {
+        if self.need_values {
+            passes.values[pixel]
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A frame in progress: its constants and its two clocks.
+pub struct FrameWork<'a> {
+    pub view: FrameView<'a>,
+    /// Draw, upload and readback time (each pass ends with glFinish).
+    pub gl_time: Duration,
+    /// Integration, list building and RLE time.
+    pub cpu_time: Duration,
+}
+
+/// Runs `f` and adds its wall time to `clock`.
+#[inline]
+pub fn timed<T>(clock: &mut Duration, f: impl FnOnce() -> T) -> T {
+    let start = Instant::now();
+    let out = f();
+    *clock += start.elapsed();
+    out
+}
+
+/// The §3 renderer for one grid: GL context, uploaded nodes, preprocessed
+/// mesh, and the buffers reused from frame to frame.
+pub struct PeelingRenderer {
+    grid: CurvilinearGrid,
+    mesh: PeelingMesh,
+    bounds: Bounds,
+    origin: DVec3,
+    passes: GridPasses,
+    source: TriangleSource,
+    hull: Vec<u32>,
+    hull_stream: TriangleStream,
+    hull_allows_reentry: bool,
+    buffers: LoopBuffers,
+    rays: Rays,
+    rle: ImageRle,
+    shortcuts: Shortcuts,
+    stuck_policy: StuckRayPolicy,
+    record_paths: bool,
+    max_iterations: usize,
+}
+
+impl PeelingRenderer {
+    /// Uploads the grid and prepares the hull list (§3.1 is `mesh`).
+    /// Fails with `Error::GlUnavailable` (naming the Debian packages) when
+    /// there is no EGL/Mesa.
+    pub fn new(grid: &CurvilinearGrid, mesh: PeelingMesh) -> Result<PeelingRenderer> {
+        if mesh.cell_count() != grid.cell_count() {
+            return Err(Error::grid(
+                grid.name(),
+                format!("a PeelingMesh of its {} cells", grid.cell_count()),
+                format!("{} cells", mesh.cell_count()),
+            ));
+        }
+        if mesh.triangle_count() >= u32::MAX as usize {
+            return Err(Error::grid(
+                grid.name(),
+                "fewer than 2^32 − 1 triangles (IDs are 32-bit, 0xFFFFFFFF = none)",
+                format!("{}", mesh.triangle_count()),
+            ));
+        }
+        let passes = GridPasses::new(grid)?;
+        let source = TriangleSource::new(grid, &mesh);
+        let hull = mesh.hull_triangles();
+        let mut hull_stream = TriangleStream::default();
+        for &t in &hull {
+            hull_stream.push_triangle(&source, t);
+        }
+        let hull_allows_reentry = entry::hull_allows_reentry(grid, &mesh, &hull);
+        let bounds = grid.bounds();
+        let c = grid.cell_dims();
+        Ok(PeelingRenderer {
+            grid: grid.clone(),
+            origin: bounds.center(),
+            bounds,
+            passes,
+            source,
+            hull,
+            hull_stream,
+            hull_allows_reentry,
+            buffers: LoopBuffers::default(),
+            rays: Rays::default(),
+            rle: ImageRle::default(),
+            shortcuts: Shortcuts::default(),
+            stuck_policy: StuckRayPolicy::default(),
+            record_paths: false,
+            // A ray that never waits needs at most one iteration per cell it
+            // crosses, about cx + cy + cz on a straight path (Neghip: 189
+            // against 184 in Table 1); four times that with a floor of 256
+            // leaves room for waiting and re-entry and still ends a cycling
+            // frame in bounded time.
+            max_iterations: (4 * (c[0] + c[1] + c[2])).max(256),
+            mesh,
+        })
+    }
+
+    pub fn grid(&self) -> &CurvilinearGrid {
+        &self.grid
+    }
+    pub fn mesh(&self) -> &PeelingMesh {
+        &self.mesh
+    }
+    pub fn gl_info(&self) -> &crate::gl::GlInfo {
+        self.passes.context().info()
+    }
+    /// Every hull triangle (what the entry passes draw).
+    pub fn hull_triangles(&self) -> &[u32] {
+        &self.hull
+    }
+    /// Whether some ray could enter the grid twice (hull not convex).
+    pub fn hull_allows_reentry(&self) -> bool {
+        self.hull_allows_reentry
+    }
+    pub fn set_shortcuts(&mut self, s: Shortcuts) {
+        self.shortcuts = s;
+    }
+    pub fn set_stuck_policy(&mut self, p: StuckRayPolicy) {
+        self.stuck_policy = p;
+    }
+    pub fn set_max_iterations(&mut self, n: usize) {
+        self.max_iterations = n;
+    }
+    /// Debug hook: record the cells every ray exits, in order.
+    pub fn set_record_paths(&mut self, on: bool) {
+        self.record_paths = on;
+    }
+
+    /// The camera of a frame (positions relative to the grid's centre).
+    pub fn camera(&self, config: &FrameConfig) -> Camera {
+        Camera::new(
+            config.camera,
+            config.width,
+            config.height,
+            &self.bounds,
+            self.origin,
+        )
+    }
+
+    /// Per-pixel number of cells the last frame's rays exited (0: no ray).
+    pub fn ray_visits(&self) -> Vec<u32> {
+        let c = self.passes.ids.len();
+        self.rays.visits(c)
+    }
+
+    /// Per ray of the last frame (with `set_record_paths(true)`): its pixel
+    /// and the cells it exited, in order.
+    pub fn ray_paths(&self) -> Vec<(u32, Vec<u32>)> {
+        match &self.rays.paths {
+            None => Vec::new(),
+            Some(p) => self
+                .rays
+                .rays
+                .iter()
+                .zip(p)
+                .map(|(r, p)| (r.pixel, p.clone()))
+                .collect(),
+        }
+    }
+
+    /// Final state of every ray of the last frame, in pixel order.
+    pub fn rays(&self) -> &[RayState] {
+        &self.rays.rays
+    }
+
+    /// One frame: Figure 6 from row 1 to row 19.
+    pub fn render(
+        &mut self,
+        config: &FrameConfig,
+        tf: &TransferFunction,
+    ) -> Result<(Image, FrameStats)> {
+        self.render_impl(config, tf, None)
+    }
+
+    /// As `render`, calling `observer` after every peeling iteration.
+    pub fn render_observed(
+        &mut self,
+        config: &FrameConfig,
+        tf: &TransferFunction,
+        observer: &mut dyn FnMut(&IterationView<'_>),
+    ) -> Result<(Image, FrameStats)> {
+        self.render_impl(config, tf, Some(observer))
+    }
+
+    fn render_impl(
+        &mut self,
+        config: &FrameConfig,
+        tf: &TransferFunction,
+        observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
+    ) -> Result<(Image, FrameStats)> {
+        let started = Instant::now();
+        config.validate(self.gl_info().max_image_size())?;
+        let camera = self.camera(config);
+        let inside = camera.eye_inside(&self.bounds);
+        let s = self.shortcuts;
+        let mut skipped = Vec::new();
+
+        // Decide what this scene needs; each skip is exact.
+        let need_reentry = if !config.reentry {
+            skipped
+                .push("re-entry passes (GL_GREATER, §3.2 rows 8–9): re-entry is off".to_string());
+            false
+        } else if s.reentry_only_if_possible && !self.hull_allows_reentry {
+            skipped.push(
+                "re-entry passes (GL_GREATER, §3.2 rows 8–9): the hull is convex, no ray enters twice"
+                    .to_string(),
+            );
+            false
+        } else {
+            true
+        };
+        let need_values = if s.values_only_if_needed && tf.is_constant() {
+            skipped.push(
+                "value passes (§3.2 row 6, §3.3 rows 15–16): the transfer function is constant"
+                    .to_string(),
+            );
+            false
+        } else {
+            true
+        };
+        let integrate = if s.integrate_only_if_visible && tf.is_transparent() {
+            skipped.push(
+                "volume integration (§3.4, row 17): the transfer function is fully transparent"
+                    .to_string(),
+            );
+            false
+        } else {
+            true
+        };
+        let all_cells_entry = inside || !s.hull_entry_when_outside;
+        if !all_cells_entry {
+            skipped.push(
+                "entry through all cells (footnote 2): the eye is outside the grid's bounds, the hull suffices"
+                    .to_string(),
+            );
+        }
+
+        self.passes.prepare(
+            config.width,
+            config.height,
+            config.depth_format,
+            config.value_format,
+        )?;
+        let mut work = FrameWork {
+            view: FrameView {
+                view_projection: camera.gl_view_projection(),
+                camera,
+                settings: config.integration,
+                min_segment_length: config.min_segment_length,
+                tf,
+                need_values,
+                need_reentry,
+                integrate,
+            },
+            gl_time: Duration::ZERO,
+            cpu_time: Duration::ZERO,
+        };
+
+        // §3.2, rows 1–9.
+        self.rays.clear(self.record_paths);
+        let all_cells = all_cells_entry.then(|| {
+            let mut stream = TriangleStream::default();
+            for cell in 0..self.mesh.cell_count() as u32 {
+                stream.push_cell(&self.source, cell);
+            }
+            stream
+        });
+        let lists = entry::EntryLists {
+            hull: &self.hull_stream,
+            all_cells: all_cells.as_ref(),
+        };
+        let entry = entry::find_entries(
+            &mut self.passes,
+            &self.grid,
+            &self.mesh,
+            lists,
+            &mut work,
+            &mut self.rays,
+        )?;
+        if entry.rays == 0 {
+            return Err(Error::argument(
+                "--camera",
+                "a view in which some pixel's ray enters the grid",
+                format!(
+                    "no ray enters the grid \"{}\" (position {:?}, focal point {:?})",
+                    self.grid.name(),
+                    config.camera.position,
+                    config.camera.focal_point
+                ),
+            ));
+        }
+        // §3.2 end: run-length encode image space over the pixels with a ray.
+        timed(&mut work.cpu_time, || {
+            self.rle.rebuild(self.rays.rays.iter().map(|r| r.pixel));
+        });
+
+        // §3.3, rows 10–19.
+        let inputs = peeling::PeelInputs {
+            grid: &self.grid,
+            mesh: &self.mesh,
+            source: &self.source,
+            tf,
+            stuck_policy: self.stuck_policy,
+            max_iterations: self.max_iterations,
+        };
+        let peel = peeling::peel(
+            &mut self.passes,
+            &inputs,
+            &mut work,
+            &mut self.rays,
+            &mut self.rle,
+            &mut self.buffers,
+            observer,
+        )?;
+
+        let image = self.rays.image(config.width, config.height);
+        let memory_bytes = self.rays.bytes()
+            + self.rle.bytes()
+            + self.buffers.bytes()
+            + self.hull_stream.bytes()
+            + all_cells.as_ref().map_or(0, |s| s.bytes())
+            + self.passes.readback_bytes()
+            // The node copy (x, y, z, scalar as f32) the streams are cut from.
+            + self.source.bytes();
+        let mut stats = FrameStats {
+            renderer: "peel (GL)".into(),
+            iterations: peel.iterations,
+            rendered_cells: peel.rendered_cells,
+            distinct_cells: peel.distinct_cells,
+            rays: entry.rays,
+            rays_with_reentry: entry.rays_with_reentry,
+            stuck_rays: peel.stuck_rays,
+            gl_s: work.gl_time.as_secs_f64(),
+            cpu_s: work.cpu_time.as_secs_f64(),
+            total_s: started.elapsed().as_secs_f64(),
+            memory_mb: memory_bytes as f64 / (1024.0 * 1024.0),
+            sample_distance: config.integration.sample_distance,
+            width: config.width,
+            height: config.height,
+            skipped,
+            ..Default::default()
+        };
+        stats.finish_percentages();
+        Ok((image, stats))
+    }
+
+    // ----- Lower-level passes, for illustrations (Figure 4) and checks -----
+
+    fn one_pass_setup(&mut self, config: &FrameConfig, triangles: &[u32]) -> Result<Mat4> {
+        config.validate(self.gl_info().max_image_size())?;
+        let limit = self.mesh.triangle_count() as u32;
+        if let Some(&bad) = triangles.iter().find(|&&t| t >= limit) {
+            return Err(Error::argument(
+                "triangles",
+                format!("triangle IDs below {limit}"),
+                format!("{bad}"),
+            ));
+        }
+        let vp = self.camera(config).gl_view_projection();
+        self.passes.prepare(
+            config.width,
+            config.height,
+            config.depth_format,
+            config.value_format,
+        )?;
+        let mut stream = TriangleStream::default();
+        for &t in triangles {
+            stream.push_triangle(&self.source, t);
+        }
+        self.passes.upload(&stream)?;
+        Ok(vp)
+    }
+
+    /// Draws `triangles` shaded with their IDs; returns per pixel the ID
+    /// (`gl::NO_TRIANGLE` where none) and the window depth.
+    pub fn draw_triangle_ids(
+        &mut self,
+        config: &FrameConfig,
+        triangles: &[u32],
+        state: PassState,
+    ) -> Result<(Vec<u32>, Vec<f32>)> {
+        let vp = self.one_pass_setup(config, triangles)?;
+        self.passes.id_pass(&vp, state)?;
+        Ok((self.passes.ids.clone(), self.passes.depth.clone()))
+    }
+
+    /// Draws `triangles` shaded with the data values; returns them per pixel
+    /// (0 where no triangle: check with the ID pass).
+    pub fn draw_triangle_values(
+        &mut self,
+        config: &FrameConfig,
+        triangles: &[u32],
+        state: PassState,
+    ) -> Result<Vec<f32>> {
+        let vp = self.one_pass_setup(config, triangles)?;
+        self.passes.value_pass(&vp, state)?;
+        Ok(self.passes.values.clone())
+    }
+
+    /// Draws the edges of `triangles` (glPolygonMode GL_LINE), each in its
+    /// triangle's ID, Figure 4(a).
+    pub fn draw_triangle_lines(
+        &mut self,
+        config: &FrameConfig,
+        triangles: &[u32],
+        cull: Cull,
+    ) -> Result<Vec<u32>> {
+        let vp = self.one_pass_setup(config, triangles)?;
+        self.passes.id_pass(
+            &vp,
+            PassState {
+                cull,
+                depth: DepthTest::Less,
+                fill: Fill::Lines,
+            },
+        )?;
+        Ok(self.passes.ids.clone())
+    }
+
+    /// All twelve triangles of each of `cells`.
+    pub fn cell_triangles(cells: &[u32]) -> Vec<u32> {
+        cells
+            .iter()
+            .flat_map(|&c| (0..TRIANGLES_PER_CELL).map(move |r| c * TRIANGLES_PER_CELL + r))
+            .collect()
+    }
+}

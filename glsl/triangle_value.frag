@@ -1,0 +1,16 @@
+#version 450 core
+// §3.2/§3.3, Figure 6 rows 6 and 15: shade each triangle with the data
+// values at its vertices; the GL interpolates them across the triangle.
+// Into R32F the value goes as is; into an 8-bit target (a 2004 card's
+// framebuffer) it is first normalised to the scalar range [lo, hi].
+in float v_value;
+
+uniform int u_normalise;   // 0: R32F, 1: 8-bit
+uniform vec2 u_range;      // (lo, 1 / (hi − lo)), used when normalising
+
+layout(location = 0) out vec4 o_value;
+
+void main() {
+    float v = u_normalise != 0 ? clamp((v_value - u_range.x) * u_range.y, 0.0, 1.0) : v_value;
+    o_value = vec4(v, 0.0, 0.0, 1.0);
+}

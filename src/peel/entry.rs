@@ -1,0 +1,356 @@
+//! §3.2 Entry and re-entry points, Figure 6 rows 1–9.
+//!
+//! The outer-hull triangles are rendered with back-face culling, so only
+//! faces whose outward normal points at the eye remain: the faces through
+//! which a ray *enters* the grid. With GL_LESS (depth cleared to 1) each
+//! pixel keeps the nearest of them, the first entry; with GL_GREATER (depth
+//! cleared to 0) the farthest, the potential re-entry. "A re-entry for a
+//! pixel is found if flipping the depth test yields a different
+//! Triangle_ID." Each of the two runs is an ID pass (IDs and depth read
+//! back) and a value pass (data values read back).
+//!
+//! Figure 6 lists row 08 "Enable Front-Face Culling" before row 09 "Repeat
+//! 3–7 once to determine ray re-entry"; the text of §3.2 says the re-entry
+//! comes from flipping the *depth test* of the back-face-culled hull pass.
+//! We follow the text: a front-face-culled GREATER pass would return the
+//! farthest *exit* from the hull, not an entry. Row 08 is where the
+//! peeling loop's front-face culling begins.
+//!
+//! Footnote 2, viewpoints inside the grid: the hull alone cannot say where
+//! rays start, so all cells are rendered. Back-face culled (LESS) they give
+//! the nearest entry face of any cell, front-face culled (LESS) the nearest
+//! exit face. A ray whose origin on the near plane lies inside the cell of
+//! that nearest exit face starts *there*, at distance 0 with the data value
+//! interpolated trilinearly at its origin (the point is found by inverting
+//! the cell's trilinear map with Newton's method); any other ray enters at
+//! the nearest entry face as usual. The GREATER hull pass still supplies
+//! the re-entry.
+
+use super::passes::{GridPasses, PassState, TriangleStream};
+use super::rays::{RayState, Rays, Reentry};
+use super::{timed, FrameView, FrameWork};
+use crate::error::Result;
+use crate::gl::NO_TRIANGLE;
+use crate::grid::CurvilinearGrid;
+use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
+use glam::{DMat3, DVec3};
+use std::collections::HashMap;
+
+/// What the entry passes found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EntrySummary {
+    pub rays: usize,
+    pub rays_with_reentry: usize,
+    /// Rays that start inside a cell (viewpoint inside the grid).
+    pub inside_rays: usize,
+}
+
+/// The triangle lists the entry passes draw.
+pub struct EntryLists<'a> {
+    pub hull: &'a TriangleStream,
+    /// All cells' triangles, only built for viewpoints inside the grid.
+    pub all_cells: Option<&'a TriangleStream>,
+}
+
+/// Rows 1–9: creates one ray per pixel that sees the grid, in pixel order,
+/// with its entry cell, distance, value and potential re-entry.
+pub fn find_entries(
+    passes: &mut GridPasses,
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    lists: EntryLists<'_>,
+    work: &mut FrameWork<'_>,
+    rays: &mut Rays,
+) -> Result<EntrySummary> {
+    let mut summary = EntrySummary::default();
+    match lists.all_cells {
+        None => {
+            // Rows 01–02: back-face culling; the render list is the hull.
+            timed(&mut work.gl_time, || passes.upload(lists.hull))?;
+            // Rows 03–05: IDs and depth of the nearest entry face (GL_LESS).
+            timed(&mut work.gl_time, || {
+                passes.id_pass(&work.view.view_projection, PassState::ENTRY)
+            })?;
+            // Row 06: data values on those faces.
+            if work.view.need_values {
+                timed(&mut work.gl_time, || {
+                    passes.value_pass(&work.view.view_projection, PassState::ENTRY)
+                })?;
+            }
+            // Row 07: every pixel that saw a triangle holds on to its cell.
+            timed(&mut work.cpu_time, || {
+                for (pixel, &id) in passes.ids.iter().enumerate() {
+                    if id != NO_TRIANGLE {
+                        let ray = entering_ray(passes, &work.view, pixel, id);
+                        rays.push(ray);
+                    }
+                }
+            });
+        }
+        Some(all_cells) => {
+            summary.inside_rays = inside_entries(passes, grid, mesh, all_cells, work, rays)?;
+            timed(&mut work.gl_time, || passes.upload(lists.hull))?;
+        }
+    }
+    summary.rays = rays.len();
+
+    // Rows 08–09: the same passes with the depth test flipped to GL_GREATER
+    // give the farthest entry face: a re-entry where its ID differs.
+    if work.view.need_reentry && !rays.is_empty() {
+        timed(&mut work.gl_time, || {
+            passes.id_pass(&work.view.view_projection, PassState::REENTRY)
+        })?;
+        if work.view.need_values {
+            timed(&mut work.gl_time, || {
+                passes.value_pass(&work.view.view_projection, PassState::REENTRY)
+            })?;
+        }
+        timed(&mut work.cpu_time, || {
+            for ray in rays.rays.iter_mut() {
+                let p = ray.pixel as usize;
+                let id = passes.ids[p];
+                if id != NO_TRIANGLE && id != ray.entered_through {
+                    let (x, y) = work.view.grid_xy(p);
+                    let distance = work
+                        .view
+                        .camera
+                        .depth_to_distance(x, y, passes.depth[p] as f64);
+                    ray.reentry = Some(Reentry {
+                        triangle: id,
+                        distance,
+                        value: work.view.value_at(passes, p),
+                    });
+                    summary.rays_with_reentry += 1;
+                }
+            }
+        });
+    }
+    Ok(summary)
+}
+
+/// A ray entering at the triangle `id` seen at `pixel` in the last passes.
+fn entering_ray(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) -> RayState {
+    let (x, y) = view.grid_xy(pixel);
+    let distance = view
+        .camera
+        .depth_to_distance(x, y, passes.depth[pixel] as f64);
+    let mut ray = RayState::entering(
+        pixel as u32,
+        id / TRIANGLES_PER_CELL,
+        distance,
+        view.value_at(passes, pixel),
+    );
+    ray.entered_through = id;
+    ray
+}
+
+/// Footnote 2: entries for a viewpoint inside the grid's bounds, from all
+/// cells. Returns the number of rays that start inside a cell.
+fn inside_entries(
+    passes: &mut GridPasses,
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    all_cells: &TriangleStream,
+    work: &mut FrameWork<'_>,
+    rays: &mut Rays,
+) -> Result<usize> {
+    timed(&mut work.gl_time, || passes.upload(all_cells))?;
+    // Nearest entry face of any cell (back-face culling, GL_LESS).
+    timed(&mut work.gl_time, || {
+        passes.id_pass(&work.view.view_projection, PassState::ENTRY)
+    })?;
+    if work.view.need_values {
+        timed(&mut work.gl_time, || {
+            passes.value_pass(&work.view.view_projection, PassState::ENTRY)
+        })?;
+    }
+    let front_ids = passes.ids.clone();
+    let front_depth = passes.depth.clone();
+    let front_values = passes.values.clone();
+    // Nearest exit face of any cell (front-face culling, GL_LESS).
+    timed(&mut work.gl_time, || {
+        passes.id_pass(&work.view.view_projection, PassState::EXIT)
+    })?;
+    let mut inside = 0;
+    timed(&mut work.cpu_time, || {
+        for pixel in 0..passes.ids.len() {
+            let exit = passes.ids[pixel];
+            if exit != NO_TRIANGLE {
+                let cell = exit / TRIANGLES_PER_CELL;
+                let (x, y) = work.view.grid_xy(pixel);
+                let (origin, _) = work.view.camera.pixel_ray(x, y);
+                let world = origin + work.view.camera.origin;
+                if let Some(value) = value_inside_cell(grid, mesh, cell, world) {
+                    let mut ray = RayState::entering(pixel as u32, cell, 0.0, value as f32);
+                    ray.entered_through = NO_TRIANGLE;
+                    rays.push(ray);
+                    inside += 1;
+                    continue;
+                }
+            }
+            let id = front_ids[pixel];
+            if id != NO_TRIANGLE {
+                let (x, y) = work.view.grid_xy(pixel);
+                let distance = work
+                    .view
+                    .camera
+                    .depth_to_distance(x, y, front_depth[pixel] as f64);
+                let value = if work.view.need_values {
+                    front_values[pixel]
+                } else {
+                    0.0
+                };
+                let mut ray =
+                    RayState::entering(pixel as u32, id / TRIANGLES_PER_CELL, distance, value);
+                ray.entered_through = id;
+                rays.push(ray);
+            }
+        }
+    });
+    Ok(inside)
+}
+
+/// The scalar at world point `p` if `p` lies in `cell`: inverts the cell's
+/// trilinear map x(u, v, w) = Σ corners by Newton's method and interpolates
+/// the corner scalars at (u, v, w). `None` when `p` is outside the cell or
+/// the iteration does not converge (degenerate cell).
+pub fn value_inside_cell(
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    cell: u32,
+    p: DVec3,
+) -> Option<f64> {
+    let nodes = mesh.cell_nodes(cell);
+    let x: [DVec3; 8] = nodes.map(|n| grid.positions()[n]);
+    let s: [f64; 8] = nodes.map(|n| grid.scalars()[n] as f64);
+    let weights = |u: DVec3| -> [f64; 8] {
+        std::array::from_fn(|n| {
+            let (di, dj, dk) = (n & 1, (n >> 1) & 1, (n >> 2) & 1);
+            let f = |d: usize, t: f64| if d == 1 { t } else { 1.0 - t };
+            f(di, u.x) * f(dj, u.y) * f(dk, u.z)
+        })
+    };
+    let scale = (x[7] - x[0])
+        .length()
+        .max((x[6] - x[1]).length())
+        .max(f64::MIN_POSITIVE);
+    let mut u = DVec3::splat(0.5);
+    for _ in 0..50 {
+        let w = weights(u);
+        let f = x.iter().zip(&w).fold(-p, |acc, (xn, wn)| acc + *wn * *xn);
+        if f.length() <= 1e-12 * scale {
+            let inside =
+                u.cmpge(DVec3::splat(-1e-9)).all() && u.cmple(DVec3::splat(1.0 + 1e-9)).all();
+            return inside.then(|| w.iter().zip(&s).map(|(wn, sn)| wn * sn).sum());
+        }
+        // Jacobian columns ∂x/∂u, ∂x/∂v, ∂x/∂w of the trilinear map: the
+        // derivative of corner n's weight along one axis is ±1 times the
+        // product of its factors along the other two.
+        let mut jac = [DVec3::ZERO; 3];
+        for (n, xn) in x.iter().enumerate() {
+            let d = [n & 1, (n >> 1) & 1, (n >> 2) & 1];
+            let factor = |b: usize| if d[b] == 1 { u[b] } else { 1.0 - u[b] };
+            let sign = |b: usize| if d[b] == 1 { 1.0 } else { -1.0 };
+            jac[0] += sign(0) * factor(1) * factor(2) * *xn;
+            jac[1] += factor(0) * sign(1) * factor(2) * *xn;
+            jac[2] += factor(0) * factor(1) * sign(2) * *xn;
+        }
+        let m = DMat3::from_cols(jac[0], jac[1], jac[2]);
+        if m.determinant().abs() < 1e-300 {
+            return None;
+        }
+        u -= m.inverse() * f;
+        if !u.is_finite() || u.abs().max_element() > 10.0 {
+            return None;
+        }
+    }
+    None
+}
+
+/// Whether a ray can enter the grid more than once: false when the hull is
+/// convex. Checked locally and conservatively: across every hull edge the
+/// opposite vertex of the neighbouring hull triangle must lie on or behind
+/// the triangle's plane (relative tolerance 1e-9); a degenerate hull
+/// triangle, or an edge not shared by exactly two hull triangles (a seam,
+/// a pinched hull), counts as "re-entry possible". For a closed, connected
+/// hull without self-intersections local convexity is convexity
+/// (Tietze–Nakajima), and a convex hull is entered once by every ray, so the
+/// GREATER pass would find the same triangle as the LESS pass everywhere.
+pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u32]) -> bool {
+    let p = grid.positions();
+    let mut edges: HashMap<(usize, usize), Vec<(usize, usize)>> =
+        HashMap::with_capacity(hull.len() * 2);
+    let mut planes = Vec::with_capacity(hull.len());
+    for (k, &t) in hull.iter().enumerate() {
+        let v = mesh.triangle_nodes(t);
+        let n = (p[v[1]] - p[v[0]]).cross(p[v[2]] - p[v[0]]);
+        let scale = (p[v[1]] - p[v[0]]).length() * (p[v[2]] - p[v[0]]).length();
+        if n.is_nan() || n.length() <= 1e-12 * scale {
+            return true;
+        }
+        planes.push((n.normalize(), p[v[0]]));
+        for e in 0..3 {
+            let (a, b) = (v[e], v[(e + 1) % 3]);
+            let opposite = v[(e + 2) % 3];
+            edges
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push((k, opposite));
+        }
+    }
+    for sharing in edges.values() {
+        if sharing.len() != 2 {
+            return true;
+        }
+        for (this, other) in [(sharing[0], sharing[1]), (sharing[1], sharing[0])] {
+            let (n, origin) = planes[this.0];
+            let q = p[other.1];
+            let reach = (q - origin).length();
+            if n.dot(q - origin) > 1e-9 * reach {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::synthetic;
+
+    #[test]
+    fn box_hull_is_convex_and_a_bent_shell_is_not() {
+        let g = synthetic::rectilinear(3, 2, 4);
+        let m = PeelingMesh::new(&g);
+        assert!(!hull_allows_reentry(&g, &m, &m.hull_triangles()));
+        let m2 = PeelingMesh::new(&synthetic::mirrored_x(&g));
+        assert!(!hull_allows_reentry(
+            &synthetic::mirrored_x(&g),
+            &m2,
+            &m2.hull_triangles()
+        ));
+        // The default scene is a thick quarter-shell: its inner wall is concave.
+        let s = synthetic::default_scene();
+        let ms = PeelingMesh::new(&s);
+        assert!(hull_allows_reentry(&s, &ms, &ms.hull_triangles()));
+    }
+
+    #[test]
+    fn newton_finds_points_in_a_warped_cell_and_rejects_outside_ones() {
+        let g = synthetic::warped(2, 2, 2, 0.15);
+        let m = PeelingMesh::new(&g);
+        let cell = m.lattice.cell_id(1, 0, 1);
+        let nodes = m.cell_nodes(cell);
+        let centre = nodes.iter().map(|&n| g.positions()[n]).sum::<DVec3>() / 8.0;
+        // The field is linear (x + 2y + 3z) in space and the corner scalars
+        // are its values, so trilinear interpolation of them at the
+        // inverted (u, v, w) is c·x(u, v, w) = c·p exactly: only the Newton
+        // tolerance (1e-12 of the cell size) and f32 scalars (rel. 6e-8 of
+        // values up to ~12) remain; allow 1e-5.
+        let v = value_inside_cell(&g, &m, cell, centre).expect("centre is inside");
+        let exact = centre.x + 2.0 * centre.y + 3.0 * centre.z;
+        assert!((v - exact).abs() < 1e-5, "{v} vs {exact}");
+        assert!(value_inside_cell(&g, &m, cell, centre + DVec3::new(5.0, 0.0, 0.0)).is_none());
+    }
+}

@@ -1,0 +1,134 @@
+//! Per-ray state: the cell a ray holds on to (§3.3 "a cell is considered
+//! active if at least one ray holds on to it"), where along the ray it is
+//! and with which data value, its integral so far, and its one potential
+//! re-entry (§3.2).
+//!
+//! One ray per pixel whose first entry pass saw a triangle; rays are kept in
+//! pixel order, so that a run of consecutive active pixels is a run of
+//! consecutive rays (see `rle`).
+
+use crate::frame::Image;
+use crate::integrate::RayIntegral;
+
+/// A re-entry found by the GL_GREATER pass (§3.2): where the ray comes back
+/// into the grid after it left through the hull.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reentry {
+    pub triangle: u32,
+    /// Distance along the ray (from its near-plane origin).
+    pub distance: f64,
+    pub value: f32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayStatus {
+    /// Holds on to `cell`, waiting for its exit.
+    Active,
+    /// Left the grid through the hull with no re-entry left.
+    Exited,
+    /// Early ray termination: accumulated opacity reached the threshold.
+    Opaque,
+    /// The stuck-ray guard gave up on it (see `peeling::StuckRayPolicy`).
+    Stuck,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct RayState {
+    /// y·width + x (row 0 at the bottom).
+    pub pixel: u32,
+    /// The cell the ray currently holds on to.
+    pub cell: u32,
+    /// Distance along the ray of its current position (the last face crossed).
+    pub distance: f64,
+    /// Data value at that position (interpolated by the GL on the face).
+    pub value: f32,
+    pub integral: RayIntegral,
+    /// The re-entry not yet used, if the GREATER pass found one.
+    pub reentry: Option<Reentry>,
+    /// The triangle (of `cell`) the ray entered it through; NO_TRIANGLE
+    /// for a ray that starts inside a cell (viewpoint inside the grid).
+    pub entered_through: u32,
+    /// Cells exited so far (segments integrated): the per-ray visit count.
+    pub visits: u32,
+    pub status: RayStatus,
+}
+
+impl RayState {
+    pub fn entering(pixel: u32, cell: u32, distance: f64, value: f32) -> RayState {
+        RayState {
+            pixel,
+            cell,
+            distance,
+            value,
+            integral: RayIntegral::default(),
+            reentry: None,
+            entered_through: u32::MAX,
+            visits: 0,
+            status: RayStatus::Active,
+        }
+    }
+
+    pub fn is_active(&self) -> bool {
+        self.status == RayStatus::Active
+    }
+}
+
+/// All rays of a frame, in pixel order, plus optional path recording.
+#[derive(Default, Debug)]
+pub struct Rays {
+    pub rays: Vec<RayState>,
+    /// When recording: the cells each ray exited, in order (debug hook).
+    pub paths: Option<Vec<Vec<u32>>>,
+}
+
+impl Rays {
+    pub fn clear(&mut self, record_paths: bool) {
+        self.rays.clear();
+        self.paths = if record_paths { Some(Vec::new()) } else { None };
+    }
+
+    pub fn push(&mut self, ray: RayState) {
+        self.rays.push(ray);
+        if let Some(p) = &mut self.paths {
+            p.push(Vec::new());
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.rays.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rays.is_empty()
+    }
+
+    /// Bytes held (capacity), for `FrameStats::memory_mb`.
+    pub fn bytes(&self) -> usize {
+        self.rays.capacity() * std::mem::size_of::<RayState>()
+    }
+
+    /// The image so far: premultiplied colour and opacity of every ray, zero
+    /// where no ray entered.
+    pub fn image(&self, width: usize, height: usize) -> Image {
+        let mut image = Image::new(width, height);
+        for r in &self.rays {
+            let i = &r.integral;
+            image.rgba[r.pixel as usize] = [
+                i.color[0] as f32,
+                i.color[1] as f32,
+                i.color[2] as f32,
+                i.opacity() as f32,
+            ];
+        }
+        image
+    }
+
+    /// Per-pixel visit counts (0 where no ray entered).
+    pub fn visits(&self, pixel_count: usize) -> Vec<u32> {
+        let mut v = vec![0; pixel_count];
+        for r in &self.rays {
+            v[r.pixel as usize] = r.visits;
+        }
+        v
+    }
+}

@@ -1,0 +1,154 @@
+//! §3.2 (end): run-length encoding of image space (Levoy 1990), so that the
+//! peeling loop skips pixels without a ray, and updated as rays finish
+//! ("the RLE is updated for every pixel that is completed during peeling").
+//!
+//! A run is a maximal stretch of consecutive pixels (in y·width + x order)
+//! whose rays are still active. Rays are stored in pixel order, so a run of
+//! pixels is also a run of consecutive ray indices: a run is `(first pixel,
+//! first ray, length)`. Runs may continue across the end of a scanline;
+//! nothing here depends on rows.
+
+/// One run of active rays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Run {
+    pub pixel: u32,
+    pub ray: u32,
+    pub len: u32,
+}
+
+/// The encoded set of active rays.
+#[derive(Clone, Debug, Default)]
+pub struct ImageRle {
+    runs: Vec<Run>,
+    scratch: Vec<Run>,
+    active: usize,
+}
+
+impl ImageRle {
+    /// Encodes rays given by their pixels, in increasing pixel order; ray i
+    /// is the i-th pixel.
+    pub fn rebuild(&mut self, pixels: impl IntoIterator<Item = u32>) {
+        self.runs.clear();
+        self.active = 0;
+        for (ray, pixel) in pixels.into_iter().enumerate() {
+            let ray = ray as u32;
+            match self.runs.last_mut() {
+                Some(r) if r.pixel + r.len == pixel && r.ray + r.len == ray => r.len += 1,
+                _ => self.runs.push(Run { pixel, ray, len: 1 }),
+            }
+            self.active += 1;
+        }
+    }
+
+    pub fn runs(&self) -> &[Run] {
+        &self.runs
+    }
+
+    /// Number of active rays.
+    pub fn active_rays(&self) -> usize {
+        self.active
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.active == 0
+    }
+
+    /// Active ray indices, in pixel order.
+    pub fn rays(&self) -> impl Iterator<Item = u32> + '_ {
+        self.runs.iter().flat_map(|r| r.ray..r.ray + r.len)
+    }
+
+    /// Drops the rays for which `keep` is false, splitting runs where they
+    /// were; no allocation once the scratch buffer has grown.
+    pub fn retain(&mut self, mut keep: impl FnMut(u32) -> bool) {
+        self.scratch.clear();
+        self.active = 0;
+        for r in &self.runs {
+            let mut open: Option<Run> = None;
+            for k in 0..r.len {
+                if keep(r.ray + k) {
+                    self.active += 1;
+                    match &mut open {
+                        Some(o) => o.len += 1,
+                        None => {
+                            open = Some(Run {
+                                pixel: r.pixel + k,
+                                ray: r.ray + k,
+                                len: 1,
+                            })
+                        }
+                    }
+                } else if let Some(o) = open.take() {
+                    self.scratch.push(o);
+                }
+            }
+            if let Some(o) = open {
+                self.scratch.push(o);
+            }
+        }
+        std::mem::swap(&mut self.runs, &mut self.scratch);
+    }
+
+    /// Bytes held (capacity), for `FrameStats::memory_mb`.
+    pub fn bytes(&self) -> usize {
+        (self.runs.capacity() + self.scratch.capacity()) * std::mem::size_of::<Run>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encodes_runs_and_splits_them_as_rays_finish() {
+        let mut rle = ImageRle::default();
+        // Pixels 3,4,5, 9,10 and 20: three runs.
+        rle.rebuild([3, 4, 5, 9, 10, 20]);
+        assert_eq!(
+            rle.runs(),
+            &[
+                Run {
+                    pixel: 3,
+                    ray: 0,
+                    len: 3
+                },
+                Run {
+                    pixel: 9,
+                    ray: 3,
+                    len: 2
+                },
+                Run {
+                    pixel: 20,
+                    ray: 5,
+                    len: 1
+                },
+            ]
+        );
+        assert_eq!(rle.active_rays(), 6);
+        // Ray 1 (pixel 4) and ray 5 (pixel 20) finish.
+        rle.retain(|r| r != 1 && r != 5);
+        assert_eq!(
+            rle.runs(),
+            &[
+                Run {
+                    pixel: 3,
+                    ray: 0,
+                    len: 1
+                },
+                Run {
+                    pixel: 5,
+                    ray: 2,
+                    len: 1
+                },
+                Run {
+                    pixel: 9,
+                    ray: 3,
+                    len: 2
+                },
+            ]
+        );
+        assert_eq!(rle.rays().collect::<Vec<_>>(), vec![0, 2, 3, 4]);
+        rle.retain(|_| false);
+        assert!(rle.is_empty() && rle.runs().is_empty());
+    }
+}
