@@ -1,9 +1,120 @@
-//! `curvipeel render` (being written).
+//! `curvipeel render`: one frame with the paper's parallel peeling. Without
+//! arguments it renders the embedded default scene to curvipeel.png and
+//! prints the frame's statistics (Table 1's columns).
+use super::common::{load_scene, InputArgs, ViewArgs};
+use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, ValueFormat};
+use curvipeel::peel::PeelingRenderer;
+use curvipeel::preprocess::PeelingMesh;
 use curvipeel::{Error, Result};
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
-pub struct RenderArgs {}
+pub struct RenderArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+    /// Global sample distance Δs in world units (default: the dataset's preset).
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    sample_distance: Option<f64>,
+    /// Use the transfer function's opacity as is per sample (the paper's literal §3.4).
+    #[arg(long)]
+    no_opacity_correction: bool,
+    /// Early ray termination at this accumulated opacity.
+    #[arg(
+        long,
+        value_name = "A",
+        default_value_t = 0.99,
+        allow_negative_numbers = true
+    )]
+    termination: f64,
+    /// Ignore re-entries (Figure 3(a)).
+    #[arg(long)]
+    no_reentry: bool,
+    /// Depth buffer: 24 (DEPTH_COMPONENT24, the paper's card) or 32f.
+    #[arg(long, value_name = "24|32f", default_value = "24")]
+    depth: String,
+    /// Data-value target: r32f, or u8 (normalised, as a 2004 card's framebuffer).
+    #[arg(long, value_name = "r32f|u8", default_value = "r32f")]
+    values: String,
+    /// Output image.
+    #[arg(long, value_name = "F.png", default_value = "curvipeel.png")]
+    out: PathBuf,
+    /// Also write the statistics as JSON.
+    #[arg(long, value_name = "F.json")]
+    stats: Option<PathBuf>,
+}
 
-pub fn run(_args: RenderArgs) -> Result<()> {
-    Err(Error::Other("not implemented yet".into()))
+fn depth_format(s: &str) -> Result<DepthFormat> {
+    match s {
+        "24" => Ok(DepthFormat::Depth24),
+        "32f" | "32F" => Ok(DepthFormat::Depth32F),
+        other => Err(Error::argument("--depth", "24 or 32f", other)),
+    }
+}
+
+fn value_format(s: &str) -> Result<ValueFormat> {
+    match s {
+        "r32f" | "R32F" => Ok(ValueFormat::R32F),
+        "u8" | "unorm8" => Ok(ValueFormat::Unorm8),
+        other => Err(Error::argument("--values", "r32f or u8", other)),
+    }
+}
+
+pub fn run(args: RenderArgs) -> Result<()> {
+    let depth = depth_format(&args.depth)?;
+    let values = value_format(&args.values)?;
+    let scene = load_scene(&args.input, &args.view)?;
+    let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
+    config.integration.sample_distance = args.sample_distance.unwrap_or(scene.sample_distance);
+    config.integration.opacity_correction = !args.no_opacity_correction;
+    config.integration.termination_opacity = args.termination;
+    config.reentry = !args.no_reentry;
+    config.depth_format = depth;
+    config.value_format = values;
+
+    let mesh = PeelingMesh::with_seams(&scene.grid);
+    let mut renderer = PeelingRenderer::new(&scene.grid, mesh)?;
+    let (image, stats) = renderer.render(&config, &scene.transfer)?;
+    image.save_png(&args.out)?;
+    print_stats(scene.grid.name(), &stats);
+    println!("image            {}", args.out.display());
+    if let Some(path) = &args.stats {
+        let json = serde_json::to_string_pretty(&stats).expect("FrameStats serialises");
+        std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))?;
+        println!("statistics       {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_stats(name: &str, s: &FrameStats) {
+    println!("grid             {name}");
+    println!("image size       {}x{}", s.width, s.height);
+    println!("iterations       {}", s.iterations);
+    println!(
+        "rendered cells   {} ({} distinct)",
+        s.rendered_cells, s.distinct_cells
+    );
+    println!(
+        "rays             {} ({} with re-entry)",
+        s.rays, s.rays_with_reentry
+    );
+    if s.stuck_rays > 0 {
+        println!(
+            "stuck rays       {} (the loop gave up on them)",
+            s.stuck_rays
+        );
+    }
+    println!(
+        "time             {:.3} s (GL {:.3} s = {:.1} %, CPU {:.3} s = {:.1} %)",
+        s.total_s, s.gl_s, s.gl_percent, s.cpu_s, s.cpu_percent
+    );
+    println!("sample distance  {}", s.sample_distance);
+    println!(
+        "memory           {:.2} MB (peak RSS {:.1} MB)",
+        s.memory_mb, s.peak_rss_mb
+    );
+    for skip in &s.skipped {
+        println!("skipped          {skip}");
+    }
 }

@@ -4,6 +4,7 @@
 //! reference.
 
 pub mod camera;
+pub mod presets;
 pub mod transfer;
 
 pub use camera::{Camera, CameraSpec};
