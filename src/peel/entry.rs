@@ -17,14 +17,16 @@
 //! peeling loop's front-face culling begins.
 //!
 //! Footnote 2, viewpoints inside the grid: the hull alone cannot say where
-//! rays start, so all cells are rendered. Back-face culled (LESS) they give
-//! the nearest entry face of any cell, front-face culled (LESS) the nearest
-//! exit face. A ray whose origin on the near plane lies inside the cell of
-//! that nearest exit face starts *there*, at distance 0 with the data value
-//! interpolated trilinearly at its origin (the point is found by inverting
-//! the cell's trilinear map with Newton's method); any other ray enters at
-//! the nearest entry face as usual. The GREATER hull pass still supplies
-//! the re-entry.
+//! rays start, so all cells are rendered, front-face culled with GL_LESS:
+//! the nearest exit face of any cell. A ray whose origin on the near plane
+//! lies inside the cell of that exit face starts *there*, at distance 0,
+//! with the data value interpolated trilinearly at its origin (the point is
+//! found by inverting the cell's trilinear map with Newton's method); the
+//! nearest hull entry face ahead of it, if any, is its re-entry. Every
+//! other ray starts outside the grid and enters at the hull as usual. With
+//! the eye outside the grid's bounds no near-plane point lies in a cell
+//! (the near plane is in front of the bounds), so leaving the all-cells
+//! pass out then is exact.
 
 use super::passes::{GridPasses, PassState, TriangleStream};
 use super::rays::{RayState, Rays, Reentry};
@@ -48,7 +50,7 @@ pub struct EntrySummary {
 /// The triangle lists the entry passes draw.
 pub struct EntryLists<'a> {
     pub hull: &'a TriangleStream,
-    /// All cells' triangles, only built for viewpoints inside the grid.
+    /// All cells' triangles, only for viewpoints inside the grid's bounds.
     pub all_cells: Option<&'a TriangleStream>,
 }
 
@@ -63,30 +65,27 @@ pub fn find_entries(
     rays: &mut Rays,
 ) -> Result<EntrySummary> {
     let mut summary = EntrySummary::default();
+    // Rows 01–02: back-face culling; the render list is the hull.
+    timed(&mut work.gl_time, || passes.upload(lists.hull))?;
+    // Rows 03–05: IDs and depth of the nearest entry face (GL_LESS).
+    timed(&mut work.gl_time, || {
+        passes.id_pass(&work.view.view_projection, PassState::ENTRY)
+    })?;
+    // Row 06: data values on those faces.
+    if work.view.need_values {
+        timed(&mut work.gl_time, || {
+            passes.value_pass(&work.view.view_projection, PassState::ENTRY)
+        })?;
+    }
     match lists.all_cells {
-        None => {
-            // Rows 01–02: back-face culling; the render list is the hull.
-            timed(&mut work.gl_time, || passes.upload(lists.hull))?;
-            // Rows 03–05: IDs and depth of the nearest entry face (GL_LESS).
-            timed(&mut work.gl_time, || {
-                passes.id_pass(&work.view.view_projection, PassState::ENTRY)
-            })?;
-            // Row 06: data values on those faces.
-            if work.view.need_values {
-                timed(&mut work.gl_time, || {
-                    passes.value_pass(&work.view.view_projection, PassState::ENTRY)
-                })?;
-            }
-            // Row 07: every pixel that saw a triangle holds on to its cell.
-            timed(&mut work.cpu_time, || {
-                for (pixel, &id) in passes.ids.iter().enumerate() {
-                    if id != NO_TRIANGLE {
-                        let ray = entering_ray(passes, &work.view, pixel, id);
-                        rays.push(ray);
-                    }
+        // Row 07: every pixel that saw a triangle holds on to its cell.
+        None => timed(&mut work.cpu_time, || {
+            for (pixel, &id) in passes.ids.iter().enumerate() {
+                if id != NO_TRIANGLE {
+                    rays.push(entering_ray(passes, &work.view, pixel, id));
                 }
-            });
-        }
+            }
+        }),
         Some(all_cells) => {
             summary.inside_rays = inside_entries(passes, grid, mesh, all_cells, work, rays)?;
             timed(&mut work.gl_time, || passes.upload(lists.hull))?;
@@ -95,8 +94,9 @@ pub fn find_entries(
     summary.rays = rays.len();
 
     // Rows 08–09: the same passes with the depth test flipped to GL_GREATER
-    // give the farthest entry face: a re-entry where its ID differs.
-    if work.view.need_reentry && !rays.is_empty() {
+    // give the farthest entry face: a re-entry where its ID differs. (Rays
+    // starting inside a cell already hold the nearest hull entry ahead.)
+    if work.view.need_reentry && summary.rays > summary.inside_rays {
         timed(&mut work.gl_time, || {
             passes.id_pass(&work.view.view_projection, PassState::REENTRY)
         })?;
@@ -109,22 +109,16 @@ pub fn find_entries(
             for ray in rays.rays.iter_mut() {
                 let p = ray.pixel as usize;
                 let id = passes.ids[p];
-                if id != NO_TRIANGLE && id != ray.entered_through {
-                    let (x, y) = work.view.grid_xy(p);
-                    let distance = work
-                        .view
-                        .camera
-                        .depth_to_distance(x, y, passes.depth[p] as f64);
-                    ray.reentry = Some(Reentry {
-                        triangle: id,
-                        distance,
-                        value: work.view.value_at(passes, p),
-                    });
-                    summary.rays_with_reentry += 1;
+                if ray.entered_through != NO_TRIANGLE
+                    && id != NO_TRIANGLE
+                    && id != ray.entered_through
+                {
+                    ray.reentry = Some(reentry_at(passes, &work.view, p, id));
                 }
             }
         });
     }
+    summary.rays_with_reentry = rays.rays.iter().filter(|r| r.reentry.is_some()).count();
     Ok(summary)
 }
 
@@ -144,8 +138,20 @@ fn entering_ray(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32
     ray
 }
 
-/// Footnote 2: entries for a viewpoint inside the grid's bounds, from all
-/// cells. Returns the number of rays that start inside a cell.
+fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) -> Reentry {
+    let (x, y) = view.grid_xy(pixel);
+    Reentry {
+        triangle: id,
+        distance: view
+            .camera
+            .depth_to_distance(x, y, passes.depth[pixel] as f64),
+        value: view.value_at(passes, pixel),
+    }
+}
+
+/// Footnote 2: with the hull pass's results in `passes`, finds the rays
+/// that start inside a cell (all cells, front-face culled, GL_LESS) and
+/// creates every ray. Returns the number that start inside.
 fn inside_entries(
     passes: &mut GridPasses,
     grid: &CurvilinearGrid,
@@ -154,60 +160,94 @@ fn inside_entries(
     work: &mut FrameWork<'_>,
     rays: &mut Rays,
 ) -> Result<usize> {
-    timed(&mut work.gl_time, || passes.upload(all_cells))?;
-    // Nearest entry face of any cell (back-face culling, GL_LESS).
-    timed(&mut work.gl_time, || {
-        passes.id_pass(&work.view.view_projection, PassState::ENTRY)
-    })?;
-    if work.view.need_values {
-        timed(&mut work.gl_time, || {
-            passes.value_pass(&work.view.view_projection, PassState::ENTRY)
-        })?;
-    }
-    let front_ids = passes.ids.clone();
-    let front_depth = passes.depth.clone();
-    let front_values = passes.values.clone();
-    // Nearest exit face of any cell (front-face culling, GL_LESS).
-    timed(&mut work.gl_time, || {
+    // Keep the hull entries: the next pass overwrites the readbacks.
+    let hull_ids = passes.ids.clone();
+    let hull_depth = passes.depth.clone();
+    let hull_values = passes.values.clone();
+    timed(&mut work.gl_time, || -> Result<()> {
+        passes.upload(all_cells)?;
         passes.id_pass(&work.view.view_projection, PassState::EXIT)
     })?;
+    let view = &work.view;
     let mut inside = 0;
     timed(&mut work.cpu_time, || {
         for pixel in 0..passes.ids.len() {
+            let (x, y) = view.grid_xy(pixel);
+            let hull_id = hull_ids[pixel];
+            let hull_hit = (hull_id != NO_TRIANGLE).then(|| Reentry {
+                triangle: hull_id,
+                distance: view
+                    .camera
+                    .depth_to_distance(x, y, hull_depth[pixel] as f64),
+                value: if view.need_values {
+                    hull_values[pixel]
+                } else {
+                    0.0
+                },
+            });
             let exit = passes.ids[pixel];
             if exit != NO_TRIANGLE {
-                let cell = exit / TRIANGLES_PER_CELL;
-                let (x, y) = work.view.grid_xy(pixel);
-                let (origin, _) = work.view.camera.pixel_ray(x, y);
-                let world = origin + work.view.camera.origin;
-                if let Some(value) = value_inside_cell(grid, mesh, cell, world) {
+                let (origin, _) = view.camera.pixel_ray(x, y);
+                let world = origin + view.camera.origin;
+                if let Some((cell, value)) =
+                    locate_near(grid, mesh, exit / TRIANGLES_PER_CELL, world)
+                {
                     let mut ray = RayState::entering(pixel as u32, cell, 0.0, value as f32);
                     ray.entered_through = NO_TRIANGLE;
+                    // The nearest hull entry ahead is where it comes back.
+                    ray.reentry = hull_hit.filter(|h| h.distance > 0.0);
                     rays.push(ray);
                     inside += 1;
                     continue;
                 }
             }
-            let id = front_ids[pixel];
-            if id != NO_TRIANGLE {
-                let (x, y) = work.view.grid_xy(pixel);
-                let distance = work
-                    .view
-                    .camera
-                    .depth_to_distance(x, y, front_depth[pixel] as f64);
-                let value = if work.view.need_values {
-                    front_values[pixel]
-                } else {
-                    0.0
-                };
-                let mut ray =
-                    RayState::entering(pixel as u32, id / TRIANGLES_PER_CELL, distance, value);
-                ray.entered_through = id;
+            if let Some(h) = hull_hit {
+                let mut ray = RayState::entering(
+                    pixel as u32,
+                    h.triangle / TRIANGLES_PER_CELL,
+                    h.distance,
+                    h.value,
+                );
+                ray.entered_through = h.triangle;
                 rays.push(ray);
             }
         }
     });
     Ok(inside)
+}
+
+/// The cell holding `p` among `cell` and its 26 index neighbours, with the
+/// scalar there. The nearest exit face seen at a pixel normally belongs to
+/// the cell holding the ray's origin; within the rasteriser's snapping
+/// distance of an edge or corner it may belong to a neighbour sharing it.
+fn locate_near(
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    cell: u32,
+    p: DVec3,
+) -> Option<(u32, f64)> {
+    if let Some(v) = value_inside_cell(grid, mesh, cell, p) {
+        return Some((cell, v));
+    }
+    let lattice = mesh.lattice;
+    let c = lattice.cell_coords(cell);
+    for dk in -1i64..=1 {
+        for dj in -1i64..=1 {
+            for di in -1i64..=1 {
+                let n = [c[0] as i64 + di, c[1] as i64 + dj, c[2] as i64 + dk];
+                if (di, dj, dk) == (0, 0, 0)
+                    || (0..3).any(|a| n[a] < 0 || n[a] >= lattice.cells[a] as i64)
+                {
+                    continue;
+                }
+                let id = lattice.cell_id(n[0] as usize, n[1] as usize, n[2] as usize);
+                if let Some(v) = value_inside_cell(grid, mesh, id, p) {
+                    return Some((id, v));
+                }
+            }
+        }
+    }
+    None
 }
 
 /// The scalar at world point `p` if `p` lies in `cell`: inverts the cell's

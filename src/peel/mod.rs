@@ -346,7 +346,8 @@ impl PeelingRenderer {
         let all_cells_entry = inside || !s.hull_entry_when_outside;
         if !all_cells_entry {
             skipped.push(
-                "entry through all cells (footnote 2): the eye is outside the grid's bounds, the hull suffices"
+                "all-cells exit pass for rays starting inside a cell (footnote 2): the eye is outside \
+                 the grid's bounds, the hull suffices"
                     .to_string(),
             );
         }
