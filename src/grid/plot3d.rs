@@ -1,1 +1,483 @@
-//! (being written)
+//! PLOT3D binary grids (XYZ) and solutions (Q): the format of Blunt Fin and
+//! LOX Post, the curvilinear datasets of the paper's Table 2.
+//!
+//! A PLOT3D XYZ file holds, per block, the node dims (ni, nj, nk), then the
+//! whole X array, the whole Y array, the whole Z array (Fortran order, i
+//! fastest) and optionally an int32 iblank array. A Q file holds the same dims,
+//! four header reals (free-stream Mach number, angle of attack, Reynolds
+//! number, time) and five whole arrays: ρ, ρu, ρv, ρw, e (stagnation energy
+//! per unit volume). Files differ in five ways that the file does not state:
+//! byte order, real precision, Fortran record markers, a leading block-count
+//! word (multi-block files) and the iblank array. [`layout`] detects all five
+//! from the file's first words and its size the way VTK's
+//! `vtkMultiBlockPLOT3DReader` auto-detects them; [`Plot3dOverrides`] pins any
+//! of them.
+//!
+//! Reading is one `std::fs::read` and one pass of `chunks_exact` decoding per
+//! array; nothing is read twice.
+
+pub mod layout;
+pub mod write;
+
+use super::{q_functions, CurvilinearGrid, GridKind};
+use crate::error::{Error, Result};
+use glam::DVec3;
+use layout::{Detection, FileKind};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// Byte order of every int and real in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Endian {
+    Big,
+    Little,
+}
+
+impl Endian {
+    pub fn other(self) -> Endian {
+        match self {
+            Endian::Big => Endian::Little,
+            Endian::Little => Endian::Big,
+        }
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Endian::Big => "big-endian",
+            Endian::Little => "little-endian",
+        }
+    }
+}
+
+impl FromStr for Endian {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "big" | "be" | "big-endian" => Ok(Endian::Big),
+            "little" | "le" | "little-endian" => Ok(Endian::Little),
+            _ => Err(format!("expected big or little, found {s:?}")),
+        }
+    }
+}
+
+/// Size of every real in the file (coordinates, Q header and Q arrays).
+/// Ints (dims, block count, iblank, record markers) are 4 bytes in both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+impl Precision {
+    pub fn bytes(self) -> usize {
+        match self {
+            Precision::F32 => 4,
+            Precision::F64 => 8,
+        }
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Precision::F32 => "float32",
+            Precision::F64 => "float64",
+        }
+    }
+}
+
+impl FromStr for Precision {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "f32" | "float32" | "single" => Ok(Precision::F32),
+            "f64" | "float64" | "double" => Ok(Precision::F64),
+            _ => Err(format!("expected f32 or f64, found {s:?}")),
+        }
+    }
+}
+
+/// The five properties of a PLOT3D binary file that the file does not state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Plot3dLayout {
+    pub endian: Endian,
+    pub precision: Precision,
+    /// Fortran unformatted records: a 4-byte length before and after each record.
+    pub record_markers: bool,
+    /// The file starts with a block-count word (even when it holds one block).
+    pub multi_block: bool,
+    /// An int32 iblank array follows Z in every XYZ block (XYZ files only).
+    pub iblank: bool,
+}
+
+impl fmt::Display for Plot3dLayout {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} {}, {}, {}, {}",
+            self.endian.as_str(),
+            self.precision.as_str(),
+            if self.multi_block {
+                "block-count word"
+            } else {
+                "single block"
+            },
+            if self.record_markers {
+                "Fortran record markers"
+            } else {
+                "no record markers"
+            },
+            if self.iblank { "iblank" } else { "no iblank" },
+        )
+    }
+}
+
+/// Pins some layout properties; `None` (the default) means "detect".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Plot3dOverrides {
+    pub endian: Option<Endian>,
+    pub precision: Option<Precision>,
+    pub record_markers: Option<bool>,
+    pub multi_block: Option<bool>,
+    /// Applies to XYZ files only; Q files never carry iblank.
+    pub iblank: Option<bool>,
+}
+
+/// One block of a PLOT3D XYZ file.
+#[derive(Clone, Debug)]
+pub struct Plot3dGrid {
+    pub path: PathBuf,
+    pub layout: Plot3dLayout,
+    /// Which block of the file this is, and how many the file holds.
+    pub block: usize,
+    pub block_count: usize,
+    /// Node dims (ni, nj, nk).
+    pub dims: [usize; 3],
+    /// Node positions, i fastest.
+    pub positions: Vec<DVec3>,
+    pub iblank: Option<Vec<i32>>,
+    /// Zero bytes after the last block (tolerated up to [`layout::MAX_TRAILING_PADDING`]).
+    pub trailing_padding: usize,
+}
+
+/// One block of a PLOT3D Q file: the conserved variables per node.
+#[derive(Clone, Debug)]
+pub struct Plot3dSolution {
+    pub path: PathBuf,
+    pub layout: Plot3dLayout,
+    pub block: usize,
+    pub block_count: usize,
+    pub dims: [usize; 3],
+    /// Free-stream Mach number, angle of attack, Reynolds number, time.
+    pub fsmach: f64,
+    pub alpha: f64,
+    pub re: f64,
+    pub time: f64,
+    pub rho: Vec<f64>,
+    pub rho_u: Vec<f64>,
+    pub rho_v: Vec<f64>,
+    pub rho_w: Vec<f64>,
+    /// Stagnation energy per unit volume.
+    pub e: Vec<f64>,
+    pub trailing_padding: usize,
+}
+
+impl Plot3dSolution {
+    pub fn node_count(&self) -> usize {
+        self.rho.len()
+    }
+    /// (i, j, k) of a linear node index, for error messages.
+    pub fn node_ijk(&self, n: usize) -> [usize; 3] {
+        ijk(self.dims, n)
+    }
+}
+
+pub(crate) fn ijk(dims: [usize; 3], n: usize) -> [usize; 3] {
+    [
+        n % dims[0],
+        (n / dims[0]) % dims[1],
+        n / (dims[0] * dims[1]),
+    ]
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+/// Reads block 0 of an XYZ file (multi-block files: see [`read_xyz_blocks`]).
+pub fn read_xyz(path: &Path, ov: &Plot3dOverrides) -> Result<Plot3dGrid> {
+    let bytes = read_file(path)?;
+    let det = layout::detect(path, &bytes, FileKind::Xyz, ov)?;
+    decode_xyz_block(path, &bytes, &det, 0)
+}
+
+/// Reads every block of an XYZ file.
+pub fn read_xyz_blocks(path: &Path, ov: &Plot3dOverrides) -> Result<Vec<Plot3dGrid>> {
+    let bytes = read_file(path)?;
+    let det = layout::detect(path, &bytes, FileKind::Xyz, ov)?;
+    (0..det.block_dims.len())
+        .map(|b| decode_xyz_block(path, &bytes, &det, b))
+        .collect()
+}
+
+/// Reads block 0 of a Q file (multi-block files: see [`read_q_blocks`]).
+pub fn read_q(path: &Path, ov: &Plot3dOverrides) -> Result<Plot3dSolution> {
+    let bytes = read_file(path)?;
+    let det = layout::detect(path, &bytes, FileKind::Q, ov)?;
+    decode_q_block(path, &bytes, &det, 0)
+}
+
+/// Reads every block of a Q file.
+pub fn read_q_blocks(path: &Path, ov: &Plot3dOverrides) -> Result<Vec<Plot3dSolution>> {
+    let bytes = read_file(path)?;
+    let det = layout::detect(path, &bytes, FileKind::Q, ov)?;
+    (0..det.block_dims.len())
+        .map(|b| decode_q_block(path, &bytes, &det, b))
+        .collect()
+}
+
+/// Only the layout and block dims, without decoding the arrays.
+pub fn detect_layout(
+    path: &Path,
+    kind: FileKind,
+    ov: &Plot3dOverrides,
+) -> Result<(Plot3dLayout, Vec<[usize; 3]>)> {
+    let bytes = read_file(path)?;
+    let det = layout::detect(path, &bytes, kind, ov)?;
+    Ok((det.layout, det.block_dims))
+}
+
+/// Reads a grid and, when given, its solution, and picks one scalar per node:
+/// the VTK function `function` of [`q_functions`] (default 100, density).
+/// Without a Q file the scalar is 0 everywhere, named so, and only function 0
+/// (or none) is accepted. The grid is named after the XYZ file.
+pub fn read_grid(
+    xyz: &Path,
+    q: Option<&Path>,
+    function: Option<u32>,
+    ov: &Plot3dOverrides,
+) -> Result<CurvilinearGrid> {
+    read_grid_named(&xyz.display().to_string(), xyz, q, function, ov)
+}
+
+/// Function number meaning "no scalar": allowed without a Q file.
+pub const NO_FUNCTION: u32 = 0;
+
+/// [`read_grid`] with a chosen grid name (e.g. "Blunt Fin").
+pub fn read_grid_named(
+    name: &str,
+    xyz: &Path,
+    q: Option<&Path>,
+    function: Option<u32>,
+    ov: &Plot3dOverrides,
+) -> Result<CurvilinearGrid> {
+    let grid = read_xyz(xyz, ov)?;
+    let (scalars, scalar_name): (Vec<f32>, String) = match q {
+        Some(q_path) => {
+            let solution = read_q(q_path, ov)?;
+            if solution.dims != grid.dims {
+                return Err(Error::format(
+                    q_path,
+                    format!(
+                        "Q dims equal to the XYZ dims {} of {}",
+                        dims_str(grid.dims),
+                        xyz.display()
+                    ),
+                    format!("Q dims {}", dims_str(solution.dims)),
+                ));
+            }
+            let f = function.unwrap_or(q_functions::DENSITY);
+            let (values, fname) = q_functions::evaluate(f, &solution)?;
+            (values, format!("{fname} (PLOT3D function {f})"))
+        }
+        None => match function {
+            None | Some(NO_FUNCTION) => (
+                vec![0.0; grid.positions.len()],
+                "none (no Q file: scalar 0 everywhere)".to_string(),
+            ),
+            Some(f) => return Err(Error::argument(
+                "--function",
+                format!(
+                    "a Q file to compute function {f} from (or function {NO_FUNCTION}: no scalar)"
+                ),
+                format!("no Q file for {}", xyz.display()),
+            )),
+        },
+    };
+    CurvilinearGrid::new(
+        name,
+        GridKind::Curvilinear,
+        grid.dims,
+        grid.positions,
+        scalars,
+        scalar_name,
+        grid.iblank,
+    )
+}
+
+pub(crate) fn dims_str(d: [usize; 3]) -> String {
+    format!("{}×{}×{}", d[0], d[1], d[2])
+}
+
+// --- decoding -------------------------------------------------------------
+
+/// Decodes `bytes` (a whole number of reals) into f64, appending to `out`.
+fn decode_reals(bytes: &[u8], precision: Precision, endian: Endian, out: &mut Vec<f64>) {
+    out.reserve(bytes.len() / precision.bytes());
+    match (precision, endian) {
+        (Precision::F32, Endian::Big) => out.extend(
+            bytes
+                .chunks_exact(4)
+                .map(|c| f32::from_be_bytes([c[0], c[1], c[2], c[3]]) as f64),
+        ),
+        (Precision::F32, Endian::Little) => out.extend(
+            bytes
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64),
+        ),
+        (Precision::F64, Endian::Big) => out.extend(
+            bytes
+                .chunks_exact(8)
+                .map(|c| f64::from_be_bytes(c.try_into().expect("8-byte chunk"))),
+        ),
+        (Precision::F64, Endian::Little) => out.extend(
+            bytes
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8-byte chunk"))),
+        ),
+    }
+}
+
+fn reals(bytes: &[u8], precision: Precision, endian: Endian) -> Vec<f64> {
+    let mut v = Vec::new();
+    decode_reals(bytes, precision, endian, &mut v);
+    v
+}
+
+fn ints(bytes: &[u8], endian: Endian) -> Vec<i32> {
+    let conv = match endian {
+        Endian::Big => i32::from_be_bytes,
+        Endian::Little => i32::from_le_bytes,
+    };
+    bytes
+        .chunks_exact(4)
+        .map(|c| conv([c[0], c[1], c[2], c[3]]))
+        .collect()
+}
+
+/// The first non-finite value of an array, as an error naming file, block,
+/// node and array.
+fn check_finite(
+    path: &Path,
+    what: &str,
+    block: usize,
+    dims: [usize; 3],
+    values: &[f64],
+) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(n) => {
+            let [i, j, k] = ijk(dims, n);
+            Err(Error::format(
+                path,
+                format!("finite {what} values"),
+                format!(
+                    "{} at node (i, j, k) = ({i}, {j}, {k}) of block {block}",
+                    values[n]
+                ),
+            ))
+        }
+    }
+}
+
+fn decode_xyz_block(
+    path: &Path,
+    bytes: &[u8],
+    det: &Detection,
+    block: usize,
+) -> Result<Plot3dGrid> {
+    let lay = det.layout;
+    let dims = det.block_dims[block];
+    let n = dims[0] * dims[1] * dims[2];
+    let p = lay.precision.bytes();
+    let data = det.data_record(bytes, block, 0);
+    let (xs, rest) = data.split_at(n * p);
+    let (ys, rest) = rest.split_at(n * p);
+    let (zs, rest) = rest.split_at(n * p);
+    let x = reals(xs, lay.precision, lay.endian);
+    let y = reals(ys, lay.precision, lay.endian);
+    let z = reals(zs, lay.precision, lay.endian);
+    for (name, v) in [
+        ("x coordinate", &x),
+        ("y coordinate", &y),
+        ("z coordinate", &z),
+    ] {
+        check_finite(path, name, block, dims, v)?;
+    }
+    let positions = x
+        .iter()
+        .zip(&y)
+        .zip(&z)
+        .map(|((&x, &y), &z)| DVec3::new(x, y, z))
+        .collect();
+    let iblank = lay.iblank.then(|| ints(&rest[..n * 4], lay.endian));
+    Ok(Plot3dGrid {
+        path: path.to_path_buf(),
+        layout: lay,
+        block,
+        block_count: det.block_dims.len(),
+        dims,
+        positions,
+        iblank,
+        trailing_padding: det.padding,
+    })
+}
+
+fn decode_q_block(
+    path: &Path,
+    bytes: &[u8],
+    det: &Detection,
+    block: usize,
+) -> Result<Plot3dSolution> {
+    let lay = det.layout;
+    let dims = det.block_dims[block];
+    let n = dims[0] * dims[1] * dims[2];
+    let p = lay.precision.bytes();
+    let header = reals(det.data_record(bytes, block, 0), lay.precision, lay.endian);
+    check_finite(
+        path,
+        "Q header (fsmach, alpha, re, time)",
+        block,
+        [4, 1, 1],
+        &header,
+    )?;
+    let data = det.data_record(bytes, block, 1);
+    let mut arrays = data
+        .chunks_exact(n * p)
+        .map(|a| reals(a, lay.precision, lay.endian));
+    let mut next = || arrays.next().expect("five Q arrays, checked by the layout");
+    let (rho, rho_u, rho_v, rho_w, e) = (next(), next(), next(), next(), next());
+    for (name, v) in [
+        ("Q1 (density)", &rho),
+        ("Q2 (x momentum)", &rho_u),
+        ("Q3 (y momentum)", &rho_v),
+        ("Q4 (z momentum)", &rho_w),
+        ("Q5 (stagnation energy)", &e),
+    ] {
+        check_finite(path, name, block, dims, v)?;
+    }
+    Ok(Plot3dSolution {
+        path: path.to_path_buf(),
+        layout: lay,
+        block,
+        block_count: det.block_dims.len(),
+        dims,
+        fsmach: header[0],
+        alpha: header[1],
+        re: header[2],
+        time: header[3],
+        rho,
+        rho_u,
+        rho_v,
+        rho_w,
+        e,
+        trailing_padding: det.padding,
+    })
+}
