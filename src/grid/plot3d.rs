@@ -292,14 +292,21 @@ pub fn read_grid_named(
                 vec![0.0; grid.positions.len()],
                 "none (no Q file: scalar 0 everywhere)".to_string(),
             ),
-            Some(f) => return Err(Error::argument(
-                "--function",
-                format!(
+            Some(f) => {
+                return Err(Error::argument(
+                    "--function",
+                    format!(
                     "a Q file to compute function {f} from (or function {NO_FUNCTION}: no scalar)"
                 ),
-                format!("no Q file for {}", xyz.display()),
-            )),
+                    format!("no Q file for {}", xyz.display()),
+                ))
+            }
         },
+    };
+    // A multi-block file renders its first block only: say so in the name.
+    let name = match grid.block_count {
+        1 => name.to_string(),
+        n => format!("{name} (block 0 of {n})"),
     };
     CurvilinearGrid::new(
         name,

@@ -352,9 +352,9 @@ pub fn detect(
     best.ok_or_else(|| explain(path, bytes, kind, ov, &endians, &precisions, &iblanks))
 }
 
-/// The error for a file that fits no layout, told for the candidate VTK would
-/// have picked (its guessed byte order and markers, and the block-count
-/// choice whose header parses).
+/// The error for a file that fits no layout, told for the most plausible
+/// candidate: the byte order with the smallest leading words, VTK's guess of
+/// the markers, and the block-count choice whose header parses.
 fn explain(
     path: &Path,
     bytes: &[u8],
@@ -364,7 +364,22 @@ fn explain(
     precisions: &[Precision],
     iblanks: &[bool],
 ) -> Error {
-    let endian = endians[0];
+    // VTK's byte-order rule fails on a first word of 0 (a broken dim); for
+    // the message, the order that makes the first three words smallest (a
+    // negative word counting as huge) is the more telling one; ties keep
+    // VTK's guess.
+    let magnitude = |e: Endian| {
+        (0..3)
+            .map(|w| match word(bytes, 4 * w, e) {
+                Some(v) if v >= 0 => v as u64,
+                _ => u64::MAX,
+            })
+            .max()
+    };
+    let endian = *endians
+        .iter()
+        .min_by_key(|&&e| magnitude(e))
+        .expect("at least one byte order");
     let markers = ov
         .record_markers
         .unwrap_or_else(|| guess_markers(bytes, endian));
@@ -560,8 +575,8 @@ mod tests {
     fn vtk_byte_count_rule() {
         // A Fortran record of 12 bytes: 12, three ints, 12.
         let mut b = Vec::new();
-        for w in [12, 2, 3, 4, 12] {
-            b.extend_from_slice(&(w as i32).to_le_bytes());
+        for w in [12i32, 2, 3, 4, 12] {
+            b.extend_from_slice(&w.to_le_bytes());
         }
         assert!(guess_markers(&b, Endian::Little));
         assert!(!guess_markers(&b[4..], Endian::Little));
