@@ -10,6 +10,7 @@ pub mod datasets;
 pub mod plot3d;
 pub mod q_functions;
 pub mod raw;
+pub mod stiff;
 pub mod synthetic;
 
 use crate::error::{Error, Result};

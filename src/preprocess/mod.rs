@@ -27,7 +27,9 @@
 //! Jacobian, e.g. a grid with one axis mirrored) have every winding flipped;
 //! this is detected per cell, never assumed.
 
+pub mod convexity;
 pub mod seams;
+pub mod tetra;
 
 use crate::grid::CurvilinearGrid;
 use glam::{DVec3, Vec3};
@@ -275,7 +277,7 @@ impl PeelingMesh {
         let (cell, rel) = split_triangle_id(triangle);
         match self.lattice.lut_neighbor(cell, rel) {
             Some(n) => Some(n),
-            None => self.seams.partner(triangle).map(|t| t / TRIANGLES_PER_CELL),
+            None => self.seams.partner_cell(triangle),
         }
     }
 
@@ -290,7 +292,9 @@ impl PeelingMesh {
 
     /// A triangle is on the outer hull when no cell lies behind it.
     pub fn is_hull_triangle(&self, triangle: u32) -> bool {
-        self.neighbor_triangle(triangle).is_none()
+        // neighbor_cell, not neighbor_triangle: a seam face whose two sides
+        // use different diagonals has a cell but no triangle behind it.
+        self.neighbor_cell(triangle).is_none()
     }
 
     /// Every hull triangle: what the entry passes render (§3.2, rows 1–2).
