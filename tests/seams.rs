@@ -296,6 +296,9 @@ fn lox_post_seam_is_plane_j75_on_j0() {
         js.sort();
         assert_eq!(js, [0, 74]);
     }
+    // Both sides of the seam leave the hull: 2 · 13,838 − 2 · 2738 = 22,200.
+    assert_eq!(r.boundary_faces, 2 * (37 * 75 + 75 * 37 + 37 * 37));
+    assert_eq!(m.hull_triangles().len(), 2 * r.boundary_faces - 2 * 2738);
     // The iblank marks j = 0, 74 and 75 with −1 (PROVENANCE.md): planes 0
     // and 75 are the seam's two sides.
     let ib = g.iblank().expect("postxyz.bin has an iblank");

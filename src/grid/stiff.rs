@@ -214,8 +214,9 @@ pub struct CyclicOverlap {
 /// The sticks are three straight slab cells (width 0.2, thickness 0.2) on the
 /// lines through the corners R → P, P → Q, Q → R of an equilateral triangle
 /// (circumradius 1, in the xy plane), each extended by 0.5 past both corners
-/// and rising by 1 between its two corners, so that each passes 0.6 above the
-/// next at one corner and 0.6 below the previous at the other. One block
+/// and rising by 1 between its two corners, so that at each corner one stick
+/// is at the top of its rise and the other at the bottom of its own: 0.8 of
+/// clear space between them (centrelines 1 apart, slabs 0.2 thick). One block
 /// joins them: between two sticks a strip of `LOOP_CELLS` cells turns 240°
 /// clockwise outside the triangle (a teardrop loop of radius 0.29 whose
 /// centreline stays 0.58 from the corner), descending from the end of one
@@ -384,7 +385,7 @@ pub fn serpentine(layers: usize) -> Serpentine {
 /// (a ridge fold). Figure 8's case, with the answer known in advance.
 pub fn dented(cx: usize, cy: usize, dent: f64) -> CurvilinearGrid {
     assert!(
-        cx % 2 == 0 && cy % 2 == 0,
+        cx.is_multiple_of(2) && cy.is_multiple_of(2),
         "dented: even cell counts keep every dented node interior"
     );
     from_fn(

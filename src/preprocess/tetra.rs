@@ -160,7 +160,7 @@ pub fn split_apex12(
         centroid
     } else {
         let (x, radius) = chebyshev_centre(&planes);
-        if !(radius > 1e-9 * scale) || !sees_all(x) {
+        if radius <= 1e-9 * scale || !sees_all(x) {
             return Err(SplitError::NotStarShaped { cell, radius });
         }
         x

@@ -62,35 +62,48 @@ pub fn read_plot3d_xyz(rel: &str) -> CurvilinearGrid {
     .expect("dataset is a valid grid")
 }
 
-/// Ray–triangle intersection in f64 (Möller–Trumbore): the ray parameter
-/// when the ray meets the triangle's interior, barycentrics strictly inside
-/// by `margin` (rays in these tests are placed well away from every edge, so
-/// a hit on an edge means the test's set-up is wrong, and it fails).
-pub fn ray_triangle(origin: DVec3, dir: DVec3, t: [DVec3; 3], margin: f64) -> Option<f64> {
+/// Where a ray meets a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Crossing {
+    /// Through the interior, at this ray parameter.
+    Hit(f64),
+    Miss,
+    /// Within the barycentric margin of an edge or vertex: undecided.
+    NearEdge,
+}
+
+/// Ray–triangle intersection in f64 (Möller–Trumbore), classified with a
+/// barycentric `margin` around the edges.
+pub fn ray_crossing(origin: DVec3, dir: DVec3, t: [DVec3; 3], margin: f64) -> Crossing {
     let e1 = t[1] - t[0];
     let e2 = t[2] - t[0];
     let p = dir.cross(e2);
     let det = e1.dot(p);
     if det.abs() < 1e-300 {
-        return None;
+        return Crossing::Miss;
     }
     let s = origin - t[0];
     let u = s.dot(p) / det;
     let q = s.cross(e1);
     let v = dir.dot(q) / det;
     let w = 1.0 - u - v;
-    let inside = |x: f64| x > margin;
-    let near_edge = |x: f64| x.abs() <= margin;
-    if near_edge(u) || near_edge(v) || near_edge(w) {
-        if u > -margin && v > -margin && w > -margin {
-            panic!(
-                "ray passes within {margin} (barycentric) of a triangle edge: move the test ray"
-            );
-        }
-    }
-    if inside(u) && inside(v) && inside(w) {
-        Some(e2.dot(q) / det)
+    if u > margin && v > margin && w > margin {
+        Crossing::Hit(e2.dot(q) / det)
+    } else if u > -margin && v > -margin && w > -margin {
+        Crossing::NearEdge
     } else {
-        None
+        Crossing::Miss
+    }
+}
+
+/// Like `ray_crossing`, for rays the test placed away from every edge: a
+/// ray within the margin of an edge means the set-up is wrong, and it panics.
+pub fn ray_triangle(origin: DVec3, dir: DVec3, t: [DVec3; 3], margin: f64) -> Option<f64> {
+    match ray_crossing(origin, dir, t, margin) {
+        Crossing::Hit(s) => Some(s),
+        Crossing::Miss => None,
+        Crossing::NearEdge => {
+            panic!("ray passes within {margin} (barycentric) of a triangle edge: move the test ray")
+        }
     }
 }
