@@ -193,6 +193,11 @@ impl SeamTable {
                 .collect();
             match matches.as_slice() {
                 [] => {}
+                // The one match is already paired: three faces coincide.
+                [(b, _)] if done[*b] => {
+                    report.ambiguous_faces += 1;
+                    done[a] = true;
+                }
                 [(b, map)] => {
                     let b = *b;
                     done[a] = true;
