@@ -198,6 +198,18 @@ fn overlapping_copies_are_not_seams() {
     let r = t.report();
     assert_eq!(r.same_side_pairs, 2 * (2 * 3 + 3 * 2 + 2 * 2));
     assert!(t.is_empty());
+    // Three copies: every boundary face coincides with two others. Each of
+    // the 3 · 32 faces is met first (or as the third) and is ambiguous.
+    let blocks: Vec<SeamBlock> = (0..3)
+        .map(|b| SeamBlock {
+            grid: &a,
+            mesh: &m,
+            first_cell: 12 * b,
+        })
+        .collect();
+    let t = SeamTable::detect_blocks(&blocks, SeamTolerance::default());
+    assert!(t.is_empty());
+    assert_eq!(t.report().ambiguous_faces, 3 * 2 * (2 * 3 + 3 * 2 + 2 * 2));
 }
 
 /// Independent truth: every pair of boundary faces whose four corners match
