@@ -5,10 +5,23 @@
 // A = byte 3. (The ID comes from a flat vertex attribute, not from
 // gl_PrimitiveID: on llvmpipe, Mesa 22.3, gl_PrimitiveID without a geometry
 // shader is wrong for some triangles once face culling is on.)
+//
+// Cell filter (edge ties and stuck rays only, see peel::peeling): a pixel
+// whose entry in the held-cell texture is a cell keeps only that cell's
+// fragments (Cell_ID = Triangle_ID / 12); 0xFFFFFFFF leaves it unfiltered.
 flat in uint v_id;
+
+uniform bool u_cell_filter;
+layout(binding = 0) uniform usampler2D u_held_cells;
 
 layout(location = 0) out vec4 o_id;
 
 void main() {
+    if (u_cell_filter) {
+        uint held = texelFetch(u_held_cells, ivec2(gl_FragCoord.xy), 0).r;
+        if (held != 0xFFFFFFFFu && held != v_id / 12u) {
+            discard;
+        }
+    }
     o_id = unpackUnorm4x8(v_id).zyxw;
 }

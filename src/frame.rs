@@ -150,6 +150,17 @@ pub struct FrameStats {
     pub rays_with_reentry: usize,
     /// Rays the peeling loop gave up on (no progress or iteration cap).
     pub stuck_rays: usize,
+    /// Iterations in which no ray advanced and the stuck-ray policy stepped
+    /// in (the GL renderer's own-cell pass).
+    pub stuck_resolutions: usize,
+    /// GL renderer: rays that saw another cell's face beyond their own
+    /// position (a rasterisation tie at a shared edge) and got their exit
+    /// from a re-pass of their own cells, and the number of re-passes.
+    pub edge_tie_rays: usize,
+    pub edge_tie_passes: usize,
+    /// GL renderer: waiting rays on a cycle of waits (a deadlock), resolved
+    /// by the same re-pass.
+    pub deadlocked_rays: usize,
     pub gl_s: f64,
     pub cpu_s: f64,
     pub total_s: f64,

@@ -27,14 +27,11 @@ fn rect(stream: &mut TriangleStream, [x0, x1, y0, y1]: [f32; 4], z: f32, id: u32
         value,
         id,
     };
-    stream.vertices.extend_from_slice(&[
-        v(x0, y0),
-        v(x1, y0),
-        v(x1, y1),
-        v(x0, y0),
-        v(x1, y1),
-        v(x0, y1),
-    ]);
+    let first = stream.vertices.len() as u32;
+    stream
+        .vertices
+        .extend_from_slice(&[v(x0, y0), v(x1, y0), v(x1, y1), v(x0, y1)]);
+    stream.indices.extend([0, 1, 2, 0, 2, 3].map(|i| first + i));
 }
 
 #[test]
@@ -210,15 +207,15 @@ fn depth_tests_and_culling_pick_the_expected_surface() {
     let mut s = TriangleStream::default();
     rect(&mut s, [-1.0, 1.0, -1.0, 1.0], -0.5, 1, 0.0); // near, CCW
     rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.5, 2, 0.0); // far, CCW
-    let far_cw: Vec<Vertex> = {
-        let mut t = TriangleStream::default();
-        rect(&mut t, [-1.0, 1.0, -1.0, 1.0], 0.8, 3, 0.0);
-        t.vertices
-            .chunks(3)
-            .flat_map(|c| [c[0], c[2], c[1]])
-            .collect()
-    };
-    s.vertices.extend(far_cw);
+                                                       // The far quad again, wound clockwise.
+    rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.8, 3, 0.0);
+    let n = s.indices.len();
+    let cw: Vec<u32> = s.indices[n - 6..]
+        .chunks(3)
+        .flat_map(|c| [c[0], c[2], c[1]])
+        .collect();
+    s.indices.truncate(n - 6);
+    s.indices.extend(cw);
     p.upload(&s).unwrap();
     for (state, expected) in [
         (PassState::ENTRY, 1),   // CCW kept, nearest

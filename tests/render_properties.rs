@@ -6,7 +6,7 @@
 
 use curvipeel::frame::{DepthFormat, FrameConfig, Image, ValueFormat};
 use curvipeel::grid::{synthetic, CurvilinearGrid, GridKind};
-use curvipeel::peel::{PeelingRenderer, Shortcuts};
+use curvipeel::peel::{PeelingRenderer, Shortcuts, StuckRayPolicy};
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -244,6 +244,30 @@ fn a_mirrored_grid_renders_the_mirror_image() {
         "{off} pixels differ by more than 1e-4"
     );
     assert!(worst <= 0.02, "worst difference {worst}");
+}
+
+/// The paper's literal waits deadlock on a curved grid (rays that see a
+/// neighbour's face through a rasterisation tie at a shared edge wait for
+/// it, while the neighbour's rays wait for them); with the tie re-pass and
+/// the wait-cycle search every ray finishes, none is given up, and no
+/// iteration ever stalls.
+#[test]
+fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
+    let grid = synthetic::default_scene();
+    let preset = presets::preset(PresetKind::DefaultScene, &grid);
+    let mut config = FrameConfig::new(128, 128, preset.camera);
+    config.integration.sample_distance = preset.sample_distance;
+    let mut r = renderer(&grid);
+    let (_, fixed) = r.render(&config, &preset.transfer).unwrap();
+    assert_eq!(fixed.stuck_rays, 0, "{fixed:?}");
+    assert_eq!(fixed.stuck_resolutions, 0, "{fixed:?}");
+    assert!(fixed.edge_tie_rays > 0, "this view has ties: {fixed:?}");
+    r.set_edge_tie_repass(false);
+    r.set_stuck_policy(StuckRayPolicy::Stop);
+    let (_, literal) = r.render(&config, &preset.transfer).unwrap();
+    // More than a tenth of the rays end up waiting forever.
+    assert!(literal.stuck_rays * 10 > literal.rays, "{literal:?}");
+    assert!(literal.iterations < fixed.iterations);
 }
 
 #[test]

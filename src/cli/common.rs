@@ -1,6 +1,9 @@
 //! Flags shared by the subcommands that render: which grid (input), how it
 //! is looked at (camera, transfer function, image size).
 
+use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::grid::plot3d::{self, Plot3dOverrides};
+use curvipeel::grid::raw::{self, RawType};
 use curvipeel::grid::{synthetic, CurvilinearGrid};
 use curvipeel::scene::presets::{self, PresetKind, ScenePreset};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -13,7 +16,7 @@ pub struct InputArgs {
     /// One of the paper's datasets, read from the data directory: bluntfin | post | neghip.
     #[arg(long, value_name = "NAME")]
     pub dataset: Option<String>,
-    /// Directory holding bluntfin/, post/, neghip/ (default: ../shared/data or $CURVIPEEL_DATA).
+    /// Directory holding bluntfin/, post/, neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
     #[arg(long, value_name = "DIR")]
     pub data_dir: Option<PathBuf>,
     /// A PLOT3D grid (XYZ) file.
@@ -96,27 +99,62 @@ pub fn parse_size(s: &str) -> Result<(usize, usize)> {
     Ok((w, h))
 }
 
+/// Parses `X,Y,Z` node dimensions.
+fn parse_dims(s: &str) -> Result<[usize; 3]> {
+    let bad = || Error::argument("--dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
+    let v: Vec<usize> = s
+        .split(',')
+        .map(|p| p.trim().parse::<usize>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| bad())?;
+    match v[..] {
+        [x, y, z] => Ok([x, y, z]),
+        _ => Err(bad()),
+    }
+}
+
 /// Reads the grid the input flags name, and which preset fits it.
 pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
     if let Some(name) = &input.dataset {
-        return Err(Error::argument(
-            "--dataset",
-            "bluntfin | post | neghip (once the dataset readers are merged)",
-            format!("{name}: the readers are not in this build yet"),
-        ));
+        let dataset: Dataset = name
+            .parse()
+            .map_err(|e: String| Error::argument("--dataset", "bluntfin, post or neghip", e))?;
+        let dir = datasets::data_dir(input.data_dir.as_deref());
+        let grid = datasets::load_with_function(dataset, &dir, input.function)?;
+        return Ok((grid, PresetKind::from_dataset_name(dataset.key())));
     }
     if let Some(xyz) = &input.xyz {
-        return Err(Error::argument(
-            "--xyz",
-            "a PLOT3D file (once the PLOT3D reader is merged)",
-            format!("{}: the reader is not in this build yet", xyz.display()),
-        ));
+        let grid = plot3d::read_grid(
+            xyz,
+            input.q.as_deref(),
+            input.function,
+            &Plot3dOverrides::default(),
+        )?;
+        return Ok((grid, PresetKind::Generic));
     }
-    if let Some(raw) = &input.raw {
+    if let Some(path) = &input.raw {
+        let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
+        let ty: RawType = match &input.raw_type {
+            None => RawType::U8,
+            Some(t) => t
+                .parse()
+                .map_err(|e: String| Error::argument("--type", "u8, u16 or f32", e))?,
+        };
+        if input.function.is_some() {
+            return Err(Error::argument(
+                "--function",
+                "a PLOT3D input (--dataset bluntfin|post or --xyz)",
+                "a raw volume",
+            ));
+        }
+        let grid = raw::read_raw(path, dims, ty, [1.0; 3])?;
+        return Ok((grid, PresetKind::Generic));
+    }
+    if input.function.is_some() {
         return Err(Error::argument(
-            "--raw",
-            "a raw volume (once the raw reader is merged)",
-            format!("{}: the reader is not in this build yet", raw.display()),
+            "--function",
+            "a PLOT3D input (--dataset bluntfin|post or --xyz)",
+            "the embedded default scene",
         ));
     }
     Ok((synthetic::default_scene(), PresetKind::DefaultScene))
@@ -173,6 +211,15 @@ pub fn load_scene(input: &InputArgs, view: &ViewArgs) -> Result<Scene> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dims_parse_and_bad_ones_name_the_flag() {
+        assert_eq!(parse_dims("64,64,64").unwrap(), [64, 64, 64]);
+        for bad in ["64,64", "a,b,c", "", "1,2,3,4"] {
+            let e = parse_dims(bad).unwrap_err().to_string();
+            assert!(e.contains("--dims"), "{e}");
+        }
+    }
 
     #[test]
     fn sizes_parse_and_bad_ones_name_the_flag() {

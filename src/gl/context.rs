@@ -386,6 +386,23 @@ impl GlContext {
     pub fn info(&self) -> &GlInfo {
         &self.info
     }
+
+    /// glProvokingVertex(GL_LAST_VERTEX_CONVENTION): flat attributes come
+    /// from a triangle's last vertex. GL's default, set explicitly; glow has
+    /// no wrapper, so the entry point comes from eglGetProcAddress.
+    pub fn provoking_vertex_last(&self) -> Result<()> {
+        const LAST_VERTEX_CONVENTION: u32 = 0x8E4E;
+        let f = self
+            .display
+            .egl
+            .get_proc_address("glProvokingVertex")
+            .ok_or_else(|| Error::Gl("glProvokingVertex is missing".into()))?;
+        // SAFETY: glProvokingVertex(GLenum) has this signature (GL 3.2 core).
+        let f: extern "system" fn(u32) =
+            unsafe { std::mem::transmute::<extern "system" fn(), extern "system" fn(u32)>(f) };
+        f(LAST_VERTEX_CONVENTION);
+        check_gl(&self.gl, "glProvokingVertex")
+    }
 }
 
 impl Drop for GlContext {

@@ -132,6 +132,7 @@ fn entering_ray(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32
         pixel as u32,
         id / TRIANGLES_PER_CELL,
         distance,
+        passes.depth[pixel],
         view.value_at(passes, pixel),
     );
     ray.entered_through = id;
@@ -145,6 +146,7 @@ fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) 
         distance: view
             .camera
             .depth_to_distance(x, y, passes.depth[pixel] as f64),
+        depth: passes.depth[pixel],
         value: view.value_at(passes, pixel),
     }
 }
@@ -179,6 +181,7 @@ fn inside_entries(
                 distance: view
                     .camera
                     .depth_to_distance(x, y, hull_depth[pixel] as f64),
+                depth: hull_depth[pixel],
                 value: if view.need_values {
                     hull_values[pixel]
                 } else {
@@ -192,7 +195,7 @@ fn inside_entries(
                 if let Some((cell, value)) =
                     locate_near(grid, mesh, exit / TRIANGLES_PER_CELL, world)
                 {
-                    let mut ray = RayState::entering(pixel as u32, cell, 0.0, value as f32);
+                    let mut ray = RayState::entering(pixel as u32, cell, 0.0, 0.0, value as f32);
                     ray.entered_through = NO_TRIANGLE;
                     // The nearest hull entry ahead is where it comes back.
                     ray.reentry = hull_hit.filter(|h| h.distance > 0.0);
@@ -206,6 +209,7 @@ fn inside_entries(
                     pixel as u32,
                     h.triangle / TRIANGLES_PER_CELL,
                     h.distance,
+                    h.depth,
                     h.value,
                 );
                 ray.entered_through = h.triangle;

@@ -23,10 +23,13 @@ pub mod passes;
 pub mod peeling;
 pub mod rays;
 pub mod rle;
+pub mod stuck;
 
 pub use passes::{Cull, DepthTest, Fill, PassState};
-pub use peeling::{resolve_stuck_rays, StuckContext, StuckRayPolicy, StuckReason};
 pub use rays::{RayState, RayStatus};
+pub use stuck::{
+    give_up_stuck_rays, resolve_stuck_rays, StuckContext, StuckOutcome, StuckRayPolicy, StuckReason,
+};
 
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, FrameStats, Image};
@@ -97,6 +100,11 @@ pub struct FrameView<'a> {
     pub need_values: bool,
     pub need_reentry: bool,
     pub integrate: bool,
+    /// Two window depths closer than this are the same surface: the two
+    /// rasterisations of one face from its two cells differ by up to
+    /// 1.9e-7 (the notes' interpolation error), a D24 step is 6e-8 and an
+    /// f32 ulp below 1 is 6e-8; 8 ulp of 1.0 (9.5e-7) covers them all.
+    pub depth_tolerance: f32,
 }
 
 impl FrameView<'_> {
@@ -155,6 +163,7 @@ pub struct PeelingRenderer {
     stuck_policy: StuckRayPolicy,
     record_paths: bool,
     max_iterations: usize,
+    edge_tie_repass: bool,
 }
 
 impl PeelingRenderer {
@@ -201,6 +210,7 @@ impl PeelingRenderer {
             shortcuts: Shortcuts::default(),
             stuck_policy: StuckRayPolicy::default(),
             record_paths: false,
+            edge_tie_repass: true,
             // A ray that never waits needs at most one iteration per cell it
             // crosses, about cx + cy + cz on a straight path (Neghip: 189
             // against 184 in Table 1); four times that with a floor of 256
@@ -236,6 +246,12 @@ impl PeelingRenderer {
     }
     pub fn set_max_iterations(&mut self, n: usize) {
         self.max_iterations = n;
+    }
+    /// Resolve edge ties with a re-pass of the tied rays' own cells (on by
+    /// default; off gives the paper's literal waits, which deadlock on real
+    /// grids, see `stuck`).
+    pub fn set_edge_tie_repass(&mut self, on: bool) {
+        self.edge_tie_repass = on;
     }
     /// Debug hook: record the cells every ray exits, in order.
     pub fn set_record_paths(&mut self, on: bool) {
@@ -368,6 +384,7 @@ impl PeelingRenderer {
                 need_values,
                 need_reentry,
                 integrate,
+                depth_tolerance: 8.0 * f32::EPSILON,
             },
             gl_time: Duration::ZERO,
             cpu_time: Duration::ZERO,
@@ -419,6 +436,7 @@ impl PeelingRenderer {
             tf,
             stuck_policy: self.stuck_policy,
             max_iterations: self.max_iterations,
+            edge_tie_repass: self.edge_tie_repass,
         };
         let peel = peeling::peel(
             &mut self.passes,
@@ -447,6 +465,10 @@ impl PeelingRenderer {
             rays: entry.rays,
             rays_with_reentry: entry.rays_with_reentry,
             stuck_rays: peel.stuck_rays,
+            stuck_resolutions: peel.stuck_resolutions,
+            edge_tie_rays: peel.edge_tie_rays,
+            edge_tie_passes: peel.edge_tie_passes,
+            deadlocked_rays: peel.deadlocked_rays,
             gl_s: work.gl_time.as_secs_f64(),
             cpu_s: work.cpu_time.as_secs_f64(),
             total_s: started.elapsed().as_secs_f64(),

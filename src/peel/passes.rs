@@ -98,11 +98,25 @@ pub struct Vertex {
 /// Where triangle corners come from: the grid's nodes (x, y, z, scalar as
 /// f32) and, per relative triangle, its three corners as corner numbers
 /// di + 2·dj + 4·dk of the cell, for right-handed (`[0]`) and left-handed
-/// (`[1]`) cells. The same winding as `PeelingMesh::triangle_nodes`,
-/// without its per-triangle arithmetic.
+/// (`[1]`) cells: the same winding as `PeelingMesh::triangle_nodes`, without
+/// its per-triangle arithmetic.
+///
+/// A cell goes to the GL as 12 vertices and 36 indices. Vertex `rel` is a
+/// copy of one corner of triangle `rel` carrying that triangle's ID, and is
+/// its *provoking* (last) vertex, so the flat ID attribute of the triangle
+/// is its own; the other two corners of a triangle use any copy of the
+/// right corner (same position and value; their IDs are not read). The
+/// indexed draw lets the GL shade each copy once: the notes measured the
+/// cost of a pass in vertex processing, and 36 separate vertices per cell
+/// cost about twice as much.
 #[derive(Clone, Debug)]
 pub struct TriangleSource {
     corners: [[[u8; 3]; 12]; 2],
+    /// Which corner the copy `rel` stands at.
+    copy_corner: [[u8; 12]; 2],
+    /// The three vertices (copies 0..12) of triangle `rel`, in winding order,
+    /// rotated so that copy `rel` comes last.
+    local: [[[u8; 3]; 12]; 2],
     /// Node-index offset of each corner number from the cell's first node.
     corner_offset: [u32; 8],
     node_dims: [usize; 3],
@@ -110,6 +124,47 @@ pub struct TriangleSource {
     /// Per cell: 1 when left-handed (windings flipped), else 0.
     handedness: Vec<u8>,
     nodes: Vec<[f32; 4]>,
+}
+
+/// Picks for each of the 12 triangles the corner its own copy stands at, so
+/// that every corner of the cell has a copy, and the local vertex triples.
+fn copy_layout(corners: &[[u8; 3]; 12]) -> ([u8; 12], [[u8; 3]; 12]) {
+    // Depth-first search over the 3¹² choices; the first cover is found
+    // within a few hundred steps.
+    fn search(t: usize, corners: &[[u8; 3]; 12], choice: &mut [u8; 12], covered: u8) -> bool {
+        if t == 12 {
+            return covered == 0xFF;
+        }
+        // Corners still uncovered must be reachable by the triangles left.
+        let reachable = corners[t..]
+            .iter()
+            .flatten()
+            .fold(covered, |m, &c| m | (1 << c));
+        if reachable != 0xFF {
+            return false;
+        }
+        for k in 0..3 {
+            choice[t] = corners[t][k];
+            if search(t + 1, corners, choice, covered | (1 << choice[t])) {
+                return true;
+            }
+        }
+        false
+    }
+    let mut choice = [0u8; 12];
+    assert!(
+        search(0, corners, &mut choice, 0),
+        "every cell corner lies on some triangle"
+    );
+    let copy_of = |corner: u8| choice.iter().position(|&c| c == corner).expect("covered") as u8;
+    let local = std::array::from_fn(|t| {
+        let c = corners[t];
+        // Rotate (a, b, c) → keeps the winding; bring the own copy last.
+        let k = c.iter().position(|&x| x == choice[t]).expect("own corner");
+        let rotated = [c[(k + 1) % 3], c[(k + 2) % 3], c[k]];
+        [copy_of(rotated[0]), copy_of(rotated[1]), t as u8]
+    });
+    (choice, local)
 }
 
 impl TriangleSource {
@@ -121,6 +176,8 @@ impl TriangleSource {
             corners[0][rel as usize] = c;
             corners[1][rel as usize] = [c[0], c[2], c[1]];
         }
+        let (right_copies, right_local) = copy_layout(&corners[0]);
+        let (left_copies, left_local) = copy_layout(&corners[1]);
         let corner_offset = std::array::from_fn(|n| {
             let d = [n & 1, (n >> 1) & 1, (n >> 2) & 1];
             (d[0] + node_dims[0] * (d[1] + node_dims[1] * d[2])) as u32
@@ -133,6 +190,8 @@ impl TriangleSource {
             .collect();
         TriangleSource {
             corners,
+            copy_corner: [right_copies, left_copies],
+            local: [right_local, left_local],
             corner_offset,
             node_dims,
             cell_dims: mesh.lattice.cells,
@@ -170,23 +229,31 @@ impl TriangleSource {
     }
 }
 
-/// A compacted triangle list, three vertices per triangle, built on the CPU
-/// for one pass and reused across iterations without reallocating.
+/// A compacted, indexed triangle list built on the CPU for one pass and
+/// reused across iterations without reallocating. Triangle k is
+/// `indices[3k..3k+3]`; its last vertex carries its ID.
 #[derive(Default, Debug)]
 pub struct TriangleStream {
     pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
 }
 
 impl TriangleStream {
     pub fn clear(&mut self) {
         self.vertices.clear();
+        self.indices.clear();
     }
 
     pub fn triangle_count(&self) -> usize {
-        self.vertices.len() / 3
+        self.indices.len() / 3
     }
 
-    /// Adds one triangle by ID.
+    /// The three vertices of triangle k, in winding order.
+    pub fn triangle(&self, k: usize) -> [Vertex; 3] {
+        std::array::from_fn(|i| self.vertices[self.indices[3 * k + i] as usize])
+    }
+
+    /// Adds one triangle by ID (three vertices of its own).
     #[inline]
     pub fn push_triangle(&mut self, source: &TriangleSource, triangle: u32) {
         let cell = triangle / TRIANGLES_PER_CELL;
@@ -194,31 +261,42 @@ impl TriangleStream {
         let hand = source.handedness[cell as usize] as usize;
         let base = source.first_node(cell);
         for &c in &source.corners[hand][rel] {
+            self.indices.push(self.vertices.len() as u32);
             let v = source.vertex(base + source.corner_offset[c as usize], triangle);
             self.vertices.push(v);
         }
+    }
+
+    /// The 12 vertex copies of a cell; returns the index of the first.
+    #[inline]
+    fn push_copies(&mut self, source: &TriangleSource, cell: u32, hand: usize) -> u32 {
+        let first = self.vertices.len() as u32;
+        let base = source.first_node(cell);
+        for (rel, &corner) in source.copy_corner[hand].iter().enumerate() {
+            let node = base + source.corner_offset[corner as usize];
+            self.vertices
+                .push(source.vertex(node, cell * TRIANGLES_PER_CELL + rel as u32));
+        }
+        first
     }
 
     /// Adds all twelve triangles of a cell (what §3.3 renders per active cell).
     #[inline]
     pub fn push_cell(&mut self, source: &TriangleSource, cell: u32) {
         let hand = source.handedness[cell as usize] as usize;
-        let base = source.first_node(cell);
-        let corner: [Vertex; 8] =
-            std::array::from_fn(|n| source.vertex(base + source.corner_offset[n], 0));
-        for (rel, tri) in source.corners[hand].iter().enumerate() {
-            let id = cell * TRIANGLES_PER_CELL + rel as u32;
-            for &c in tri {
-                let mut v = corner[c as usize];
-                v.id = id;
-                self.vertices.push(v);
-            }
+        let first = self.push_copies(source, cell, hand);
+        for tri in &source.local[hand] {
+            self.indices.extend_from_slice(&[
+                first + tri[0] as u32,
+                first + tri[1] as u32,
+                first + tri[2] as u32,
+            ]);
         }
     }
 
     /// Bytes held (capacity), for `FrameStats::memory_mb`.
     pub fn bytes(&self) -> usize {
-        self.vertices.capacity() * std::mem::size_of::<Vertex>()
+        self.vertices.capacity() * std::mem::size_of::<Vertex>() + 4 * self.indices.capacity()
     }
 }
 
@@ -238,9 +316,15 @@ pub struct GridPasses {
     u_vp_value: glow::UniformLocation,
     u_normalise: glow::UniformLocation,
     u_range: glow::UniformLocation,
+    u_filter_id: glow::UniformLocation,
+    u_filter_value: glow::UniformLocation,
     vao: glow::VertexArray,
     vertex_buffer: glow::Buffer,
+    index_buffer: glow::Buffer,
     target: Option<OffscreenTarget>,
+    /// Per pixel: the cell filter (R32UI; NO_TRIANGLE = unfiltered).
+    held_cells: Option<glow::Texture>,
+    cell_filter: bool,
     uploaded_triangles: usize,
     /// Scalar range (lo, hi) the 8-bit value format normalises to.
     pub scalar_range: (f32, f32),
@@ -291,17 +375,29 @@ impl GridPasses {
             gl.vertex_attrib_pointer_f32(1, 1, glow::FLOAT, false, stride, 12);
             gl.enable_vertex_attrib_array(2);
             gl.vertex_attrib_pointer_i32(2, 1, glow::UNSIGNED_INT, stride, 16);
+            let index_buffer = gl
+                .create_buffer()
+                .map_err(|e| Error::Gl(format!("glCreateBuffers: {e}")))?;
+            gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(index_buffer));
+            // The flat triangle ID comes from the last vertex of each
+            // triangle (GL's default; set explicitly, glow has no wrapper).
+            context.provoking_vertex_last()?;
             check_gl(gl, "vertex layout")?;
             Ok(GridPasses {
                 u_vp_id: id_program.uniform(gl, "u_view_projection")?,
                 u_vp_value: value_program.uniform(gl, "u_view_projection")?,
                 u_normalise: value_program.uniform(gl, "u_normalise")?,
                 u_range: value_program.uniform(gl, "u_range")?,
+                u_filter_id: id_program.uniform(gl, "u_cell_filter")?,
+                u_filter_value: value_program.uniform(gl, "u_cell_filter")?,
                 id_program,
                 value_program,
                 vao,
                 vertex_buffer,
+                index_buffer,
                 target: None,
+                held_cells: None,
+                cell_filter: false,
                 uploaded_triangles: 0,
                 scalar_range: grid.scalar_range(),
                 ids: Vec::new(),
@@ -328,6 +424,7 @@ impl GridPasses {
     ) -> Result<()> {
         self.context.make_current()?;
         let gl = self.context.gl();
+        self.cell_filter = false;
         if let Some(t) = &self.target {
             if t.matches(width, height, depth, value) {
                 return Ok(());
@@ -335,8 +432,77 @@ impl GridPasses {
             t.delete(gl);
             self.target = None;
         }
+        if let Some(tex) = self.held_cells.take() {
+            // SAFETY: a texture this object created.
+            unsafe { gl.delete_texture(tex) };
+        }
         self.target = Some(OffscreenTarget::new(gl, width, height, depth, value)?);
-        Ok(())
+        // SAFETY: texture creation on the current context; integer textures
+        // need NEAREST filtering to be complete.
+        unsafe {
+            let tex = gl
+                .create_texture()
+                .map_err(|e| Error::Gl(format!("glCreateTextures: {e}")))?;
+            gl.bind_texture(glow::TEXTURE_2D, Some(tex));
+            gl.tex_storage_2d(
+                glow::TEXTURE_2D,
+                1,
+                glow::R32UI,
+                width as i32,
+                height as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MIN_FILTER,
+                glow::NEAREST as i32,
+            );
+            gl.tex_parameter_i32(
+                glow::TEXTURE_2D,
+                glow::TEXTURE_MAG_FILTER,
+                glow::NEAREST as i32,
+            );
+            self.held_cells = Some(tex);
+        }
+        check_gl(gl, "held-cell texture")
+    }
+
+    /// The cell filter: with `Some(cells)` (per pixel a cell ID, or
+    /// `NO_TRIANGLE` for an unfiltered pixel) the following ID and value
+    /// passes keep at each filtered pixel only that cell's fragments; `None`
+    /// restores ordinary passes.
+    pub fn set_cell_filter(&mut self, held: Option<&[u32]>) -> Result<()> {
+        let gl = self.context.gl();
+        let Some(cells) = held else {
+            self.cell_filter = false;
+            return Ok(());
+        };
+        let target = self.target()?;
+        let (w, h) = (target.width, target.height);
+        if cells.len() != w * h {
+            return Err(Error::Gl(format!(
+                "held-cell image of {} pixels for a {w}x{h} target",
+                cells.len()
+            )));
+        }
+        // SAFETY: `cells` holds w·h u32, the texture's size and format.
+        unsafe {
+            gl.active_texture(glow::TEXTURE0);
+            gl.bind_texture(glow::TEXTURE_2D, self.held_cells);
+            gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
+            gl.tex_sub_image_2d(
+                glow::TEXTURE_2D,
+                0,
+                0,
+                0,
+                w as i32,
+                h as i32,
+                glow::RED_INTEGER,
+                glow::UNSIGNED_INT,
+                glow::PixelUnpackData::Slice(Some(as_bytes(cells))),
+            );
+        }
+        self.cell_filter = true;
+        check_gl(gl, "held-cell upload")
     }
 
     fn target(&self) -> Result<&OffscreenTarget> {
@@ -345,7 +511,7 @@ impl GridPasses {
             .ok_or_else(|| Error::Gl("pass drawn before GridPasses::prepare".into()))
     }
 
-    /// Uploads a compacted triangle list into the vertex buffer with
+    /// Uploads a compacted triangle list (vertices and indices) with
     /// glBufferData (Figure 6 rows 2, 7, 18: the render list).
     pub fn upload(&mut self, stream: &TriangleStream) -> Result<()> {
         let gl = self.context.gl();
@@ -359,6 +525,13 @@ impl GridPasses {
             gl.buffer_data_u8_slice(
                 glow::ARRAY_BUFFER,
                 as_bytes(&stream.vertices),
+                glow::STREAM_DRAW,
+            );
+            gl.bind_vertex_array(Some(self.vao));
+            gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(self.index_buffer));
+            gl.buffer_data_u8_slice(
+                glow::ELEMENT_ARRAY_BUFFER,
+                as_bytes(&stream.indices),
                 glow::STREAM_DRAW,
             );
         }
@@ -420,25 +593,45 @@ impl GridPasses {
             gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
             if self.uploaded_triangles > 0 {
                 gl.bind_vertex_array(Some(self.vao));
-                gl.draw_arrays(glow::TRIANGLES, 0, (3 * self.uploaded_triangles) as i32);
+                gl.draw_elements(
+                    glow::TRIANGLES,
+                    (3 * self.uploaded_triangles) as i32,
+                    glow::UNSIGNED_INT,
+                    0,
+                );
             }
         }
         check_gl(gl, "pass draw")
     }
 
-    fn set_view_projection(&self, program: Program, location: &glow::UniformLocation, vp: &Mat4) {
+    fn set_program(
+        &self,
+        program: Program,
+        view_projection: &glow::UniformLocation,
+        filter: &glow::UniformLocation,
+        vp: &Mat4,
+    ) {
         let gl = self.context.gl();
-        // SAFETY: a uniform of the program being bound.
+        // SAFETY: uniforms of the program being bound; texture unit 0 holds
+        // the held-cell texture the shaders sample when filtering.
         unsafe {
             gl.use_program(Some(program.program));
-            gl.uniform_matrix_4_f32_slice(Some(location), false, &vp.to_cols_array());
+            gl.uniform_matrix_4_f32_slice(Some(view_projection), false, &vp.to_cols_array());
+            gl.uniform_1_i32(Some(filter), i32::from(self.cell_filter));
+            gl.active_texture(glow::TEXTURE0);
+            gl.bind_texture(glow::TEXTURE_2D, self.held_cells);
         }
     }
 
     /// ID pass: draw the uploaded list shaded with triangle IDs, then read
     /// IDs (rows 4/13) and depth (rows 5/14) into `self.ids`, `self.depth`.
     pub fn id_pass(&mut self, view_projection: &Mat4, state: PassState) -> Result<()> {
-        self.set_view_projection(self.id_program, &self.u_vp_id, view_projection);
+        self.set_program(
+            self.id_program,
+            &self.u_vp_id,
+            &self.u_filter_id,
+            view_projection,
+        );
         self.draw(Attachment::Ids, state)?;
         let gl = self.context.gl();
         let target = self.target.as_ref().expect("drawn above");
@@ -457,7 +650,12 @@ impl GridPasses {
         let normalise = target.value_format == ValueFormat::Unorm8;
         let (lo, hi) = self.scalar_range;
         let inv = if hi > lo { 1.0 / (hi - lo) } else { 0.0 };
-        self.set_view_projection(self.value_program, &self.u_vp_value, view_projection);
+        self.set_program(
+            self.value_program,
+            &self.u_vp_value,
+            &self.u_filter_value,
+            view_projection,
+        );
         // SAFETY: uniforms of the bound value program.
         unsafe {
             gl.uniform_1_i32(Some(&self.u_normalise), i32::from(normalise));
@@ -492,9 +690,14 @@ impl Drop for GridPasses {
             if let Some(t) = self.target.take() {
                 t.delete(gl);
             }
+            if let Some(tex) = self.held_cells.take() {
+                // SAFETY: a texture this object created.
+                unsafe { gl.delete_texture(tex) };
+            }
             // SAFETY: objects created by this GridPasses.
             unsafe {
                 gl.delete_buffer(self.vertex_buffer);
+                gl.delete_buffer(self.index_buffer);
                 gl.delete_vertex_array(self.vao);
                 gl.delete_program(self.id_program.program);
                 gl.delete_program(self.value_program.program);
@@ -509,8 +712,10 @@ mod tests {
     use crate::grid::synthetic;
 
     /// The fast triangle source must wind every triangle exactly as
-    /// `PeelingMesh::triangle_nodes` (the §3.1 reference), for right- and
-    /// left-handed cells, and carry each triangle's ID at its corners.
+    /// `PeelingMesh::triangle_nodes` (the §3.1 reference, up to a rotation of
+    /// the three corners, which keeps the winding), for right- and
+    /// left-handed cells, and the provoking (last) vertex of each triangle
+    /// must carry its ID.
     #[test]
     fn streams_match_mesh_triangles() {
         for mirror in [false, true] {
@@ -521,31 +726,32 @@ mod tests {
             let m = PeelingMesh::new(&g);
             let source = TriangleSource::new(&g, &m);
             let (_, pos) = g.gl_positions();
-            let expect = |t: u32| -> Vec<Vertex> {
-                m.triangle_nodes(t)
+            let check = |got: [Vertex; 3], t: u32| {
+                let nodes = m.triangle_nodes(t);
+                let expect: Vec<[f32; 4]> = nodes
                     .iter()
-                    .map(|&n| Vertex {
-                        position: pos[n],
-                        value: g.scalars()[n],
-                        id: t,
-                    })
-                    .collect()
+                    .map(|&n| [pos[n][0], pos[n][1], pos[n][2], g.scalars()[n]])
+                    .collect();
+                let got4: Vec<[f32; 4]> = got
+                    .iter()
+                    .map(|v| [v.position[0], v.position[1], v.position[2], v.value])
+                    .collect();
+                let rotation = (0..3).find(|&k| (0..3).all(|i| got4[i] == expect[(i + k) % 3]));
+                assert!(rotation.is_some(), "triangle {t}: {got4:?} vs {expect:?}");
+                assert_eq!(got[2].id, t, "triangle {t}: provoking vertex ID");
             };
             let mut s = TriangleStream::default();
             for cell in 0..m.cell_count() as u32 {
                 s.push_cell(&source, cell);
             }
             assert_eq!(s.triangle_count(), m.triangle_count());
+            assert_eq!(s.vertices.len(), 12 * m.cell_count());
             for t in 0..m.triangle_count() as u32 {
-                assert_eq!(
-                    &s.vertices[3 * t as usize..3 * t as usize + 3],
-                    &expect(t)[..],
-                    "triangle {t}"
-                );
+                check(s.triangle(t as usize), t);
             }
             let mut one = TriangleStream::default();
             one.push_triangle(&source, 17);
-            assert_eq!(one.vertices, expect(17));
+            check(one.triangle(0), 17);
         }
     }
 }

@@ -15,81 +15,23 @@
 //!
 //! Rays also finish by early ray termination. Finished rays leave the RLE,
 //! and the loop ends when no cell is active.
+//!
+//! Two things the paper does not mention, both in [`super::stuck`]: rays
+//! that see another cell's face *beyond* their own position (a
+//! rasterisation tie at a shared edge, which would deadlock) get their exit
+//! from a small re-pass of their own cells in the same iteration; and an
+//! iteration that advances no ray goes to the stuck-ray policy.
 
 use super::passes::{GridPasses, PassState, TriangleSource, TriangleStream};
-use super::rays::{RayStatus, Rays};
+use super::rays::{RayState, RayStatus, Rays};
 use super::rle::ImageRle;
+use super::stuck::{self, StuckRayPolicy, StuckReason};
 use super::{timed, FrameView, FrameWork, IterationView};
 use crate::error::Result;
 use crate::gl::NO_TRIANGLE;
 use crate::grid::CurvilinearGrid;
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::TransferFunction;
-
-/// What to do when an iteration advances no ray although rays remain (the
-/// next iteration would render the same cells and see the same triangles
-/// forever), or when the iteration cap is reached.
-///
-/// Observed cause on convex cells: a ray whose exit point lies within the
-/// rasteriser's snapping distance (1/256 px) of an edge that its exit face
-/// shares with a back face of a neighbouring *active* cell reads that
-/// neighbour's ID, so it waits for the neighbour, while the neighbour's rays
-/// legitimately wait for it (they see its exit face at their own entry):
-/// a two-cycle, and every ray behind either waits too. Other causes: real
-/// visibility cycles, non-convex cells, cracks. The stability work resolves
-/// such rays (e.g. an exact CPU step for the blocked ones) through
-/// [`resolve_stuck_rays`]; until then the loop stops and reports the count.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum StuckRayPolicy {
-    /// Finish every remaining ray with what it accumulated so far.
-    #[default]
-    Stop,
-}
-
-/// Why the loop called the policy.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum StuckReason {
-    /// An iteration advanced no ray.
-    NoProgress,
-    /// The iteration cap was reached.
-    IterationCap,
-}
-
-/// Everything a policy may look at: the last iteration's readbacks (per
-/// pixel: the ID, depth and value seen), the frame (camera, transfer
-/// function, integration settings) and the grid.
-pub struct StuckContext<'a, 'f> {
-    pub reason: StuckReason,
-    pub grid: &'a CurvilinearGrid,
-    pub mesh: &'a PeelingMesh,
-    pub view: &'a FrameView<'f>,
-    pub ids: &'a [u32],
-    pub depth: &'a [f32],
-    pub values: &'a [f32],
-}
-
-/// The hook the loop calls for stuck rays. It may advance or finish rays
-/// (keeping the RLE in step: finished rays must be dropped from it) and
-/// returns how many rays it gave up on. When it leaves rays active the loop
-/// goes on; a policy that changes nothing would loop until the cap.
-pub fn resolve_stuck_rays(
-    policy: StuckRayPolicy,
-    _context: &StuckContext<'_, '_>,
-    rays: &mut Rays,
-    rle: &mut ImageRle,
-) -> usize {
-    match policy {
-        StuckRayPolicy::Stop => {
-            let stuck = rle.active_rays();
-            for r in rle.rays().collect::<Vec<_>>() {
-                rays.rays[r as usize].status = RayStatus::Stuck;
-            }
-            rle.retain(|_| false);
-            stuck
-        }
-    }
-}
 
 /// Buffers the loop reuses from frame to frame (no allocation in the hot
 /// loop once they have grown).
@@ -103,13 +45,30 @@ pub struct LoopBuffers {
     /// Per cell: drawn at least once this frame (distinct_cells).
     drawn: Vec<bool>,
     pub stream: TriangleStream,
+    /// Rays (indices) for the re-pass: edge ties, blind rays, wait cycles.
+    pub ties: Vec<u32>,
+    /// (ray, cell it waits for) of the waiting rays this iteration.
+    pub waits: Vec<(u32, u32)>,
+    /// Scratch of the wait-cycle search.
+    pub graph: stuck::WaitGraph,
+    /// The tie re-pass: its cells, its triangle list, its per-pixel filter.
+    pub tie_cells: Vec<u32>,
+    pub tie_stream: TriangleStream,
+    pub held: Vec<u32>,
 }
 
 impl LoopBuffers {
     pub fn bytes(&self) -> usize {
-        4 * (self.active_cells.capacity() + self.stamp.capacity())
+        4 * (self.active_cells.capacity()
+            + self.stamp.capacity()
+            + self.ties.capacity()
+            + self.tie_cells.capacity()
+            + self.held.capacity())
             + self.drawn.capacity()
             + self.stream.bytes()
+            + self.tie_stream.bytes()
+            + 8 * self.waits.capacity()
+            + self.graph.bytes()
     }
 
     fn start_frame(&mut self, cells: usize) {
@@ -121,23 +80,43 @@ impl LoopBuffers {
         self.drawn.resize(cells, false);
     }
 
-    /// Rows 7/18: the cells held by active rays, each once, in increasing ID
-    /// order (a fixed draw order keeps equal-depth ties deterministic).
-    fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
+    /// A fresh stamp for deduplicating cells.
+    fn next_epoch(&mut self) -> u32 {
         if self.epoch == u32::MAX {
             self.stamp.iter_mut().for_each(|s| *s = 0);
             self.epoch = 0;
         }
         self.epoch += 1;
+        self.epoch
+    }
+
+    /// Rows 7/18: the cells held by active rays, each once, in increasing ID
+    /// order (a fixed draw order keeps equal-depth ties deterministic).
+    fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
+        let epoch = self.next_epoch();
         self.active_cells.clear();
         for r in rle.rays() {
             let cell = rays.rays[r as usize].cell as usize;
-            if self.stamp[cell] != self.epoch {
-                self.stamp[cell] = self.epoch;
+            if self.stamp[cell] != epoch {
+                self.stamp[cell] = epoch;
                 self.active_cells.push(cell as u32);
             }
         }
         self.active_cells.sort_unstable();
+    }
+
+    /// The cells held by the tied rays, each once, sorted.
+    pub(super) fn collect_tie_cells(&mut self, rays: &Rays) {
+        let epoch = self.next_epoch();
+        self.tie_cells.clear();
+        for &r in &self.ties {
+            let cell = rays.rays[r as usize].cell as usize;
+            if self.stamp[cell] != epoch {
+                self.stamp[cell] = epoch;
+                self.tie_cells.push(cell as u32);
+            }
+        }
+        self.tie_cells.sort_unstable();
     }
 }
 
@@ -148,6 +127,13 @@ pub struct PeelSummary {
     pub rendered_cells: usize,
     pub distinct_cells: usize,
     pub stuck_rays: usize,
+    /// Iterations in which no ray advanced and the stuck-ray policy stepped in.
+    pub stuck_resolutions: usize,
+    /// Rays whose exit came from a tie re-pass, and the re-passes drawn.
+    pub edge_tie_rays: usize,
+    pub edge_tie_passes: usize,
+    /// Waiting rays on a cycle of waits, resolved by the same re-pass.
+    pub deadlocked_rays: usize,
 }
 
 pub struct PeelInputs<'a> {
@@ -157,6 +143,8 @@ pub struct PeelInputs<'a> {
     pub tf: &'a TransferFunction,
     pub stuck_policy: StuckRayPolicy,
     pub max_iterations: usize,
+    /// Resolve edge ties with a re-pass (off: the paper's literal waits).
+    pub edge_tie_repass: bool,
 }
 
 /// Rows 10–19.
@@ -171,7 +159,6 @@ pub fn peel(
 ) -> Result<PeelSummary> {
     let mut summary = PeelSummary::default();
     buffers.start_frame(input.mesh.cell_count());
-    let settings = work.view.settings;
     loop {
         // Row 18 of the previous iteration (row 07 before the first): the
         // render list is every cell some ray still holds on to.
@@ -183,16 +170,17 @@ pub fn peel(
             break;
         }
         if summary.iterations >= input.max_iterations {
-            let context = StuckContext {
-                reason: StuckReason::IterationCap,
-                grid: input.grid,
-                mesh: input.mesh,
-                view: &work.view,
-                ids: &passes.ids,
-                depth: &passes.depth,
-                values: &passes.values,
-            };
-            summary.stuck_rays += resolve_stuck_rays(input.stuck_policy, &context, rays, rle);
+            let outcome = stuck::resolve_stuck_rays(
+                input.stuck_policy,
+                StuckReason::IterationCap,
+                passes,
+                input,
+                work,
+                rays,
+                rle,
+                buffers,
+            )?;
+            summary.stuck_rays += outcome.given_up;
             break;
         }
         summary.iterations += 1;
@@ -217,80 +205,56 @@ pub fn peel(
             })?;
         }
         // Row 17: volume integration, and each ray's move to its next cell.
-        let advanced = timed(&mut work.cpu_time, || {
-            let view = &work.view;
-            let mut advanced = 0usize;
+        let mut advanced = timed(&mut work.cpu_time, || {
+            buffers.ties.clear();
+            buffers.waits.clear();
+            let mut advanced = 0;
             for run in rle.runs() {
-                for k in 0..run.len {
-                    let r = (run.ray + k) as usize;
-                    let ray = &mut rays.rays[r];
-                    let pixel = ray.pixel as usize;
-                    let seen = passes.ids[pixel];
-                    // Another cell's exit face is in front (or nothing is
-                    // seen): the ray waits for the rays behind it.
-                    if seen == NO_TRIANGLE || seen / TRIANGLES_PER_CELL != ray.cell {
-                        continue;
-                    }
-                    let (x, y) = view.grid_xy(pixel);
-                    let depth_distance =
-                        view.camera
-                            .depth_to_distance(x, y, passes.depth[pixel] as f64);
-                    // Depth quantisation can put an exit a hair before the
-                    // entry of a thin cell: the ray never moves backward.
-                    let exit_distance = depth_distance.max(ray.distance);
-                    let exit_value = view.value_at(passes, pixel);
-                    if view.integrate {
-                        // §4.2: a segment is never shorter than the minimum
-                        // length, so thin cells still contribute.
-                        let end = match view.min_segment_length {
-                            Some(l) => exit_distance.max(ray.distance + l),
-                            None => exit_distance,
-                        };
-                        ray.integral.integrate_segment(
-                            ray.distance,
-                            ray.value as f64,
-                            end,
-                            exit_value as f64,
-                            input.tf,
-                            &settings,
-                        );
-                    }
-                    ray.visits += 1;
-                    if let Some(paths) = &mut rays.paths {
-                        paths[r].push(ray.cell);
-                    }
-                    advanced += 1;
-                    // Early ray termination (§3.2/§3.3): the RLE drops it below.
-                    if ray.integral.is_opaque(&settings) {
-                        ray.status = RayStatus::Opaque;
-                        continue;
-                    }
-                    match input.mesh.neighbor_triangle(seen) {
-                        // Into the neighbour cell through the LUT (§3.1).
-                        Some(next) => {
-                            ray.cell = next / TRIANGLES_PER_CELL;
-                            ray.entered_through = next;
-                            ray.distance = exit_distance;
-                            ray.value = exit_value;
-                        }
-                        // Out through the hull: the re-entry, if one is left
-                        // and lies beyond this exit, else the ray is done.
-                        None => match ray.reentry.take() {
-                            Some(re) if re.distance > exit_distance => {
-                                ray.cell = re.triangle / TRIANGLES_PER_CELL;
-                                ray.entered_through = re.triangle;
-                                ray.distance = re.distance;
-                                ray.value = re.value;
-                            }
-                            _ => ray.status = RayStatus::Exited,
-                        },
+                for r in run.ray..run.ray + run.len {
+                    match step_ray(passes, &work.view, input, rays, r) {
+                        Step::Advanced => advanced += 1,
+                        Step::WaitsFor(cell) => buffers.waits.push((r, cell)),
+                        Step::Tie | Step::Blind => buffers.ties.push(r),
                     }
                 }
             }
-            // The RLE is updated for every ray that completed.
-            rle.retain(|r| rays.rays[r as usize].is_active());
             advanced
         });
+        if input.edge_tie_repass {
+            // Waits that form a cycle never end: resolve them with the ties.
+            let tie_count = buffers.ties.len();
+            timed(&mut work.cpu_time, || {
+                stuck::find_wait_cycles(rays, buffers)
+            });
+            summary.deadlocked_rays += buffers.ties.len() - tie_count;
+            if !buffers.ties.is_empty() {
+                let repass = stuck::resolve_edge_ties(passes, input, work, rays, rle, buffers)?;
+                advanced += repass.advanced;
+                summary.edge_tie_rays += tie_count;
+                summary.edge_tie_passes += 1;
+                summary.rendered_cells += repass.rendered_cells;
+                summary.stuck_rays += repass.given_up;
+            }
+        }
+        // The RLE is updated for every ray that completed.
+        timed(&mut work.cpu_time, || {
+            rle.retain(|r| rays.rays[r as usize].is_active())
+        });
+        if advanced == 0 && !rle.is_empty() {
+            let outcome = stuck::resolve_stuck_rays(
+                input.stuck_policy,
+                StuckReason::NoProgress,
+                passes,
+                input,
+                work,
+                rays,
+                rle,
+                buffers,
+            )?;
+            summary.stuck_resolutions += 1;
+            summary.stuck_rays += outcome.given_up;
+            summary.rendered_cells += outcome.rendered_cells;
+        }
         if let Some(obs) = observer.as_deref_mut() {
             let image = rays.image(work.view.camera.width, work.view.camera.height);
             obs(&IterationView {
@@ -300,22 +264,108 @@ pub fn peel(
                 image: &image,
             });
         }
-        if advanced == 0 && !rle.is_empty() {
-            let context = StuckContext {
-                reason: StuckReason::NoProgress,
-                grid: input.grid,
-                mesh: input.mesh,
-                view: &work.view,
-                ids: &passes.ids,
-                depth: &passes.depth,
-                values: &passes.values,
-            };
-            summary.stuck_rays += resolve_stuck_rays(input.stuck_policy, &context, rays, rle);
-            if rle.is_empty() {
-                break;
-            }
-        }
     }
     summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
     Ok(summary)
+}
+
+/// What one ray did with the last readback.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// Integrated through its cell and moved on (or finished).
+    Advanced,
+    /// Saw this other cell's face at or in front of its position: waits for
+    /// the rays behind (Figure 5's green rays).
+    WaitsFor(u32),
+    /// Saw another cell's face *beyond* its own position: an edge tie (see
+    /// `stuck`); waits unless the tie is resolved.
+    Tie,
+    /// Saw nothing, not even its own cell (which was drawn): its cell does
+    /// not cover its pixel (see `stuck`).
+    Blind,
+}
+
+/// Row 17 for ray `r` from the last readbacks (`passes.ids/depth/values`):
+/// if it sees its own cell's exit face it integrates up to it (§3.4) and
+/// moves on through the LUT, or takes its re-entry, or finishes.
+pub fn step_ray(
+    passes: &GridPasses,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    r: u32,
+) -> Step {
+    let settings = view.settings;
+    let ray: &mut RayState = &mut rays.rays[r as usize];
+    let pixel = ray.pixel as usize;
+    let seen = passes.ids[pixel];
+    if seen == NO_TRIANGLE {
+        return Step::Blind;
+    }
+    if seen / TRIANGLES_PER_CELL != ray.cell {
+        // A cell this ray already passed lies at or in front of its
+        // position: wait for the rays behind (Figure 5). Beyond it, nothing
+        // of another cell can be seen in a grid of non-overlapping cells.
+        return if passes.depth[pixel] > ray.depth + view.depth_tolerance {
+            Step::Tie
+        } else {
+            Step::WaitsFor(seen / TRIANGLES_PER_CELL)
+        };
+    }
+    let (x, y) = view.grid_xy(pixel);
+    let depth_distance = view
+        .camera
+        .depth_to_distance(x, y, passes.depth[pixel] as f64);
+    // Depth quantisation can put an exit a hair before the entry of a thin
+    // cell: the ray never moves backward.
+    let exit_distance = depth_distance.max(ray.distance);
+    let exit_value = view.value_at(passes, pixel);
+    if view.integrate {
+        // §4.2: a segment is never shorter than the minimum length, so thin
+        // cells still contribute.
+        let end = match view.min_segment_length {
+            Some(l) => exit_distance.max(ray.distance + l),
+            None => exit_distance,
+        };
+        ray.integral.integrate_segment(
+            ray.distance,
+            ray.value as f64,
+            end,
+            exit_value as f64,
+            input.tf,
+            &settings,
+        );
+    }
+    ray.visits += 1;
+    if let Some(paths) = &mut rays.paths {
+        paths[r as usize].push(ray.cell);
+    }
+    // Early ray termination (§3.2/§3.3): the RLE drops the ray.
+    if ray.integral.is_opaque(&settings) {
+        ray.status = RayStatus::Opaque;
+        return Step::Advanced;
+    }
+    match input.mesh.neighbor_cell(seen) {
+        // Into the neighbour cell through the LUT (§3.1), or across a seam.
+        Some(next) => {
+            ray.cell = next;
+            ray.entered_through = input.mesh.neighbor_triangle(seen).unwrap_or(NO_TRIANGLE);
+            ray.distance = exit_distance;
+            ray.depth = passes.depth[pixel].max(ray.depth);
+            ray.value = exit_value;
+        }
+        // Out through the hull: the re-entry, if one is left and lies beyond
+        // this exit, else the ray is done.
+        None => match ray.reentry.take() {
+            Some(re) if re.distance > exit_distance => {
+                ray.cell = re.triangle / TRIANGLES_PER_CELL;
+                ray.entered_through = re.triangle;
+                ray.distance = re.distance;
+                ray.depth = re.depth;
+                ray.value = re.value;
+            }
+            _ => ray.status = RayStatus::Exited,
+        },
+    }
+    Step::Advanced
 }

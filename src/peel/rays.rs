@@ -17,6 +17,8 @@ pub struct Reentry {
     pub triangle: u32,
     /// Distance along the ray (from its near-plane origin).
     pub distance: f64,
+    /// The window depth it was read at.
+    pub depth: f32,
     pub value: f32,
 }
 
@@ -40,6 +42,8 @@ pub struct RayState {
     pub cell: u32,
     /// Distance along the ray of its current position (the last face crossed).
     pub distance: f64,
+    /// Window depth of that position, as the GL read it (0: near plane).
+    pub depth: f32,
     /// Data value at that position (interpolated by the GL on the face).
     pub value: f32,
     pub integral: RayIntegral,
@@ -54,11 +58,12 @@ pub struct RayState {
 }
 
 impl RayState {
-    pub fn entering(pixel: u32, cell: u32, distance: f64, value: f32) -> RayState {
+    pub fn entering(pixel: u32, cell: u32, distance: f64, depth: f32, value: f32) -> RayState {
         RayState {
             pixel,
             cell,
             distance,
+            depth,
             value,
             integral: RayIntegral::default(),
             reentry: None,
