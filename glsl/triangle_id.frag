@@ -6,20 +6,23 @@
 // gl_PrimitiveID: on llvmpipe, Mesa 22.3, gl_PrimitiveID without a geometry
 // shader is wrong for some triangles once face culling is on.)
 //
-// Cell filter (edge ties and stuck rays only, see peel::peeling): a pixel
-// whose entry in the held-cell texture is a cell keeps only that cell's
-// fragments (Cell_ID = Triangle_ID / 12); 0xFFFFFFFF leaves it unfiltered.
+// Cell filter (re-passes only, see peel::stuck): a pixel whose entry in the
+// held-cell texture is a cell keeps only that cell's fragments (Cell_ID =
+// Triangle_ID / 12) beyond its depth floor; 0xFFFFFFFF leaves it unfiltered.
 flat in uint v_id;
 
 uniform bool u_cell_filter;
 layout(binding = 0) uniform usampler2D u_held_cells;
+layout(binding = 1) uniform sampler2D u_depth_floor;
 
 layout(location = 0) out vec4 o_id;
 
 void main() {
     if (u_cell_filter) {
-        uint held = texelFetch(u_held_cells, ivec2(gl_FragCoord.xy), 0).r;
-        if (held != 0xFFFFFFFFu && held != v_id / 12u) {
+        ivec2 pixel = ivec2(gl_FragCoord.xy);
+        uint held = texelFetch(u_held_cells, pixel, 0).r;
+        if (held != 0xFFFFFFFFu
+            && (held != v_id / 12u || gl_FragCoord.z <= texelFetch(u_depth_floor, pixel, 0).r)) {
             discard;
         }
     }

@@ -11,13 +11,16 @@ uniform int u_normalise;   // 0: R32F, 1: 8-bit
 uniform vec2 u_range;      // (lo, 1 / (hi − lo)), used when normalising
 uniform bool u_cell_filter;
 layout(binding = 0) uniform usampler2D u_held_cells;
+layout(binding = 1) uniform sampler2D u_depth_floor;
 
 layout(location = 0) out vec4 o_value;
 
 void main() {
     if (u_cell_filter) {
-        uint held = texelFetch(u_held_cells, ivec2(gl_FragCoord.xy), 0).r;
-        if (held != 0xFFFFFFFFu && held != v_id / 12u) {
+        ivec2 pixel = ivec2(gl_FragCoord.xy);
+        uint held = texelFetch(u_held_cells, pixel, 0).r;
+        if (held != 0xFFFFFFFFu
+            && (held != v_id / 12u || gl_FragCoord.z <= texelFetch(u_depth_floor, pixel, 0).r)) {
             discard;
         }
     }

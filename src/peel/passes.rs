@@ -82,6 +82,13 @@ impl PassState {
         depth: DepthTest::Less,
         fill: Fill::Solid,
     };
+    /// Re-passes (`stuck`): no culling, LESS, with the cell filter: the
+    /// nearest crossing of the ray's own cell boundary beyond its position.
+    pub const OWN_CELL: PassState = PassState {
+        cull: Cull::None,
+        depth: DepthTest::Less,
+        fill: Fill::Solid,
+    };
 }
 
 /// One vertex of the streamed triangle lists: node position (re-centred,
@@ -300,6 +307,44 @@ impl TriangleStream {
     }
 }
 
+/// What the re-passes filter by, per pixel (y·width + x): the cell whose
+/// fragments are kept (`NO_TRIANGLE`: pixel unfiltered) and the window
+/// depth they must lie beyond.
+#[derive(Clone, Copy, Debug)]
+pub struct CellFilter<'a> {
+    pub cells: &'a [u32],
+    pub floors: &'a [f32],
+}
+
+/// A single-level, NEAREST-filtered 2D texture (integer textures need
+/// NEAREST to be complete).
+fn filter_texture(
+    gl: &glow::Context,
+    internal: u32,
+    width: usize,
+    height: usize,
+) -> Result<glow::Texture> {
+    // SAFETY: texture creation on the current context.
+    unsafe {
+        let tex = gl
+            .create_texture()
+            .map_err(|e| Error::Gl(format!("glCreateTextures: {e}")))?;
+        gl.bind_texture(glow::TEXTURE_2D, Some(tex));
+        gl.tex_storage_2d(glow::TEXTURE_2D, 1, internal, width as i32, height as i32);
+        gl.tex_parameter_i32(
+            glow::TEXTURE_2D,
+            glow::TEXTURE_MIN_FILTER,
+            glow::NEAREST as i32,
+        );
+        gl.tex_parameter_i32(
+            glow::TEXTURE_2D,
+            glow::TEXTURE_MAG_FILTER,
+            glow::NEAREST as i32,
+        );
+        Ok(tex)
+    }
+}
+
 fn as_bytes<T: Copy>(v: &[T]) -> &[u8] {
     // SAFETY: only used with u32 and the padding-free repr(C) Vertex.
     unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
@@ -324,6 +369,8 @@ pub struct GridPasses {
     target: Option<OffscreenTarget>,
     /// Per pixel: the cell filter (R32UI; NO_TRIANGLE = unfiltered).
     held_cells: Option<glow::Texture>,
+    /// Per pixel: the depth floor of the cell filter (R32F).
+    depth_floor: Option<glow::Texture>,
     cell_filter: bool,
     uploaded_triangles: usize,
     /// Scalar range (lo, hi) the 8-bit value format normalises to.
@@ -397,6 +444,7 @@ impl GridPasses {
                 index_buffer,
                 target: None,
                 held_cells: None,
+                depth_floor: None,
                 cell_filter: false,
                 uploaded_triangles: 0,
                 scalar_range: grid.scalar_range(),
@@ -432,77 +480,75 @@ impl GridPasses {
             t.delete(gl);
             self.target = None;
         }
-        if let Some(tex) = self.held_cells.take() {
+        for tex in [self.held_cells.take(), self.depth_floor.take()]
+            .into_iter()
+            .flatten()
+        {
             // SAFETY: a texture this object created.
             unsafe { gl.delete_texture(tex) };
         }
         self.target = Some(OffscreenTarget::new(gl, width, height, depth, value)?);
-        // SAFETY: texture creation on the current context; integer textures
-        // need NEAREST filtering to be complete.
-        unsafe {
-            let tex = gl
-                .create_texture()
-                .map_err(|e| Error::Gl(format!("glCreateTextures: {e}")))?;
-            gl.bind_texture(glow::TEXTURE_2D, Some(tex));
-            gl.tex_storage_2d(
-                glow::TEXTURE_2D,
-                1,
-                glow::R32UI,
-                width as i32,
-                height as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_MIN_FILTER,
-                glow::NEAREST as i32,
-            );
-            gl.tex_parameter_i32(
-                glow::TEXTURE_2D,
-                glow::TEXTURE_MAG_FILTER,
-                glow::NEAREST as i32,
-            );
-            self.held_cells = Some(tex);
-        }
-        check_gl(gl, "held-cell texture")
+        self.held_cells = Some(filter_texture(gl, glow::R32UI, width, height)?);
+        self.depth_floor = Some(filter_texture(gl, glow::R32F, width, height)?);
+        check_gl(gl, "cell-filter textures")
     }
 
-    /// The cell filter: with `Some(cells)` (per pixel a cell ID, or
-    /// `NO_TRIANGLE` for an unfiltered pixel) the following ID and value
-    /// passes keep at each filtered pixel only that cell's fragments; `None`
-    /// restores ordinary passes.
-    pub fn set_cell_filter(&mut self, held: Option<&[u32]>) -> Result<()> {
+    /// The cell filter of the re-passes: with `Some`, the following ID and
+    /// value passes keep at each filtered pixel (cell ≠ `NO_TRIANGLE`) only
+    /// the fragments of that cell lying beyond its depth floor (window depth
+    /// strictly greater); `None` restores ordinary passes.
+    pub fn set_cell_filter(&mut self, filter: Option<CellFilter<'_>>) -> Result<()> {
         let gl = self.context.gl();
-        let Some(cells) = held else {
+        let Some(CellFilter { cells, floors }) = filter else {
             self.cell_filter = false;
             return Ok(());
         };
         let target = self.target()?;
         let (w, h) = (target.width, target.height);
-        if cells.len() != w * h {
+        if cells.len() != w * h || floors.len() != w * h {
             return Err(Error::Gl(format!(
-                "held-cell image of {} pixels for a {w}x{h} target",
-                cells.len()
+                "cell filter of {} cells and {} floors for a {w}x{h} target",
+                cells.len(),
+                floors.len()
             )));
         }
-        // SAFETY: `cells` holds w·h u32, the texture's size and format.
+        // SAFETY: both slices hold w·h 4-byte texels, the textures' size and
+        // formats.
         unsafe {
-            gl.active_texture(glow::TEXTURE0);
-            gl.bind_texture(glow::TEXTURE_2D, self.held_cells);
             gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
-            gl.tex_sub_image_2d(
-                glow::TEXTURE_2D,
-                0,
-                0,
-                0,
-                w as i32,
-                h as i32,
-                glow::RED_INTEGER,
-                glow::UNSIGNED_INT,
-                glow::PixelUnpackData::Slice(Some(as_bytes(cells))),
-            );
+            for (unit, tex, format, ty, bytes) in [
+                (
+                    glow::TEXTURE0,
+                    self.held_cells,
+                    glow::RED_INTEGER,
+                    glow::UNSIGNED_INT,
+                    as_bytes(cells),
+                ),
+                (
+                    glow::TEXTURE1,
+                    self.depth_floor,
+                    glow::RED,
+                    glow::FLOAT,
+                    as_bytes(floors),
+                ),
+            ] {
+                gl.active_texture(unit);
+                gl.bind_texture(glow::TEXTURE_2D, tex);
+                gl.tex_sub_image_2d(
+                    glow::TEXTURE_2D,
+                    0,
+                    0,
+                    0,
+                    w as i32,
+                    h as i32,
+                    format,
+                    ty,
+                    glow::PixelUnpackData::Slice(Some(bytes)),
+                );
+            }
         }
         self.cell_filter = true;
-        check_gl(gl, "held-cell upload")
+        check_gl(gl, "cell-filter upload")
     }
 
     fn target(&self) -> Result<&OffscreenTarget> {
@@ -612,14 +658,17 @@ impl GridPasses {
         vp: &Mat4,
     ) {
         let gl = self.context.gl();
-        // SAFETY: uniforms of the program being bound; texture unit 0 holds
-        // the held-cell texture the shaders sample when filtering.
+        // SAFETY: uniforms of the program being bound; texture units 0 and
+        // 1 hold the cell-filter textures the shaders sample when filtering.
         unsafe {
             gl.use_program(Some(program.program));
             gl.uniform_matrix_4_f32_slice(Some(view_projection), false, &vp.to_cols_array());
             gl.uniform_1_i32(Some(filter), i32::from(self.cell_filter));
             gl.active_texture(glow::TEXTURE0);
             gl.bind_texture(glow::TEXTURE_2D, self.held_cells);
+            gl.active_texture(glow::TEXTURE1);
+            gl.bind_texture(glow::TEXTURE_2D, self.depth_floor);
+            gl.active_texture(glow::TEXTURE0);
         }
     }
 
@@ -690,7 +739,10 @@ impl Drop for GridPasses {
             if let Some(t) = self.target.take() {
                 t.delete(gl);
             }
-            if let Some(tex) = self.held_cells.take() {
+            for tex in [self.held_cells.take(), self.depth_floor.take()]
+                .into_iter()
+                .flatten()
+            {
                 // SAFETY: a texture this object created.
                 unsafe { gl.delete_texture(tex) };
             }

@@ -55,6 +55,7 @@ pub struct LoopBuffers {
     pub tie_cells: Vec<u32>,
     pub tie_stream: TriangleStream,
     pub held: Vec<u32>,
+    pub floors: Vec<f32>,
 }
 
 impl LoopBuffers {
@@ -63,7 +64,8 @@ impl LoopBuffers {
             + self.stamp.capacity()
             + self.ties.capacity()
             + self.tie_cells.capacity()
-            + self.held.capacity())
+            + self.held.capacity()
+            + self.floors.capacity())
             + self.drawn.capacity()
             + self.stream.bytes()
             + self.tie_stream.bytes()
@@ -214,7 +216,7 @@ pub fn peel(
                     match step_ray(passes, &work.view, input, rays, r) {
                         Step::Advanced => advanced += 1,
                         Step::WaitsFor(cell) => buffers.waits.push((r, cell)),
-                        Step::Tie | Step::Blind => buffers.ties.push(r),
+                        Step::Tie | Step::Blind | Step::Backward => buffers.ties.push(r),
                     }
                 }
             }
@@ -283,6 +285,10 @@ pub enum Step {
     /// Saw nothing, not even its own cell (which was drawn): its cell does
     /// not cover its pixel (see `stuck`).
     Blind,
+    /// Saw its own cell's exit face leading straight back into the cell it
+    /// came from, without depth progress: a face seen edge-on, degenerate
+    /// after vertex snapping and drawn from both of its cells (see `stuck`).
+    Backward,
 }
 
 /// Row 17 for ray `r` from the last readbacks (`passes.ids/depth/values`):
@@ -312,10 +318,16 @@ pub fn step_ray(
             Step::WaitsFor(seen / TRIANGLES_PER_CELL)
         };
     }
+    let depth = passes.depth[pixel];
+    let returns = ray.entered_through != NO_TRIANGLE && {
+        let back = input.mesh.neighbor_cell(ray.entered_through);
+        back.is_some() && input.mesh.neighbor_cell(seen) == back
+    };
+    if returns && depth <= ray.depth + view.depth_tolerance {
+        return Step::Backward;
+    }
     let (x, y) = view.grid_xy(pixel);
-    let depth_distance = view
-        .camera
-        .depth_to_distance(x, y, passes.depth[pixel] as f64);
+    let depth_distance = view.camera.depth_to_distance(x, y, depth as f64);
     // Depth quantisation can put an exit a hair before the entry of a thin
     // cell: the ray never moves backward.
     let exit_distance = depth_distance.max(ray.distance);

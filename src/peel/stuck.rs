@@ -39,7 +39,7 @@
 //! [`resolve_stuck_rays`] is the hook the loop calls then (and at the
 //! iteration cap); [`StuckRayPolicy`] says what it does.
 
-use super::passes::PassState;
+use super::passes::{CellFilter, PassState};
 use super::peeling::{step_ray, LoopBuffers, PeelInputs, Step};
 use super::rays::{RayStatus, Rays};
 use super::rle::ImageRle;
@@ -75,12 +75,19 @@ pub fn resolve_edge_ties(
         }
         buffers.held.clear();
         buffers.held.resize(passes.ids.len(), NO_TRIANGLE);
+        buffers.floors.clear();
+        buffers.floors.resize(passes.ids.len(), -1.0);
         for &r in &buffers.ties {
             let ray = &rays.rays[r as usize];
             buffers.held[ray.pixel as usize] = ray.cell;
+            buffers.floors[ray.pixel as usize] = ray.depth + work.view.depth_tolerance;
         }
     });
-    draw_filtered(passes, work, &buffers.tie_stream, &buffers.held)?;
+    let filter = CellFilter {
+        cells: &buffers.held,
+        floors: &buffers.floors,
+    };
+    draw_filtered(passes, work, &buffers.tie_stream, filter)?;
     // Only the tied rays read this pass: every other pixel was unfiltered
     // and saw just the few tie cells.
     let mut outcome = Repass {
@@ -252,19 +259,19 @@ pub fn find_wait_cycles(rays: &Rays, buffers: &mut LoopBuffers) {
 }
 
 /// Uploads `stream` and draws the ID pass (and the value pass when values
-/// are needed) with the per-pixel cell filter `held`.
+/// are needed) without culling, with the per-pixel cell filter.
 fn draw_filtered(
     passes: &mut GridPasses,
     work: &mut FrameWork<'_>,
     stream: &super::passes::TriangleStream,
-    held: &[u32],
+    filter: CellFilter<'_>,
 ) -> Result<()> {
     timed(&mut work.gl_time, || -> Result<()> {
         passes.upload(stream)?;
-        passes.set_cell_filter(Some(held))?;
-        passes.id_pass(&work.view.view_projection, PassState::EXIT)?;
+        passes.set_cell_filter(Some(filter))?;
+        passes.id_pass(&work.view.view_projection, PassState::OWN_CELL)?;
         if work.view.need_values {
-            passes.value_pass(&work.view.view_projection, PassState::EXIT)?;
+            passes.value_pass(&work.view.view_projection, PassState::OWN_CELL)?;
         }
         passes.set_cell_filter(None)
     })
@@ -353,12 +360,19 @@ pub fn resolve_stuck_rays(
         timed(&mut work.cpu_time, || {
             buffers.held.clear();
             buffers.held.resize(passes.ids.len(), NO_TRIANGLE);
+            buffers.floors.clear();
+            buffers.floors.resize(passes.ids.len(), -1.0);
             for r in rle.rays() {
                 let ray = &rays.rays[r as usize];
                 buffers.held[ray.pixel as usize] = ray.cell;
+                buffers.floors[ray.pixel as usize] = ray.depth + work.view.depth_tolerance;
             }
         });
-        draw_filtered(passes, work, &buffers.stream, &buffers.held)?;
+        let filter = CellFilter {
+            cells: &buffers.held,
+            floors: &buffers.floors,
+        };
+        draw_filtered(passes, work, &buffers.stream, filter)?;
         outcome.rendered_cells = buffers.active_cells.len();
         outcome.advanced = timed(&mut work.cpu_time, || {
             let mut advanced = 0;
@@ -405,10 +419,8 @@ mod tests {
         for (pixel, &cell) in holds.iter().enumerate() {
             rays.push(RayState::entering(pixel as u32, cell, 0.0, 0.0, 0.0));
         }
-        let mut buffers = LoopBuffers {
-            active_cells: vec![1, 2, 3, 4, 5, 6, 7],
-            ..LoopBuffers::default()
-        };
+        let mut buffers = LoopBuffers::default();
+        buffers.active_cells = vec![1, 2, 3, 4, 5, 6, 7];
         buffers.waits = waits_for
             .iter()
             .enumerate()

@@ -70,13 +70,13 @@ pub fn preset(kind: PresetKind, grid: &CurvilinearGrid) -> ScenePreset {
             sample_distance: diagonal / 400.0,
         },
         PresetKind::BluntFin => ScenePreset {
-            camera: base.azimuth(-35.0).elevation(25.0).zoom(1.4),
+            camera: base,
             transfer: TransferFunction::default_for_range(lo, hi, diagonal / 20.0, 0.8),
             // Table 1, view (a).
             sample_distance: 0.5_f64.min(diagonal / 64.0),
         },
         PresetKind::LoxPost => ScenePreset {
-            camera: base.elevation(50.0).zoom(1.3),
+            camera: base,
             transfer: TransferFunction::default_for_range(lo, hi, diagonal / 20.0, 0.8),
             sample_distance: diagonal / 400.0,
         },
