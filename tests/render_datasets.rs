@@ -1,0 +1,143 @@
+//! Blunt Fin, LOX Post and Neghip from ../shared/data at 256×256 with their
+//! presets (the views of Figure 10 as this project reconstructs them: the
+//! paper publishes no cameras): every ray finishes, the iteration counts lie
+//! in the range of Table 1, and the same frame twice gives the same bits.
+//!
+//! Needs EGL + Mesa and the data: fails loudly, naming the Debian packages
+//! or saying where the data goes, when either is missing.
+
+mod common;
+
+use curvipeel::frame::{FrameConfig, FrameStats, Image};
+use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::peel::PeelingRenderer;
+use curvipeel::preprocess::PeelingMesh;
+use curvipeel::scene::presets::{preset, PresetKind};
+
+const SIZE: usize = 256;
+
+/// Renders `dataset` twice with its preset; returns the image, the stats of
+/// the first frame, and the longest ray path in cells.
+fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
+    let dir = common::data_dir();
+    let grid = datasets::load(dataset, &dir).unwrap_or_else(|e| panic!("{e}"));
+    let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
+    let mut renderer = PeelingRenderer::new(&grid, PeelingMesh::with_seams(&grid))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
+    config.integration.sample_distance = p.sample_distance;
+    let (a, stats) = renderer.render(&config, &p.transfer).unwrap();
+    let longest = renderer.ray_visits().into_iter().max().unwrap_or(0) as usize;
+    let (b, again) = renderer.render(&config, &p.transfer).unwrap();
+    let differ = a
+        .rgba
+        .iter()
+        .zip(&b.rgba)
+        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+        .count();
+    assert_eq!(
+        differ, 0,
+        "{dataset}: {differ} pixels differ between two runs"
+    );
+    assert_eq!(
+        (stats.iterations, stats.rendered_cells),
+        (again.iterations, again.rendered_cells)
+    );
+    eprintln!(
+        "{dataset}: {} iterations (longest path {longest} cells), {} rendered cells, {} rays, {} with re-entry, \
+         {} ties, {} deadlocked, {} stuck; {:.2} s (GL {:.2} s, CPU {:.2} s)",
+        stats.iterations,
+        stats.rendered_cells,
+        stats.rays,
+        stats.rays_with_reentry,
+        stats.edge_tie_rays,
+        stats.deadlocked_rays,
+        stats.stuck_rays,
+        stats.total_s,
+        stats.gl_s,
+        stats.cpu_s
+    );
+    (a, stats, longest)
+}
+
+/// What every dataset frame must satisfy.
+fn common_checks(dataset: Dataset, image: &Image, stats: &FrameStats, longest: usize) {
+    // The grid fills a good part of the image (a third of the pixels at least).
+    assert!(
+        stats.rays * 3 >= SIZE * SIZE,
+        "{dataset}: {} rays",
+        stats.rays
+    );
+    // Each iteration moves a ray by one cell at most (ties and re-passes
+    // included), so no frame takes fewer iterations than its longest path.
+    assert!(
+        stats.iterations >= longest,
+        "{dataset}: {} < {longest}",
+        stats.iterations
+    );
+    // Rays the loop gives up on (faces seen exactly edge-on; the stability
+    // work resolves those) must stay below 1 in 10,000: each costs a pixel.
+    assert!(
+        stats.stuck_rays * 10_000 <= stats.rays,
+        "{dataset}: {} stuck rays",
+        stats.stuck_rays
+    );
+    // Something is drawn: at least a tenth of the rays accumulate 5 %.
+    let visible = image.rgba.iter().filter(|p| p[3] > 0.05).count();
+    assert!(
+        visible * 10 >= stats.rays,
+        "{dataset}: {visible} visible pixels"
+    );
+}
+
+/// Table 1 (a): 75 iterations. The paper's camera is not published; the
+/// preset is a three-quarter side view. Iterations depend on the view
+/// (§4.1: straight views are fastest; our straight side view takes exactly
+/// 75): accept Table 1 ± 40 %.
+#[test]
+fn blunt_fin_renders_within_table_1() {
+    let (image, stats, longest) = render_twice(Dataset::BluntFin);
+    common_checks(Dataset::BluntFin, &image, &stats, longest);
+    assert!(
+        (45..=105).contains(&stats.iterations),
+        "{}",
+        stats.iterations
+    );
+}
+
+/// Table 1 (b): 115 iterations; the preset is an oblique view from above
+/// onto the post, Table 1 ± 40 %. LOX Post is the paper's re-entry example
+/// (Figure 3): rays leave the grid into the post's hollow and come back.
+#[test]
+fn lox_post_renders_within_table_1_with_reentries() {
+    let (image, stats, longest) = render_twice(Dataset::Post);
+    common_checks(Dataset::Post, &image, &stats, longest);
+    assert!(
+        (69..=161).contains(&stats.iterations),
+        "{}",
+        stats.iterations
+    );
+    assert!(stats.rays_with_reentry > 0, "{stats:?}");
+}
+
+/// Table 1 (d): 184 iterations for "an almost diagonal view" of the 63³
+/// cells. For a rectilinear grid §4.1 says the iterations equal the maximum
+/// Manhattan distance, at most 3·63 − 2 = 187 cells; the preset crops the
+/// grid's corners a little (zoom 1.3), so accept 90 % of 184 up to 187.
+/// The hull is a box: the re-entry passes are left out.
+#[test]
+fn neghip_renders_within_table_1() {
+    let (image, stats, longest) = render_twice(Dataset::Neghip);
+    common_checks(Dataset::Neghip, &image, &stats, longest);
+    assert!(
+        (166..=187).contains(&stats.iterations),
+        "{}",
+        stats.iterations
+    );
+    assert!(
+        stats.skipped.iter().any(|s| s.contains("hull is convex")),
+        "{:?}",
+        stats.skipped
+    );
+    assert_eq!(stats.rays_with_reentry, 0);
+}
