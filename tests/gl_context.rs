@@ -230,3 +230,26 @@ fn depth_tests_and_culling_pick_the_expected_surface() {
         );
     }
 }
+
+#[test]
+fn curvipeel_info_prints_the_driver_and_its_limits() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .arg("info")
+        .output()
+        .expect("runs the binary");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for key in [
+        "GL_VENDOR",
+        "GL_RENDERER",
+        "GL_VERSION",
+        "GL_MAX_RENDERBUFFER_SIZE",
+        "GL_MAX_VIEWPORT_DIMS",
+    ] {
+        assert!(text.contains(key), "{key} missing: {text}");
+    }
+}

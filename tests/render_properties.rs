@@ -465,3 +465,146 @@ fn the_cli_rejects_bad_input_with_a_message_and_a_nonzero_exit() {
     }
     assert!(!out.exists(), "no image is written on error");
 }
+
+/// Figure 4's passes on the hull of a box with a linear field, viewed
+/// orthographically straight down z (cells 8 px wide, edges on pixel
+/// edges): the ID pass shows the top face's triangles (rel 10/11 of the top
+/// layer), the value pass the field on the top face at each pixel centre
+/// (the GL interpolates linearly, so it matches x + 2y + 3z there up to f32
+/// rounding, 1e-4 of values up to ~20), the depth one constant (a flat face
+/// parallel to the image), and line mode lights a fraction of the pixels
+/// the filled faces cover.
+#[test]
+fn figure_4_passes_ids_values_depth_and_lines() {
+    let grid = ramp_box();
+    let mut r = renderer(&grid);
+    let centre = grid.bounds().center();
+    let spec = CameraSpec {
+        position: [centre.x, centre.y, 30.0],
+        focal_point: centre.to_array(),
+        view_up: [0.0, 1.0, 0.0],
+        view_angle: 30.0,
+        parallel_projection: true,
+        parallel_scale: 3.0,
+    };
+    let config = FrameConfig::new(64, 48, spec);
+    let hull = r.hull_triangles().to_vec();
+    let (ids, depth) = r
+        .draw_triangle_ids(&config, &hull, curvipeel::peel::PassState::ENTRY)
+        .unwrap();
+    let values = r
+        .draw_triangle_values(&config, &hull, curvipeel::peel::PassState::ENTRY)
+        .unwrap();
+    let cam = r.camera(&config);
+    let lattice = r.mesh().lattice;
+    let mut filled = 0;
+    for py in 0..48 {
+        for px in 0..64 {
+            let p = py * 64 + px;
+            let (o, d) = cam.pixel_ray(px, py);
+            let (o, d) = (o + cam.origin, d);
+            // The ray meets z = 3 (the top face) at:
+            let t = (3.0 - o.z) / d.z;
+            let hit = o + t * d;
+            let inside = hit.x > 0.0 && hit.x < 5.0 && hit.y > 0.0 && hit.y < 4.0;
+            if !inside {
+                assert_eq!(ids[p], curvipeel::gl::NO_TRIANGLE, "pixel ({px},{py})");
+                continue;
+            }
+            filled += 1;
+            let cell = lattice.cell_id(hit.x as usize, hit.y as usize, 2);
+            assert!(
+                ids[p] == 12 * cell + 10 || ids[p] == 12 * cell + 11,
+                "pixel ({px},{py}): {}",
+                ids[p]
+            );
+            let exact = hit.x + 2.0 * hit.y + 3.0 * hit.z;
+            assert!(
+                (values[p] as f64 - exact).abs() < 1e-4,
+                "pixel ({px},{py}): {} vs {exact}",
+                values[p]
+            );
+            assert_eq!(
+                depth[p],
+                depth[(24 * 64 + 32) as usize],
+                "flat face, one depth"
+            );
+        }
+    }
+    assert_eq!(filled, 40 * 32, "5 × 4 cells of 8 × 8 px");
+    let lines = r
+        .draw_triangle_lines(&config, &hull, curvipeel::peel::Cull::Back)
+        .unwrap();
+    let lit: Vec<usize> = (0..lines.len())
+        .filter(|&p| lines[p] != curvipeel::gl::NO_TRIANGLE)
+        .collect();
+    // One-pixel lines along two edges and the diagonal of each 8 × 8 px
+    // face light about 3 of every 8 of its pixels: well under half of
+    // them, and well over a quarter.
+    assert!(
+        lit.len() * 2 < filled && lit.len() * 4 > filled,
+        "{} line pixels of {filled}",
+        lit.len()
+    );
+}
+
+#[test]
+fn the_cli_renders_and_writes_the_stats_keys() {
+    let dir = std::env::temp_dir().join(format!("curvipeel-render-ok-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (png, json) = (dir.join("default.png"), dir.join("stats.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args([
+            "render",
+            "--size",
+            "64x48",
+            "--no-reentry",
+            "--depth",
+            "32f",
+            "--values",
+            "u8",
+        ])
+        .args(["--termination", "0.95", "--out"])
+        .arg(&png)
+        .arg("--stats")
+        .arg(&json)
+        .output()
+        .expect("runs the binary");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("iterations") && stdout.contains("re-entry is off"),
+        "{stdout}"
+    );
+    let img = image::open(&png).expect("a PNG").to_rgb8();
+    assert_eq!((img.width(), img.height()), (64, 48));
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // The keys issue 3 asks for.
+    for key in [
+        "iterations",
+        "rendered_cells",
+        "distinct_cells",
+        "rays",
+        "rays_with_reentry",
+        "gl_s",
+        "cpu_s",
+        "total_s",
+        "gl_percent",
+        "cpu_percent",
+        "memory_mb",
+        "peak_rss_mb",
+        "sample_distance",
+        "width",
+        "height",
+        "skipped",
+    ] {
+        assert!(stats.get(key).is_some(), "stats lack {key}: {stats}");
+    }
+    assert_eq!(stats["width"], 64);
+    assert!(stats["iterations"].as_u64().unwrap() > 0);
+}

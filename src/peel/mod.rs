@@ -11,6 +11,16 @@
 //!
 //! Per-ray state lives in [`rays`]. A frame: `PeelingRenderer::render`.
 //!
+//! Not in the paper, and needed on every real dataset ([`stuck`]): the
+//! rasteriser hands a pixel centre within 1/256 px of a shared edge to
+//! either triangle, and the paper's waits then deadlock. Rays that see
+//! another cell's face beyond their own position, see nothing, go straight
+//! back to the cell they came from, or wait on a cycle of waits get their
+//! next crossing from a re-pass of their own cells (per-pixel cell filter
+//! and depth floor, no culling) in the same iteration; the paper's schedule
+//! is untouched elsewhere. An iteration with no progress at all goes to the
+//! `StuckRayPolicy` hook.
+//!
 //! Work a given scene does not need is left out, exactly (the image does
 //! not change; tests compare bits), and said in `FrameStats::skipped`:
 //! the GREATER re-entry passes when re-entry is off or the hull is convex,
