@@ -1,65 +1,23 @@
-//! Shared by the stability tests: a minimal reader for the PLOT3D XYZ files
-//! in ../shared/data (big-endian, no record markers, single block, f32,
-//! optional iblank), until `curvipeel::grid::datasets` is merged; and exact
-//! ray–triangle intersection for properties "by exact geometry".
+//! Shared by the stability tests: the real PLOT3D grids of ../shared/data,
+//! and exact ray–triangle intersection for properties "by exact geometry".
 #![allow(dead_code)]
 
-use curvipeel::grid::{CurvilinearGrid, GridKind};
+use curvipeel::grid::plot3d::{read_grid, Plot3dOverrides};
+use curvipeel::grid::CurvilinearGrid;
 use glam::DVec3;
-use std::path::PathBuf;
 
-/// `../shared/data/<rel>`, or a panic that says where the data must be.
-pub fn data_file(rel: &str) -> PathBuf {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(rel);
+/// Reads a PLOT3D XYZ file of ../shared/data through the crate's own reader
+/// (geometry only; the scalar is irrelevant to these tests), panicking with
+/// where the data goes when it is missing.
+pub fn read_plot3d_xyz(rel: &str) -> CurvilinearGrid {
+    let path = curvipeel::grid::datasets::data_dir(None).join(rel);
     assert!(
-        p.exists(),
+        path.exists(),
         "missing dataset {}: this test needs the public datasets in ../shared/data \
          (see ../shared/data/PROVENANCE.md for where each file comes from)",
-        p.display()
+        path.display()
     );
-    p
-}
-
-fn be_i32(b: &[u8], at: usize) -> i32 {
-    i32::from_be_bytes(b[at..at + 4].try_into().unwrap())
-}
-fn be_f32(b: &[u8], at: usize) -> f32 {
-    f32::from_be_bytes(b[at..at + 4].try_into().unwrap())
-}
-
-/// Reads a PLOT3D XYZ file as the datasets here store it; the scalar is x
-/// (these tests look at geometry only).
-pub fn read_plot3d_xyz(rel: &str) -> CurvilinearGrid {
-    let path = data_file(rel);
-    let b = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let dims = [be_i32(&b, 0), be_i32(&b, 4), be_i32(&b, 8)].map(|d| d as usize);
-    let n = dims[0] * dims[1] * dims[2];
-    assert!(
-        b.len() >= 12 + 12 * n,
-        "{}: expected at least {} bytes for dims {dims:?}, found {}",
-        path.display(),
-        12 + 12 * n,
-        b.len()
-    );
-    let coord = |a: usize, i: usize| be_f32(&b, 12 + 4 * (a * n + i)) as f64;
-    let positions: Vec<DVec3> = (0..n)
-        .map(|i| DVec3::new(coord(0, i), coord(1, i), coord(2, i)))
-        .collect();
-    let iblank = (b.len() >= 12 + 16 * n)
-        .then(|| (0..n).map(|i| be_i32(&b, 12 + 4 * (3 * n + i))).collect());
-    let scalars = positions.iter().map(|p| p.x as f32).collect();
-    CurvilinearGrid::new(
-        rel,
-        GridKind::Curvilinear,
-        dims,
-        positions,
-        scalars,
-        "x",
-        iblank,
-    )
-    .expect("dataset is a valid grid")
+    read_grid(&path, None, None, &Plot3dOverrides::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Where a ray meets a triangle.
