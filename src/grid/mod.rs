@@ -7,6 +7,7 @@
 //! re-centred exactly before they go to the GPU in f32 (see `gl_positions`).
 
 pub mod datasets;
+pub mod deltawing;
 pub mod plot3d;
 pub mod q_functions;
 pub mod raw;
