@@ -30,13 +30,17 @@ fn figure12_like() -> Plot {
     .with_series(Series::new("512×512", curve(2.5), Mark::Line))
 }
 
-/// Pixels that differ from the white background, and whether `color` occurs.
-fn inspect(path: &std::path::Path, color: [u8; 3]) -> (u32, u32, usize, bool) {
+/// The legend's sample line of a series is 20×3 pixels: counts above this
+/// bound can only come from the series itself.
+const LEGEND_PIXELS: usize = 70;
+
+/// Pixels that differ from the white background, and how many are `color`.
+fn inspect(path: &std::path::Path, color: [u8; 3]) -> (u32, u32, usize, usize) {
     let img = image::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .to_rgb8();
     let ink = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
-    let has = img.pixels().any(|p| p.0 == color);
+    let has = img.pixels().filter(|p| p.0 == color).count();
     (img.width(), img.height(), ink, has)
 }
 
@@ -53,13 +57,17 @@ fn line_plot_is_written_with_its_size_and_both_series() {
     assert!(ink > 640 * 400 / 100, "only {ink} non-background pixels");
     for n in 0..2 {
         let c = Plot::color(n);
-        let (.., has) = inspect(&path, [c.0, c.1, c.2]);
-        assert!(has, "series {n}'s colour {c:?} is not drawn");
+        let (.., count) = inspect(&path, [c.0, c.1, c.2]);
+        // A curve across ~550 px of plot width, 2 px wide.
+        assert!(
+            count > 4 * LEGEND_PIXELS,
+            "series {n} ({c:?}): {count} pixels"
+        );
     }
     // A series colour that is not in the plot must not be found either
     // (the check above can fail).
     let c = Plot::color(4);
-    assert!(!inspect(&path, [c.0, c.1, c.2]).3);
+    assert_eq!(inspect(&path, [c.0, c.1, c.2]).3, 0);
 }
 
 #[test]
@@ -80,13 +88,17 @@ fn log_log_scatter_of_error_against_time() {
         ))
         .save_png(&path)
         .expect("plot (needs fonts-dejavu-core)");
-    let (w, h, ink, has) = inspect(&path, {
+    let (w, h, ink, count) = inspect(&path, {
         let c = Plot::color(1);
         [c.0, c.1, c.2]
     });
     assert_eq!((w, h), (800, 500));
     assert!(ink > 800 * 500 / 100, "only {ink} non-background pixels");
-    assert!(has, "the point series is not drawn");
+    // Four filled circles of radius 4 (≈50 px each) beside the legend line.
+    assert!(
+        count > LEGEND_PIXELS + 100,
+        "the point series: {count} pixels"
+    );
 }
 
 #[test]
