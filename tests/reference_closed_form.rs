@@ -216,3 +216,48 @@ fn linear_field_matches_the_analytic_integral_in_exact_mode() {
         }
     }
 }
+
+/// Footnote 2: a viewpoint inside the grid. Every ray starts in the cell
+/// that holds its origin (on the near plane, a hair in front of the eye)
+/// and integrates from there to the hull: 1 − (1 − a)^L with L the distance
+/// from the ray origin to the box's exit (same 1e-6 as above).
+#[test]
+fn viewpoint_inside_the_grid_starts_in_the_containing_cell() {
+    let grid = synthetic::rectilinear(4, 4, 4);
+    let mesh = PeelingMesh::new(&grid);
+    let b = grid.bounds();
+    let a = 0.2;
+    let tf = TransferFunction::constant([1.0; 3], a);
+    let spec = CameraSpec {
+        position: [1.3, 2.2, 1.7],
+        focal_point: [3.1, 2.9, 3.3],
+        view_up: [0.0, 1.0, 0.0],
+        view_angle: 60.0,
+        parallel_projection: false,
+        parallel_scale: 1.0,
+    };
+    let config = FrameConfig::new(32, 24, spec);
+    for mode in [ReferenceMode::Sampled, ReferenceMode::Exact] {
+        let f = reference::render(&grid, &mesh, &tf, &config, mode).unwrap();
+        assert!(f.camera.eye_inside(&b));
+        assert_eq!(
+            f.summary.rays_started_inside,
+            32 * 24,
+            "every ray starts inside"
+        );
+        let origin = f.camera.origin;
+        for py in 0..24 {
+            for px in 0..32 {
+                let (o, d) = f.camera.pixel_ray(px, py);
+                let (t0, t1) = chord(o, d, b.min - origin, b.max - origin);
+                assert_eq!(t0, 0.0, "the ray origin is inside the box");
+                let expected = 1.0 - (1.0 - a).powf(t1);
+                let got = f.image.rgba[py * 32 + px][3] as f64;
+                assert!(
+                    (got - expected).abs() < 1e-6,
+                    "{mode:?} ({px},{py}): {got} vs {expected}"
+                );
+            }
+        }
+    }
+}

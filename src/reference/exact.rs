@@ -134,9 +134,9 @@ impl Piece {
         } else {
             0.0
         };
-        for k in 0..3 {
+        for (k, colour) in ray.color.iter_mut().enumerate() {
             let emitted = self.c0[k] - t_end * self.c1[k] + slope[k] * j;
-            ray.color[k] += ray.transparency * emitted;
+            *colour += ray.transparency * emitted;
         }
         ray.transparency *= t_end;
         ray.samples += 1;

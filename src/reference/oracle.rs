@@ -131,10 +131,7 @@ pub fn simulate(paths: &[Option<RayPath>], options: &OracleOptions) -> Schedule 
     let mut active: Vec<Ray> = Vec::new();
     let mut schedule = Schedule::default();
     for &(begin, end) in &rays {
-        let mut n = 0;
-        for i in begin..end {
-            n += usize::from(followed[i]);
-        }
+        let n = followed[begin..end].iter().filter(|&&f| f).count();
         schedule.longest_ray = schedule.longest_ray.max(n);
         if let Some(h) = next_followed(begin, end) {
             held[cells[h] as usize] += 1;

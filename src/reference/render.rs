@@ -149,7 +149,7 @@ pub fn render_with(
                 }
                 Flow::Continue
             });
-            let path = (options.keep_paths && count > 0).then(|| RayPath {
+            let path = (options.keep_paths && count > 0).then_some(RayPath {
                 crossings,
                 entries: walk.entries,
                 started_inside: walk.started_inside,

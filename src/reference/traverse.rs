@@ -306,6 +306,8 @@ impl<'a> Tracer<'a> {
     ) -> WalkSummary {
         let rs = RaySpace::new(origin, dir);
         self.hull.front_hits(origin, dir, entries);
+        // Entry indices are u16 (INSIDE_START excluded); no real grid comes close.
+        entries.truncate(INSIDE_START as usize - 1);
         let mut summary = WalkSummary {
             entries: entries.len() as u32,
             started_inside: start_cell.is_some(),
