@@ -162,7 +162,16 @@ fn compare_named(
 pub fn load_png(path: &Path) -> Result<Image> {
     let img = image::open(path)
         .map_err(|e| match e {
-            image::ImageError::IoError(io) => Error::io(path, io),
+            // A file that cannot be opened at all …
+            image::ImageError::IoError(io)
+                if matches!(
+                    io.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::PermissionDenied
+                ) =>
+            {
+                Error::io(path, io)
+            }
+            // … or one whose content is not an image it can decode.
             other => Error::format(path, "a PNG image", other.to_string()),
         })?
         .to_rgba8();
