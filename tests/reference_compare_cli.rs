@@ -82,7 +82,7 @@ fn prints_metrics_and_writes_the_difference() {
         a.to_str().unwrap(),
         b.to_str().unwrap(),
         "--threshold",
-        "-1",
+        "0",
     ]);
     assert!(!ok && err.contains("--threshold"), "{err}");
 }
