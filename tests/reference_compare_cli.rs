@@ -78,11 +78,6 @@ fn prints_metrics_and_writes_the_difference() {
     );
     let (ok, _, err) = compare(&[a.to_str().unwrap(), d.join("missing.png").to_str().unwrap()]);
     assert!(!ok && err.contains("missing.png"), "{err}");
-    let (ok, _, err) = compare(&[
-        a.to_str().unwrap(),
-        b.to_str().unwrap(),
-        "--threshold",
-        "0",
-    ]);
+    let (ok, _, err) = compare(&[a.to_str().unwrap(), b.to_str().unwrap(), "--threshold", "0"]);
     assert!(!ok && err.contains("--threshold"), "{err}");
 }
