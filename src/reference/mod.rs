@@ -10,6 +10,22 @@
 //! (`RayIntegral::integrate_segment`, early termination between segments).
 //! What differs is only what the GL quantises: distances are exact (no depth
 //! buffer), values exact (no R32F/8-bit pass), intersections watertight.
+//! `FrameConfig::depth_format`, `value_format` and `min_segment_length` (the
+//! GL's precision settings and §4.2's mitigation for them) are therefore
+//! not used here.
+//!
+//! Choices where the model leaves room, each the GL's behaviour made exact:
+//!
+//! - A cell's exit is its *nearest* back-facing hit at or beyond the entry
+//!   distance (what GL_LESS shows for a lone cell). For convex cells it is
+//!   the only one; for a non-convex cell the farthest would skip the cells
+//!   the ray passes through in between. Such exits are counted
+//!   (`ReferenceStats::nonconvex_exits`).
+//! - Every entry is traced; which runs are integrated is [`Reentry`]: all by
+//!   default, or the GL's first + farthest pair, or the first only.
+//! - A viewpoint inside the grid starts each ray in the cell holding its
+//!   origin, at the value interpolated along the ray between that cell's
+//!   entry and exit faces (the same linear model as every segment).
 //!
 //! | step                                    | here                         |
 //! |-----------------------------------------|------------------------------|
