@@ -33,7 +33,7 @@
 //! | entry / re-entry, §3.2 rows 1–9          | [`hull_bvh`], [`traverse`]   |
 //! | cell to cell, §3.3 rows 12–18            | [`traverse`]                 |
 //! | volume integration, §3.4 row 17          | `integrate`, [`exact`]       |
-//! | a frame, in parallel over rays           | [`render`]                   |
+//! | a frame, in parallel over rays           | [`render`](mod@render)        |
 //! | the GL loop's schedule, predicted        | [`oracle`]                   |
 //!
 //! A test against the GL renderer is a few lines:

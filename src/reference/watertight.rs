@@ -72,7 +72,7 @@ pub struct TriangleHit {
 
 impl RaySpace {
     /// Woop et al. §3: pick the dominant axis kz of `dir`, the two others in
-    /// cyclic order (swapped if dir[kz] < 0 to keep the winding), and the shear
+    /// cyclic order (swapped if `dir[kz]` < 0 to keep the winding), and the shear
     /// that maps `dir` to (0, 0, 1).
     pub fn new(origin: DVec3, dir: DVec3) -> RaySpace {
         let a = dir.abs();
