@@ -1,7 +1,10 @@
 //! Blunt Fin, LOX Post and Neghip from ../shared/data at 256×256 with their
 //! presets (the views of Figure 10 as this project reconstructs them: the
 //! paper publishes no cameras): every ray finishes, the iteration counts lie
-//! in the range of Table 1, and the same frame twice gives the same bits.
+//! in the range of Table 1, the same frame twice gives the same bits, and
+//! both the image and the schedule agree with the exact CPU reference
+//! (`reference`: watertight f64 ray casting through the same cells, and its
+//! oracle, which simulates the paper's loop on the exact per-ray paths).
 //!
 //! Needs EGL + Mesa and the data: fails loudly, naming the Debian packages
 //! or saying where the data goes, when either is missing.
@@ -12,6 +15,7 @@ use curvipeel::frame::{FrameConfig, FrameStats, Image};
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::peel::PeelingRenderer;
 use curvipeel::preprocess::PeelingMesh;
+use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::presets::{preset, PresetKind};
 
 const SIZE: usize = 256;
@@ -22,10 +26,15 @@ fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
     let dir = common::data_dir();
     let grid = datasets::load(dataset, &dir).unwrap_or_else(|e| panic!("{e}"));
     let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
-    let mut renderer = PeelingRenderer::new(&grid, PeelingMesh::with_seams(&grid))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mesh = PeelingMesh::with_seams(&grid);
     let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
     config.integration.sample_distance = p.sample_distance;
+    // The reference with the GL's one re-entry, sampled exactly as the GL
+    // path samples: what remains between the two is the GL's quantisation.
+    let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(Reentry::GlSingle);
+    let exact = reference::render_with(&grid, &mesh, &p.transfer, &config, &options).unwrap();
+    let schedule = reference::simulate(&exact.paths, &OracleOptions::as_rendered());
+    let mut renderer = PeelingRenderer::new(&grid, mesh).unwrap_or_else(|e| panic!("{e}"));
     let (a, stats) = renderer.render(&config, &p.transfer).unwrap();
     let longest = renderer.ray_visits().into_iter().max().unwrap_or(0) as usize;
     let (b, again) = renderer.render(&config, &p.transfer).unwrap();
@@ -42,6 +51,30 @@ fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
     assert_eq!(
         (stats.iterations, stats.rendered_cells),
         (again.iterations, again.rendered_cells)
+    );
+    // The tie, cycle and edge-on re-passes restore what an exact rasteriser
+    // would show, so the loop must take exactly the oracle's iterations.
+    assert_eq!(
+        stats.iterations, schedule.iterations,
+        "{dataset}: GL vs oracle schedule"
+    );
+    // Cells drawn: the same up to the re-passes, which draw the tied rays'
+    // cells a second time (counted); 1 % covers them.
+    let (drawn, predicted) = (stats.rendered_cells as f64, schedule.rendered_cells as f64);
+    assert!(
+        (drawn - predicted).abs() <= 0.01 * predicted,
+        "{dataset}: {drawn} vs {predicted} cells"
+    );
+    // Image: the same cells with segment ends from a 24-bit depth buffer
+    // (distance errors ~1e-6 of the depth range, opacity errors ~1e-4 at
+    // most) and f32 values. No channel may differ by one 8-bit level
+    // (1/255); a wrong path, a missed, stuck or wrongly re-entered ray
+    // changes a pixel by far more.
+    let e = curvipeel::metrics::compare(&a, &exact.image).unwrap();
+    assert!(e.rgba.max_abs < 1.0 / 255.0, "{dataset}: {:?}", e.rgba);
+    eprintln!(
+        "{dataset} against the reference: max {:.2e}, rmse {:.2e}; oracle {} iterations, {} cells",
+        e.rgba.max_abs, e.rgba.rmse, schedule.iterations, schedule.rendered_cells
     );
     eprintln!(
         "{dataset}: {} iterations (longest path {longest} cells), {} rendered cells, {} rays, {} with re-entry, \

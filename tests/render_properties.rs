@@ -270,6 +270,31 @@ fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     assert!(literal.iterations < fixed.iterations);
 }
 
+/// The embedded default scene (what `curvipeel render` shows) against the
+/// exact CPU reference: the GL loop takes exactly the oracle's iterations
+/// (the paper's schedule on exact paths), and no channel differs by one
+/// 8-bit level (thresholds as in tests/render_datasets.rs).
+#[test]
+fn the_default_scene_agrees_with_the_reference_and_its_oracle() {
+    use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
+    let grid = synthetic::default_scene();
+    let p = presets::preset(PresetKind::DefaultScene, &grid);
+    let mesh = PeelingMesh::with_seams(&grid);
+    let mut config = FrameConfig::new(128, 128, p.camera);
+    config.integration.sample_distance = p.sample_distance;
+    let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(Reentry::GlSingle);
+    let exact = reference::render_with(&grid, &mesh, &p.transfer, &config, &options).unwrap();
+    let schedule = reference::simulate(&exact.paths, &OracleOptions::as_rendered());
+    let (image, stats) = PeelingRenderer::new(&grid, mesh)
+        .unwrap()
+        .render(&config, &p.transfer)
+        .unwrap();
+    assert_eq!(stats.iterations, schedule.iterations);
+    assert_eq!(stats.rays_with_reentry, exact.summary.rays_with_reentry);
+    let e = curvipeel::metrics::compare(&image, &exact.image).unwrap();
+    assert!(e.rgba.max_abs < 1.0 / 255.0, "{:?}", e.rgba);
+}
+
 #[test]
 fn the_observer_sees_every_iteration_and_the_final_image() {
     let grid = ramp_box();

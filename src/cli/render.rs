@@ -99,6 +99,12 @@ fn print_stats(name: &str, s: &FrameStats) {
         "rays             {} ({} with re-entry)",
         s.rays, s.rays_with_reentry
     );
+    if s.edge_tie_passes > 0 {
+        println!(
+            "re-passes        {} (rays: {} ties or edge-on faces, {} on wait cycles)",
+            s.edge_tie_passes, s.edge_tie_rays, s.deadlocked_rays
+        );
+    }
     if s.stuck_rays > 0 {
         println!(
             "stuck rays       {} (the loop gave up on them)",
