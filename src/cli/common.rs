@@ -1,1 +1,233 @@
-//! Flags shared by several subcommands.
+//! Flags shared by the subcommands that render: which grid (input), how it
+//! is looked at (camera, transfer function, image size).
+
+use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::grid::plot3d::{self, Plot3dOverrides};
+use curvipeel::grid::raw::{self, RawType};
+use curvipeel::grid::{synthetic, CurvilinearGrid};
+use curvipeel::scene::presets::{self, PresetKind, ScenePreset};
+use curvipeel::scene::{CameraSpec, TransferFunction};
+use curvipeel::{Error, Result};
+use std::path::PathBuf;
+
+/// Input selection: the embedded default scene when none is given.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct InputArgs {
+    /// One of the paper's datasets, read from the data directory: bluntfin | post | neghip.
+    #[arg(long, value_name = "NAME")]
+    pub dataset: Option<String>,
+    /// Directory holding bluntfin/, post/, neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
+    #[arg(long, value_name = "DIR")]
+    pub data_dir: Option<PathBuf>,
+    /// A PLOT3D grid (XYZ) file.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["dataset", "raw"])]
+    pub xyz: Option<PathBuf>,
+    /// The PLOT3D solution (Q) file of --xyz.
+    #[arg(long, value_name = "FILE", requires = "xyz")]
+    pub q: Option<PathBuf>,
+    /// PLOT3D function number of the scalar (VTK's numbering, e.g. 100 density).
+    #[arg(long, value_name = "N")]
+    pub function: Option<u32>,
+    /// A raw rectilinear volume.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with = "dataset",
+        requires = "dims"
+    )]
+    pub raw: Option<PathBuf>,
+    /// Node dimensions of --raw.
+    #[arg(long, value_name = "X,Y,Z", requires = "raw")]
+    pub dims: Option<String>,
+    /// Voxel type of --raw: u8 | u16 | f32.
+    #[arg(long = "type", value_name = "TYPE", requires = "raw")]
+    pub raw_type: Option<String>,
+}
+
+/// How the grid is looked at.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ViewArgs {
+    /// Camera JSON in VTK's terms (position, focal_point, view_up, view_angle, parallel_projection, parallel_scale).
+    #[arg(long, value_name = "FILE")]
+    pub camera: Option<PathBuf>,
+    /// Rotate the camera about the view-up vector (degrees, vtkCamera::Azimuth).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub azimuth: f64,
+    /// Rotate the camera up or down about the focal point (degrees, vtkCamera::Elevation).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub elevation: f64,
+    /// Zoom factor (> 1 magnifies, vtkCamera::Zoom).
+    #[arg(long, default_value_t = 1.0)]
+    pub zoom: f64,
+    /// Transfer function: a ParaView colormap preset JSON (RGBPoints, Points).
+    #[arg(long, value_name = "FILE")]
+    pub tf: Option<PathBuf>,
+    /// Image size W or WxH in pixels.
+    #[arg(long, value_name = "W[xH]", default_value = "256")]
+    pub size: String,
+}
+
+/// A grid and what to look at it with.
+pub struct Scene {
+    pub grid: CurvilinearGrid,
+    pub camera: CameraSpec,
+    pub transfer: TransferFunction,
+    /// The preset's sample distance (used unless --sample-distance is given).
+    pub sample_distance: f64,
+    pub width: usize,
+    pub height: usize,
+}
+
+/// Parses `W` or `WxH` (positive integers).
+pub fn parse_size(s: &str) -> Result<(usize, usize)> {
+    let bad = || {
+        Error::argument(
+            "--size",
+            "W or WxH with integers ≥ 1, e.g. 256 or 320x200",
+            s,
+        )
+    };
+    let (w, h) = match s.split_once(['x', 'X']) {
+        Some((w, h)) => (w.trim(), h.trim()),
+        None => (s.trim(), s.trim()),
+    };
+    let w: usize = w.parse().map_err(|_| bad())?;
+    let h: usize = h.parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+/// Parses `X,Y,Z` node dimensions.
+fn parse_dims(s: &str) -> Result<[usize; 3]> {
+    let bad = || Error::argument("--dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
+    let v: Vec<usize> = s
+        .split(',')
+        .map(|p| p.trim().parse::<usize>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| bad())?;
+    match v[..] {
+        [x, y, z] => Ok([x, y, z]),
+        _ => Err(bad()),
+    }
+}
+
+/// Reads the grid the input flags name, and which preset fits it.
+pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
+    if let Some(name) = &input.dataset {
+        let dataset: Dataset = name
+            .parse()
+            .map_err(|e: String| Error::argument("--dataset", "bluntfin, post or neghip", e))?;
+        let dir = datasets::data_dir(input.data_dir.as_deref());
+        let grid = datasets::load_with_function(dataset, &dir, input.function)?;
+        return Ok((grid, PresetKind::from_dataset_name(dataset.key())));
+    }
+    if let Some(xyz) = &input.xyz {
+        let grid = plot3d::read_grid(
+            xyz,
+            input.q.as_deref(),
+            input.function,
+            &Plot3dOverrides::default(),
+        )?;
+        return Ok((grid, PresetKind::Generic));
+    }
+    if let Some(path) = &input.raw {
+        let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
+        let ty: RawType = match &input.raw_type {
+            None => RawType::U8,
+            Some(t) => t
+                .parse()
+                .map_err(|e: String| Error::argument("--type", "u8, u16 or f32", e))?,
+        };
+        if input.function.is_some() {
+            return Err(Error::argument(
+                "--function",
+                "a PLOT3D input (--dataset bluntfin|post or --xyz)",
+                "a raw volume",
+            ));
+        }
+        let grid = raw::read_raw(path, dims, ty, [1.0; 3])?;
+        return Ok((grid, PresetKind::Generic));
+    }
+    if input.function.is_some() {
+        return Err(Error::argument(
+            "--function",
+            "a PLOT3D input (--dataset bluntfin|post or --xyz)",
+            "the embedded default scene",
+        ));
+    }
+    Ok((synthetic::default_scene(), PresetKind::DefaultScene))
+}
+
+/// Grid, camera, transfer function and size from the shared flags.
+pub fn load_scene(input: &InputArgs, view: &ViewArgs) -> Result<Scene> {
+    let (width, height) = parse_size(&view.size)?;
+    if !(view.zoom > 0.0 && view.zoom.is_finite()) {
+        return Err(Error::argument(
+            "--zoom",
+            "a finite factor > 0",
+            format!("{}", view.zoom),
+        ));
+    }
+    for (flag, v) in [("--azimuth", view.azimuth), ("--elevation", view.elevation)] {
+        if !v.is_finite() {
+            return Err(Error::argument(
+                flag,
+                "a finite angle in degrees",
+                format!("{v}"),
+            ));
+        }
+    }
+    let (grid, kind) = load_grid(input)?;
+    let ScenePreset {
+        camera,
+        transfer,
+        sample_distance,
+    } = presets::preset(kind, &grid);
+    let camera = match &view.camera {
+        Some(path) => CameraSpec::load(path)?,
+        None => camera,
+    };
+    let camera = camera
+        .azimuth(view.azimuth)
+        .elevation(view.elevation)
+        .zoom(view.zoom);
+    camera.validate("--azimuth/--elevation/--zoom")?;
+    let transfer = match &view.tf {
+        Some(path) => TransferFunction::load(path)?,
+        None => transfer,
+    };
+    Ok(Scene {
+        grid,
+        camera,
+        transfer,
+        sample_distance,
+        width,
+        height,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dims_parse_and_bad_ones_name_the_flag() {
+        assert_eq!(parse_dims("64,64,64").unwrap(), [64, 64, 64]);
+        for bad in ["64,64", "a,b,c", "", "1,2,3,4"] {
+            let e = parse_dims(bad).unwrap_err().to_string();
+            assert!(e.contains("--dims"), "{e}");
+        }
+    }
+
+    #[test]
+    fn sizes_parse_and_bad_ones_name_the_flag() {
+        assert_eq!(parse_size("256").unwrap(), (256, 256));
+        assert_eq!(parse_size("320x200").unwrap(), (320, 200));
+        for bad in ["0", "12x0", "x", "-3", "1.5"] {
+            let e = parse_size(bad).unwrap_err().to_string();
+            assert!(e.contains("--size") && e.contains(bad), "{e}");
+        }
+    }
+}

@@ -1,0 +1,383 @@
+//! §3.3 Parallel peeling, Figure 6 rows 10–19.
+//!
+//! Every iteration renders the *active* cells, the cells some ray holds on
+//! to, all twelve triangles of each, with front-face culling and GL_LESS:
+//! each pixel then shows the nearest exit face of any active cell. Per ray
+//! (only the rays in the RLE):
+//!
+//! * it sees a triangle of its own cell (Triangle_ID / 12 = Cell_ID): the
+//!   ray integrates from its current (distance, value) to that face's
+//!   (distance, value) and moves on to the neighbour through the LUT;
+//!   through a hull face it takes its re-entry if it has one left, else it
+//!   is finished;
+//! * it sees another cell's triangle, or nothing: it waits (Figure 5's green
+//!   rays, blocked by rays that are behind).
+//!
+//! Rays also finish by early ray termination. Finished rays leave the RLE,
+//! and the loop ends when no cell is active.
+//!
+//! Two things the paper does not mention, both in [`super::stuck`]: rays
+//! that see another cell's face *beyond* their own position (a
+//! rasterisation tie at a shared edge, which would deadlock) get their exit
+//! from a small re-pass of their own cells in the same iteration; and an
+//! iteration that advances no ray goes to the stuck-ray policy.
+
+use super::passes::{GridPasses, PassState, TriangleSource, TriangleStream};
+use super::rays::{RayState, RayStatus, Rays};
+use super::rle::ImageRle;
+use super::stuck::{self, StuckRayPolicy, StuckReason};
+use super::{timed, FrameView, FrameWork, IterationView};
+use crate::error::Result;
+use crate::gl::NO_TRIANGLE;
+use crate::grid::CurvilinearGrid;
+use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
+use crate::scene::TransferFunction;
+
+/// Buffers the loop reuses from frame to frame (no allocation in the hot
+/// loop once they have grown).
+#[derive(Default)]
+pub struct LoopBuffers {
+    /// The render list of the coming iteration (rows 7 and 18), sorted.
+    pub active_cells: Vec<u32>,
+    /// Per cell: the `epoch` of the iteration that last listed it.
+    stamp: Vec<u32>,
+    epoch: u32,
+    /// Per cell: drawn at least once this frame (distinct_cells).
+    drawn: Vec<bool>,
+    pub stream: TriangleStream,
+    /// Rays (indices) for the re-pass: edge ties, blind rays, wait cycles.
+    pub ties: Vec<u32>,
+    /// (ray, cell it waits for) of the waiting rays this iteration.
+    pub waits: Vec<(u32, u32)>,
+    /// Scratch of the wait-cycle search.
+    pub graph: stuck::WaitGraph,
+    /// The tie re-pass: its cells, its triangle list, its per-pixel filter.
+    pub tie_cells: Vec<u32>,
+    pub tie_stream: TriangleStream,
+    pub held: Vec<u32>,
+    pub floors: Vec<f32>,
+}
+
+impl LoopBuffers {
+    pub fn bytes(&self) -> usize {
+        4 * (self.active_cells.capacity()
+            + self.stamp.capacity()
+            + self.ties.capacity()
+            + self.tie_cells.capacity()
+            + self.held.capacity()
+            + self.floors.capacity())
+            + self.drawn.capacity()
+            + self.stream.bytes()
+            + self.tie_stream.bytes()
+            + 8 * self.waits.capacity()
+            + self.graph.bytes()
+    }
+
+    fn start_frame(&mut self, cells: usize) {
+        if self.stamp.len() != cells {
+            self.stamp = vec![0; cells];
+            self.epoch = 0;
+        }
+        self.drawn.clear();
+        self.drawn.resize(cells, false);
+    }
+
+    /// A fresh stamp for deduplicating cells.
+    fn next_epoch(&mut self) -> u32 {
+        if self.epoch == u32::MAX {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        self.epoch
+    }
+
+    /// Rows 7/18: the cells held by active rays, each once, in increasing ID
+    /// order (a fixed draw order keeps equal-depth ties deterministic).
+    fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
+        let epoch = self.next_epoch();
+        self.active_cells.clear();
+        for r in rle.rays() {
+            let cell = rays.rays[r as usize].cell as usize;
+            if self.stamp[cell] != epoch {
+                self.stamp[cell] = epoch;
+                self.active_cells.push(cell as u32);
+            }
+        }
+        self.active_cells.sort_unstable();
+    }
+
+    /// The cells held by the tied rays, each once, sorted.
+    pub(super) fn collect_tie_cells(&mut self, rays: &Rays) {
+        let epoch = self.next_epoch();
+        self.tie_cells.clear();
+        for &r in &self.ties {
+            let cell = rays.rays[r as usize].cell as usize;
+            if self.stamp[cell] != epoch {
+                self.stamp[cell] = epoch;
+                self.tie_cells.push(cell as u32);
+            }
+        }
+        self.tie_cells.sort_unstable();
+    }
+}
+
+/// Counts of one frame's peeling.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PeelSummary {
+    pub iterations: usize,
+    pub rendered_cells: usize,
+    pub distinct_cells: usize,
+    pub stuck_rays: usize,
+    /// Iterations in which no ray advanced and the stuck-ray policy stepped in.
+    pub stuck_resolutions: usize,
+    /// Rays whose exit came from a tie re-pass, and the re-passes drawn.
+    pub edge_tie_rays: usize,
+    pub edge_tie_passes: usize,
+    /// Waiting rays on a cycle of waits, resolved by the same re-pass.
+    pub deadlocked_rays: usize,
+}
+
+pub struct PeelInputs<'a> {
+    pub grid: &'a CurvilinearGrid,
+    pub mesh: &'a PeelingMesh,
+    pub source: &'a TriangleSource,
+    pub tf: &'a TransferFunction,
+    pub stuck_policy: StuckRayPolicy,
+    pub max_iterations: usize,
+    /// Resolve edge ties with a re-pass (off: the paper's literal waits).
+    pub edge_tie_repass: bool,
+}
+
+/// Rows 10–19.
+pub fn peel(
+    passes: &mut GridPasses,
+    input: &PeelInputs<'_>,
+    work: &mut FrameWork<'_>,
+    rays: &mut Rays,
+    rle: &mut ImageRle,
+    buffers: &mut LoopBuffers,
+    mut observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
+) -> Result<PeelSummary> {
+    let mut summary = PeelSummary::default();
+    buffers.start_frame(input.mesh.cell_count());
+    loop {
+        // Row 18 of the previous iteration (row 07 before the first): the
+        // render list is every cell some ray still holds on to.
+        timed(&mut work.cpu_time, || {
+            buffers.collect_active_cells(rays, rle)
+        });
+        // Row 19: until the render list is empty.
+        if buffers.active_cells.is_empty() {
+            break;
+        }
+        if summary.iterations >= input.max_iterations {
+            let outcome = stuck::resolve_stuck_rays(
+                input.stuck_policy,
+                StuckReason::IterationCap,
+                passes,
+                input,
+                work,
+                rays,
+                rle,
+                buffers,
+            )?;
+            summary.stuck_rays += outcome.given_up;
+            break;
+        }
+        summary.iterations += 1;
+        summary.rendered_cells += buffers.active_cells.len();
+        timed(&mut work.cpu_time, || {
+            buffers.stream.clear();
+            for &cell in &buffers.active_cells {
+                buffers.drawn[cell as usize] = true;
+                buffers.stream.push_cell(input.source, cell);
+            }
+        });
+        // Row 08 holds from here on: front-face culling, so exit faces show.
+        // Rows 12–14: render the list shaded with cell IDs, read IDs and depth.
+        timed(&mut work.gl_time, || -> Result<()> {
+            passes.upload(&buffers.stream)?;
+            passes.id_pass(&work.view.view_projection, PassState::EXIT)
+        })?;
+        // Rows 15–16: the same list shaded with data values, read them.
+        if work.view.need_values {
+            timed(&mut work.gl_time, || {
+                passes.value_pass(&work.view.view_projection, PassState::EXIT)
+            })?;
+        }
+        // Row 17: volume integration, and each ray's move to its next cell.
+        let mut advanced = timed(&mut work.cpu_time, || {
+            buffers.ties.clear();
+            buffers.waits.clear();
+            let mut advanced = 0;
+            for run in rle.runs() {
+                for r in run.ray..run.ray + run.len {
+                    match step_ray(passes, &work.view, input, rays, r) {
+                        Step::Advanced => advanced += 1,
+                        Step::WaitsFor(cell) => buffers.waits.push((r, cell)),
+                        Step::Tie | Step::Blind | Step::Backward => buffers.ties.push(r),
+                    }
+                }
+            }
+            advanced
+        });
+        if input.edge_tie_repass {
+            // Waits that form a cycle never end: resolve them with the ties.
+            let tie_count = buffers.ties.len();
+            timed(&mut work.cpu_time, || {
+                stuck::find_wait_cycles(rays, buffers)
+            });
+            summary.deadlocked_rays += buffers.ties.len() - tie_count;
+            if !buffers.ties.is_empty() {
+                let repass = stuck::resolve_edge_ties(passes, input, work, rays, rle, buffers)?;
+                advanced += repass.advanced;
+                summary.edge_tie_rays += tie_count;
+                summary.edge_tie_passes += 1;
+                summary.rendered_cells += repass.rendered_cells;
+                summary.stuck_rays += repass.given_up;
+            }
+        }
+        // The RLE is updated for every ray that completed.
+        timed(&mut work.cpu_time, || {
+            rle.retain(|r| rays.rays[r as usize].is_active())
+        });
+        if advanced == 0 && !rle.is_empty() {
+            let outcome = stuck::resolve_stuck_rays(
+                input.stuck_policy,
+                StuckReason::NoProgress,
+                passes,
+                input,
+                work,
+                rays,
+                rle,
+                buffers,
+            )?;
+            summary.stuck_resolutions += 1;
+            summary.stuck_rays += outcome.given_up;
+            summary.rendered_cells += outcome.rendered_cells;
+        }
+        if let Some(obs) = observer.as_deref_mut() {
+            let image = rays.image(work.view.camera.width, work.view.camera.height);
+            obs(&IterationView {
+                iteration: summary.iterations,
+                active_cells: &buffers.active_cells,
+                active_rays: rle.active_rays(),
+                image: &image,
+            });
+        }
+    }
+    summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
+    Ok(summary)
+}
+
+/// What one ray did with the last readback.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// Integrated through its cell and moved on (or finished).
+    Advanced,
+    /// Saw this other cell's face at or in front of its position: waits for
+    /// the rays behind (Figure 5's green rays).
+    WaitsFor(u32),
+    /// Saw another cell's face *beyond* its own position: an edge tie (see
+    /// `stuck`); waits unless the tie is resolved.
+    Tie,
+    /// Saw nothing, not even its own cell (which was drawn): its cell does
+    /// not cover its pixel (see `stuck`).
+    Blind,
+    /// Saw its own cell's exit face leading straight back into the cell it
+    /// came from, without depth progress: a face seen edge-on, degenerate
+    /// after vertex snapping and drawn from both of its cells (see `stuck`).
+    Backward,
+}
+
+/// Row 17 for ray `r` from the last readbacks (`passes.ids/depth/values`):
+/// if it sees its own cell's exit face it integrates up to it (§3.4) and
+/// moves on through the LUT, or takes its re-entry, or finishes.
+pub fn step_ray(
+    passes: &GridPasses,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    r: u32,
+) -> Step {
+    let settings = view.settings;
+    let ray: &mut RayState = &mut rays.rays[r as usize];
+    let pixel = ray.pixel as usize;
+    let seen = passes.ids[pixel];
+    if seen == NO_TRIANGLE {
+        return Step::Blind;
+    }
+    if seen / TRIANGLES_PER_CELL != ray.cell {
+        // A cell this ray already passed lies at or in front of its
+        // position: wait for the rays behind (Figure 5). Beyond it, nothing
+        // of another cell can be seen in a grid of non-overlapping cells.
+        return if passes.depth[pixel] > ray.depth + view.depth_tolerance {
+            Step::Tie
+        } else {
+            Step::WaitsFor(seen / TRIANGLES_PER_CELL)
+        };
+    }
+    let depth = passes.depth[pixel];
+    let returns = ray.entered_through != NO_TRIANGLE && {
+        let back = input.mesh.neighbor_cell(ray.entered_through);
+        back.is_some() && input.mesh.neighbor_cell(seen) == back
+    };
+    if returns && depth <= ray.depth + view.depth_tolerance {
+        return Step::Backward;
+    }
+    let (x, y) = view.grid_xy(pixel);
+    let depth_distance = view.camera.depth_to_distance(x, y, depth as f64);
+    // Depth quantisation can put an exit a hair before the entry of a thin
+    // cell: the ray never moves backward.
+    let exit_distance = depth_distance.max(ray.distance);
+    let exit_value = view.value_at(passes, pixel);
+    if view.integrate {
+        // §4.2: a segment is never shorter than the minimum length, so thin
+        // cells still contribute.
+        let end = match view.min_segment_length {
+            Some(l) => exit_distance.max(ray.distance + l),
+            None => exit_distance,
+        };
+        ray.integral.integrate_segment(
+            ray.distance,
+            ray.value as f64,
+            end,
+            exit_value as f64,
+            input.tf,
+            &settings,
+        );
+    }
+    ray.visits += 1;
+    if let Some(paths) = &mut rays.paths {
+        paths[r as usize].push(ray.cell);
+    }
+    // Early ray termination (§3.2/§3.3): the RLE drops the ray.
+    if ray.integral.is_opaque(&settings) {
+        ray.status = RayStatus::Opaque;
+        return Step::Advanced;
+    }
+    match input.mesh.neighbor_cell(seen) {
+        // Into the neighbour cell through the LUT (§3.1), or across a seam.
+        Some(next) => {
+            ray.cell = next;
+            ray.entered_through = input.mesh.neighbor_triangle(seen).unwrap_or(NO_TRIANGLE);
+            ray.distance = exit_distance;
+            ray.depth = passes.depth[pixel].max(ray.depth);
+            ray.value = exit_value;
+        }
+        // Out through the hull: the re-entry, if one is left and lies beyond
+        // this exit, else the ray is done.
+        None => match ray.reentry.take() {
+            Some(re) if re.distance > exit_distance => {
+                ray.cell = re.triangle / TRIANGLES_PER_CELL;
+                ray.entered_through = re.triangle;
+                ray.distance = re.distance;
+                ray.depth = re.depth;
+                ray.value = re.value;
+            }
+            _ => ray.status = RayStatus::Exited,
+        },
+    }
+    Step::Advanced
+}
