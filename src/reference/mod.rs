@@ -38,7 +38,7 @@
 //!
 //! A test against the GL renderer is a few lines:
 //!
-//! ```ignore
+//! ```text
 //! let r = reference::render(&grid, &mesh, &tf, &config, ReferenceMode::Sampled)?;
 //! let e = metrics::compare(&gl.image, &r.image)?;
 //! let s = reference::oracle::simulate(&r.paths, &OracleOptions::gl());
