@@ -1,10 +1,20 @@
 //! `curvipeel render`: one frame with the paper's parallel peeling. Without
 //! arguments it renders the embedded default scene to curvipeel.png and
 //! prints the frame's statistics (Table 1's columns).
+//!
+//! `--reference` / `--reference-exact` render the same frame with the CPU
+//! reference instead (`curvipeel::reference`, sampled as the GL path samples
+//! or without sampling error); `--error` renders with both, the GL path and
+//! the exact reference, and prints the error between them beside each run
+//! time (`--diff` writes the difference image).
 use super::common::{load_scene, InputArgs, ViewArgs};
-use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, ValueFormat};
+use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
+use curvipeel::grid::CurvilinearGrid;
+use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
 use curvipeel::peel::PeelingRenderer;
 use curvipeel::preprocess::PeelingMesh;
+use curvipeel::reference::{self, OracleOptions, ReferenceMode, ReferenceOptions};
+use curvipeel::scene::TransferFunction;
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
 
@@ -43,6 +53,21 @@ pub struct RenderArgs {
     /// Also write the statistics as JSON.
     #[arg(long, value_name = "F.json")]
     stats: Option<PathBuf>,
+    /// Render with the CPU reference instead of GL (sampled exactly as the GL
+    /// path samples; every re-entry integrated unless --no-reentry).
+    #[arg(long, conflicts_with_all = ["reference_exact", "error"])]
+    reference: bool,
+    /// Render with the CPU reference in its exact mode (no sampling error).
+    #[arg(long, conflicts_with = "error")]
+    reference_exact: bool,
+    /// Render with GL and with the exact CPU reference; print the error
+    /// (RMSE, max over RGBA) beside each run time.
+    #[arg(long)]
+    error: bool,
+    /// With --error: write the difference image (grey, max |GL − reference|
+    /// over RGBA × 16) here.
+    #[arg(long, value_name = "F.png", requires = "error")]
+    diff: Option<PathBuf>,
 }
 
 fn depth_format(s: &str) -> Result<DepthFormat> {
@@ -74,17 +99,84 @@ pub fn run(args: RenderArgs) -> Result<()> {
     config.value_format = values;
 
     let mesh = PeelingMesh::with_seams(&scene.grid);
-    let mut renderer = PeelingRenderer::new(&scene.grid, mesh)?;
-    let (image, stats) = renderer.render(&config, &scene.transfer)?;
+    let reference_mode = if args.reference_exact {
+        Some(ReferenceMode::Exact)
+    } else if args.reference {
+        Some(ReferenceMode::Sampled)
+    } else {
+        None
+    };
+    let (image, stats) = match reference_mode {
+        Some(mode) => render_reference(&scene.grid, &mesh, &scene.transfer, &config, mode)?,
+        None => {
+            let truth = if args.error {
+                // The truth first: the GL renderer takes the mesh.
+                let options = ReferenceOptions {
+                    keep_paths: false,
+                    ..ReferenceOptions::new(ReferenceMode::Exact)
+                };
+                Some(reference::render_with(
+                    &scene.grid,
+                    &mesh,
+                    &scene.transfer,
+                    &config,
+                    &options,
+                )?)
+            } else {
+                None
+            };
+            let mut renderer = PeelingRenderer::new(&scene.grid, mesh)?;
+            let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
+            if let Some(truth) = truth {
+                let e = metrics::compare(&image, &truth.image)?;
+                stats.error_rmse = Some(e.rgba.rmse);
+                stats.error_max = Some(e.rgba.max_abs);
+                stats.reference_s = Some(truth.stats.total_s);
+                if let Some(path) = &args.diff {
+                    metrics::save_difference_png(&image, &truth.image, DEFAULT_DIFF_GAIN, path)?;
+                }
+            }
+            (image, stats)
+        }
+    };
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
     println!("image            {}", args.out.display());
+    if let Some(path) = &args.diff {
+        println!("difference image {}", path.display());
+    }
     if let Some(path) = &args.stats {
         let json = serde_json::to_string_pretty(&stats).expect("FrameStats serialises");
         std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))?;
         println!("statistics       {}", path.display());
     }
     Ok(())
+}
+
+/// One frame with the CPU reference; the schedule columns (iterations,
+/// rendered and distinct cells) are the oracle's prediction of the GL loop
+/// on the reference's paths (`reference::oracle`).
+fn render_reference(
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    tf: &TransferFunction,
+    config: &FrameConfig,
+    mode: ReferenceMode,
+) -> Result<(Image, FrameStats)> {
+    let frame = reference::render_with(grid, mesh, tf, config, &ReferenceOptions::new(mode))?;
+    let schedule = reference::simulate(&frame.paths, &OracleOptions::gl());
+    let mut stats = frame.stats;
+    stats.iterations = schedule.iterations;
+    stats.rendered_cells = schedule.rendered_cells;
+    stats.distinct_cells = schedule.distinct_cells;
+    stats.renderer = "cpu-reference".into();
+    if mode == ReferenceMode::Exact {
+        stats.skipped.push(
+            "sampling: exact integral per segment (--reference-exact), sample distance unused"
+                .into(),
+        );
+    }
+    Ok((frame.image, stats))
 }
 
 fn print_stats(name: &str, s: &FrameStats) {
@@ -111,10 +203,25 @@ fn print_stats(name: &str, s: &FrameStats) {
             s.stuck_rays
         );
     }
-    println!(
-        "time             {:.3} s (GL {:.3} s = {:.1} %, CPU {:.3} s = {:.1} %)",
-        s.total_s, s.gl_s, s.gl_percent, s.cpu_s, s.cpu_percent
-    );
+    let error = match (s.error_rmse, s.error_max) {
+        (Some(rmse), Some(max)) => format!("   error rmse {rmse:.3e}, max {max:.3e} (RGBA)"),
+        _ => String::new(),
+    };
+    if s.renderer == "cpu-reference" {
+        println!("renderer         cpu-reference (iterations and cells: the schedule oracle)");
+        println!(
+            "time             {:.3} s (rays {:.3} s)",
+            s.total_s, s.cpu_s
+        );
+    } else {
+        println!(
+            "time             {:.3} s (GL {:.3} s = {:.1} %, CPU {:.3} s = {:.1} %){error}",
+            s.total_s, s.gl_s, s.gl_percent, s.cpu_s, s.cpu_percent
+        );
+    }
+    if let Some(t) = s.reference_s {
+        println!("reference        {t:.3} s (exact CPU reference, the truth of the error)");
+    }
     println!("sample distance  {}", s.sample_distance);
     println!(
         "memory           {:.2} MB (peak RSS {:.1} MB)",
