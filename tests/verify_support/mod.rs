@@ -95,15 +95,17 @@ pub fn error(a: &Image, b: &Image) -> ImageError {
     metrics::compare(a, b).unwrap()
 }
 
-/// What a cell may lack on the GL and still not be a crack: the GL decides
-/// coverage after snapping vertices to 1/256 px (llvmpipe's SUBPIXEL_BITS =
-/// 8, see the notes on headless GL), so a pixel centre within a few 1/256 px
-/// of an edge may fall on either side of it where the exact reference says
-/// otherwise. Such a ray enters (or leaves) through the neighbouring face
-/// and misses a sliver of a cell corner, as long as its distance from the
-/// edge: a few hundredths of a pixel. 0.05 px is about 13 snapping steps;
-/// a crack loses the rest of the ray (the cells behind the gap) or all of it.
-pub const SLIVER_PX: f64 = 0.05;
+/// What a ray may lack on the GL and still not be a crack, as path length
+/// in pixel footprints. The GL decides coverage after snapping vertices to
+/// 1/256 px (llvmpipe's SUBPIXEL_BITS = 8, see the notes on headless GL), so
+/// a pixel centre within a few 1/256 px of an edge may fall on either side
+/// of it where the exact reference says otherwise. Such a ray leaves (or
+/// enters) through the neighbouring face and misses the corner of a cell: a
+/// chord of about d / sin θ for a ray at distance d from the edge meeting
+/// the face at angle θ — up to 0.09 px for d = 4/256 px and θ ≥ 10°. 0.1 px
+/// bounds that; a crack loses the rest of the ray behind the gap, or all
+/// of it. (Measured on the real datasets: at most 0.062 px.)
+pub const SLIVER_PX: f64 = 0.1;
 
 /// Rays the GL path loses against the reference (§3.1's cracks and what
 /// else could end a ray too soon), and the harmless differences beside them.
