@@ -19,8 +19,10 @@ void main() {
     if (u_cell_filter) {
         ivec2 pixel = ivec2(gl_FragCoord.xy);
         uint held = texelFetch(u_held_cells, pixel, 0).r;
+        // 0xFFFFFFFE: any cell, depth floor only (the hull entry peel).
         if (held != 0xFFFFFFFFu
-            && (held != v_id / 12u || gl_FragCoord.z <= texelFetch(u_depth_floor, pixel, 0).r)) {
+            && ((held != 0xFFFFFFFEu && held != v_id / 12u)
+                || gl_FragCoord.z <= texelFetch(u_depth_floor, pixel, 0).r)) {
             discard;
         }
     }

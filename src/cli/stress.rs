@@ -1,9 +1,48 @@
-//! `curvipeel stress` (being written).
+//! `curvipeel stress`: issue 6's table of stiff and extreme cases (GL
+//! against the exact reference), the same code as tests/stress_suite.rs.
+use curvipeel::harness::stress;
 use curvipeel::{Error, Result};
 
 #[derive(clap::Args)]
-pub struct StressArgs {}
+pub struct StressArgs {
+    /// Image width and height in pixels.
+    #[arg(long, default_value_t = 96)]
+    size: usize,
+    /// Only the cases of this issue-6 item (1–7).
+    #[arg(long)]
+    item: Option<u8>,
+}
 
-pub fn run(_args: StressArgs) -> Result<()> {
-    Err(Error::Other("not implemented yet".into()))
+pub fn run(args: StressArgs) -> Result<()> {
+    if args.size == 0 || args.size > 4096 {
+        return Err(Error::argument(
+            "--size",
+            "an image size in 1..=4096",
+            args.size.to_string(),
+        ));
+    }
+    if let Some(i) = args.item {
+        if !(1..=7).contains(&i) {
+            return Err(Error::argument(
+                "--item",
+                "an issue-6 item in 1..=7",
+                i.to_string(),
+            ));
+        }
+    }
+    let rows: Vec<_> = stress::cases(args.size)
+        .iter()
+        .filter(|c| args.item.is_none_or(|i| c.item == i))
+        .map(stress::run_case)
+        .collect();
+    print!("{}", stress::table(&rows));
+    if args.item.is_none_or(|i| i == 6) {
+        let d = stress::offset_pair(args.size)?;
+        println!("offset 1e6 vs the same grid at the origin (GL): max |d| = {d:.3e}");
+    }
+    let failed = rows.iter().filter(|r| !r.passed()).count();
+    if failed > 0 {
+        return Err(Error::Other(format!("{failed} stress case(s) failed")));
+    }
+    Ok(())
 }

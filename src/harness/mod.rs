@@ -12,4 +12,5 @@
 pub mod plot;
 pub mod published;
 pub mod report;
+pub mod stress;
 pub mod table2;

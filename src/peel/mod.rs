@@ -28,14 +28,17 @@
 //! when it is fully transparent, and the all-cells entry passes when the eye
 //! is outside the grid's bounds.
 
+pub mod cpu_step;
 pub mod entry;
 pub mod passes;
 pub mod peeling;
 pub mod rays;
+pub mod reentry_peel;
 pub mod rle;
 pub mod stuck;
 
 pub use passes::{Cull, DepthTest, Fill, PassState};
+pub use peeling::{iteration_bound, watchdog_waits, PeelSummary};
 pub use rays::{RayState, RayStatus};
 pub use stuck::{
     give_up_stuck_rays, resolve_stuck_rays, StuckContext, StuckOutcome, StuckRayPolicy, StuckReason,
@@ -172,8 +175,20 @@ pub struct PeelingRenderer {
     shortcuts: Shortcuts,
     stuck_policy: StuckRayPolicy,
     record_paths: bool,
-    max_iterations: usize,
+    max_iterations: Option<usize>,
     edge_tie_repass: bool,
+    all_reentries: bool,
+    last_summary: PeelSummary,
+    /// Cells non-convex at the default tolerance (§3.3; rule C applies).
+    non_convex: Vec<u32>,
+}
+
+/// The mesh every render path should use: §3.1's cells and triangles with
+/// coincident boundary faces connected (issue 6.2: LOX Post's j = 0 / 75
+/// seam, multi-block interfaces), so rays cross seams instead of ending or
+/// re-entering there. Costs one seam detection (36 ms on LOX Post).
+pub fn mesh_for_rendering(grid: &CurvilinearGrid) -> PeelingMesh {
+    PeelingMesh::with_seams(grid)
 }
 
 impl PeelingRenderer {
@@ -204,7 +219,6 @@ impl PeelingRenderer {
         }
         let hull_allows_reentry = entry::hull_allows_reentry(grid, &mesh, &hull);
         let bounds = grid.bounds();
-        let c = grid.cell_dims();
         Ok(PeelingRenderer {
             grid: grid.clone(),
             origin: bounds.center(),
@@ -221,12 +235,19 @@ impl PeelingRenderer {
             stuck_policy: StuckRayPolicy::default(),
             record_paths: false,
             edge_tie_repass: true,
-            // A ray that never waits needs at most one iteration per cell it
-            // crosses, about cx + cy + cz on a straight path (Neghip: 189
-            // against 184 in Table 1); four times that with a floor of 256
-            // leaves room for waiting and re-entry and still ends a cycling
-            // frame in bounded time.
-            max_iterations: (4 * (c[0] + c[1] + c[2])).max(256),
+            all_reentries: false,
+            non_convex: crate::preprocess::convexity::classify(
+                grid,
+                &mesh,
+                crate::preprocess::convexity::ConvexityTolerance::for_grid(
+                    grid,
+                    crate::preprocess::convexity::ConvexityTolerance::DEFAULT_RELATIVE,
+                ),
+            )
+            .non_convex,
+            last_summary: PeelSummary::default(),
+            // None: the stated bound `peeling::iteration_bound`.
+            max_iterations: None,
             mesh,
         })
     }
@@ -254,8 +275,34 @@ impl PeelingRenderer {
     pub fn set_stuck_policy(&mut self, p: StuckRayPolicy) {
         self.stuck_policy = p;
     }
+    /// Lowers the iteration bound (past it a frame fails with an error);
+    /// the default is the stated bound `peeling::iteration_bound`.
     pub fn set_max_iterations(&mut self, n: usize) {
-        self.max_iterations = n;
+        self.max_iterations = Some(n);
+    }
+    /// The iteration bound of this grid (stability.md §5).
+    pub fn iteration_bound(&self) -> usize {
+        let bound = peeling::iteration_bound(
+            self.mesh.cell_count(),
+            self.hull.len(),
+            peeling::watchdog_waits(self.grid.cell_dims()),
+        );
+        self.max_iterations.map_or(bound, |m| m.min(bound))
+    }
+    /// Find every re-entry by peeling the hull's front faces in depth order
+    /// (issue 6.3; off by default: the paper's single GREATER re-entry and
+    /// its schedule).
+    pub fn set_all_reentries(&mut self, on: bool) {
+        self.all_reentries = on;
+    }
+    /// Cells classified non-convex at the default tolerance (sorted).
+    pub fn non_convex_cells(&self) -> &[u32] {
+        &self.non_convex
+    }
+    /// The peeling loop's counts of the last frame (CPU steps, watchdog,
+    /// re-entries found by the entry peel, besides `FrameStats`).
+    pub fn last_summary(&self) -> PeelSummary {
+        self.last_summary
     }
     /// Resolve edge ties with a re-pass of the tied rays' own cells (on by
     /// default; off gives the paper's literal waits, which deadlock on real
@@ -338,7 +385,14 @@ impl PeelingRenderer {
         let mut skipped = Vec::new();
 
         // Decide what this scene needs; each skip is exact.
-        let need_reentry = if !config.reentry {
+        let need_reentry = if config.reentry && self.all_reentries {
+            skipped.push(
+                "re-entry passes (GL_GREATER, §3.2 rows 8–9): every re-entry comes from the hull \
+                 entry peel"
+                    .to_string(),
+            );
+            false
+        } else if !config.reentry {
             skipped
                 .push("re-entry passes (GL_GREATER, §3.2 rows 8–9): re-entry is off".to_string());
             false
@@ -445,8 +499,14 @@ impl PeelingRenderer {
             source: &self.source,
             tf,
             stuck_policy: self.stuck_policy,
-            max_iterations: self.max_iterations,
             edge_tie_repass: self.edge_tie_repass,
+            exact_fallback: self.stuck_policy == StuckRayPolicy::OwnCellPass,
+            non_convex: &self.non_convex,
+            watchdog_waits: peeling::watchdog_waits(self.grid.cell_dims()),
+            all_reentries: self.all_reentries && config.reentry,
+            hull: &self.hull_stream,
+            iteration_bound: self.iteration_bound(),
+            max_segments: peeling::max_segments(self.mesh.cell_count(), self.hull.len()),
         };
         let peel = peeling::peel(
             &mut self.passes,
@@ -458,6 +518,7 @@ impl PeelingRenderer {
             observer,
         )?;
 
+        self.last_summary = peel;
         let image = self.rays.image(config.width, config.height);
         let memory_bytes = self.rays.bytes()
             + self.rle.bytes()

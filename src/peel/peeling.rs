@@ -22,12 +22,13 @@
 //! from a small re-pass of their own cells in the same iteration; and an
 //! iteration that advances no ray goes to the stuck-ray policy.
 
+use super::cpu_step::cpu_step;
 use super::passes::{GridPasses, PassState, TriangleSource, TriangleStream};
 use super::rays::{RayState, RayStatus, Rays};
 use super::rle::ImageRle;
 use super::stuck::{self, StuckRayPolicy, StuckReason};
 use super::{timed, FrameView, FrameWork, IterationView};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gl::NO_TRIANGLE;
 use crate::grid::CurvilinearGrid;
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
@@ -56,6 +57,8 @@ pub struct LoopBuffers {
     pub tie_stream: TriangleStream,
     pub held: Vec<u32>,
     pub floors: Vec<f32>,
+    /// Every ray's pixel (for rebuilding the RLE after re-entries).
+    pub pixels: Vec<u32>,
 }
 
 impl LoopBuffers {
@@ -136,6 +139,17 @@ pub struct PeelSummary {
     pub edge_tie_passes: usize,
     /// Waiting rays on a cycle of waits, resolved by the same re-pass.
     pub deadlocked_rays: usize,
+    /// Segments computed by the exact CPU step (rules B and C), and those
+    /// of them the watchdog (rule D) ordered.
+    pub cpu_steps: usize,
+    pub watchdog_steps: usize,
+    /// Re-entries found by the hull entry peel, and the peels drawn.
+    pub reentries: usize,
+    pub entry_peels: usize,
+    /// Rays ended on a neighbour cycle (see `max_segments`).
+    pub cycled_rays: usize,
+    /// Rays the CPU step found off the grid (see `cpu_step`).
+    pub off_grid_rays: usize,
 }
 
 pub struct PeelInputs<'a> {
@@ -144,9 +158,51 @@ pub struct PeelInputs<'a> {
     pub source: &'a TriangleSource,
     pub tf: &'a TransferFunction,
     pub stuck_policy: StuckRayPolicy,
-    pub max_iterations: usize,
     /// Resolve edge ties with a re-pass (off: the paper's literal waits).
     pub edge_tie_repass: bool,
+    /// Rays the GL cannot move on take the exact CPU step (`cpu_step`)
+    /// instead of being given up (on with the default stuck policy).
+    pub exact_fallback: bool,
+    /// Cells classified non-convex at the default tolerance (sorted): rule C
+    /// applies in them.
+    pub non_convex: &'a [u32],
+    /// Rule D: a ray that waited more iterations than this takes the CPU step.
+    pub watchdog_waits: u32,
+    /// Find every re-entry by peeling the hull's front faces in depth order
+    /// (issue 6.3) instead of the §3.2 GREATER pass's single one.
+    pub all_reentries: bool,
+    /// The hull (front faces: the entry peel draws it).
+    pub hull: &'a TriangleStream,
+    /// n_max of `iteration_bound`: no ray of a valid grid has more segments.
+    pub max_segments: usize,
+    /// Past this many iterations the frame fails (`iteration_bound`).
+    pub iteration_bound: usize,
+}
+
+/// The stated bound on iterations (stability.md §5): every iteration
+/// advances at least one ray by one segment (rule A, or B/C by the CPU
+/// step), and with the watchdog every active ray advances at least once in
+/// W + 1 iterations, so iterations ≤ (W + 1) · max_r n_r. A line crosses a
+/// cell bounded by 12 planar triangles at most 6 times (two triangles per
+/// pass), so n_r ≤ 6 · N · (1 + number of its entries ≤ hull triangles);
+/// we state it with n_r ≤ 6·N + hull: the cells crossed plus one entry step
+/// per hull face.
+pub fn iteration_bound(cells: usize, hull_triangles: usize, watchdog_waits: u32) -> usize {
+    (watchdog_waits as usize + 1).saturating_mul(max_segments(cells, hull_triangles))
+}
+
+/// n_max: the most segments a ray can have in a valid grid (each cell
+/// crossed at most 6 times, plus one entry per hull face); a ray past it is
+/// ended (a neighbour cycle), which is what makes `iteration_bound` hold.
+pub fn max_segments(cells: usize, hull_triangles: usize) -> usize {
+    6 * cells + hull_triangles
+}
+
+/// Rule D's W: the cells along the three index axes (the paper's §4.1
+/// bound on iterations for rectilinear grids, the largest Manhattan
+/// distance), so no wait of a well-conditioned scene reaches it.
+pub fn watchdog_waits(cell_dims: [usize; 3]) -> u32 {
+    (cell_dims[0] + cell_dims[1] + cell_dims[2]) as u32
 }
 
 /// Rows 10–19.
@@ -171,19 +227,15 @@ pub fn peel(
         if buffers.active_cells.is_empty() {
             break;
         }
-        if summary.iterations >= input.max_iterations {
-            let outcome = stuck::resolve_stuck_rays(
-                input.stuck_policy,
-                StuckReason::IterationCap,
-                passes,
-                input,
-                work,
-                rays,
-                rle,
-                buffers,
-            )?;
-            summary.stuck_rays += outcome.given_up;
-            break;
+        // Rule §5 of stability.md: past the stated bound the frame fails
+        // (a bug, never a hang).
+        if summary.iterations >= input.iteration_bound {
+            return Err(Error::Other(format!(
+                "peeling did not finish within its bound of {} iterations ({} rays still \
+                 active): a broken grid or a bug in the stuck-ray rules",
+                input.iteration_bound,
+                rle.active_rays()
+            )));
         }
         summary.iterations += 1;
         summary.rendered_cells += buffers.active_cells.len();
@@ -207,6 +259,7 @@ pub fn peel(
             })?;
         }
         // Row 17: volume integration, and each ray's move to its next cell.
+        let (mut cpu_steps, mut watchdog, mut given_up) = (0usize, 0usize, 0usize);
         let mut advanced = timed(&mut work.cpu_time, || {
             buffers.ties.clear();
             buffers.waits.clear();
@@ -215,13 +268,39 @@ pub fn peel(
                 for r in run.ray..run.ray + run.len {
                     match step_ray(passes, &work.view, input, rays, r) {
                         Step::Advanced => advanced += 1,
-                        Step::WaitsFor(cell) => buffers.waits.push((r, cell)),
+                        // Rule C: the exact CPU step at once.
+                        Step::Behind => {
+                            cpu_steps += 1;
+                            if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+                                advanced += 1;
+                            } else {
+                                given_up += 1;
+                            }
+                        }
+                        Step::WaitsFor(cell) => {
+                            let ray = &mut rays.rays[r as usize];
+                            ray.waited += 1;
+                            // Rule D: the watchdog.
+                            if input.exact_fallback && ray.waited > input.watchdog_waits {
+                                watchdog += 1;
+                                if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+                                    advanced += 1;
+                                } else {
+                                    given_up += 1;
+                                }
+                            } else {
+                                buffers.waits.push((r, cell));
+                            }
+                        }
                         Step::Tie | Step::Blind | Step::Backward => buffers.ties.push(r),
                     }
                 }
             }
             advanced
         });
+        summary.cpu_steps += cpu_steps;
+        summary.watchdog_steps += watchdog;
+        summary.stuck_rays += given_up;
         if input.edge_tie_repass {
             // Waits that form a cycle never end: resolve them with the ties.
             let tie_count = buffers.ties.len();
@@ -236,6 +315,7 @@ pub fn peel(
                 summary.edge_tie_passes += 1;
                 summary.rendered_cells += repass.rendered_cells;
                 summary.stuck_rays += repass.given_up;
+                summary.cpu_steps += repass.cpu_steps;
             }
         }
         // The RLE is updated for every ray that completed.
@@ -256,6 +336,23 @@ pub fn peel(
             summary.stuck_resolutions += 1;
             summary.stuck_rays += outcome.given_up;
             summary.rendered_cells += outcome.rendered_cells;
+            summary.cpu_steps += outcome.cpu_steps;
+        }
+        // Issue 6.3: rays that left through the hull look for their next
+        // entry, one front-face peel of the hull beyond their exit.
+        if input.all_reentries {
+            let found = super::reentry_peel::peel_next_entries(passes, input, work, rays, buffers)?;
+            if found.reentered > 0 {
+                summary.reentries += found.reentered;
+                summary.entry_peels += 1;
+                timed(&mut work.cpu_time, || {
+                    buffers.pixels.clear();
+                    buffers.pixels.extend(rays.rays.iter().map(|r| r.pixel));
+                    rle.rebuild_where(&buffers.pixels, |r| rays.rays[r as usize].is_active());
+                });
+            } else if found.peeled > 0 {
+                summary.entry_peels += 1;
+            }
         }
         if let Some(obs) = observer.as_deref_mut() {
             let image = rays.image(work.view.camera.width, work.view.camera.height);
@@ -268,6 +365,8 @@ pub fn peel(
         }
     }
     summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
+    summary.cycled_rays = rays.rays.iter().filter(|r| r.cycled).count();
+    summary.off_grid_rays = rays.rays.iter().filter(|r| r.ended_off_grid).count();
     Ok(summary)
 }
 
@@ -285,6 +384,9 @@ pub enum Step {
     /// Saw nothing, not even its own cell (which was drawn): its cell does
     /// not cover its pixel (see `stuck`).
     Blind,
+    /// Saw its own cell's exit face in front of its position (rule C: a
+    /// non-convex cell re-entered): goes to the exact CPU step.
+    Behind,
     /// Saw its own cell's exit face leading straight back into the cell it
     /// came from, without depth progress: a face seen edge-on, degenerate
     /// after vertex snapping and drawn from both of its cells (see `stuck`).
@@ -301,7 +403,6 @@ pub fn step_ray(
     rays: &mut Rays,
     r: u32,
 ) -> Step {
-    let settings = view.settings;
     let ray: &mut RayState = &mut rays.rays[r as usize];
     let pixel = ray.pixel as usize;
     let seen = passes.ids[pixel];
@@ -326,12 +427,50 @@ pub fn step_ray(
     if returns && depth <= ray.depth + view.depth_tolerance {
         return Step::Backward;
     }
+    // Rule C (stability.md §5): the own cell's exit shows *in front of* the
+    // ray's position (a non-convex cell re-entered, §3.3): the GL cannot
+    // move it on; the exact CPU step does.
+    if input.exact_fallback
+        && depth + view.depth_tolerance < ray.depth
+        && input.non_convex.binary_search(&ray.cell).is_ok()
+    {
+        return Step::Behind;
+    }
     let (x, y) = view.grid_xy(pixel);
     let depth_distance = view.camera.depth_to_distance(x, y, depth as f64);
     // Depth quantisation can put an exit a hair before the entry of a thin
     // cell: the ray never moves backward.
     let exit_distance = depth_distance.max(ray.distance);
     let exit_value = view.value_at(passes, pixel);
+    let exit_depth = depth.max(ray.depth);
+    finish_segment(
+        view,
+        input,
+        rays,
+        r,
+        seen,
+        exit_distance,
+        exit_depth,
+        exit_value,
+    )
+}
+
+/// Row 17 once a ray's exit is known (from the GL readback or the CPU
+/// step): integrate up to it (§3.4) and move on through the LUT or seam
+/// table, take the re-entry, or finish.
+#[allow(clippy::too_many_arguments)]
+pub fn finish_segment(
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    r: u32,
+    seen: u32,
+    exit_distance: f64,
+    exit_depth: f32,
+    exit_value: f32,
+) -> Step {
+    let settings = view.settings;
+    let ray: &mut RayState = &mut rays.rays[r as usize];
     if view.integrate {
         // §4.2: a segment is never shorter than the minimum length, so thin
         // cells still contribute.
@@ -352,19 +491,36 @@ pub fn step_ray(
     if let Some(paths) = &mut rays.paths {
         paths[r as usize].push(ray.cell);
     }
+    // A ray with more segments than a line can have in a valid grid is on
+    // a neighbour cycle (inverted, overlapping cells: `stiff::folded`); it
+    // ends, as the reference's walk ends at its step limit.
+    if ray.visits as usize > input.max_segments {
+        ray.status = RayStatus::Exited;
+        ray.cycled = true;
+        return Step::Advanced;
+    }
     // Early ray termination (§3.2/§3.3): the RLE drops the ray.
     if ray.integral.is_opaque(&settings) {
         ray.status = RayStatus::Opaque;
         return Step::Advanced;
     }
+    ray.waited = 0;
     match input.mesh.neighbor_cell(seen) {
         // Into the neighbour cell through the LUT (§3.1), or across a seam.
         Some(next) => {
             ray.cell = next;
             ray.entered_through = input.mesh.neighbor_triangle(seen).unwrap_or(NO_TRIANGLE);
             ray.distance = exit_distance;
-            ray.depth = passes.depth[pixel].max(ray.depth);
+            ray.depth = exit_depth;
             ray.value = exit_value;
+        }
+        // Every re-entry (issue 6.3): the ray leaves the RLE unless the
+        // next hull-entry peel finds a front face beyond this exit.
+        None if input.all_reentries => {
+            ray.distance = exit_distance;
+            ray.depth = exit_depth;
+            ray.status = RayStatus::Exited;
+            ray.seeking_entry = true;
         }
         // Out through the hull: the re-entry, if one is left and lies beyond
         // this exit, else the ray is done.

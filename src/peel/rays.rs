@@ -55,6 +55,15 @@ pub struct RayState {
     /// Cells exited so far (segments integrated): the per-ray visit count.
     pub visits: u32,
     pub status: RayStatus,
+    /// Iterations waited since the last advance (rule D's watchdog).
+    pub waited: u32,
+    /// Left through the hull; the next entry peel looks for a re-entry.
+    pub seeking_entry: bool,
+    /// Ended after more segments than any ray of a valid grid has
+    /// (`PeelInputs::max_segments`): a neighbour cycle of a broken grid.
+    pub cycled: bool,
+    /// Ended by the CPU step: no cell around it lies on its line.
+    pub ended_off_grid: bool,
 }
 
 impl RayState {
@@ -70,6 +79,10 @@ impl RayState {
             entered_through: u32::MAX,
             visits: 0,
             status: RayStatus::Active,
+            waited: 0,
+            seeking_entry: false,
+            cycled: false,
+            ended_off_grid: false,
         }
     }
 

@@ -40,6 +40,24 @@ impl ImageRle {
         }
     }
 
+    /// Encodes the rays for which `active` holds (rays re-activated by an
+    /// entry peel come back into the runs).
+    pub fn rebuild_where(&mut self, pixels: &[u32], mut active: impl FnMut(u32) -> bool) {
+        self.runs.clear();
+        self.active = 0;
+        for (ray, &pixel) in pixels.iter().enumerate() {
+            let ray = ray as u32;
+            if !active(ray) {
+                continue;
+            }
+            match self.runs.last_mut() {
+                Some(r) if r.pixel + r.len == pixel && r.ray + r.len == ray => r.len += 1,
+                _ => self.runs.push(Run { pixel, ray, len: 1 }),
+            }
+            self.active += 1;
+        }
+    }
+
     pub fn runs(&self) -> &[Run] {
         &self.runs
     }

@@ -39,6 +39,7 @@
 //! [`resolve_stuck_rays`] is the hook the loop calls then (and at the
 //! iteration cap); [`StuckRayPolicy`] says what it does.
 
+use super::cpu_step::cpu_step;
 use super::passes::{CellFilter, PassState};
 use super::peeling::{step_ray, LoopBuffers, PeelInputs, Step};
 use super::rays::{RayStatus, Rays};
@@ -54,8 +55,11 @@ use crate::preprocess::PeelingMesh;
 pub struct Repass {
     pub advanced: usize,
     pub rendered_cells: usize,
-    /// Rays that saw nothing even in their own cell: given up.
+    /// Rays that saw nothing even in their own cell, and whose exact CPU
+    /// step found no exit either: given up.
     pub given_up: usize,
+    /// Rays the exact CPU step moved on (rule B).
+    pub cpu_steps: usize,
 }
 
 /// The re-pass (see the module comment) for the rays in `buffers.ties`.
@@ -98,7 +102,16 @@ pub fn resolve_edge_ties(
         for &r in &buffers.ties {
             match step_ray(passes, &work.view, input, rays, r) {
                 Step::Advanced => outcome.advanced += 1,
-                // Filtered, the pixel shows its own cell or nothing.
+                // Filtered, the pixel shows its own cell or nothing: rule B,
+                // the exact CPU step (or give up when the fallback is off).
+                _ if input.exact_fallback => {
+                    outcome.cpu_steps += 1;
+                    if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+                        outcome.advanced += 1;
+                    } else {
+                        outcome.given_up += 1;
+                    }
+                }
                 _ => {
                     rays.rays[r as usize].status = RayStatus::Stuck;
                     outcome.given_up += 1;
@@ -325,6 +338,8 @@ pub struct StuckOutcome {
     pub given_up: usize,
     /// Cells it drew.
     pub rendered_cells: usize,
+    /// Rays the exact CPU step moved on (rule B).
+    pub cpu_steps: usize,
 }
 
 /// Gives up on every active ray (status Stuck, out of the RLE); returns how
@@ -387,6 +402,21 @@ pub fn resolve_stuck_rays(
             advanced
         });
     }
+    // Rule B: nothing advanced even in the own-cell pass: every remaining
+    // ray takes one exact CPU step, so the iteration advances them all.
+    if outcome.advanced == 0 && !rle.is_empty() && input.exact_fallback {
+        timed(&mut work.cpu_time, || {
+            for r in rle.rays().collect::<Vec<_>>() {
+                outcome.cpu_steps += 1;
+                if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+                    outcome.advanced += 1;
+                } else {
+                    outcome.given_up += 1;
+                }
+            }
+            rle.retain(|r| rays.rays[r as usize].is_active());
+        });
+    }
     if outcome.advanced == 0 && !rle.is_empty() {
         let context = StuckContext {
             reason,
@@ -397,7 +427,7 @@ pub fn resolve_stuck_rays(
             depth: &passes.depth,
             values: &passes.values,
         };
-        outcome.given_up = give_up_stuck_rays(&context, rays, rle);
+        outcome.given_up += give_up_stuck_rays(&context, rays, rle);
     }
     Ok(outcome)
 }

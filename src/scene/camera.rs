@@ -161,11 +161,14 @@ pub struct Camera {
     inverse_view_projection: DMat4,
 }
 
+/// far / near for a perspective viewpoint inside the grid's bounds.
+pub const INSIDE_NEAR_FRACTION: f64 = 1024.0;
+
 impl Camera {
     /// Fixes the camera for a frame. The clipping range brackets `bounds`
     /// tightly (vtkRenderer::ResetCameraClippingRange), since depth-buffer
     /// resolution is spread over [near, far]; a viewpoint inside the bounds
-    /// gets near = far/10⁴ (footnote 2's inside case).
+    /// gets near = far/2¹⁰ (footnote 2's inside case; see below).
     pub fn new(
         spec: CameraSpec,
         width: usize,
@@ -186,8 +189,16 @@ impl Camera {
         let margin = 0.01 * (far - near).max(1e-12 * bounds.diagonal().max(1.0));
         far += margin;
         near -= margin;
+        // A viewpoint inside the bounds (near ≤ 0 here) needs a near plane in
+        // front of the eye. A 24-bit depth step at distance d is about
+        // d² / (near · 2²⁴): near = far/10⁴ made it 6e-4·far at the far
+        // plane, coarser than the cells of any grid with more than ~40
+        // cells across (issue 6.7). near = far/2¹⁰ gives 6e-5·far there
+        // (≈ 1 step per 1.6e-5 of far at mid-depth) and clips only the
+        // first 0.1 % of the depth range, where both renderers start their
+        // rays (the GL and the reference share this camera).
         if !spec.parallel_projection {
-            near = near.max(far * 1e-4);
+            near = near.max(far / INSIDE_NEAR_FRACTION);
         }
         let local_eye = eye - origin;
         let view = DMat4::look_at_rh(

@@ -1,0 +1,589 @@
+//! Issue 6's stress table: every stiff or extreme case rendered by the GL
+//! peeling loop and by the exact CPU reference (same frame, same mesh),
+//! with the image error, the iterations against their stated bound, the
+//! exact CPU steps the loop needed and the time. Shared by `curvipeel
+//! stress` and tests/stress_suite.rs.
+//!
+//! Each case states its error bound (`max_abs`, the largest difference of
+//! one premultiplied RGBA channel) and why; a case *fails* when the frame
+//! errors, panics, exceeds its iteration bound, gives up a ray, or exceeds
+//! its error bound.
+
+use crate::frame::{FrameConfig, Image};
+use crate::grid::{stiff, synthetic, CurvilinearGrid, GridKind};
+use crate::metrics;
+use crate::peel::{mesh_for_rendering, PeelingRenderer};
+use crate::preprocess::{convexity, PeelingMesh};
+use crate::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
+use crate::scene::{CameraSpec, TransferFunction};
+use glam::DVec3;
+use std::time::Instant;
+
+/// One stress case: a grid, a frame and what the answer must satisfy.
+pub struct StressCase {
+    /// Issue 6 item (1–7).
+    pub item: u8,
+    pub name: String,
+    pub grid: CurvilinearGrid,
+    pub mesh: PeelingMesh,
+    pub config: FrameConfig,
+    pub tf: TransferFunction,
+    /// GL: every re-entry by the hull entry peel (issue 6.3).
+    pub all_reentries: bool,
+    /// Which entries the reference integrates (the GL's pair, or all).
+    pub reference_reentry: Reentry,
+    /// Largest allowed |GL − reference| of one RGBA channel.
+    pub max_abs: f64,
+    pub why: &'static str,
+}
+
+/// One row of the table.
+#[derive(Clone, Debug, Default)]
+pub struct StressRow {
+    pub item: u8,
+    pub name: String,
+    pub rmse: f64,
+    pub max_abs: f64,
+    pub bound: f64,
+    pub iterations: usize,
+    pub iteration_bound: usize,
+    /// The reference's longest path (cells crossed): iterations ≥ this.
+    pub max_path: usize,
+    pub cpu_steps: usize,
+    pub watchdog_steps: usize,
+    pub reentries: usize,
+    pub stuck_rays: usize,
+    /// Rays ended on a neighbour cycle, and by the CPU step off the grid.
+    pub cycled_rays: usize,
+    pub off_grid_rays: usize,
+    pub rays: usize,
+    pub gl_s: f64,
+    pub reference_s: f64,
+    /// Why the case failed, if it did.
+    pub failure: Option<String>,
+}
+
+impl StressRow {
+    pub fn passed(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+// Error bounds, each from what the GL quantises and the reference does not
+// (both integrate the same segments the same way, `ReferenceMode::Sampled`).
+/// Convex, well-conditioned cells: the GL differs from the reference only
+/// by the 24-bit depth of each exit (≤ 6e-8 of the depth range per face)
+/// and the R32F values; measured ≤ 9e-5 over the cases below (long_thin,
+/// 1000 faces per ray). 1e-3 (a quarter of an 8-bit level) leaves a
+/// factor 10 for other drivers' rounding and still fails on one wrong
+/// segment (a cell's worth of opacity is ≥ 1e-2 in every case here).
+const WELL_CONDITIONED: f64 = 1e-3;
+/// Cases where rays take the exact CPU step, or where depth ties decide
+/// the order of faces closer than a depth step, or rays run along faces:
+/// the GL's path may differ from the reference's by a zero-length segment
+/// or by the other side of a face (the same linear field): one 8-bit level.
+const STIFF: f64 = 1.0 / 255.0;
+
+fn linear(p: DVec3) -> f64 {
+    p.x + 2.0 * p.y + 3.0 * p.z
+}
+
+/// The default TF over a grid's scalar range, reaching `opacity` per
+/// `unit` of length (a fraction of the grid's diagonal, so that a ray
+/// through the whole grid is neither clear nor opaque).
+fn tf_for(grid: &CurvilinearGrid, opacity: f64) -> TransferFunction {
+    let (lo, hi) = grid
+        .scalars()
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| {
+            (a.min(s as f64), b.max(s as f64))
+        });
+    TransferFunction::default_for_range(lo, hi, grid.bounds().diagonal(), opacity)
+}
+
+/// A perspective camera at `eye` looking at `focal`.
+fn look(eye: DVec3, focal: DVec3, up: DVec3) -> CameraSpec {
+    let mut spec = CameraSpec::framing(&crate::grid::Bounds {
+        min: focal - DVec3::ONE,
+        max: focal + DVec3::ONE,
+    });
+    spec.position = eye.into();
+    spec.focal_point = focal.into();
+    spec.view_up = up.into();
+    spec
+}
+
+fn framed(grid: &CurvilinearGrid, azimuth: f64, elevation: f64) -> CameraSpec {
+    CameraSpec::framing(&grid.bounds())
+        .azimuth(azimuth)
+        .elevation(elevation)
+}
+
+/// Sample distance: a tenth of the grid's smallest extent over its cells
+/// (fine enough that sampling is not what is measured; both renderers
+/// sample the same way anyway).
+fn frame(grid: &CurvilinearGrid, size: usize, camera: CameraSpec) -> FrameConfig {
+    let mut config = FrameConfig::new(size, size, camera);
+    config.integration.sample_distance = grid.bounds().diagonal() / 200.0;
+    config
+}
+
+#[allow(clippy::too_many_arguments)]
+fn case(
+    item: u8,
+    name: &str,
+    grid: CurvilinearGrid,
+    config: FrameConfig,
+    tf: TransferFunction,
+    max_abs: f64,
+    why: &'static str,
+) -> StressCase {
+    let mesh = mesh_for_rendering(&grid);
+    StressCase {
+        item,
+        name: name.to_string(),
+        grid,
+        mesh,
+        config,
+        tf,
+        all_reentries: false,
+        reference_reentry: Reentry::GlSingle,
+        max_abs,
+        why,
+    }
+}
+
+/// An axis-aligned orthographic view down −z of `grid` (unit cells from
+/// the origin) whose pixel centres fall at x, y = `phase` + m/2 for
+/// integers m: phase 0 puts them on vertices (x and y integer), on edges
+/// and on faces seen edge-on; phase 0.25 strictly inside faces.
+fn axis_view(grid: &CurvilinearGrid, size: usize, phase: f64) -> CameraSpec {
+    let b = grid.bounds();
+    let c = b.center();
+    // Pixel size 0.5: the centre of pixel p is at focal − size/4 + (p + ½)/2.
+    // For it to be phase + m/2: focal = phase + size/4 − 1/4 + k/2.
+    let fx = (c.x * 2.0).round() / 2.0 + phase + (size as f64 / 4.0 - 0.25).fract();
+    let fy = (c.y * 2.0).round() / 2.0 + phase + (size as f64 / 4.0 - 0.25).fract();
+    let mut spec = CameraSpec::framing(&b);
+    spec.parallel_projection = true;
+    spec.parallel_scale = size as f64 / 4.0;
+    spec.focal_point = [fx, fy, c.z];
+    spec.position = [fx, fy, b.max.z + 10.0];
+    spec.view_up = [0.0, 1.0, 0.0];
+    spec
+}
+
+/// Every case of the table at `size`² pixels.
+pub fn cases(size: usize) -> Vec<StressCase> {
+    let mut out = Vec::new();
+
+    // 1. Non-convex cells (Figure 8): half of the dented cells fold by 0.099.
+    let g = stiff::dented(4, 4, 0.1);
+    let cfg = frame(&g, size, framed(&g, 20.0, 35.0));
+    let tf = tf_for(&g, 1.0);
+    out.push(case(
+        1,
+        "dented 4x4x1, dent 0.1 (8 non-convex)",
+        g,
+        cfg,
+        tf,
+        STIFF,
+        "rays in folded cells take the exact CPU step",
+    ));
+
+    // 1b. The same folds seen grazing: rays leave a fold's first triangle
+    // and come back through its second (every re-entry followed).
+    let g = stiff::dented(4, 4, 0.1);
+    let cfg = frame(&g, size, framed(&g, 20.0, 4.0));
+    let tf = tf_for(&g, 1.0);
+    let mut sc = case(
+        1,
+        "dented 4x4x1 grazing 4°, every re-entry",
+        g,
+        cfg,
+        tf,
+        STIFF,
+        "rays cross folds: leave and re-enter the same cell",
+    );
+    sc.all_reentries = true;
+    sc.reference_reentry = Reentry::All;
+    out.push(sc);
+
+    // 2. Periodic seam: an O-grid closes on itself at j = 0 / 16.
+    let g = stiff::o_grid([3, 16, 2], 0.5, 1.0, 0.5);
+    let cfg = frame(&g, size, framed(&g, 10.0, 40.0));
+    let tf = tf_for(&g, 1.0);
+    out.push(case(
+        2,
+        "o_grid 3x16x2 seam j=0/16",
+        g,
+        cfg,
+        tf,
+        WELL_CONDITIONED,
+        "seam connected: rays cross it as an interior face",
+    ));
+
+    // 3. Many re-entries: a ray through the serpentine enters 5 times.
+    let s = stiff::serpentine(5);
+    let c = s.grid.bounds().center();
+    let d = s.grid.bounds().diagonal();
+    let cam = look(c + DVec3::new(0.15, 0.1, 1.0) * 2.5 * d, c, DVec3::Y);
+    let tf = tf_for(&s.grid, 1.0);
+    let cfg = frame(&s.grid, size, cam);
+    let mut sc = case(
+        3,
+        "serpentine 5 layers (5 entries), every re-entry",
+        s.grid,
+        cfg,
+        tf,
+        WELL_CONDITIONED,
+        "every entry interval found by the hull entry peel",
+    );
+    sc.all_reentries = true;
+    sc.reference_reentry = Reentry::All;
+    out.push(sc);
+
+    // 4. Tiny and degenerate cells.
+    let g = stiff::graded(60, 1e6);
+    let cfg = frame(&g, size, framed(&g, 30.0, 25.0));
+    let tf = tf_for(&g, 1.0);
+    out.push(case(
+        4,
+        "graded 60x2x2 ratio 1e6",
+        g.clone(),
+        cfg.clone(),
+        tf.clone(),
+        STIFF,
+        "cells below a depth step: ties decided by the CPU step",
+    ));
+    let mut cfg_min = cfg.clone();
+    // §4.2: no segment shorter than a D24 step over the depth range.
+    cfg_min.min_segment_length = Some(g.bounds().diagonal() / (1u64 << 24) as f64);
+    out.push(case(
+        4,
+        "graded ratio 1e6, min_segment_length = diag/2^24",
+        g,
+        cfg_min,
+        tf,
+        STIFF,
+        "§4.2 mitigation adds ≤ one D24 step per segment",
+    ));
+    for (name, g) in [
+        ("zero_volume_layer", stiff::zero_volume_layer()),
+        (
+            "o_grid collapsed axis r0=0",
+            stiff::o_grid([3, 16, 2], 0.0, 1.0, 0.5),
+        ),
+    ] {
+        let cfg = frame(&g, size, framed(&g, 25.0, 30.0));
+        let tf = tf_for(&g, 1.0);
+        out.push(case(
+            4,
+            name,
+            g,
+            cfg,
+            tf,
+            STIFF,
+            "zero-area faces never rasterised; blocked rays take the CPU step",
+        ));
+    }
+    let g = stiff::folded();
+    let cfg = frame(&g, size, framed(&g, 25.0, 30.0));
+    let tf = tf_for(&g, 1.0);
+    out.push(case(
+        4,
+        "folded (inverted cell): termination only",
+        g,
+        cfg,
+        tf,
+        f64::INFINITY,
+        "overlapping cells have no single-valued volume; both renderers cut the \
+         neighbour cycle (the reference at its step limit): only termination is checked",
+    ));
+
+    // 5. A cyclic overlap: three sticks each above the next.
+    let co = stiff::cyclic_overlap();
+    let c = co.grid.bounds().center();
+    let d = co.grid.bounds().diagonal();
+    let cam = look(c + DVec3::new(0.0, 0.0, 2.0 * d), c, DVec3::Y);
+    let tf = tf_for(&co.grid, 2.0);
+    let cfg = frame(&co.grid, size, cam);
+    let mut sc = case(
+        5,
+        "cyclic_overlap (3 sticks)",
+        co.grid,
+        cfg,
+        tf,
+        STIFF,
+        "wait cycle: re-pass, then CPU step",
+    );
+    sc.all_reentries = true;
+    sc.reference_reentry = Reentry::All;
+    out.push(sc);
+
+    // 6. Far from the origin: compared with the reference here, and with
+    // the same grid at the origin in `offset_pair`.
+    let g = stiff::offset_tiny(DVec3::splat(1e6), 1e-3);
+    let cfg = frame(&g, size, framed(&g, 30.0, 30.0));
+    let tf = tf_for(&g, 1.0);
+    out.push(case(
+        6,
+        "offset_tiny 1e6, cells 1e-3",
+        g,
+        cfg,
+        tf,
+        WELL_CONDITIONED,
+        "positions re-centred in f64 before f32",
+    ));
+
+    // 7. Extreme views, transfer functions and sizes.
+    let g = synthetic::warped(6, 6, 6, 0.1);
+    let b = g.bounds();
+    let eye = b.center() + 0.13 * (b.max - b.min);
+    let cam = look(eye, eye + DVec3::new(1.0, 0.4, -0.3), DVec3::Z);
+    let cfg = frame(&g, size, cam);
+    let tf = tf_for(&g, 1.0);
+    out.push(case(
+        7,
+        "camera inside warped 6^3",
+        g.clone(),
+        cfg,
+        tf.clone(),
+        WELL_CONDITIONED,
+        "rays start in the cell holding their near-plane origin",
+    ));
+    let lin = synthetic::from_fn(
+        "rectilinear 6^3 linear",
+        GridKind::Rectilinear,
+        [6, 6, 6],
+        |i, j, k| DVec3::new(i as f64, j as f64, k as f64),
+        linear,
+        "linear",
+    );
+    for (phase, what) in [(0.0, "vertices/edges/faces"), (0.25, "face interiors")] {
+        let cfg = frame(&lin, size, axis_view(&lin, size, phase));
+        let tf = tf_for(&lin, 1.0);
+        out.push(case(
+            7,
+            &format!("axis-aligned ortho, pixel centres on {what}"),
+            lin.clone(),
+            cfg,
+            tf,
+            STIFF,
+            "rays along faces: either side is a valid path through the same field",
+        ));
+    }
+    let cfg = frame(&g, size, framed(&g, 0.0, 89.9));
+    out.push(case(
+        7,
+        "grazing: warped 6^3 from 0.1° off the top",
+        g.clone(),
+        cfg,
+        tf.clone(),
+        STIFF,
+        "faces seen almost edge-on",
+    ));
+    let cfg = frame(&g, size, framed(&g, 30.0, 30.0));
+    out.push(case(
+        7,
+        "fully opaque TF (opacity 1e3 per unit)",
+        g.clone(),
+        cfg.clone(),
+        TransferFunction::constant([0.9, 0.5, 0.2], 1e3),
+        WELL_CONDITIONED,
+        "first segment terminates every ray",
+    ));
+    out.push(case(
+        7,
+        "fully transparent TF",
+        g,
+        cfg,
+        TransferFunction::constant([0.9, 0.5, 0.2], 0.0),
+        0.0,
+        "nothing integrated: both images are exactly zero",
+    ));
+    for g in [stiff::single_cell(), stiff::long_thin()] {
+        let name = g.name().to_string();
+        let cfg = frame(&g, size, framed(&g, 35.0, 25.0));
+        let tf = tf_for(&g, 1.0);
+        out.push(case(
+            7,
+            &name,
+            g,
+            cfg,
+            tf,
+            WELL_CONDITIONED,
+            "plain convex cells",
+        ));
+    }
+    out
+}
+
+/// Renders one case with the GL and the reference and fills its row.
+pub fn run_case(case: &StressCase) -> StressRow {
+    let mut row = StressRow {
+        item: case.item,
+        name: case.name.clone(),
+        bound: case.max_abs,
+        ..Default::default()
+    };
+    let outcome =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_inner(case, &mut row)));
+    match outcome {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => row.failure = Some(e.to_string()),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            row.failure = Some(format!("panicked: {msg}"));
+        }
+    }
+    row
+}
+
+/// The GL image of a case (and its renderer, for counts).
+pub fn render_gl(
+    case: &StressCase,
+) -> crate::Result<(Image, PeelingRenderer, crate::frame::FrameStats)> {
+    let mut gl = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))?;
+    gl.set_all_reentries(case.all_reentries);
+    let (image, stats) = gl.render(&case.config, &case.tf)?;
+    Ok((image, gl, stats))
+}
+
+fn run_inner(case: &StressCase, row: &mut StressRow) -> crate::Result<()> {
+    let t = Instant::now();
+    let (image, gl, stats) = render_gl(case)?;
+    row.gl_s = t.elapsed().as_secs_f64();
+    let s = gl.last_summary();
+    row.iterations = stats.iterations;
+    row.iteration_bound = gl.iteration_bound();
+    row.cpu_steps = s.cpu_steps;
+    row.watchdog_steps = s.watchdog_steps;
+    row.reentries = s.reentries;
+    row.stuck_rays = stats.stuck_rays;
+    row.cycled_rays = s.cycled_rays;
+    row.off_grid_rays = s.off_grid_rays;
+    row.rays = stats.rays;
+    let t = Instant::now();
+    let options =
+        ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(case.reference_reentry);
+    let r = reference::render_with(&case.grid, &case.mesh, &case.tf, &case.config, &options)?;
+    row.reference_s = t.elapsed().as_secs_f64();
+    row.max_path = r.summary.max_crossings_per_ray;
+    let e = metrics::compare(&image, &r.image)?;
+    row.rmse = e.rgba.rmse;
+    row.max_abs = e.rgba.max_abs;
+    let mut why = Vec::new();
+    if row.max_abs > case.max_abs {
+        why.push(format!(
+            "error {:.2e} above its bound {:.2e} ({})",
+            row.max_abs, case.max_abs, case.why
+        ));
+    }
+    if row.cycled_rays > 0 && case.max_abs.is_finite() {
+        why.push(format!(
+            "{} rays ended on a neighbour cycle",
+            row.cycled_rays
+        ));
+    }
+    if row.stuck_rays > 0 {
+        why.push(format!("{} rays given up", row.stuck_rays));
+    }
+    if row.iterations > row.iteration_bound {
+        why.push("iterations above the bound".into());
+    }
+    if r.summary.lost_rays > 0 {
+        why.push(format!(
+            "the reference lost {} rays (crack)",
+            r.summary.lost_rays
+        ));
+    }
+    if !why.is_empty() {
+        row.failure = Some(why.join("; "));
+    }
+    Ok(())
+}
+
+/// Issue 6.6's second comparison: the offset grid against the same grid at
+/// the origin, both on the GL (same camera relative to the grid). Returns
+/// the largest RGBA difference.
+pub fn offset_pair(size: usize) -> crate::Result<f64> {
+    let far = stiff::offset_tiny(DVec3::splat(1e6), 1e-3);
+    let near = stiff::offset_tiny(DVec3::ZERO, 1e-3);
+    let mut images = Vec::new();
+    for g in [&far, &near] {
+        let cfg = frame(g, size, framed(g, 30.0, 30.0));
+        let tf = tf_for(g, 1.0);
+        let mut gl = PeelingRenderer::new(g, mesh_for_rendering(g))?;
+        images.push(gl.render(&cfg, &tf)?.0);
+    }
+    Ok(metrics::compare(&images[0], &images[1])?.rgba.max_abs)
+}
+
+/// Issue 6.1's counts: cells flagged non-convex at the default tolerance
+/// and at 1e-6 (relative violation).
+pub fn non_convex_counts(grid: &CurvilinearGrid) -> (usize, usize) {
+    let mesh = PeelingMesh::new(grid);
+    let default = convexity::classify(
+        grid,
+        &mesh,
+        convexity::ConvexityTolerance::for_grid(
+            grid,
+            convexity::ConvexityTolerance::DEFAULT_RELATIVE,
+        ),
+    );
+    (default.non_convex.len(), default.count_above(1e-6))
+}
+
+/// The table as text (one line per case, then the failures).
+pub fn table(rows: &[StressRow]) -> String {
+    let mut s = format!(
+        "{:<2} {:<52} {:>9} {:>9} {:>8} {:>6} {:>6} {:>9} {:>5} {:>5} {:>5} {:>7} {:>7}\n",
+        "#",
+        "case",
+        "max|d|",
+        "rmse",
+        "bound",
+        "iter",
+        "path",
+        "bound",
+        "cpu",
+        "wdog",
+        "reent",
+        "gl s",
+        "ref s"
+    );
+    s = s.trim_end().to_string() + "  cyc/off\n";
+    for r in rows {
+        s += &format!(
+            "{:<2} {:<52} {:>9.2e} {:>9.2e} {:>8.1e} {:>6} {:>6} {:>9.1e} {:>5} {:>5} {:>5} {:>7.3} {:>7.3}{}{}\n",
+            r.item,
+            r.name,
+            r.max_abs,
+            r.rmse,
+            r.bound,
+            r.iterations,
+            r.max_path,
+            r.iteration_bound as f64,
+            r.cpu_steps,
+            r.watchdog_steps,
+            r.reentries,
+            r.gl_s,
+            r.reference_s,
+            if r.cycled_rays + r.off_grid_rays > 0 {
+                format!("  {}/{}", r.cycled_rays, r.off_grid_rays)
+            } else {
+                String::new()
+            },
+            if r.passed() { "" } else { "  FAIL" }
+        );
+    }
+    for r in rows.iter().filter(|r| !r.passed()) {
+        s += &format!("FAIL {}: {}\n", r.name, r.failure.as_deref().unwrap_or(""));
+    }
+    s
+}

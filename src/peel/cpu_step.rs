@@ -1,0 +1,146 @@
+//! The exact CPU step (issue 6, rules B–D of reference/stability.md §5):
+//! one segment of one ray computed in f64 instead of read from the GL,
+//! for the rays the rasteriser cannot move on.
+//!
+//! Not in the paper. The GL loop hands a ray here only when the GL's
+//! answer cannot advance it:
+//!
+//! * **C (not beyond).** The ray sees its own cell's exit face *in front of*
+//!   its position: a non-convex cell it re-entered (§3.3's "stuck" ray; the
+//!   GL_LESS pass shows the cell's first exit again), or a depth tie in a
+//!   cell thinner than a depth step.
+//! * **B (deadlock).** The filtered own-cell re-pass left it without an
+//!   exit (a cell whose faces do not cover its pixel after vertex
+//!   snapping, a zero-area face, a cyclic overlap).
+//! * **D (watchdog).** It has waited more iterations than the grid's
+//!   Manhattan size (see `peeling::watchdog_waits`).
+//!
+//! The step is the reference's peeling step, done for one ray: the ray
+//! through the pixel centre (`Camera::pixel_ray`), the watertight test
+//! against the 12 triangles of the ray's cell (positions re-centred in f64
+//! on the GL's origin), the exit the nearest back-facing hit at or beyond
+//! the ray's distance, the value there by barycentric interpolation (what
+//! GL's perspective-correct interpolation computes), the window depth by
+//! `Camera::window_depth`. Non-convex cells are handled here, by this step,
+//! rather than by drawing their tetrahedra (`preprocess::tetra`): on the
+//! paper's data no cell is non-convex at the default tolerance, so the
+//! tetrahedral GL path would never run, and a ray needs the CPU step only
+//! in the iterations where the GL shows it a face behind it.
+
+use super::peeling::{finish_segment, PeelInputs, Step};
+use super::rays::{RayStatus, Rays};
+use super::FrameView;
+use crate::preprocess::TRIANGLES_PER_CELL;
+use crate::reference::watertight::{intersect, Facing, RaySpace};
+
+/// Advances ray `r` by one exact segment (`Step::Advanced`); a ray whose
+/// line meets neither its cell nor any of the 26 around it ends
+/// (`RayState::ended_off_grid`).
+pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r: u32) -> Step {
+    let ray = rays.rays[r as usize];
+    let (px, py) = view.grid_xy(ray.pixel as usize);
+    let (origin, dir) = view.camera.pixel_ray(px, py);
+    let rs = RaySpace::new(origin, dir);
+    // Hits a hair before the ray's position (rounding of the GL's depth)
+    // still count as ahead: 1e-9 of the depth range.
+    let slack = 1e-9 * (view.camera.far - view.camera.near).abs();
+    let mut found = exit_of(input, view, &rs, ray.cell, ray.distance, slack, true);
+    if found.is_none() {
+        // The ray's line misses its cell: a rasteriser tie at a grazing
+        // edge gave it a neighbour's face earlier. It is in one of the 26
+        // cells around: the one it is inside of at its distance (a front
+        // hit at or before it, a back hit at or after it), nearest exit.
+        let [ci, cj, ck] = input.mesh.lattice.cell_coords(ray.cell);
+        let dims = input.mesh.lattice.cells;
+        let mut best: Option<(u32, f64, [f64; 3])> = None;
+        for dk in -1i64..=1 {
+            for dj in -1i64..=1 {
+                for di in -1i64..=1 {
+                    let (i, j, k) = (ci as i64 + di, cj as i64 + dj, ck as i64 + dk);
+                    if i < 0 || j < 0 || k < 0 {
+                        continue;
+                    }
+                    let (i, j, k) = (i as usize, j as usize, k as usize);
+                    if i >= dims[0] || j >= dims[1] || k >= dims[2] {
+                        continue;
+                    }
+                    let cell = input.mesh.lattice.cell_id(i, j, k);
+                    if cell == ray.cell {
+                        continue;
+                    }
+                    if let Some(hit) = exit_of(input, view, &rs, cell, ray.distance, slack, false) {
+                        if best.is_none_or(|(_, t, _)| hit.1 < t) {
+                            best = Some(hit);
+                        }
+                    }
+                }
+            }
+        }
+        found = best;
+    }
+    let Some((tri, t, bary)) = found else {
+        // No cell around holds the ray: its line has left the grid there
+        // (a grazing ray the rasteriser kept one face too long). It ends,
+        // counted apart from the rays given up.
+        let ray = &mut rays.rays[r as usize];
+        ray.status = RayStatus::Exited;
+        ray.ended_off_grid = true;
+        return Step::Advanced;
+    };
+    let scalars = input.grid.scalars();
+    let nodes = input.mesh.triangle_nodes(tri);
+    let value = (0..3)
+        .map(|k| bary[k] * scalars[nodes[k]] as f64)
+        .sum::<f64>() as f32;
+    let t = t.max(ray.distance);
+    let depth = view.camera.window_depth(origin + dir * t) as f32;
+    rays.rays[r as usize].cell = tri / TRIANGLES_PER_CELL;
+    finish_segment(view, input, rays, r, tri, t, depth.max(ray.depth), value)
+}
+
+/// The exit of `cell` for the ray at distance `from`: the nearest
+/// back-facing hit at or beyond it; with `own` (the ray's own cell), if
+/// rounding put every exit a hair before, the last one (the reference's
+/// rule); otherwise the cell must contain the ray there (a front hit at or
+/// before `from`).
+fn exit_of(
+    input: &PeelInputs<'_>,
+    view: &FrameView<'_>,
+    rs: &RaySpace,
+    cell: u32,
+    from: f64,
+    slack: f64,
+    own: bool,
+) -> Option<(u32, f64, [f64; 3])> {
+    let positions = input.grid.positions();
+    let shift = view.camera.origin;
+    let mut best: Option<(u32, f64, [f64; 3])> = None;
+    let mut last: Option<(u32, f64, [f64; 3])> = None;
+    let mut entered = false;
+    for rel in 0..TRIANGLES_PER_CELL {
+        let tri = cell * TRIANGLES_PER_CELL + rel;
+        let nodes = input.mesh.triangle_nodes(tri);
+        let v = nodes.map(|n| rs.vertex(positions[n] - shift));
+        let Some(hit) = intersect(v[0], v[1], v[2]) else {
+            continue;
+        };
+        if hit.facing == Facing::Front {
+            entered |= hit.t <= from + slack;
+            continue;
+        }
+        if hit.t + slack < from {
+            if last.is_none_or(|(_, t, _)| hit.t > t) {
+                last = Some((tri, hit.t, hit.bary));
+            }
+        } else if best.is_none_or(|(_, t, _)| hit.t < t) {
+            best = Some((tri, hit.t, hit.bary));
+        }
+    }
+    if own {
+        best.or(last)
+    } else if entered {
+        best
+    } else {
+        None
+    }
+}

@@ -1,0 +1,69 @@
+//! Issue 6's stress suite: every stiff or extreme case (src/harness/stress.rs)
+//! rendered by the GL peeling loop and by the exact CPU reference at 64²,
+//! with the table printed. A case fails when its frame errors, panics,
+//! passes its iteration bound, gives up a ray or exceeds its stated error
+//! bound (each bound and its reason are in harness::stress). Needs GL (Mesa
+//! llvmpipe + EGL); without it the first render fails with what to install.
+
+use curvipeel::harness::stress;
+
+/// 64²: small enough for the whole table in seconds on 2 cores, large
+/// enough that every case has hundreds of rays.
+const SIZE: usize = 64;
+
+#[test]
+fn every_stress_case_terminates_within_its_bounds() {
+    let rows: Vec<_> = stress::cases(SIZE).iter().map(stress::run_case).collect();
+    let table = stress::table(&rows);
+    println!("{table}");
+    assert!(rows.iter().all(|r| r.passed()), "{table}");
+    // Every case rendered rays (an empty view would pass vacuously).
+    for r in &rows {
+        assert!(r.rays > 0, "{}: no ray entered the grid", r.name);
+    }
+}
+
+/// Issue 6.6: the grid at 1e6 from the origin renders like the same grid at
+/// the origin. Both go through `gl_positions` (re-centred in f64), so the
+/// f32 coordinates the GL sees are identical up to the rounding of the
+/// re-centring subtraction (1e6 − 1e6 + 1e-3·p is exact to ~1e-10 of a
+/// cell): the images must agree to less than one 8-bit level.
+#[test]
+fn far_from_the_origin_renders_like_at_the_origin() {
+    let d = stress::offset_pair(SIZE).unwrap();
+    println!("offset 1e6 vs origin: max |d| = {d:.3e}");
+    assert!(d < 1.0 / 255.0, "max difference {d}");
+}
+
+/// Issue 6.1: the dented grid's non-convex cells are found at the default
+/// tolerance (a dent of 0.1 folds by 0.099 > 1e-2; stiff::dented says half
+/// of the 16 cells fold).
+#[test]
+fn dented_cells_are_classified_non_convex() {
+    let g = curvipeel::grid::stiff::dented(4, 4, 0.1);
+    let (default, fine) = stress::non_convex_counts(&g);
+    assert_eq!(
+        default,
+        curvipeel::grid::stiff::dented_non_convex_cells(4, 4).len()
+    );
+    assert!(fine >= default);
+}
+
+/// Issue 6.3, and a check that the suite can fail: without the hull entry
+/// peel (§3.2's single GREATER re-entry) the serpentine's middle layers are
+/// skipped, far beyond the case's bound.
+#[test]
+fn the_serpentine_needs_every_reentry() {
+    let mut cases = stress::cases(SIZE);
+    let case = cases
+        .iter_mut()
+        .find(|c| c.name.starts_with("serpentine"))
+        .expect("the serpentine case");
+    case.all_reentries = false;
+    let row = stress::run_case(case);
+    println!(
+        "serpentine with one re-entry: max |d| = {:.3e}",
+        row.max_abs
+    );
+    assert!(row.max_abs > 10.0 * case.max_abs, "{row:?}");
+}
