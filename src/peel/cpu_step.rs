@@ -33,9 +33,10 @@ use super::FrameView;
 use crate::preprocess::TRIANGLES_PER_CELL;
 use crate::reference::watertight::{intersect, Facing, RaySpace};
 
-/// Advances ray `r` by one exact segment (`Step::Advanced`); a ray whose
-/// line meets neither its cell nor any of the 26 around it ends
-/// (`RayState::ended_off_grid`).
+/// Advances ray `r` by one exact segment (`Step::Advanced`). A ray whose
+/// line misses its cell is looked for in the 26 cells around it, then in
+/// every cell; one that is in no cell at its distance leaves the grid
+/// there (`RayState::ended_off_grid`).
 pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r: u32) -> Step {
     let ray = rays.rays[r as usize];
     let (px, py) = view.grid_xy(ray.pixel as usize);
@@ -78,13 +79,39 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
         }
         found = best;
     }
+    if found.is_none() {
+        // Rare (a handful of rays per frame on LOX Post seen down its
+        // axis): every cell, O(N) triangle tests.
+        let mut best: Option<(u32, f64, [f64; 3])> = None;
+        for cell in 0..input.mesh.cell_count() as u32 {
+            if let Some(hit) = exit_of(input, view, &rs, cell, ray.distance, slack, false) {
+                if best.is_none_or(|(_, t, _)| hit.1 < t) {
+                    best = Some(hit);
+                }
+            }
+        }
+        found = best;
+    }
     let Some((tri, t, bary)) = found else {
-        // No cell around holds the ray: its line has left the grid there
-        // (a grazing ray the rasteriser kept one face too long). It ends,
-        // counted apart from the rays given up.
+        // No cell holds the ray: its line has left the grid there (a
+        // grazing ray the rasteriser kept one face too long). It leaves as
+        // through the hull (its re-entry, if any, is still ahead), counted.
         let ray = &mut rays.rays[r as usize];
-        ray.status = RayStatus::Exited;
         ray.ended_off_grid = true;
+        ray.waited = 0;
+        match ray.reentry.take() {
+            Some(re) if !input.all_reentries && re.distance > ray.distance => {
+                ray.cell = re.triangle / TRIANGLES_PER_CELL;
+                ray.entered_through = re.triangle;
+                ray.distance = re.distance;
+                ray.depth = re.depth;
+                ray.value = re.value;
+            }
+            _ => {
+                ray.status = RayStatus::Exited;
+                ray.seeking_entry = input.all_reentries;
+            }
+        }
         return Step::Advanced;
     };
     let scalars = input.grid.scalars();

@@ -488,6 +488,7 @@ pub fn finish_segment(
         );
     }
     ray.visits += 1;
+    ray.last_exit = seen;
     if let Some(paths) = &mut rays.paths {
         paths[r as usize].push(ray.cell);
     }

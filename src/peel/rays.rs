@@ -64,6 +64,9 @@ pub struct RayState {
     pub cycled: bool,
     /// Ended by the CPU step: no cell around it lies on its line.
     pub ended_off_grid: bool,
+    /// The triangle the ray last left a cell through (NO_TRIANGLE before
+    /// its first segment): where an exited ray left the grid.
+    pub last_exit: u32,
 }
 
 impl RayState {
@@ -83,6 +86,7 @@ impl RayState {
             seeking_entry: false,
             cycled: false,
             ended_off_grid: false,
+            last_exit: u32::MAX,
         }
     }
 
