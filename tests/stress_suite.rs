@@ -67,3 +67,25 @@ fn the_serpentine_needs_every_reentry() {
     );
     assert!(row.max_abs > 10.0 * case.max_abs, "{row:?}");
 }
+
+/// Issue 6.5: past its iteration bound a frame ends with an error, never a
+/// hang: a bound of 2 on a view that takes 5 iterations (see the table).
+#[test]
+fn past_the_iteration_bound_the_frame_fails() {
+    let cases = stress::cases(SIZE);
+    let case = cases
+        .iter()
+        .find(|c| c.name.starts_with("long thin"))
+        .expect("the long_thin case");
+    let (_, gl, stats) = stress::render_gl(case).unwrap();
+    assert!(stats.iterations > 2, "{stats:?}");
+    assert!(gl.iteration_bound() >= stats.iterations);
+    let mut gl = curvipeel::peel::PeelingRenderer::new(
+        &case.grid,
+        curvipeel::peel::mesh_for_rendering(&case.grid),
+    )
+    .unwrap();
+    gl.set_max_iterations(2);
+    let err = gl.render(&case.config, &case.tf).unwrap_err().to_string();
+    assert!(err.contains("bound of 2 iterations"), "{err}");
+}

@@ -256,18 +256,26 @@ pub fn cases(size: usize) -> Vec<StressCase> {
         STIFF,
         "cells below a depth step: ties decided by the CPU step",
     ));
-    let mut cfg_min = cfg.clone();
-    // §4.2: no segment shorter than a D24 step over the depth range.
-    cfg_min.min_segment_length = Some(g.bounds().diagonal() / (1u64 << 24) as f64);
-    out.push(case(
-        4,
-        "graded ratio 1e6, min_segment_length = diag/2^24",
-        g,
-        cfg_min,
-        tf,
-        STIFF,
-        "§4.2 mitigation adds ≤ one D24 step per segment",
-    ));
+    // §4.2's mitigation, on against the reference (which has none): at one
+    // D24 step over the diagonal it changes nothing measurable; at 1e-3 of
+    // the diagonal it lengthens each of the ≤ 62 segments of a ray by up to
+    // l, an optical depth of ≤ 62 · 1e-3 · (1 per diagonal) = 0.062: bound 0.07.
+    for (label, fraction, bound) in [
+        ("diag/2^24", 1.0 / (1u64 << 24) as f64, STIFF),
+        ("diag*1e-3", 1e-3, 0.07),
+    ] {
+        let mut cfg_min = cfg.clone();
+        cfg_min.min_segment_length = Some(g.bounds().diagonal() * fraction);
+        out.push(case(
+            4,
+            &format!("graded ratio 1e6, min_segment_length = {label}"),
+            g.clone(),
+            cfg_min,
+            tf.clone(),
+            bound,
+            "§4.2 mitigation lengthens every segment shorter than l",
+        ));
+    }
     for (name, g) in [
         ("zero_volume_layer", stiff::zero_volume_layer()),
         (
