@@ -361,10 +361,21 @@ pub fn cases(size: usize) -> Vec<StressCase> {
         "rays start in the cell holding their near-plane origin",
     ));
     let lin = synthetic::from_fn(
-        "rectilinear 6^3 linear",
+        "rectilinear 6^3 linear, outline inset",
         GridKind::Rectilinear,
         [6, 6, 6],
-        |i, j, k| DVec3::new(i as f64, j as f64, k as f64),
+        // Interior node planes on integers (pixel centres on them); the
+        // outer planes x, y = 0.2 and 5.8 off the centres: a ray exactly on
+        // the hull's outline is inside or outside by convention (GL's fill
+        // rule against the reference's watertight tie rule), not a fault.
+        |i, j, k| {
+            let inset = |n: usize| match n {
+                0 => 0.2,
+                6 => 5.8,
+                n => n as f64,
+            };
+            DVec3::new(inset(i), inset(j), k as f64)
+        },
         linear,
         "linear",
     );
