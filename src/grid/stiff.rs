@@ -417,3 +417,34 @@ pub fn dented_non_convex_cells(cx: usize, cy: usize) -> Vec<u32> {
     }
     v
 }
+
+/// `dented` with a second layer of cells on top: the dented node plane
+/// k = 1 is now interior, so the folds lie *between* cells. A layer-0 cell
+/// whose top folds into a valley (i ≡ j mod 2, the cells of
+/// `dented_non_convex_cells`) is left and re-entered by a grazing ray
+/// without leaving the grid: §3.3's "stuck" ray, which the GL's GL_LESS
+/// pass shows its cell's first exit again, in front of it (rule C of
+/// reference/stability.md). The layer-1 cells above the valleys bulge
+/// (a ridge below, convex by the same argument as `dented`'s other half)
+/// and the top plane k = 2 is flat.
+pub fn dented_interior(cx: usize, cy: usize, dent: f64) -> CurvilinearGrid {
+    assert!(
+        cx.is_multiple_of(2) && cy.is_multiple_of(2),
+        "dented_interior: even cell counts keep every dented node interior"
+    );
+    from_fn(
+        &format!("dented interior {cx}x{cy}x2 by {dent}"),
+        GridKind::Curvilinear,
+        [cx, cy, 2],
+        |i, j, k| {
+            let dented = k == 1 && i % 2 == 1 && j % 2 == 1;
+            DVec3::new(
+                i as f64,
+                j as f64,
+                k as f64 - if dented { dent } else { 0.0 },
+            )
+        },
+        linear_field,
+        "linear",
+    )
+}

@@ -49,6 +49,9 @@ pub struct StressRow {
     pub iteration_bound: usize,
     /// The reference's longest path (cells crossed): iterations ≥ this.
     pub max_path: usize,
+    /// Rays moved by the GL's own-cell re-pass with a depth floor (edge
+    /// ties, rays back at a face they came through, wait cycles).
+    pub repass_rays: usize,
     pub cpu_steps: usize,
     pub watchdog_steps: usize,
     pub reentries: usize,
@@ -209,6 +212,29 @@ pub fn cases(size: usize) -> Vec<StressCase> {
     sc.reference_reentry = Reentry::All;
     out.push(sc);
 
+    // 1c. Folds between cells: grazing rays leave a valley cell and come
+    // back into it inside the grid (rule C, the CPU step). A dent of 0.3
+    // folds by 0.3/1.09 = 0.28: rays within ~15° of the top plane cross.
+    for elevation in [8.0, 60.0] {
+        let g = stiff::dented_interior(4, 4, 0.3);
+        let b = g.bounds();
+        let c = b.center();
+        let d = b.diagonal();
+        let e = f64::to_radians(elevation);
+        let eye = c + DVec3::new(0.7 * e.cos(), 0.7 * e.cos() * 0.5, e.sin()) * 2.0 * d;
+        let cfg = frame(&g, size, look(eye, c, DVec3::Z));
+        let tf = tf_for(&g, 1.0);
+        out.push(case(
+            1,
+            &format!("dented_interior 4x4x2 dent 0.3, {elevation}° elevation"),
+            g,
+            cfg,
+            tf,
+            STIFF,
+            "rays re-entering a valley cell take the exact CPU step",
+        ));
+    }
+
     // 2. Periodic seam: an O-grid closes on itself at j = 0 / 16.
     let g = stiff::o_grid([3, 16, 2], 0.5, 1.0, 0.5);
     let cfg = frame(&g, size, framed(&g, 10.0, 40.0));
@@ -360,6 +386,23 @@ pub fn cases(size: usize) -> Vec<StressCase> {
         WELL_CONDITIONED,
         "rays start in the cell holding their near-plane origin",
     ));
+    // A finer grid: cells of 1/24 of the extent, where the near plane's
+    // depth precision matters.
+    let fine = synthetic::warped(24, 24, 24, 0.1);
+    let fb = fine.bounds();
+    let eye = fb.center() + 0.13 * (fb.max - fb.min);
+    let cam = look(eye, eye + DVec3::new(1.0, 0.4, -0.3), DVec3::Z);
+    let fine_cfg = frame(&fine, size, cam);
+    let fine_tf = tf_for(&fine, 1.0);
+    out.push(case(
+        7,
+        "camera inside warped 24^3",
+        fine,
+        fine_cfg,
+        fine_tf,
+        WELL_CONDITIONED,
+        "rays start in the cell holding their near-plane origin",
+    ));
     let lin = synthetic::from_fn(
         "rectilinear 6^3 linear, outline inset",
         GridKind::Rectilinear,
@@ -481,6 +524,7 @@ fn run_inner(case: &StressCase, row: &mut StressRow) -> crate::Result<()> {
     row.iterations = stats.iterations;
     row.iteration_bound = gl.iteration_bound();
     row.cpu_steps = s.cpu_steps;
+    row.repass_rays = stats.edge_tie_rays + stats.deadlocked_rays;
     row.watchdog_steps = s.watchdog_steps;
     row.reentries = s.reentries;
     row.stuck_rays = stats.stuck_rays;
@@ -561,7 +605,7 @@ pub fn non_convex_counts(grid: &CurvilinearGrid) -> (usize, usize) {
 /// The table as text (one line per case, then the failures).
 pub fn table(rows: &[StressRow]) -> String {
     let mut s = format!(
-        "{:<2} {:<52} {:>9} {:>9} {:>8} {:>6} {:>6} {:>9} {:>5} {:>5} {:>5} {:>7} {:>7}\n",
+        "{:<2} {:<52} {:>9} {:>9} {:>8} {:>6} {:>6} {:>9} {:>6} {:>5} {:>5} {:>5} {:>7} {:>7}\n",
         "#",
         "case",
         "max|d|",
@@ -570,6 +614,7 @@ pub fn table(rows: &[StressRow]) -> String {
         "iter",
         "path",
         "bound",
+        "repass",
         "cpu",
         "wdog",
         "reent",
@@ -579,7 +624,7 @@ pub fn table(rows: &[StressRow]) -> String {
     s = s.trim_end().to_string() + "  cyc/off\n";
     for r in rows {
         s += &format!(
-            "{:<2} {:<52} {:>9.2e} {:>9.2e} {:>8.1e} {:>6} {:>6} {:>9.1e} {:>5} {:>5} {:>5} {:>7.3} {:>7.3}{}{}\n",
+            "{:<2} {:<52} {:>9.2e} {:>9.2e} {:>8.1e} {:>6} {:>6} {:>9.1e} {:>6} {:>5} {:>5} {:>5} {:>7.3} {:>7.3}{}{}\n",
             r.item,
             r.name,
             r.max_abs,
@@ -588,6 +633,7 @@ pub fn table(rows: &[StressRow]) -> String {
             r.iterations,
             r.max_path,
             r.iteration_bound as f64,
+            r.repass_rays,
             r.cpu_steps,
             r.watchdog_steps,
             r.reentries,
