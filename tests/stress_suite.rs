@@ -89,3 +89,27 @@ fn past_the_iteration_bound_the_frame_fails() {
     let err = gl.render(&case.config, &case.tf).unwrap_err().to_string();
     assert!(err.contains("bound of 2 iterations"), "{err}");
 }
+
+/// stiff::dented_interior: a node pushed down by 0.3 is inward for the
+/// layer-0 cells below it and outward for the layer-1 cells above. A
+/// corner pushed inward *on* the face's q0–q2 diagonal folds a valley
+/// (`dented`'s cells i ≡ j mod 2); pushed outward *off* the diagonal it
+/// folds a valley too (the face bends along the diagonal towards the cell). So layer 0 is
+/// non-convex at i ≡ j, layer 1 at i ≢ j: 8 + 8 of the 32 cells.
+#[test]
+fn dented_interior_has_valleys_in_both_layers() {
+    let g = curvipeel::grid::stiff::dented_interior(4, 4, 0.3);
+    let mesh = curvipeel::preprocess::PeelingMesh::new(&g);
+    let tol = curvipeel::preprocess::convexity::ConvexityTolerance::for_grid(
+        &g,
+        curvipeel::preprocess::convexity::ConvexityTolerance::DEFAULT_RELATIVE,
+    );
+    let found = curvipeel::preprocess::convexity::classify(&g, &mesh, tol).non_convex;
+    let mut expected: Vec<u32> = curvipeel::grid::stiff::dented_non_convex_cells(4, 4);
+    expected.extend(
+        (0..16u32)
+            .filter(|c| (c % 4) % 2 != (c / 4) % 2)
+            .map(|c| 16 + c),
+    );
+    assert_eq!(found, expected);
+}

@@ -422,11 +422,12 @@ pub fn dented_non_convex_cells(cx: usize, cy: usize) -> Vec<u32> {
 /// k = 1 is now interior, so the folds lie *between* cells. A layer-0 cell
 /// whose top folds into a valley (i ≡ j mod 2, the cells of
 /// `dented_non_convex_cells`) is left and re-entered by a grazing ray
-/// without leaving the grid: §3.3's "stuck" ray, which the GL's GL_LESS
-/// pass shows its cell's first exit again, in front of it (rule C of
-/// reference/stability.md). The layer-1 cells above the valleys bulge
-/// (a ridge below, convex by the same argument as `dented`'s other half)
-/// and the top plane k = 2 is flat.
+/// without leaving the grid: §3.3's "stuck" ray, to which the GL's GL_LESS
+/// pass shows its cell's first exit again, in front of it (see
+/// reference/stability.md). For the layer-1 cells the same node moves
+/// outward, which folds a valley where it is *off* the face's q0–q2
+/// diagonal: cells i ≢ j mod 2 of layer 1 are non-convex too (16 of 32 in
+/// all; tests/stress_suite.rs checks it). The top plane k = 2 is flat.
 pub fn dented_interior(cx: usize, cy: usize, dent: f64) -> CurvilinearGrid {
     assert!(
         cx.is_multiple_of(2) && cy.is_multiple_of(2),
