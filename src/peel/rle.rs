@@ -117,6 +117,21 @@ impl ImageRle {
 mod tests {
     use super::*;
 
+    /// Rays 0..6 at pixels 0,1,2, 5,6, 9; rays 1 and 3 inactive: runs
+    /// (pixel 0, ray 0, 1), (2, 2, 1), (6, 4, 1), (9, 5, 1).
+    #[test]
+    fn rebuild_where_keeps_only_active_rays_in_pixel_runs() {
+        let pixels = [0u32, 1, 2, 5, 6, 9];
+        let mut rle = ImageRle::default();
+        rle.rebuild_where(&pixels, |r| r != 1 && r != 3);
+        let runs: Vec<_> = rle.runs().iter().map(|r| (r.pixel, r.ray, r.len)).collect();
+        assert_eq!(runs, vec![(0, 0, 1), (2, 2, 1), (6, 4, 1), (9, 5, 1)]);
+        assert_eq!(rle.active_rays(), 4);
+        rle.rebuild_where(&pixels, |_| true);
+        let runs: Vec<_> = rle.runs().iter().map(|r| (r.pixel, r.ray, r.len)).collect();
+        assert_eq!(runs, vec![(0, 0, 3), (5, 3, 2), (9, 5, 1)]);
+    }
+
     #[test]
     fn encodes_runs_and_splits_them_as_rays_finish() {
         let mut rle = ImageRle::default();
