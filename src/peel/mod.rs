@@ -8,6 +8,8 @@
 //! | 10–19    | peeling the active cells (§3.3)                | [`peeling`]  |
 //! | 17       | volume integration (§3.4)                      | `integrate`  |
 //! | 3,6,12,15| the ID / value passes and their readbacks      | [`passes`]   |
+//! | (issue 6)| every re-entry: hull front faces peeled in depth | [`reentry_peel`] |
+//! | (issue 6)| the exact CPU step for rays the GL cannot move | [`cpu_step`] |
 //!
 //! Per-ray state lives in [`rays`]. A frame: `PeelingRenderer::render`.
 //!
@@ -19,7 +21,10 @@
 //! next crossing from a re-pass of their own cells (per-pixel cell filter
 //! and depth floor, no culling) in the same iteration; the paper's schedule
 //! is untouched elsewhere. An iteration with no progress at all goes to the
-//! `StuckRayPolicy` hook.
+//! `StuckRayPolicy` hook; what the GL still cannot move takes one exact CPU
+//! step ([`cpu_step`]), and the loop is bounded by
+//! [`peeling::iteration_bound`] (an error past it, never a hang; see
+//! reference/stability.md).
 //!
 //! Work a given scene does not need is left out, exactly (the image does
 //! not change; tests compare bits), and said in `FrameStats::skipped`:

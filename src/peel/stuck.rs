@@ -300,7 +300,10 @@ pub enum StuckRayPolicy {
     /// Draw the render list once more, ID and value passes, keeping at
     /// every pixel only the fragments of the cell its own ray holds, and
     /// advance every ray that then sees its own exit face. The GL still
-    /// finds each intersection. Rays that see nothing even then are given up.
+    /// finds each intersection. If none advances even then, every remaining
+    /// ray takes one exact CPU step (`cpu_step`, rule B of
+    /// reference/stability.md); only a ray the CPU step cannot place either
+    /// is given up.
     #[default]
     OwnCellPass,
     /// Give up at once: finish every remaining ray with what it has.
