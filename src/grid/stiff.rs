@@ -107,7 +107,7 @@ pub fn folded() -> CurvilinearGrid {
 
 /// A cylindrical O-grid: i radial from `inner_radius` to `outer_radius`, j
 /// around the z axis over the full circle, k along z from 0 to `height`.
-/// Node plane j = cells[1] repeats plane j = 0 (computed as cos/sin of 2π,
+/// Node plane j = `cells[1]` repeats plane j = 0 (computed as cos/sin of 2π,
 /// so equal to plane 0 only to within f64 rounding): a periodic seam, as in
 /// LOX Post. With `inner_radius` = 0 the faces at i = 0 collapse onto the
 /// axis (to an edge each), the degenerate case of issue 6 item 4.

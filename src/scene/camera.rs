@@ -236,7 +236,7 @@ impl Camera {
         self.projection * self.view
     }
 
-    /// Unprojects window coordinates (x, y in pixels, depth in [0,1]) to a
+    /// Unprojects window coordinates (x, y in pixels, depth in `[0, 1]`) to a
     /// point relative to `origin`.
     pub fn unproject(&self, x: f64, y: f64, depth: f64) -> DVec3 {
         let ndc = DVec4::new(
