@@ -107,7 +107,7 @@ pub fn folded() -> CurvilinearGrid {
 
 /// A cylindrical O-grid: i radial from `inner_radius` to `outer_radius`, j
 /// around the z axis over the full circle, k along z from 0 to `height`.
-/// Node plane j = cells[1] repeats plane j = 0 (computed as cos/sin of 2π,
+/// Node plane j = `cells[1]` repeats plane j = 0 (computed as cos/sin of 2π,
 /// so equal to plane 0 only to within f64 rounding): a periodic seam, as in
 /// LOX Post. With `inner_radius` = 0 the faces at i = 0 collapse onto the
 /// axis (to an edge each), the degenerate case of issue 6 item 4.
@@ -416,4 +416,36 @@ pub fn dented_non_convex_cells(cx: usize, cy: usize) -> Vec<u32> {
         }
     }
     v
+}
+
+/// `dented` with a second layer of cells on top: the dented node plane
+/// k = 1 is now interior, so the folds lie *between* cells. A layer-0 cell
+/// whose top folds into a valley (i ≡ j mod 2, the cells of
+/// `dented_non_convex_cells`) is left and re-entered by a grazing ray
+/// without leaving the grid: §3.3's "stuck" ray, to which the GL's GL_LESS
+/// pass shows its cell's first exit again, in front of it (see
+/// reference/stability.md). For the layer-1 cells the same node moves
+/// outward, which folds a valley where it is *off* the face's q0–q2
+/// diagonal: cells i ≢ j mod 2 of layer 1 are non-convex too (16 of 32 in
+/// all; tests/stress_suite.rs checks it). The top plane k = 2 is flat.
+pub fn dented_interior(cx: usize, cy: usize, dent: f64) -> CurvilinearGrid {
+    assert!(
+        cx.is_multiple_of(2) && cy.is_multiple_of(2),
+        "dented_interior: even cell counts keep every dented node interior"
+    );
+    from_fn(
+        &format!("dented interior {cx}x{cy}x2 by {dent}"),
+        GridKind::Curvilinear,
+        [cx, cy, 2],
+        |i, j, k| {
+            let dented = k == 1 && i % 2 == 1 && j % 2 == 1;
+            DVec3::new(
+                i as f64,
+                j as f64,
+                k as f64 - if dented { dent } else { 0.0 },
+            )
+        },
+        linear_field,
+        "linear",
+    )
 }

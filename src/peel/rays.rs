@@ -55,6 +55,18 @@ pub struct RayState {
     /// Cells exited so far (segments integrated): the per-ray visit count.
     pub visits: u32,
     pub status: RayStatus,
+    /// Iterations waited since the last advance (rule D's watchdog).
+    pub waited: u32,
+    /// Left through the hull; the next entry peel looks for a re-entry.
+    pub seeking_entry: bool,
+    /// Ended after more segments than any ray of a valid grid has
+    /// (`PeelInputs::max_segments`): a neighbour cycle of a broken grid.
+    pub cycled: bool,
+    /// Ended by the CPU step: no cell around it lies on its line.
+    pub ended_off_grid: bool,
+    /// The triangle the ray last left a cell through (NO_TRIANGLE before
+    /// its first segment): where an exited ray left the grid.
+    pub last_exit: u32,
 }
 
 impl RayState {
@@ -70,6 +82,11 @@ impl RayState {
             entered_through: u32::MAX,
             visits: 0,
             status: RayStatus::Active,
+            waited: 0,
+            seeking_entry: false,
+            cycled: false,
+            ended_off_grid: false,
+            last_exit: u32::MAX,
         }
     }
 

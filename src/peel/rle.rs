@@ -40,6 +40,24 @@ impl ImageRle {
         }
     }
 
+    /// Encodes the rays for which `active` holds (rays re-activated by an
+    /// entry peel come back into the runs).
+    pub fn rebuild_where(&mut self, pixels: &[u32], mut active: impl FnMut(u32) -> bool) {
+        self.runs.clear();
+        self.active = 0;
+        for (ray, &pixel) in pixels.iter().enumerate() {
+            let ray = ray as u32;
+            if !active(ray) {
+                continue;
+            }
+            match self.runs.last_mut() {
+                Some(r) if r.pixel + r.len == pixel && r.ray + r.len == ray => r.len += 1,
+                _ => self.runs.push(Run { pixel, ray, len: 1 }),
+            }
+            self.active += 1;
+        }
+    }
+
     pub fn runs(&self) -> &[Run] {
         &self.runs
     }
@@ -98,6 +116,21 @@ impl ImageRle {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Rays 0..6 at pixels 0,1,2, 5,6, 9; rays 1 and 3 inactive: runs
+    /// (pixel 0, ray 0, 1), (2, 2, 1), (6, 4, 1), (9, 5, 1).
+    #[test]
+    fn rebuild_where_keeps_only_active_rays_in_pixel_runs() {
+        let pixels = [0u32, 1, 2, 5, 6, 9];
+        let mut rle = ImageRle::default();
+        rle.rebuild_where(&pixels, |r| r != 1 && r != 3);
+        let runs: Vec<_> = rle.runs().iter().map(|r| (r.pixel, r.ray, r.len)).collect();
+        assert_eq!(runs, vec![(0, 0, 1), (2, 2, 1), (6, 4, 1), (9, 5, 1)]);
+        assert_eq!(rle.active_rays(), 4);
+        rle.rebuild_where(&pixels, |_| true);
+        let runs: Vec<_> = rle.runs().iter().map(|r| (r.pixel, r.ray, r.len)).collect();
+        assert_eq!(runs, vec![(0, 0, 3), (5, 3, 2), (9, 5, 1)]);
+    }
 
     #[test]
     fn encodes_runs_and_splits_them_as_rays_finish() {
