@@ -46,6 +46,19 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
     // still count as ahead: 1e-9 of the depth range.
     let slack = 1e-9 * (view.camera.far - view.camera.near).abs();
     let mut found = exit_of(input, view, &rs, ray.cell, ray.distance, slack, true);
+    // A neighbour cell counts as holding the ray when the ray entered it at
+    // or before its distance *as the depth buffer read it*: the GL's entry
+    // distance is quantised to a 24-bit depth step, so the containment test
+    // allows four such steps (a stricter 1e-9 slack sent rays entering at a
+    // snapped hull edge off the grid on their first step).
+    let depth_step = 4.0 / f64::from(1u32 << 24);
+    let quantised =
+        (view
+            .camera
+            .depth_to_distance(px, py, (f64::from(ray.depth) + depth_step).min(1.0))
+            - ray.distance)
+            .abs();
+    let containment_slack = slack.max(quantised);
     if found.is_none() {
         // The ray's line misses its cell: a rasteriser tie at a grazing
         // edge gave it a neighbour's face earlier. It is in one of the 26
@@ -69,7 +82,15 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
                     if cell == ray.cell {
                         continue;
                     }
-                    if let Some(hit) = exit_of(input, view, &rs, cell, ray.distance, slack, false) {
+                    if let Some(hit) = exit_of(
+                        input,
+                        view,
+                        &rs,
+                        cell,
+                        ray.distance,
+                        containment_slack,
+                        false,
+                    ) {
                         if best.is_none_or(|(_, t, _)| hit.1 < t) {
                             best = Some(hit);
                         }
@@ -84,13 +105,46 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
         // axis): every cell, O(N) triangle tests.
         let mut best: Option<(u32, f64, [f64; 3])> = None;
         for cell in 0..input.mesh.cell_count() as u32 {
-            if let Some(hit) = exit_of(input, view, &rs, cell, ray.distance, slack, false) {
+            if let Some(hit) = exit_of(
+                input,
+                view,
+                &rs,
+                cell,
+                ray.distance,
+                containment_slack,
+                false,
+            ) {
                 if best.is_none_or(|(_, t, _)| hit.1 < t) {
                     best = Some(hit);
                 }
             }
         }
         found = best;
+    }
+    if found.is_none() {
+        // The GL placed the ray on a hull face its exact line does not
+        // cross (vertex snapping at a hull edge or corner): the exact line
+        // is outside the grid here. It enters (again) at the nearest
+        // front-facing hull triangle ahead, as the reference's entry search
+        // finds it; the gap between is empty space and adds nothing.
+        if let Some((entry, t, bary)) =
+            next_hull_entry(input, view, &rs, ray.distance - containment_slack)
+        {
+            let scalars = input.grid.scalars();
+            let nodes = input.mesh.triangle_nodes(entry);
+            let value = (0..3)
+                .map(|k| bary[k] * scalars[nodes[k]] as f64)
+                .sum::<f64>() as f32;
+            let t = t.max(ray.distance);
+            let ray = &mut rays.rays[r as usize];
+            ray.cell = entry / TRIANGLES_PER_CELL;
+            ray.entered_through = entry;
+            ray.distance = t;
+            ray.depth = (view.camera.window_depth(origin + dir * t) as f32).max(ray.depth);
+            ray.value = value;
+            ray.waited = 0;
+            return Step::Advanced;
+        }
     }
     let Some((tri, t, bary)) = found else {
         // No cell holds the ray: its line has left the grid there (a
@@ -170,4 +224,28 @@ fn exit_of(
     } else {
         None
     }
+}
+
+/// The nearest front-facing hull triangle the ray crosses at or beyond
+/// `from`: where a ray the GL misplaced at a hull edge really enters.
+fn next_hull_entry(
+    input: &PeelInputs<'_>,
+    view: &FrameView<'_>,
+    rs: &RaySpace,
+    from: f64,
+) -> Option<(u32, f64, [f64; 3])> {
+    let positions = input.grid.positions();
+    let shift = view.camera.origin;
+    let mut best: Option<(u32, f64, [f64; 3])> = None;
+    for tri in input.mesh.hull_triangles() {
+        let nodes = input.mesh.triangle_nodes(tri);
+        let v = nodes.map(|n| rs.vertex(positions[n] - shift));
+        let Some(hit) = intersect(v[0], v[1], v[2]) else {
+            continue;
+        };
+        if hit.facing == Facing::Front && hit.t >= from && best.is_none_or(|(_, t, _)| hit.t < t) {
+            best = Some((tri, hit.t, hit.bary));
+        }
+    }
+    best
 }
