@@ -13,7 +13,7 @@ use std::path::PathBuf;
 /// Input selection: the embedded default scene when none is given.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct InputArgs {
-    /// One of the paper's datasets, read from the data directory: bluntfin | post | neghip.
+    /// One of the paper's datasets, read from the data directory: bluntfin | post | neghip (or deltawing: the synthetic stand-in).
     #[arg(long, value_name = "NAME")]
     pub dataset: Option<String>,
     /// Directory holding bluntfin/, post/, neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
@@ -116,6 +116,13 @@ fn parse_dims(s: &str) -> Result<[usize; 3]> {
 /// Reads the grid the input flags name, and which preset fits it.
 pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
     if let Some(name) = &input.dataset {
+        // Table 1 (c): the Delta Wing stand-in is built in code, not read.
+        if name == curvipeel::grid::deltawing::KEY {
+            return Ok((
+                curvipeel::grid::deltawing::stand_in(),
+                PresetKind::DeltaWing,
+            ));
+        }
         let dataset: Dataset = name
             .parse()
             .map_err(|e: String| Error::argument("--dataset", "bluntfin, post or neghip", e))?;

@@ -8,7 +8,7 @@ mod figures;
 mod info;
 mod render;
 mod stress;
-mod sweep;
+pub(crate) mod sweep;
 mod tables;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +48,8 @@ enum Command {
     Figure10(figures::Figure10Args),
     /// Error against run time over sample distance, depth and value formats, image size.
     ErrorVsTime(error_vs_time::ErrorVsTimeArgs),
+    /// Stitch the sections of a scripts/reproduce.sh run into DIR/index.md.
+    Index(tables::IndexArgs),
     /// Stiff and extreme cases: error against the reference, iterations, time.
     Stress(stress::StressArgs),
 }
@@ -67,5 +69,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::Figure10(a) => figures::run_figure10(a),
         Command::ErrorVsTime(a) => error_vs_time::run(a),
         Command::Stress(a) => stress::run(a),
+        Command::Index(a) => tables::run_index(a),
     }
 }

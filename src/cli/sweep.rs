@@ -1,9 +1,126 @@
-//! `curvipeel sweep` (being written).
+//! `curvipeel sweep`: Figure 12, a 360° rotation per dataset (time and
+//! rendered cells per frame) → sweep.csv, time.png, cells.png, index.md.
+use curvipeel::grid::datasets;
+use curvipeel::harness::report::Index;
+use curvipeel::harness::sweep;
+use curvipeel::harness::views::{view_of_dataset, ViewSetup};
 use curvipeel::{Error, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
-pub struct SweepArgs {}
+pub struct SweepArgs {
+    /// Datasets, comma-separated: bluntfin, post, deltawing (synthetic stand-in), neghip.
+    #[arg(long, value_name = "LIST", default_value = "bluntfin,post,deltawing")]
+    pub dataset: String,
+    /// Rotation step in degrees (the paper: 2).
+    #[arg(long, default_value_t = 2.0)]
+    pub step: f64,
+    /// Image sizes, comma-separated (the paper: 256,512).
+    #[arg(long, value_name = "LIST", default_value = "256,512")]
+    pub sizes: String,
+    /// Data directory (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
+    #[arg(long, value_name = "DIR")]
+    pub data_dir: Option<PathBuf>,
+    /// Output folder (one sub-folder per dataset when several are given).
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    pub out: PathBuf,
+}
 
-pub fn run(_args: SweepArgs) -> Result<()> {
-    Err(Error::Other("not implemented yet".into()))
+pub fn parse_sizes(s: &str) -> Result<Vec<usize>> {
+    s.split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| Error::argument("--sizes", "image sizes ≥ 1, comma-separated", s))
+        })
+        .collect()
+}
+
+pub fn run(args: SweepArgs) -> Result<()> {
+    let sizes = parse_sizes(&args.sizes)?;
+    let angles = sweep::angles(args.step)?;
+    let keys: Vec<&str> = args.dataset.split(',').map(str::trim).collect();
+    let views = keys
+        .iter()
+        .map(|k| view_of_dataset(k, "--dataset"))
+        .collect::<Result<Vec<_>>>()?;
+    let dir = datasets::data_dir(args.data_dir.as_deref());
+    let mut index = Index::new(format!(
+        "Figure 12: 360° rotation in {}° steps at {}",
+        args.step,
+        sizes
+            .iter()
+            .map(|s| format!("{s}²"))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    ));
+    if args.step != 2.0 {
+        index.text(format!(
+            "The paper rotates in 2° steps; this run used {}° steps ({} frames per size).",
+            args.step,
+            angles.len()
+        ));
+    }
+    for (key, view) in keys.iter().zip(views) {
+        let setup = ViewSetup::load(view, &dir)?;
+        let label = setup.label();
+        let sub = if keys.len() > 1 {
+            PathBuf::from(key)
+        } else {
+            PathBuf::new()
+        };
+        let bar = ProgressBar::new((angles.len() * sizes.len()) as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, eta {eta}")
+                .expect("valid template"),
+        );
+        bar.set_message(label.clone());
+        let frames = sweep::sweep(&setup, &sizes, args.step, &mut |_| bar.inc(1))?;
+        bar.finish_and_clear();
+        let t = sweep::write(&args.out.join(&sub), &label, &frames)?;
+        let rel = |f: &str| sub.join(f).to_string_lossy().into_owned();
+        index.heading(2, label.clone());
+        if view.is_stand_in() {
+            index.text("Synthetic stand-in of the Delta Wing, not the real dataset.");
+        }
+        index.image(format!("{label}: time per frame"), &rel("time.png"));
+        index.image(
+            format!("{label}: rendered cells per frame"),
+            &rel("cells.png"),
+        );
+        let summary = summary_line(&frames);
+        index.text(format!("{summary} ([CSV]({}))", rel("sweep.csv")));
+        eprintln!("{label}: {summary}");
+        let _ = t;
+    }
+    index.write(&args.out)?;
+    println!("{}", args.out.join("index.md").display());
+    Ok(())
+}
+
+/// Per size: mean and range of the frame time and of the rendered cells.
+fn summary_line(frames: &[sweep::SweepFrame]) -> String {
+    let mut sizes: Vec<usize> = frames.iter().map(|f| f.size).collect();
+    sizes.dedup();
+    sizes
+        .iter()
+        .map(|&s| {
+            let f: Vec<&sweep::SweepFrame> = frames.iter().filter(|f| f.size == s).collect();
+            let mean = f.iter().map(|f| f.time_s).sum::<f64>() / f.len() as f64;
+            let (cmin, cmax) = f.iter().fold((usize::MAX, 0), |(a, b), f| {
+                (a.min(f.rendered_cells), b.max(f.rendered_cells))
+            });
+            let (imin, imax) = f.iter().fold((usize::MAX, 0), |(a, b), f| {
+                (a.min(f.iterations), b.max(f.iterations))
+            });
+            format!(
+                "{s}²: {} frames, mean {mean:.3} s/frame †, rendered cells {cmin}–{cmax}, iterations {imin}–{imax}",
+                f.len()
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }

@@ -1,7 +1,9 @@
-//! `curvipeel table2` (and the `table1` placeholder).
+//! `curvipeel table2` and `curvipeel table1`.
 use curvipeel::grid::datasets;
-use curvipeel::harness::table2;
-use curvipeel::{Error, Result};
+use curvipeel::harness::published::View;
+use curvipeel::harness::report::{Index, Table};
+use curvipeel::harness::{table1, table2};
+use curvipeel::Result;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -9,6 +11,9 @@ pub struct Table2Args {
     /// Directory holding bluntfin/, post/ and neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
     #[arg(long, value_name = "DIR")]
     pub data_dir: Option<PathBuf>,
+    /// Also write table2.csv, table2.md and index.md into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// Prints the paper's Table 2 computed from the data files beside the published values.
@@ -17,12 +22,114 @@ pub fn run_table2(args: Table2Args) -> Result<()> {
     let rows = table2::table2(&dir)?;
     println!("Table 2 (data directory {}):\n", dir.display());
     print!("{}", table2::format_table2(&rows));
+    if let Some(out) = &args.out {
+        let t = Table::from_records("Table 2: datasets", &rows)?
+            .with_note("Delta Wing could not be obtained: its row carries no computed number.");
+        write_table(out, "table2", &t, "Table 2: the datasets")?;
+    }
+    Ok(())
+}
+
+/// Writes `<name>.csv`, `<name>.md` and an `index.md` showing the table.
+fn write_table(out: &std::path::Path, name: &str, t: &Table, title: &str) -> Result<()> {
+    let csv = format!("{name}.csv");
+    t.write_csv(&out.join(&csv))?;
+    let md = out.join(format!("{name}.md"));
+    std::fs::write(&md, t.to_markdown()).map_err(|e| curvipeel::Error::io(&md, e))?;
+    let mut index = Index::new(title);
+    index.table(t, Some(&csv));
+    index.write(out)?;
     Ok(())
 }
 
 #[derive(clap::Args)]
-pub struct Table1Args {}
+pub struct Table1Args {
+    /// Directory holding bluntfin/, post/ and neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
+    #[arg(long, value_name = "DIR")]
+    pub data_dir: Option<PathBuf>,
+    /// Rows to measure, comma-separated letters (default: a,b,c,d).
+    #[arg(long, value_name = "LIST", default_value = "a,b,c,d")]
+    pub views: String,
+    /// Image size (Table 1: 256).
+    #[arg(long, default_value_t = table1::SIZE)]
+    pub size: usize,
+    /// Also write table1.csv, table1.md, the frames and index.md into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
 
-pub fn run_table1(_args: Table1Args) -> Result<()> {
-    Err(Error::Other("not implemented yet".into()))
+/// Measures Table 1 (GL frame and exact reference per row) and prints it
+/// as Markdown beside the published values.
+pub fn run_table1(args: Table1Args) -> Result<()> {
+    let views = args
+        .views
+        .split(',')
+        .map(View::parse)
+        .collect::<Result<Vec<_>>>()?;
+    let dir = datasets::data_dir(args.data_dir.as_deref());
+    let mut rows = Vec::new();
+    for v in views {
+        let setup = curvipeel::harness::views::ViewSetup::load(v, &dir)?;
+        eprintln!("table1: measuring {} …", setup.label());
+        rows.push(table1::measure(&setup, args.size)?);
+    }
+    let t = table1::table(&rows)?;
+    print!("{}", t.to_markdown());
+    if let Some(out) = &args.out {
+        write_table(out, "table1", &t, "Table 1: statistics per view")?;
+        let mut index = Index::new("Table 1: statistics per view");
+        index.table(&t, Some("table1.csv"));
+        for m in &rows {
+            let f = format!("{}_{}.png", m.view.letter(), m.view.dataset_key());
+            m.image.save_png(&out.join(&f))?;
+            index.image(format!("{} at {}²", m.label, args.size), &f);
+        }
+        index.write(out)?;
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct IndexArgs {
+    /// The output folder of scripts/reproduce.sh (holds one sub-folder per artefact).
+    pub dir: PathBuf,
+    /// Extra text under the title (e.g. the settings of the run).
+    #[arg(long, default_value = "")]
+    pub note: String,
+}
+
+/// The sections of a reproduce run, in order.
+pub const SECTIONS: [&str; 8] = [
+    "table2",
+    "table1",
+    "figure10",
+    "figure3",
+    "figure4",
+    "figure9",
+    "figure12",
+    "error_vs_time",
+];
+
+/// Stitches the sections' index.md files into DIR/index.md.
+pub fn run_index(args: IndexArgs) -> Result<()> {
+    let present: Vec<&str> = SECTIONS
+        .iter()
+        .copied()
+        .filter(|s| args.dir.join(s).join("index.md").is_file())
+        .collect();
+    let preamble = format!(
+        "Grimm, Meissner, Kanitsar, Gröller, *Parallel Peeling of Curvilinear Grids* (2004), \
+         reproduced with curvipeel on Mesa llvmpipe (software OpenGL). Columns marked † are \
+         measured times and change from run to run; everything else is deterministic. View (c) \
+         is rendered on a SYNTHETIC STAND-IN of the Delta Wing, not the real dataset.\n\n{}",
+        args.note
+    );
+    let path = curvipeel::harness::index::stitch(
+        &args.dir,
+        "curvipeel: Tables 1–2 and Figures 3, 4, 9, 10, 12 of the paper",
+        &preamble,
+        &present,
+    )?;
+    println!("{}", path.display());
+    Ok(())
 }

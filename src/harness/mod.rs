@@ -3,13 +3,25 @@
 //! - [`table2`]: Table 2 (datasets, grid type, cells) from the files;
 //! - [`published`]: the paper's Table 1 (embedded) and the per-view files
 //!   in `reference/` (camera, transfer function) that reproduce it;
+//! - [`views`]: the four Table 1 / Figure 10 views, loaded and ready;
+//! - [`table1`]: Table 1 measured beside the published values, with error
+//!   against the exact reference;
+//! - [`sweep`]: Figure 12, a 360° rotation (time and cells per frame);
+//! - [`steps`]: Figure 9, remaining cells and accumulated image;
+//! - [`figures`]: Figures 3 (re-entry), 4 (the passes) and 10 (the views);
+//! - [`error_vs_time`]: error against run time over the precision knobs;
 //! - [`report`]: tables as CSV and Markdown, and the `index.md` of a run;
+//! - [`index`]: stitches the sections of a run into one `index.md`;
 //! - [`plot`]: PNG plots (Figure 12, error against run time).
-//!
-//! The commands that drive the renderer (`table1`, `sweep`, `steps`,
-//! `figure3/4/10`, `error-vs-time`) build on these.
 
+pub mod error_vs_time;
+pub mod figures;
+pub mod index;
 pub mod plot;
 pub mod published;
 pub mod report;
+pub mod steps;
+pub mod sweep;
+pub mod table1;
 pub mod table2;
+pub mod views;

@@ -60,7 +60,15 @@ impl CameraSpec {
 
     pub fn load(path: &Path) -> Result<CameraSpec> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let spec: CameraSpec = serde_json::from_str(&text).map_err(|e| {
+        CameraSpec::parse(&text, path)
+    }
+
+    /// Parses the text of a camera file (`source` names it in errors): what
+    /// [`CameraSpec::load`] does after reading, for files embedded with
+    /// `include_str!` (scene::presets).
+    pub fn parse(text: &str, source: &Path) -> Result<CameraSpec> {
+        let path = source;
+        let spec: CameraSpec = serde_json::from_str(text).map_err(|e| {
             Error::format(
                 path,
                 "a camera JSON object with position, focal_point, view_up \

@@ -2,14 +2,75 @@
 //! embedded default scene and for each of the paper's datasets, used when
 //! the user gives none.
 //!
-//! The paper publishes neither cameras nor transfer functions (Table 1 only
-//! gives the sample distances, in unstated units); these are this project's
-//! reconstructions, chosen to show what Figure 10 shows. Every camera starts
-//! from `CameraSpec::framing` (the grid's bounding sphere fills the view
-//! angle) and turns by azimuth/elevation, as vtkCamera would.
+//! **One source of truth.** For the datasets of Table 1 the default view
+//! *is* the Table 1 row: the camera `reference/views/<view>_<dataset>.json`,
+//! the transfer function `reference/tf/<dataset>.json` (embedded here with
+//! `include_str!` and parsed by the same loaders as `render --camera/--tf`)
+//! and the published sample distance (`reference/table1_published.json`).
+//! So `render --dataset bluntfin` with no other flag renders Table 1 row (a),
+//! and so does `render --dataset bluntfin --camera reference/views/a_bluntfin.json
+//! --tf reference/tf/bluntfin.json --sample-distance 0.5`.
+//!
+//! The paper publishes neither cameras nor transfer functions; the files are
+//! this project's reconstructions of Figure 10 (reference/views/README.md).
+//! The default scene and any other grid get a view built in code from
+//! `CameraSpec::framing` (the bounding sphere fills the view angle).
 
 use crate::grid::CurvilinearGrid;
 use crate::scene::{CameraSpec, TransferFunction};
+use std::path::Path;
+
+/// The Table 1 files of one dataset, embedded: (camera path, camera text,
+/// TF path, TF text, Table 1 view letter).
+struct ReferenceView {
+    camera_path: &'static str,
+    camera: &'static str,
+    tf_path: &'static str,
+    tf: &'static str,
+    view: &'static str,
+}
+
+macro_rules! reference_view {
+    ($view:literal, $camera:literal, $tf:literal) => {
+        ReferenceView {
+            camera_path: concat!("reference/", $camera),
+            camera: include_str!(concat!("../../reference/", $camera)),
+            tf_path: concat!("reference/", $tf),
+            tf: include_str!(concat!("../../reference/", $tf)),
+            view: $view,
+        }
+    };
+}
+
+const BLUNT_FIN: ReferenceView = reference_view!("a", "views/a_bluntfin.json", "tf/bluntfin.json");
+const LOX_POST: ReferenceView = reference_view!("b", "views/b_post.json", "tf/post.json");
+const DELTA_WING: ReferenceView =
+    reference_view!("c", "views/c_deltawing.json", "tf/deltawing.json");
+const NEGHIP: ReferenceView = reference_view!("d", "views/d_neghip.json", "tf/neghip.json");
+
+impl ReferenceView {
+    /// Parses the embedded files. They are part of the source, and the unit
+    /// test below parses every one, so a failure here is a build defect.
+    fn preset(&self) -> ScenePreset {
+        let camera = CameraSpec::parse(self.camera, Path::new(self.camera_path))
+            .unwrap_or_else(|e| panic!("embedded reference file: {e}"));
+        let transfer = TransferFunction::parse(self.tf, Path::new(self.tf_path))
+            .unwrap_or_else(|e| panic!("embedded reference file: {e}"));
+        let table = crate::harness::published::table1()
+            .unwrap_or_else(|e| panic!("embedded reference file: {e}"));
+        let sample_distance = table
+            .rows
+            .iter()
+            .find(|r| r.view == self.view)
+            .map(|r| r.sample_distance)
+            .unwrap_or_else(|| panic!("Table 1 has no row ({})", self.view));
+        ScenePreset {
+            camera,
+            transfer,
+            sample_distance,
+        }
+    }
+}
 
 /// A complete default view of a grid.
 #[derive(Clone, Debug)]
@@ -28,6 +89,8 @@ pub enum PresetKind {
     BluntFin,
     LoxPost,
     Neghip,
+    /// The synthetic Delta Wing stand-in (`grid::deltawing`), Table 1 (c).
+    DeltaWing,
     /// Any other grid: a framing view and a range-based transfer function.
     Generic,
 }
@@ -39,6 +102,7 @@ impl PresetKind {
             "bluntfin" => PresetKind::BluntFin,
             "post" => PresetKind::LoxPost,
             "neghip" => PresetKind::Neghip,
+            crate::grid::deltawing::KEY => PresetKind::DeltaWing,
             _ => PresetKind::Generic,
         }
     }
@@ -62,10 +126,10 @@ fn ramp(
     }
 }
 
-/// The default view of `grid` as dataset `kind`. Transfer functions span
-/// the grid's own scalar range and their opacity unit is a fraction of the
-/// bounding-box diagonal, so a preset does not depend on the grid's units
-/// or on which PLOT3D function was loaded.
+/// The default view of `grid` as dataset `kind`: for the Table 1 datasets
+/// the reference files (independent of `grid`); otherwise built from the
+/// grid: transfer functions span its scalar range and their opacity unit is
+/// a fraction of the bounding-box diagonal.
 pub fn preset(kind: PresetKind, grid: &CurvilinearGrid) -> ScenePreset {
     let bounds = grid.bounds();
     let diagonal = bounds.diagonal().max(f64::MIN_POSITIVE);
@@ -90,71 +154,11 @@ pub fn preset(kind: PresetKind, grid: &CurvilinearGrid) -> ScenePreset {
             ),
             sample_distance: diagonal / 400.0,
         },
-        // Density around the fin: transparent near the free stream (about
-        // a fifth of the range), the bow shock ahead of the fin and the
-        // compressed flow at its root opaque and warm, the expansion behind
-        // it faint blue. Seen from the side, above the plate.
-        PresetKind::BluntFin => ScenePreset {
-            camera: base.azimuth(-20.0).elevation(15.0).zoom(1.1),
-            transfer: ramp(
-                lo,
-                hi,
-                &[
-                    (0.0, [0.05, 0.15, 0.90]),
-                    (0.09, [0.10, 0.60, 0.90]),
-                    (0.17, [0.30, 0.80, 0.40]),
-                    (0.38, [0.95, 0.85, 0.20]),
-                    (0.59, [1.00, 0.40, 0.10]),
-                    (1.0, [0.85, 0.05, 0.10]),
-                ],
-                &[
-                    (0.0, 0.8),
-                    (0.06, 0.15),
-                    (0.13, 0.0),
-                    (0.23, 0.0),
-                    (0.38, 0.4),
-                    (0.59, 0.9),
-                    (1.0, 1.0),
-                ],
-                diagonal / 24.0,
-            ),
-            // Table 1, view (a).
-            sample_distance: 0.5_f64.min(diagonal / 48.0),
-        },
-        // Velocity magnitude: the slow fluid around the post and its wake
-        // opaque (blue to cyan), faster flow faint, the free stream clear.
-        // Oblique from above, zoomed on the post.
-        PresetKind::LoxPost => ScenePreset {
-            camera: base.elevation(-65.0).zoom(2.5),
-            transfer: ramp(
-                lo,
-                hi,
-                &[
-                    (0.0, [0.20, 0.20, 0.90]),
-                    (0.11, [0.10, 0.80, 0.90]),
-                    (0.29, [0.95, 0.90, 0.30]),
-                    (0.58, [1.00, 0.40, 0.10]),
-                    (1.0, [0.80, 0.10, 0.10]),
-                ],
-                &[
-                    (0.0, 0.0),
-                    (0.022, 0.4),
-                    (0.14, 0.5),
-                    (0.32, 0.15),
-                    (0.5, 0.0),
-                    (1.0, 0.0),
-                ],
-                diagonal / 43.0,
-            ),
-            sample_distance: diagonal / 400.0,
-        },
-        PresetKind::Neghip => ScenePreset {
-            // Table 1 (d): "an almost diagonal view" (184 iterations).
-            camera: base.azimuth(40.0).elevation(30.0).zoom(1.3),
-            transfer: TransferFunction::default_for_range(lo, hi, diagonal / 20.0, 0.8),
-            // Table 1, view (d).
-            sample_distance: 0.1,
-        },
+        // Table 1 rows (a)–(d): the files in reference/.
+        PresetKind::BluntFin => BLUNT_FIN.preset(),
+        PresetKind::LoxPost => LOX_POST.preset(),
+        PresetKind::DeltaWing => DELTA_WING.preset(),
+        PresetKind::Neghip => NEGHIP.preset(),
         PresetKind::Generic => ScenePreset {
             camera: base.azimuth(-30.0).elevation(25.0),
             transfer: TransferFunction::default_for_range(lo, hi, diagonal / 10.0, 0.8),
@@ -176,6 +180,27 @@ mod tests {
             p.camera.validate("preset").unwrap();
             assert!(p.sample_distance > 0.0);
             assert!(!p.transfer.is_transparent());
+        }
+    }
+
+    /// Every embedded Table 1 file parses with the `--camera`/`--tf`
+    /// loaders, and the sample distance is the published one (values
+    /// copied from the paper's Table 1 by hand).
+    #[test]
+    fn dataset_presets_are_the_table_1_files() {
+        let g = synthetic::default_scene();
+        for (kind, file, ds) in [
+            (PresetKind::BluntFin, "views/a_bluntfin.json", 0.5),
+            (PresetKind::LoxPost, "views/b_post.json", 0.01),
+            (PresetKind::DeltaWing, "views/c_deltawing.json", 0.1),
+            (PresetKind::Neghip, "views/d_neghip.json", 0.1),
+        ] {
+            let p = preset(kind, &g);
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("reference")
+                .join(file);
+            assert_eq!(p.camera, CameraSpec::load(&path).unwrap(), "{file}");
+            assert_eq!(p.sample_distance, ds, "{file}");
         }
     }
 }

@@ -120,7 +120,15 @@ impl TransferFunction {
     /// Reads a ParaView colormap preset JSON file.
     pub fn load(path: &Path) -> Result<TransferFunction> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let file: PresetFile = serde_json::from_str(&text).map_err(|e| {
+        TransferFunction::parse(&text, path)
+    }
+
+    /// Parses the text of a preset file (`source` names it in errors): what
+    /// [`TransferFunction::load`] does after reading, for files embedded
+    /// with `include_str!` (scene::presets).
+    pub fn parse(text: &str, source: &Path) -> Result<TransferFunction> {
+        let path = source;
+        let file: PresetFile = serde_json::from_str(text).map_err(|e| {
             Error::format(
                 path,
                 "a ParaView colormap preset (JSON with RGBPoints [, Points])",

@@ -1,0 +1,154 @@
+//! §4, Table 1 ("statistics per view", 256×256): each row rendered with the
+//! parallel peeling renderer from the reference files (`harness::views`),
+//! set beside the paper's published row, plus the row's error against the
+//! exact CPU reference (`reference::render` in `ReferenceMode::Exact`:
+//! no sampling error) measured with `metrics::compare` (RGBA, [0, 1]).
+//!
+//! Row (c) is rendered on the synthetic Delta Wing stand-in; its dataset
+//! column, and a note under the table, say so.
+
+use super::published::{self, View};
+use super::report::Table;
+use super::views::ViewSetup;
+use crate::error::Result;
+use crate::frame::{FrameStats, Image};
+use crate::metrics;
+use crate::peel::PeelingRenderer;
+use crate::preprocess::PeelingMesh;
+use crate::reference::{self, ReferenceMode};
+use std::path::Path;
+use std::time::Instant;
+
+/// Table 1's image size.
+pub const SIZE: usize = 256;
+
+/// One measured row.
+#[derive(Clone, Debug)]
+pub struct Table1Measurement {
+    pub view: View,
+    pub label: String,
+    pub stats: FrameStats,
+    pub image: Image,
+    /// RGBA error of the GL frame against the exact reference.
+    pub error_rmse: f64,
+    pub error_max: f64,
+    pub reference_s: f64,
+}
+
+/// Renders one row at `size`² (GL, then the exact reference).
+pub fn measure(setup: &ViewSetup, size: usize) -> Result<Table1Measurement> {
+    let config = setup.config(size, size);
+    let mesh = PeelingMesh::with_seams(&setup.grid);
+    // The exact reference first: the GL renderer takes the mesh over.
+    let start = Instant::now();
+    let exact = reference::render(
+        &setup.grid,
+        &mesh,
+        &setup.transfer,
+        &config,
+        ReferenceMode::Exact,
+    )?;
+    let reference_s = start.elapsed().as_secs_f64();
+    let mut renderer = PeelingRenderer::new(&setup.grid, mesh)?;
+    let (image, stats) = renderer.render(&config, &setup.transfer)?;
+    let e = metrics::compare(&image, &exact.image)?;
+    Ok(Table1Measurement {
+        view: setup.view,
+        label: setup.label(),
+        stats,
+        image,
+        error_rmse: e.rgba.rmse,
+        error_max: e.rgba.max_abs,
+        reference_s,
+    })
+}
+
+/// The columns of the table (CSV header), in order.
+pub const COLUMNS: [&str; 20] = [
+    "view",
+    "dataset",
+    "time_s",
+    "gl_s",
+    "gl_percent",
+    "cpu_s",
+    "cpu_percent",
+    "rendered_cells",
+    "iterations",
+    "sample_distance",
+    "memory_mb",
+    "error_rmse",
+    "error_max",
+    "reference_s",
+    "paper_time_s",
+    "paper_gpu_s",
+    "paper_cpu_s",
+    "paper_rendered_cells",
+    "paper_iterations",
+    "paper_memory_mb",
+];
+
+/// Measured rows beside the published ones.
+pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
+    let paper = published::table1()?;
+    let mut t = Table::new(
+        format!("Table 1: statistics per view, {SIZE}×{SIZE} (measured | paper_*)"),
+        COLUMNS,
+    );
+    for m in rows {
+        let p = paper.row(m.view)?;
+        let s = &m.stats;
+        t.push_row([
+            m.view.letter().to_string(),
+            m.label.clone(),
+            format!("{:.3}", s.total_s),
+            format!("{:.3}", s.gl_s),
+            format!("{:.1}", s.gl_percent),
+            format!("{:.3}", s.cpu_s),
+            format!("{:.1}", s.cpu_percent),
+            s.rendered_cells.to_string(),
+            s.iterations.to_string(),
+            s.sample_distance.to_string(),
+            format!("{:.2}", s.memory_mb),
+            format!("{:.3e}", m.error_rmse),
+            format!("{:.3e}", m.error_max),
+            format!("{:.2}", m.reference_s),
+            p.time_s.to_string(),
+            p.gpu_s.to_string(),
+            p.cpu_s.to_string(),
+            p.rendered_cells.to_string(),
+            p.iterations.to_string(),
+            p.memory_mb.to_string(),
+        ])?;
+    }
+    let mut t = t
+        .with_timing_columns(&[
+            "time_s",
+            "gl_s",
+            "gl_percent",
+            "cpu_s",
+            "cpu_percent",
+            "reference_s",
+        ])?
+        .with_note(
+            "Measured on Mesa llvmpipe (software GL, 2 CPU cores); paper_* columns: GeForce4 4200 Go \
+             (reference/table1_published.json). error_*: RGBA of the GL frame against the exact CPU \
+             reference (no sampling error), values in [0, 1]. Cameras and transfer functions: \
+             reference/views, reference/tf (the paper publishes none).",
+        );
+    if rows.iter().any(|m| m.view.is_stand_in()) {
+        t = t.with_note(
+            "Row (c) is rendered on a SYNTHETIC STAND-IN of the Delta Wing (same node counts, \
+             56×54×70; built in code, grid::deltawing): the real dataset could not be obtained, and \
+             its numbers say nothing about the paper's.",
+        );
+    }
+    Ok(t)
+}
+
+/// Measures every view of `views` at `size`² from `data_dir`.
+pub fn measure_all(views: &[View], data_dir: &Path, size: usize) -> Result<Vec<Table1Measurement>> {
+    views
+        .iter()
+        .map(|&v| measure(&ViewSetup::load(v, data_dir)?, size))
+        .collect()
+}
