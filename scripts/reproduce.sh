@@ -6,20 +6,25 @@
 #
 # Environment:
 #   CURVIPEEL_DATA_DIR  the data directory (default ../shared/data)
-#   SWEEP_STEP          Figure 12's rotation step in degrees (paper: 2)
+#   SWEEP_STEP          Figure 12's rotation step in degrees (default 30; the
+#                       paper's 2 takes about 95 minutes on 2 cores, see below)
 #   SIZES               Figure 12's image sizes (paper: "256 512")
+#
+# Budget: the whole script is meant to finish in under 15 minutes on 2 cores
+# (llvmpipe). Figure 12 dominates: one angle at 256² and 512² costs about
+# 31 s for the three curvilinear datasets (Blunt Fin 1.2 s, LOX Post 14.5 s,
+# Delta Wing stand-in 15.6 s), so the paper's 180 angles take ~95 min. This
+# script therefore rotates in 30° steps by default (12 angles) and index.md
+# says so; SWEEP_STEP=2 gives the paper's sweep.
 #
 # Output is deterministic apart from timing columns (marked † in index.md).
 # View (c) is rendered on a synthetic stand-in of the Delta Wing, which could
 # not be obtained; every output says so.
-#
-# PHASE 1 SKELETON: the subcommands below are being wired to the renderer;
-# until then this script stops at the first one that is not implemented.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 OUT=${1:-out/reproduce}
-SWEEP_STEP=${SWEEP_STEP:-2}
+SWEEP_STEP=${SWEEP_STEP:-30}
 SIZES=${SIZES:-"256 512"}
 
 cargo build --release --locked
@@ -34,24 +39,23 @@ step() {
   echo "== $name: $*" >&2
   local t0
   t0=$(date +%s)
-  "$BIN" "$@"
+  "$BIN" "$@" >"$OUT/$name.log"
   echo "   $name took $(( $(date +%s) - t0 )) s" >&2
 }
 
-# Each command writes its files and a section.md (Markdown, links relative
-# to its own folder) into $OUT/<name>/; `index` stitches the sections, in
-# this order, into $OUT/index.md and checks that every link resolves.
-step table2       table2        --out "$OUT/table2"
-step table1       table1        --out "$OUT/table1"
-step figure10     figure10      --out "$OUT/figure10"
-step figure3      figure3       --out "$OUT/figure3"
-step figure4      figure4       --out "$OUT/figure4"
-step figure9      steps         --out "$OUT/figure9"
-for d in bluntfin post deltawing; do
-  # shellcheck disable=SC2086
-  step "figure12 $d" sweep --dataset "$d" --step "$SWEEP_STEP" --sizes ${SIZES// /,} --out "$OUT/figure12/$d"
-done
-step error-vs-time error-vs-time --dataset bluntfin --out "$OUT/error_vs_time"
-step index        index         "$OUT"
+# Each command writes its files and an index.md (links relative to its own
+# folder) into $OUT/<name>/; `index` stitches them, in this order, into
+# $OUT/index.md and checks that every link resolves.
+step table2        table2        --out "$OUT/table2"
+step table1        table1        --out "$OUT/table1"
+step figure10      figure10      --out "$OUT/figure10"
+step figure3       figure3       --out "$OUT/figure3"
+step figure4       figure4       --out "$OUT/figure4"
+step figure9       steps         --out "$OUT/figure9"
+step figure12      sweep         --dataset bluntfin,post,deltawing --step "$SWEEP_STEP" \
+                                 --sizes "${SIZES// /,}" --out "$OUT/figure12"
+step error_vs_time error-vs-time --dataset bluntfin --out "$OUT/error_vs_time"
+elapsed=$(( $(date +%s) - start ))
+"$BIN" index "$OUT" --note "Figure 12 rotates in ${SWEEP_STEP}° steps (the paper: 2°) at ${SIZES// /² and }². This run took ${elapsed} s †."
 
 echo "done in $(( $(date +%s) - start )) s: $OUT/index.md" >&2

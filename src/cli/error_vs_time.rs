@@ -14,7 +14,7 @@ pub struct ErrorVsTimeArgs {
     #[arg(long, default_value = "bluntfin")]
     dataset: String,
     /// Image sizes, comma-separated.
-    #[arg(long, value_name = "LIST", default_value = "128,256")]
+    #[arg(long, value_name = "LIST", default_value = "128,256,512")]
     sizes: String,
     /// Sample distances as factors of the view's own, comma-separated.
     #[arg(long, value_name = "LIST", default_value = "4,2,1,0.5,0.25")]

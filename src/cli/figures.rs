@@ -68,11 +68,26 @@ pub fn run_steps(args: StepsArgs) -> Result<()> {
 pub struct Figure4Args {
     #[command(flatten)]
     common: FigureArgs,
+    /// Camera JSON (default: an oblique view of the Blunt Fin from above the
+    /// plate, where the depth buffer varies; Table 1's view (a) looks
+    /// straight down onto the flat top face).
+    #[arg(long, value_name = "FILE")]
+    camera: Option<PathBuf>,
 }
+
+/// Figure 4's default camera.
+pub const FIGURE4_CAMERA: &str = include_str!("../../reference/views/figure4_bluntfin.json");
 
 pub fn run_figure4(args: Figure4Args) -> Result<()> {
     let dir = datasets::data_dir(args.common.data_dir.as_deref());
-    let setup = ViewSetup::load(View::A, &dir)?;
+    let mut setup = ViewSetup::load(View::A, &dir)?;
+    setup.camera = match &args.camera {
+        Some(p) => CameraSpec::load(p)?,
+        None => CameraSpec::parse(
+            FIGURE4_CAMERA,
+            std::path::Path::new("reference/views/figure4_bluntfin.json"),
+        )?,
+    };
     let f = figures::figure4(&setup, args.common.size)?;
     let out = &args.common.out;
     let mut index = Index::new(format!(
