@@ -1,0 +1,59 @@
+//! Figure 12 and error-against-time from the harness: the CSV structure,
+//! and that a sweep is deterministic apart from its timing columns (the
+//! same small rotation rendered twice gives the same cells, iterations and
+//! rays per frame). Blunt Fin at small sizes to stay fast.
+//!
+//! Needs EGL + Mesa and ../shared/data: fails loudly when either is missing.
+
+mod common;
+
+use curvipeel::harness::error_vs_time;
+use curvipeel::harness::published::View;
+use curvipeel::harness::report::Table;
+use curvipeel::harness::sweep;
+use curvipeel::harness::views::ViewSetup;
+
+fn blunt_fin() -> ViewSetup {
+    ViewSetup::load(View::A, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn sweep_is_deterministic_apart_from_timings() {
+    let setup = blunt_fin();
+    // 3 angles × 2 sizes: enough to see the view and the size change.
+    let sizes = [48, 64];
+    let run = || sweep::sweep(&setup, &sizes, 120.0, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let (a, b) = (run(), run());
+    let dir = common::scratch_dir("sweep_determinism");
+    let ta = sweep::write(&dir, "bf", &a).unwrap();
+    let tb = sweep::table("bf", &b).unwrap();
+    assert_eq!(ta.without_timings(), tb.without_timings());
+
+    let csv = Table::read_csv(&dir.join("sweep.csv"), "csv").unwrap();
+    assert_eq!(csv.header, sweep::COLUMNS.to_vec());
+    assert_eq!(csv.rows.len(), 6);
+    assert_eq!(csv.column("angle_deg").unwrap()[..3], ["0", "120", "240"]);
+    assert!(dir.join("time.png").is_file() && dir.join("cells.png").is_file());
+    // Rotating changes the view: not every frame draws the same cells.
+    let cells = csv.column("rendered_cells").unwrap();
+    assert!(cells[..3].iter().any(|c| *c != cells[0]), "{cells:?}");
+}
+
+#[test]
+fn error_vs_time_has_one_row_per_point_and_finite_errors() {
+    let setup = blunt_fin();
+    let points = error_vs_time::sweep(&setup, &[32], &[2.0, 1.0], &mut |_| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    let dir = common::scratch_dir("error_vs_time");
+    error_vs_time::write(&dir, "bf", &points).unwrap();
+    let csv = Table::read_csv(&dir.join("error_vs_time.csv"), "csv").unwrap();
+    assert_eq!(csv.header, error_vs_time::COLUMNS.to_vec());
+    // 1 size × 2 sample distances × 3 formats.
+    assert_eq!(csv.rows.len(), 2 * error_vs_time::FORMATS.len());
+    assert!(dir.join("error_vs_time.png").is_file());
+    for p in &points {
+        // Errors against the exact reference are finite and below 0.1 RMSE
+        // (an empty frame against the Blunt Fin's shock is far above).
+        assert!(p.rmse.is_finite() && p.rmse < 0.1, "{p:?}");
+    }
+}
