@@ -95,9 +95,11 @@ fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
 
 /// What every dataset frame must satisfy.
 fn common_checks(dataset: Dataset, image: &Image, stats: &FrameStats, longest: usize) {
-    // The grid fills a good part of the image (a third of the pixels at least).
+    // The grid fills a good part of the image (a quarter of the pixels at
+    // least: view (a) looks straight down on Blunt Fin's 22 × 8.3 unit
+    // plate, which covers 29 % of a square image when it spans its width).
     assert!(
-        stats.rays * 3 >= SIZE * SIZE,
+        stats.rays * 4 >= SIZE * SIZE,
         "{dataset}: {} rays",
         stats.rays
     );
@@ -124,9 +126,9 @@ fn common_checks(dataset: Dataset, image: &Image, stats: &FrameStats, longest: u
 }
 
 /// Table 1 (a): 75 iterations. The paper's camera is not published; the
-/// preset is a three-quarter side view. Iterations depend on the view
-/// (§4.1: straight views are fastest; our straight side view takes exactly
-/// 75): accept Table 1 ± 40 %.
+/// preset (reference/views/a_bluntfin.json) is the straight view from
+/// above, which takes exactly 75. Iterations depend on the view (§4.1:
+/// straight views are fastest): accept Table 1 ± 40 %.
 #[test]
 fn blunt_fin_renders_within_table_1() {
     let (image, stats, longest) = render_twice(Dataset::BluntFin);
