@@ -145,7 +145,15 @@ pub fn plot(label: &str, points: &[ErrorPoint]) -> Plot {
         "RMSE against the exact reference",
     )
     .log_log()
-    .with_size(900, 600);
+    .with_size(1000, 650);
+    // Room for the legend (up to 9 lines) above the data: the y axis runs
+    // to 30 times the largest error.
+    let (lo, hi) = points.iter().fold((f64::MAX, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.rmse.max(1e-9)), hi.max(p.rmse.max(1e-9)))
+    });
+    if hi > 0.0 && lo < f64::MAX {
+        plot = plot.with_y_range(lo / 1.5, hi * 30.0);
+    }
     for (size, depth, values) in keys {
         let pts: Vec<(f64, f64)> = points
             .iter()

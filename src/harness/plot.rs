@@ -110,16 +110,24 @@ pub struct Plot {
     /// Image size in pixels.
     pub width: u32,
     pub height: u32,
+    /// The y axis range; `None`: the data's, with a margin. Set it to leave
+    /// room for the legend above the data.
+    pub y_range: Option<(f64, f64)>,
 }
 
 /// Series colours, in order: distinguishable and readable on white
-/// (the first five of matplotlib's "tab10").
-pub const PALETTE: [RGBColor; 5] = [
+/// (matplotlib's "tab10").
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 impl Plot {
@@ -138,7 +146,14 @@ impl Plot {
             series: Vec::new(),
             width: 800,
             height: 500,
+            y_range: None,
         }
+    }
+
+    /// A fixed y axis range (lo < hi; > 0 on a log axis).
+    pub fn with_y_range(mut self, lo: f64, hi: f64) -> Plot {
+        self.y_range = Some((lo, hi));
+        self
     }
 
     /// Both axes logarithmic (error against run time).
@@ -159,7 +174,7 @@ impl Plot {
         self
     }
 
-    /// The colour of series `n` (cycled when there are more than five).
+    /// The colour of series `n` (cycled when there are more than ten).
     pub fn color(n: usize) -> RGBColor {
         PALETTE[n % PALETTE.len()]
     }
@@ -182,6 +197,15 @@ impl Plot {
         }
         if self.series.is_empty() {
             return what("at least one series", "none".into());
+        }
+        if let Some((lo, hi)) = self.y_range {
+            let log_bad = self.y_scale == Scale::Log && lo <= 0.0;
+            if !(lo < hi && lo.is_finite() && hi.is_finite()) || log_bad {
+                return what(
+                    "a y range lo < hi (> 0 on a log axis)",
+                    format!("{lo}…{hi}"),
+                );
+            }
         }
         for s in &self.series {
             if s.points.is_empty() {
@@ -256,7 +280,7 @@ impl Plot {
         let (w, h) = (self.width, self.height);
         let mut buffer = vec![0u8; w as usize * h as usize * 3];
         let (x0, x1) = self.range(0, self.x_scale);
-        let (y0, y1) = self.range(1, self.y_scale);
+        let (y0, y1) = self.y_range.unwrap_or_else(|| self.range(1, self.y_scale));
         let drawn = {
             let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
             match (self.x_scale, self.y_scale) {
