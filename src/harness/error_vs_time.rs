@@ -30,6 +30,9 @@ pub struct ErrorPoint {
     pub time_s: f64,
     pub iterations: usize,
     pub rendered_cells: usize,
+    /// Rays the GL loop gave up on: each leaves one wrong pixel, which
+    /// bounds the error from below however fine the sampling.
+    pub stuck_rays: usize,
     pub rmse: f64,
     pub max_abs: f64,
 }
@@ -85,6 +88,7 @@ pub fn sweep(
                     time_s: s.total_s,
                     iterations: s.iterations,
                     rendered_cells: s.rendered_cells,
+                    stuck_rays: s.stuck_rays,
                     rmse: e.rgba.rmse,
                     max_abs: e.rgba.max_abs,
                 };
@@ -96,7 +100,7 @@ pub fn sweep(
     Ok(out)
 }
 
-pub const COLUMNS: [&str; 9] = [
+pub const COLUMNS: [&str; 10] = [
     "size",
     "sample_distance",
     "depth",
@@ -104,6 +108,7 @@ pub const COLUMNS: [&str; 9] = [
     "time_s",
     "iterations",
     "rendered_cells",
+    "stuck_rays",
     "error_rmse",
     "error_max",
 ];
@@ -122,11 +127,20 @@ pub fn table(label: &str, points: &[ErrorPoint]) -> Result<Table> {
             format!("{:.4}", p.time_s),
             p.iterations.to_string(),
             p.rendered_cells.to_string(),
+            p.stuck_rays.to_string(),
             format!("{:.4e}", p.rmse),
             format!("{:.4e}", p.max_abs),
         ])?;
     }
-    t.with_timing_columns(&["time_s"])
+    let t = t.with_timing_columns(&["time_s"])?;
+    Ok(if points.iter().any(|p| p.stuck_rays > 0) {
+        t.with_note(
+            "Where stuck_rays > 0 the GL loop gave up on some rays (peel::stuck): each leaves a \
+             wrong pixel (error_max), and the RMSE stops falling with the sample distance.",
+        )
+    } else {
+        t
+    })
 }
 
 /// Log-log plot of RMSE against time, one series per (size, formats), the
