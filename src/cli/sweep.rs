@@ -80,7 +80,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
         bar.set_message(label.clone());
         let frames = sweep::sweep(&setup, &sizes, args.step, &mut |_| bar.inc(1))?;
         bar.finish_and_clear();
-        let t = sweep::write(&args.out.join(&sub), &label, &frames)?;
+        sweep::write(&args.out.join(&sub), &label, &frames)?;
         let rel = |f: &str| sub.join(f).to_string_lossy().into_owned();
         index.heading(2, label.clone());
         if view.is_stand_in() {
@@ -94,7 +94,6 @@ pub fn run(args: SweepArgs) -> Result<()> {
         let summary = summary_line(&frames);
         index.text(format!("{summary} ([CSV]({}))", rel("sweep.csv")));
         eprintln!("{label}: {summary}");
-        let _ = t;
     }
     index.write(&args.out)?;
     println!("{}", args.out.join("index.md").display());
