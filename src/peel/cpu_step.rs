@@ -127,9 +127,19 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
         // is outside the grid here. It enters (again) at the nearest
         // front-facing hull triangle ahead, as the reference's entry search
         // finds it; the gap between is empty space and adds nothing.
-        if let Some((entry, t, bary)) =
-            next_hull_entry(input, view, &rs, ray.distance - containment_slack)
-        {
+        // Only for a ray that has not crossed a cell yet (the GL's first
+        // entry was misplaced), and only with progress: a ray standing on
+        // the entry found again, or one already inside the grid and grazing
+        // a wall, would cycle here for many iterations (measured: 638,000
+        // on LOX Post seen down its axis); those leave the grid below.
+        let entry = if ray.visits == 0 {
+            next_hull_entry(input, view, &rs, ray.distance - containment_slack).filter(
+                |&(tri, t, _)| tri != ray.entered_through || t > ray.distance + containment_slack,
+            )
+        } else {
+            None
+        };
+        if let Some((entry, t, bary)) = entry {
             let scalars = input.grid.scalars();
             let nodes = input.mesh.triangle_nodes(entry);
             let value = (0..3)

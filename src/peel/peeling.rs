@@ -471,6 +471,11 @@ pub fn finish_segment(
 ) -> Step {
     let settings = view.settings;
     let ray: &mut RayState = &mut rays.rays[r as usize];
+    ray.stalled = if exit_distance > ray.distance {
+        0
+    } else {
+        ray.stalled + 1
+    };
     if view.integrate {
         // §4.2: a segment is never shorter than the minimum length, so thin
         // cells still contribute.
@@ -495,7 +500,11 @@ pub fn finish_segment(
     // A ray with more segments than a line can have in a valid grid is on
     // a neighbour cycle (inverted, overlapping cells: `stiff::folded`); it
     // ends, as the reference's walk ends at its step limit.
-    if ray.visits as usize > input.max_segments {
+    // Likewise a ray that crosses more cells than the grid's Manhattan size
+    // W without moving forward (grazing a wall, it goes round the cells of
+    // one edge at one distance): measured on LOX Post seen down its axis,
+    // where one such ray otherwise ran to the 6N+H cut, 638,000 iterations.
+    if ray.visits as usize > input.max_segments || ray.stalled > input.watchdog_waits {
         ray.status = RayStatus::Exited;
         ray.cycled = true;
         return Step::Advanced;

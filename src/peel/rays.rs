@@ -62,6 +62,10 @@ pub struct RayState {
     /// Ended after more segments than any ray of a valid grid has
     /// (`PeelInputs::max_segments`): a neighbour cycle of a broken grid.
     pub cycled: bool,
+    /// Consecutive segments without progress in distance (a ray along a
+    /// shared edge or vertex passes a few cells at one point; many more is a
+    /// zero-length neighbour cycle, see `peeling::finish_segment`).
+    pub stalled: u32,
     /// Ended by the CPU step: no cell around it lies on its line.
     pub ended_off_grid: bool,
     /// The triangle the ray last left a cell through (NO_TRIANGLE before
@@ -85,6 +89,7 @@ impl RayState {
             waited: 0,
             seeking_entry: false,
             cycled: false,
+            stalled: 0,
             ended_off_grid: false,
             last_exit: u32::MAX,
         }
