@@ -66,60 +66,34 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
         // hit at or before it, a back hit at or after it), nearest exit.
         let [ci, cj, ck] = input.mesh.lattice.cell_coords(ray.cell);
         let dims = input.mesh.lattice.cells;
-        let mut best: Option<(u32, f64, [f64; 3])> = None;
-        for dk in -1i64..=1 {
-            for dj in -1i64..=1 {
-                for di in -1i64..=1 {
-                    let (i, j, k) = (ci as i64 + di, cj as i64 + dj, ck as i64 + dk);
-                    if i < 0 || j < 0 || k < 0 {
-                        continue;
-                    }
-                    let (i, j, k) = (i as usize, j as usize, k as usize);
-                    if i >= dims[0] || j >= dims[1] || k >= dims[2] {
-                        continue;
-                    }
-                    let cell = input.mesh.lattice.cell_id(i, j, k);
-                    if cell == ray.cell {
-                        continue;
-                    }
-                    if let Some(hit) = exit_of(
-                        input,
-                        view,
-                        &rs,
-                        cell,
-                        ray.distance,
-                        containment_slack,
-                        false,
-                    ) {
-                        if best.is_none_or(|(_, t, _)| hit.1 < t) {
-                            best = Some(hit);
-                        }
-                    }
-                }
-            }
-        }
-        found = best;
+        let around = (0..27).filter_map(|n| {
+            let (i, j, k) = (ci + n % 3, cj + (n / 3) % 3, ck + n / 9);
+            // (i, j, k) − 1 is the neighbour; skip those off the lattice.
+            let inside = (1..=dims[0]).contains(&i)
+                && (1..=dims[1]).contains(&j)
+                && (1..=dims[2]).contains(&k);
+            inside.then(|| input.mesh.lattice.cell_id(i - 1, j - 1, k - 1))
+        });
+        found = nearest_exit_among(
+            around.filter(|&c| c != ray.cell),
+            input,
+            view,
+            &rs,
+            ray.distance,
+            containment_slack,
+        );
     }
     if found.is_none() {
         // Rare (a handful of rays per frame on LOX Post seen down its
         // axis): every cell, O(N) triangle tests.
-        let mut best: Option<(u32, f64, [f64; 3])> = None;
-        for cell in 0..input.mesh.cell_count() as u32 {
-            if let Some(hit) = exit_of(
-                input,
-                view,
-                &rs,
-                cell,
-                ray.distance,
-                containment_slack,
-                false,
-            ) {
-                if best.is_none_or(|(_, t, _)| hit.1 < t) {
-                    best = Some(hit);
-                }
-            }
-        }
-        found = best;
+        found = nearest_exit_among(
+            0..input.mesh.cell_count() as u32,
+            input,
+            view,
+            &rs,
+            ray.distance,
+            containment_slack,
+        );
     }
     if found.is_none() {
         // The GL placed the ray on a hull face its exact line does not
@@ -258,4 +232,22 @@ fn next_hull_entry(
         }
     }
     best
+}
+
+/// Among `cells`, the one that holds the ray at distance `from` (entered at
+/// or before it) with the nearest exit beyond it.
+fn nearest_exit_among(
+    cells: impl Iterator<Item = u32>,
+    input: &PeelInputs<'_>,
+    view: &FrameView<'_>,
+    rs: &RaySpace,
+    from: f64,
+    slack: f64,
+) -> Option<(u32, f64, [f64; 3])> {
+    cells
+        .filter_map(|cell| exit_of(input, view, rs, cell, from, slack, false))
+        .fold(None, |best: Option<(u32, f64, [f64; 3])>, hit| match best {
+            Some(b) if b.1 <= hit.1 => Some(b),
+            _ => Some(hit),
+        })
 }
