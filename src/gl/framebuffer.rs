@@ -127,19 +127,9 @@ impl OffscreenTarget {
         out.resize(self.pixel_count(), 0);
         // SAFETY: `out` holds width·height u32 = 4 bytes per BGRA pixel;
         // PACK_ALIGNMENT 4 adds no row padding for 4-byte pixels.
-        unsafe {
-            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
-            let bytes = std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4);
-            gl.read_pixels(
-                0,
-                0,
-                self.width as i32,
-                self.height as i32,
-                glow::BGRA,
-                glow::UNSIGNED_BYTE,
-                glow::PixelPackData::Slice(Some(bytes)),
-            );
-        }
+        let bytes =
+            unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4) };
+        self.read_whole(gl, glow::BGRA, glow::UNSIGNED_BYTE, 4, bytes);
         // BGRA bytes in memory are B,G,R,A = ID bytes 0,1,2,3: on a
         // big-endian host the u32 must be byte-swapped.
         if cfg!(target_endian = "big") {
@@ -154,19 +144,9 @@ impl OffscreenTarget {
     pub fn read_depth(&self, gl: &glow::Context, out: &mut Vec<f32>) -> Result<()> {
         out.resize(self.pixel_count(), 0.0);
         // SAFETY: `out` holds width·height f32.
-        unsafe {
-            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
-            let bytes = std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4);
-            gl.read_pixels(
-                0,
-                0,
-                self.width as i32,
-                self.height as i32,
-                glow::DEPTH_COMPONENT,
-                glow::FLOAT,
-                glow::PixelPackData::Slice(Some(bytes)),
-            );
-        }
+        let bytes =
+            unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4) };
+        self.read_whole(gl, glow::DEPTH_COMPONENT, glow::FLOAT, 4, bytes);
         check_gl(gl, "glReadPixels(GL_DEPTH_COMPONENT, GL_FLOAT)")
     }
 
@@ -182,43 +162,49 @@ impl OffscreenTarget {
     ) -> Result<()> {
         let n = self.pixel_count();
         out.resize(n, 0.0);
-        // SAFETY: destination sizes match width·height pixels of the format
-        // read; PACK_ALIGNMENT 1 for the 1-byte R8 rows.
-        unsafe {
-            match self.value_format {
-                ValueFormat::R32F => {
-                    gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
-                    let bytes = std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, n * 4);
-                    gl.read_pixels(
-                        0,
-                        0,
-                        self.width as i32,
-                        self.height as i32,
-                        glow::RED,
-                        glow::FLOAT,
-                        glow::PixelPackData::Slice(Some(bytes)),
-                    );
-                }
-                ValueFormat::Unorm8 => {
-                    bytes_scratch.resize(n, 0);
-                    gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
-                    gl.read_pixels(
-                        0,
-                        0,
-                        self.width as i32,
-                        self.height as i32,
-                        glow::RED,
-                        glow::UNSIGNED_BYTE,
-                        glow::PixelPackData::Slice(Some(&mut bytes_scratch[..])),
-                    );
-                    let (lo, hi) = range;
-                    for (v, &b) in out.iter_mut().zip(bytes_scratch.iter()) {
-                        *v = lo + (hi - lo) * (b as f32 / 255.0);
-                    }
+        match self.value_format {
+            ValueFormat::R32F => {
+                // SAFETY: `out` holds width·height f32 = 4 bytes per R32F pixel.
+                let bytes =
+                    unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, n * 4) };
+                self.read_whole(gl, glow::RED, glow::FLOAT, 4, bytes);
+            }
+            ValueFormat::Unorm8 => {
+                // Alignment 1 for the 1-byte R8 rows.
+                bytes_scratch.resize(n, 0);
+                self.read_whole(gl, glow::RED, glow::UNSIGNED_BYTE, 1, bytes_scratch);
+                let (lo, hi) = range;
+                for (v, &b) in out.iter_mut().zip(bytes_scratch.iter()) {
+                    *v = lo + (hi - lo) * (b as f32 / 255.0);
                 }
             }
         }
         check_gl(gl, "glReadPixels(GL_RED)")
+    }
+
+    /// glReadPixels of the whole target into `bytes`, which must hold
+    /// width·height pixels of (`format`, `ty`) with rows packed at `alignment`.
+    fn read_whole(
+        &self,
+        gl: &glow::Context,
+        format: u32,
+        ty: u32,
+        alignment: i32,
+        bytes: &mut [u8],
+    ) {
+        // SAFETY: the callers size `bytes` to the whole target in this format.
+        unsafe {
+            gl.pixel_store_i32(glow::PACK_ALIGNMENT, alignment);
+            gl.read_pixels(
+                0,
+                0,
+                self.width as i32,
+                self.height as i32,
+                format,
+                ty,
+                glow::PixelPackData::Slice(Some(bytes)),
+            );
+        }
     }
 
     pub fn delete(&self, gl: &glow::Context) {
