@@ -1,82 +1,146 @@
-//! Time per 256×256 frame of the parallel peeling renderer and its GL/CPU
-//! split: Blunt Fin (Table 1 (a)) and the embedded default scene, with
-//! their presets. A benchmark prints numbers; it asserts nothing about
-//! speed. Run: `cargo bench --bench frame` (needs EGL + Mesa and, for Blunt
-//! Fin, ../shared/data or $CURVIPEEL_DATA_DIR).
+//! The fast frame beside the paper-literal one and the GL floor, in one
+//! process: Blunt Fin, LOX Post and Neghip (Table 1's views, or the VTK
+//! benchmark's with `CURVIPEEL_BENCH_VIEWS=../shared/bench/vtk/views`) at
+//! 256² and 512².
+//!
+//! * **literal**: the paper's drawing and integration: two passes per
+//!   iteration (IDs, then values), every triangle of every active cell,
+//!   the whole image cleared and read, sampled integration (§3.4).
+//! * **fast**: the default: one draw into two attachments, CPU exit-face
+//!   cull, scissor to the live rays, closed-form integration, rays in
+//!   parallel.
+//! * **floor**: the fast frame's own exit-pass triangle lists, each drawn
+//!   once in its region with glFinish, no readback, no CPU work: what the
+//!   GL costs for the same triangles with nothing else.
+//!
+//! Each configuration: one warm-up frame, then the median of `FRAMES`.
+//! A benchmark prints numbers; it asserts nothing about speed. Run:
+//! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
+//! `render --dataset` reads them).
 
 use curvipeel::frame::{FrameConfig, FrameStats};
+use curvipeel::gl::Region;
 use curvipeel::grid::datasets::{self, Dataset};
-use curvipeel::grid::{synthetic, CurvilinearGrid};
-use curvipeel::peel::PeelingRenderer;
-use curvipeel::preprocess::PeelingMesh;
+use curvipeel::integrate::IntegrationMethod;
+use curvipeel::peel::geometry::TriangleList;
+use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
 use curvipeel::scene::presets::{preset, PresetKind};
+use curvipeel::scene::{CameraSpec, TransferFunction};
+use std::path::PathBuf;
 
-const SIZE: usize = 256;
-const FRAMES: usize = 7;
+const FRAMES: usize = 3;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
 
-fn bench(name: &str, grid: &CurvilinearGrid, kind: PresetKind) {
-    let p = preset(kind, grid);
-    let mut renderer = match PeelingRenderer::new(grid, PeelingMesh::with_seams(grid)) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(1);
-        }
-    };
-    let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
-    config.integration.sample_distance = p.sample_distance;
-    // One frame to warm up (shader JIT, buffer growth), then FRAMES timed.
-    renderer
-        .render(&config, &p.transfer)
-        .expect("warm-up frame");
-    let frames: Vec<FrameStats> = (0..FRAMES)
-        .map(|_| renderer.render(&config, &p.transfer).expect("frame").1)
+fn fail(what: &str, e: impl std::fmt::Display) -> ! {
+    eprintln!("{what}: {e}");
+    std::process::exit(1)
+}
+
+/// Median frame statistics of `FRAMES` frames after one warm-up frame.
+fn frames(
+    r: &mut PeelingRenderer,
+    config: &FrameConfig,
+    tf: &TransferFunction,
+) -> (f64, f64, f64, FrameStats) {
+    r.render(config, tf)
+        .unwrap_or_else(|e| fail("warm-up frame", e));
+    let stats: Vec<FrameStats> = (0..FRAMES)
+        .map(|_| r.render(config, tf).unwrap_or_else(|e| fail("frame", e)).1)
         .collect();
-    let total = median(frames.iter().map(|s| s.total_s).collect());
-    let gl = median(frames.iter().map(|s| s.gl_s).collect());
-    let cpu = median(frames.iter().map(|s| s.cpu_s).collect());
-    let s = &frames[0];
-    println!(
-        "{name:<24} {SIZE}x{SIZE}: {:7.1} ms/frame (median of {FRAMES}; GL {:6.1} ms = {:4.1} %, CPU {:6.1} ms = {:4.1} %), \
-         {} iterations, {} rendered cells, {} rays, sample distance {:.3}, memory {:.2} MB",
-        1e3 * total,
-        1e3 * gl,
-        100.0 * gl / (gl + cpu),
-        1e3 * cpu,
-        100.0 * cpu / (gl + cpu),
-        s.iterations,
-        s.rendered_cells,
-        s.rays,
-        s.sample_distance,
-        s.memory_mb
-    );
+    (
+        median(stats.iter().map(|s| s.total_s).collect()),
+        median(stats.iter().map(|s| s.gl_s).collect()),
+        median(stats.iter().map(|s| s.cpu_s).collect()),
+        stats[0].clone(),
+    )
 }
 
 fn main() {
-    println!("renderer: {}", {
-        let ctx = curvipeel::gl::GlContext::new().unwrap_or_else(|e| {
-            eprintln!("{e}");
-            std::process::exit(1)
-        });
-        ctx.info().renderer.clone()
-    });
-    bench(
-        "default scene",
-        &synthetic::default_scene(),
-        PresetKind::DefaultScene,
-    );
+    let views = std::env::var_os("CURVIPEEL_BENCH_VIEWS").map(PathBuf::from);
     let dir = datasets::data_dir(None);
-    match datasets::load(Dataset::BluntFin, &dir) {
-        Ok(grid) => bench("Blunt Fin (Table 1 a)", &grid, PresetKind::BluntFin),
-        Err(e) => {
-            eprintln!("Blunt Fin: {e}");
-            std::process::exit(1);
+    println!(
+        "views: {}; {FRAMES} frames per configuration after one warm-up; times in ms",
+        views
+            .as_ref()
+            .map_or("Table 1's (reference/views)".into(), |v| v
+                .display()
+                .to_string())
+    );
+    println!(
+        "{:<10} {:>5} | {:>9} {:>9} {:>7} | {:>8} {:>8} {:>8} {:>6} | {:>8} {:>8} {:>8} | iterations",
+        "dataset", "size", "literal", "fast", "lit/fast", "fast GL", "fast CPU", "CPU %", "", "floor", "GL/floor", "frame/fl"
+    );
+    for (dataset, kind, key) in [
+        (Dataset::BluntFin, PresetKind::BluntFin, "bluntfin"),
+        (Dataset::Post, PresetKind::LoxPost, "post"),
+        (Dataset::Neghip, PresetKind::Neghip, "neghip"),
+    ] {
+        let grid = datasets::load(dataset, &dir).unwrap_or_else(|e| fail(dataset.name(), e));
+        let p = preset(kind, &grid);
+        let (camera, tf, sample_distance, termination) = match &views {
+            None => (p.camera, p.transfer.clone(), p.sample_distance, 0.99),
+            Some(v) => (
+                CameraSpec::load(&v.join(format!("{key}.camera.json")))
+                    .unwrap_or_else(|e| fail("camera", e)),
+                TransferFunction::load(&v.join(format!("{key}.tf.json")))
+                    .unwrap_or_else(|e| fail("transfer function", e)),
+                0.1,
+                1.0,
+            ),
+        };
+        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
+            .unwrap_or_else(|e| fail("renderer", e));
+        for size in [256usize, 512] {
+            let mut config = FrameConfig::new(size, size, camera);
+            config.integration.sample_distance = sample_distance;
+            config.integration.termination_opacity = termination;
+            let mut literal_config = config.clone();
+            literal_config.integration.method = IntegrationMethod::Sampled;
+
+            renderer.set_pipeline(Pipeline::LITERAL);
+            let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
+            renderer.set_pipeline(Pipeline::default());
+            let (fast, fast_gl, fast_cpu, stats) = frames(&mut renderer, &config, &tf);
+
+            // The floor: the fast frame's exit-pass lists, replayed.
+            let mut lists: Vec<(TriangleList, Option<Region>)> = Vec::new();
+            renderer
+                .render_observed(&config, &tf, &mut |it| {
+                    lists.push((it.render_list.clone(), it.region))
+                })
+                .unwrap_or_else(|e| fail("recording frame", e));
+            renderer
+                .gl_floor(&config, &lists)
+                .unwrap_or_else(|e| fail("floor", e));
+            let floor = median(
+                (0..FRAMES)
+                    .map(|_| {
+                        renderer
+                            .gl_floor(&config, &lists)
+                            .unwrap_or_else(|e| fail("floor", e))
+                    })
+                    .collect(),
+            );
+            println!(
+                "{:<10} {:>5} | {:>9.1} {:>9.1} {:>7.2} | {:>8.1} {:>8.1} {:>8.1} {:>6} | {:>8.1} {:>8.2} {:>8.2} | {}",
+                key,
+                size,
+                1e3 * literal,
+                1e3 * fast,
+                literal / fast,
+                1e3 * fast_gl,
+                1e3 * fast_cpu,
+                100.0 * fast_cpu / fast,
+                "",
+                1e3 * floor,
+                fast_gl / floor,
+                fast / floor,
+                stats.iterations
+            );
         }
     }
-    println!("Table 1 (a), GeForce4 4200 Go: 1100 ms/frame (GPU 620 ms = 56.4 %, CPU 480 ms = 43.6 %), 75 iterations, 48,275 rendered cells");
 }

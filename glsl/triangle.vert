@@ -1,15 +1,19 @@
 #version 450 core
-// Every pass (IDs, data values, line mode) draws a streamed list of whole
-// triangles, three vertices each: node position (re-centred, f32), the
-// node's scalar, and the triangle's ID as an integer attribute, flat (the
-// same at all three corners). `invariant` makes the ID pass and the value
-// pass of one iteration rasterise the very same depths, so the value read
-// at a pixel belongs to the triangle whose ID was read there.
+// Every pass draws triangles of the static vertex buffer built once per grid
+// in pre-processing (§3.1): cell c owns the 12 vertices 12c … 12c+11, each a
+// copy of one cell corner (node position re-centred to f32, the node's
+// scalar). Vertex 12c+r is the provoking (last) vertex of the cell's
+// triangle r, so its index *is* that triangle's ID (Triangle_ID = 12·cell +
+// r, §3.1): the ID is gl_VertexID, passed on flat. (`u_id_offset` is 0 in
+// every pass of the renderer; the ID-encoding tests set it to reach IDs
+// beyond any vertex buffer.) `invariant` makes every
+// pass of one iteration rasterise the very same depths, so the value read at
+// a pixel belongs to the triangle whose ID was read there.
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in float a_value;
-layout(location = 2) in uint a_id;
 
 uniform mat4 u_view_projection;
+uniform uint u_id_offset;
 
 out float v_value;
 flat out uint v_id;
@@ -18,5 +22,5 @@ invariant gl_Position;
 void main() {
     gl_Position = u_view_projection * vec4(a_position, 1.0);
     v_value = a_value;
-    v_id = a_id;
+    v_id = uint(gl_VertexID) + u_id_offset;
 }

@@ -135,6 +135,42 @@ fn to_u8(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
+/// Times spent before the first frame, reported beside it (seconds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SetupTimes {
+    pub read_s: f64,
+    pub preprocess_s: f64,
+    pub context_s: f64,
+    pub compile_s: f64,
+    pub upload_s: f64,
+    pub warmup_s: f64,
+}
+
+/// The frame times of `render --frames N`, all in one process.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct FrameSeries {
+    pub count: usize,
+    pub first_s: f64,
+    /// The median of the frames after the first.
+    pub median_s: f64,
+    pub frames_s: Vec<f64>,
+}
+
+impl FrameSeries {
+    /// From the first frame's time and the later ones' (at least one).
+    pub fn new(first_s: f64, mut later: Vec<f64>) -> FrameSeries {
+        let mut frames_s = vec![first_s];
+        frames_s.extend_from_slice(&later);
+        later.sort_by(f64::total_cmp);
+        FrameSeries {
+            count: frames_s.len(),
+            first_s,
+            median_s: later[later.len() / 2],
+            frames_s,
+        }
+    }
+}
+
 /// Statistics of one frame, printed and written as JSON (`--stats`). Keys
 /// follow the paper's Table 1 columns.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -161,9 +197,33 @@ pub struct FrameStats {
     /// GL renderer: waiting rays on a cycle of waits (a deadlock), resolved
     /// by the same re-pass.
     pub deadlocked_rays: usize,
+    /// GL renderer: CPU steps (exact steps for rays the GL cannot move),
+    /// those of them the watchdog ordered, rays the CPU step found off the
+    /// grid, rays ended on a neighbour cycle, re-entries found by the entry
+    /// peel (every-re-entry mode).
+    pub cpu_steps: usize,
+    pub watchdog_steps: usize,
+    pub off_grid_rays: usize,
+    pub cycled_rays: usize,
+    pub reentries: usize,
+    /// GL renderer: triangles sent to the GL over all peeling iterations,
+    /// and those the CPU exit-face cull left out (`--cpu-cull`).
+    pub drawn_triangles: usize,
+    pub culled_triangles: usize,
+    /// GL renderer: pixels cleared, drawn and read over all peeling
+    /// iterations (the scissor box of the live rays, or the whole image).
+    pub pass_pixels: usize,
+    /// How this frame was computed: passes per iteration, integration,
+    /// CPU cull, scissor (see `render --help`).
+    pub pipeline: String,
+    /// One frame, from the entry pass to the image (what `total_s` is);
+    /// GL and CPU parts of it.
     pub gl_s: f64,
     pub cpu_s: f64,
     pub total_s: f64,
+    /// Outside the frame: reading the files, pre-processing (§3.1), EGL
+    /// context, shader compilation, static vertex upload, warm-up draws.
+    pub setup: SetupTimes,
     pub gl_percent: f64,
     pub cpu_percent: f64,
     /// The algorithm's own data structures (Table 1 "Memory [MB]").
@@ -172,6 +232,10 @@ pub struct FrameStats {
     pub sample_distance: f64,
     pub width: usize,
     pub height: usize,
+    /// `render --frames N`: the first frame and the others (total_s is the
+    /// first).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<FrameSeries>,
     /// Work that this scene did not need and that was left out, in words.
     pub skipped: Vec<String>,
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -5,9 +5,9 @@
 //! (libegl1 libegl-mesa0 libgl1-mesa-dri), when they are missing.
 
 use curvipeel::frame::{DepthFormat, ValueFormat};
-use curvipeel::gl::{GlContext, NO_TRIANGLE};
-use curvipeel::grid::synthetic;
-use curvipeel::peel::passes::{GridPasses, TriangleStream, Vertex};
+use curvipeel::gl::{GlContext, Region, NO_TRIANGLE};
+use curvipeel::peel::geometry::{TriangleList, Vertex};
+use curvipeel::peel::passes::GridPasses;
 use curvipeel::peel::PassState;
 use glam::Mat4;
 
@@ -15,23 +15,46 @@ fn context() -> GlContext {
     GlContext::new().unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn passes() -> GridPasses {
-    GridPasses::new(&synthetic::rectilinear(1, 1, 1)).unwrap_or_else(|e| panic!("{e}"))
+/// Rectangles to draw: a vertex buffer and the triangle list over it.
+#[derive(Default)]
+struct Rects {
+    vertices: Vec<Vertex>,
+    list: TriangleList,
 }
 
-/// An axis-aligned rectangle [x0, x1] × [y0, y1] in NDC at NDC depth `z`,
-/// two CCW triangles.
-fn rect(stream: &mut TriangleStream, [x0, x1, y0, y1]: [f32; 4], z: f32, id: u32, value: f32) {
-    let v = |x: f32, y: f32| Vertex {
-        position: [x, y, z],
-        value,
-        id,
-    };
-    let first = stream.vertices.len() as u32;
-    stream
-        .vertices
-        .extend_from_slice(&[v(x0, y0), v(x1, y0), v(x1, y1), v(x0, y1)]);
-    stream.indices.extend([0, 1, 2, 0, 2, 3].map(|i| first + i));
+impl Rects {
+    /// An axis-aligned rectangle [x0, x1] × [y0, y1] in NDC at NDC depth
+    /// `z`, two CCW triangles with the same provoking (last) vertex, so both
+    /// carry its index as their ID; returns that ID.
+    fn push(&mut self, [x0, x1, y0, y1]: [f32; 4], z: f32, value: f32) -> u32 {
+        let v = |x: f32, y: f32| Vertex {
+            position: [x, y, z],
+            value,
+        };
+        let first = self.vertices.len() as u32;
+        self.vertices
+            .extend_from_slice(&[v(x0, y0), v(x1, y0), v(x1, y1), v(x0, y1)]);
+        // (0, 1, 2) and (3, 0, 2): CCW, both provoked by vertex 2.
+        self.list
+            .indices
+            .extend([0, 1, 2, 3, 0, 2].map(|i| first + i));
+        first + 2
+    }
+
+    /// A GL side with these vertices, this list uploaded, and a target.
+    fn passes(
+        &self,
+        width: usize,
+        height: usize,
+        depth: DepthFormat,
+        value: ValueFormat,
+    ) -> GridPasses {
+        let mut p =
+            GridPasses::from_vertices(&self.vertices, (0.0, 1.0)).unwrap_or_else(|e| panic!("{e}"));
+        p.prepare(width, height, depth, value).unwrap();
+        p.upload(&self.list).unwrap();
+        p
+    }
 }
 
 #[test]
@@ -67,13 +90,11 @@ fn contexts_in_parallel_threads_all_render() {
         .map(|t| {
             std::thread::spawn(move || {
                 for k in 0..3u32 {
-                    let mut p = passes();
-                    p.prepare(16, 16, DepthFormat::Depth24, ValueFormat::R32F)
-                        .unwrap();
-                    let mut s = TriangleStream::default();
+                    let mut s = Rects::default();
+                    let provoking = s.push([-1.0, 1.0, -1.0, 1.0], 0.0, 0.0);
+                    let mut p = s.passes(16, 16, DepthFormat::Depth24, ValueFormat::R32F);
                     let id = 1000 * t + k;
-                    rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.0, id, 0.0);
-                    p.upload(&s).unwrap();
+                    p.set_id_offset(id.wrapping_sub(provoking));
                     p.id_pass(&Mat4::IDENTITY, PassState::ENTRY).unwrap();
                     assert!(p.ids.iter().all(|&i| i == id), "thread {t} context {k}");
                 }
@@ -88,7 +109,10 @@ fn contexts_in_parallel_threads_all_render() {
 /// The ID encoding: unpackUnorm4x8(id).zyxw into RGBA8, read with
 /// glReadPixels(GL_BGRA, GL_UNSIGNED_BYTE) as little-endian u32, must give
 /// every ID back exactly, including IDs that use all four bytes; the clear
-/// colour reads back as NO_TRIANGLE.
+/// colour reads back as NO_TRIANGLE. Each column is its own pass, drawn,
+/// cleared and read only inside its region (the scissor of the live rays),
+/// with the ID offset that gives its triangles the wanted ID: the other
+/// columns must keep what their passes left.
 #[test]
 fn triangle_ids_read_back_exactly_through_bgra() {
     let ids = [
@@ -108,20 +132,32 @@ fn triangle_ids_read_back_exactly_through_bgra() {
         0x8080_8080,
         0xFFFF_FFFE,
     ];
-    let mut p = passes();
     let (w, h) = (ids.len() * 4, 8);
-    p.prepare(w, h, DepthFormat::Depth24, ValueFormat::R32F)
-        .unwrap();
-    let mut s = TriangleStream::default();
+    let mut s = Rects::default();
     // One 4-pixel-wide column per ID over the lower 4 rows; the upper half
     // stays clear. Column edges sit on pixel edges, never on pixel centres.
-    for (k, &id) in ids.iter().enumerate() {
-        let x0 = -1.0 + 2.0 * (4 * k) as f32 / w as f32;
-        let x1 = -1.0 + 2.0 * (4 * k + 4) as f32 / w as f32;
-        rect(&mut s, [x0, x1, -1.0, 0.0], 0.0, id, 0.0);
-    }
-    p.upload(&s).unwrap();
+    let provoking: Vec<u32> = (0..ids.len())
+        .map(|k| {
+            let x0 = -1.0 + 2.0 * (4 * k) as f32 / w as f32;
+            let x1 = -1.0 + 2.0 * (4 * k + 4) as f32 / w as f32;
+            s.push([x0, x1, -1.0, 0.0], 0.0, 0.0)
+        })
+        .collect();
+    let mut p = s.passes(w, h, DepthFormat::Depth24, ValueFormat::R32F);
+    // A first pass over the whole target clears it (no triangles).
+    p.upload(&TriangleList::default()).unwrap();
     p.id_pass(&Mat4::IDENTITY, PassState::ENTRY).unwrap();
+    p.upload(&s.list).unwrap();
+    for (k, &id) in ids.iter().enumerate() {
+        p.set_region(Some(Region {
+            x: 4 * k,
+            y: 0,
+            width: 4,
+            height: h,
+        }));
+        p.set_id_offset(id.wrapping_sub(provoking[k]));
+        p.id_pass(&Mat4::IDENTITY, PassState::ENTRY).unwrap();
+    }
     for y in 0..h {
         for x in 0..w {
             let expected = if y < 4 { ids[x / 4] } else { NO_TRIANGLE };
@@ -137,12 +173,10 @@ fn triangle_ids_read_back_exactly_through_bgra() {
 #[test]
 fn depth_formats_quantise_as_specified() {
     for format in [DepthFormat::Depth24, DepthFormat::Depth32F] {
-        let mut p = passes();
-        p.prepare(8, 8, format, ValueFormat::R32F).unwrap();
         for z_ndc in [0.2f32, -0.7, 0.999_99, 0.123_456_7] {
-            let mut s = TriangleStream::default();
-            rect(&mut s, [-1.0, 1.0, -1.0, 1.0], z_ndc, 5, 0.0);
-            p.upload(&s).unwrap();
+            let mut s = Rects::default();
+            s.push([-1.0, 1.0, -1.0, 1.0], z_ndc, 0.0);
+            let mut p = s.passes(8, 8, format, ValueFormat::R32F);
             p.id_pass(&Mat4::IDENTITY, PassState::ENTRY).unwrap();
             let d = 0.5 * z_ndc + 0.5;
             let expected = match format {
@@ -165,12 +199,9 @@ fn depth_formats_quantise_as_specified() {
 #[test]
 fn value_formats_r32f_exact_and_unorm8_within_half_a_step() {
     for value in [123.456f32, -5.25, 1e6, 3e-5] {
-        let mut p = passes();
-        p.prepare(4, 4, DepthFormat::Depth24, ValueFormat::R32F)
-            .unwrap();
-        let mut s = TriangleStream::default();
-        rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.0, 0, value);
-        p.upload(&s).unwrap();
+        let mut s = Rects::default();
+        s.push([-1.0, 1.0, -1.0, 1.0], 0.0, value);
+        let mut p = s.passes(4, 4, DepthFormat::Depth24, ValueFormat::R32F);
         p.value_pass(&Mat4::IDENTITY, PassState::ENTRY).unwrap();
         assert!(
             p.values.iter().all(|&v| v == value),
@@ -178,14 +209,11 @@ fn value_formats_r32f_exact_and_unorm8_within_half_a_step() {
             &p.values[..2]
         );
     }
-    let mut p = passes();
-    p.scalar_range = (-2.0, 6.0);
-    p.prepare(4, 4, DepthFormat::Depth24, ValueFormat::Unorm8)
-        .unwrap();
     for value in [-2.0f32, -1.3, 0.0, 2.71, 6.0, 9.0] {
-        let mut s = TriangleStream::default();
-        rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.0, 0, value);
-        p.upload(&s).unwrap();
+        let mut s = Rects::default();
+        s.push([-1.0, 1.0, -1.0, 1.0], 0.0, value);
+        let mut p = s.passes(4, 4, DepthFormat::Depth24, ValueFormat::Unorm8);
+        p.scalar_range = (-2.0, 6.0);
         p.value_pass(&Mat4::IDENTITY, PassState::ENTRY).unwrap();
         // Values outside the range clamp to it (9 → 6).
         let expected = value.clamp(-2.0, 6.0);
@@ -201,26 +229,23 @@ fn value_formats_r32f_exact_and_unorm8_within_half_a_step() {
 /// culling counter-clockwise ones.
 #[test]
 fn depth_tests_and_culling_pick_the_expected_surface() {
-    let mut p = passes();
-    p.prepare(8, 8, DepthFormat::Depth24, ValueFormat::R32F)
-        .unwrap();
-    let mut s = TriangleStream::default();
-    rect(&mut s, [-1.0, 1.0, -1.0, 1.0], -0.5, 1, 0.0); // near, CCW
-    rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.5, 2, 0.0); // far, CCW
-                                                       // The far quad again, wound clockwise.
-    rect(&mut s, [-1.0, 1.0, -1.0, 1.0], 0.8, 3, 0.0);
-    let n = s.indices.len();
-    let cw: Vec<u32> = s.indices[n - 6..]
+    let mut s = Rects::default();
+    let near = s.push([-1.0, 1.0, -1.0, 1.0], -0.5, 0.0); // near, CCW
+    let far = s.push([-1.0, 1.0, -1.0, 1.0], 0.5, 0.0); // far, CCW
+                                                        // The farthest quad again, wound clockwise (provoking vertex kept last).
+    let cw_id = s.push([-1.0, 1.0, -1.0, 1.0], 0.8, 0.0);
+    let n = s.list.indices.len();
+    let cw: Vec<u32> = s.list.indices[n - 6..]
         .chunks(3)
-        .flat_map(|c| [c[0], c[2], c[1]])
+        .flat_map(|c| [c[1], c[0], c[2]])
         .collect();
-    s.indices.truncate(n - 6);
-    s.indices.extend(cw);
-    p.upload(&s).unwrap();
+    s.list.indices.truncate(n - 6);
+    s.list.indices.extend(cw);
+    let mut p = s.passes(8, 8, DepthFormat::Depth24, ValueFormat::R32F);
     for (state, expected) in [
-        (PassState::ENTRY, 1),   // CCW kept, nearest
-        (PassState::REENTRY, 2), // CCW kept, farthest
-        (PassState::EXIT, 3),    // only the CW one remains
+        (PassState::ENTRY, near),  // CCW kept, nearest
+        (PassState::REENTRY, far), // CCW kept, farthest
+        (PassState::EXIT, cw_id),  // only the CW one remains
     ] {
         p.id_pass(&Mat4::IDENTITY, state).unwrap();
         assert!(

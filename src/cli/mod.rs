@@ -6,6 +6,7 @@ mod compare;
 mod error_vs_time;
 mod figures;
 mod info;
+mod pipeline;
 mod render;
 mod stress;
 pub(crate) mod sweep;

@@ -8,6 +8,7 @@
 //! the exact reference, and prints the error between them beside each run
 //! time (`--diff` writes the difference image).
 use super::common::{load_scene, InputArgs, ViewArgs};
+use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
@@ -17,6 +18,7 @@ use curvipeel::reference::{self, OracleOptions, ReferenceMode, ReferenceOptions}
 use curvipeel::scene::TransferFunction;
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
+use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -24,6 +26,19 @@ pub struct RenderArgs {
     input: InputArgs,
     #[command(flatten)]
     view: ViewArgs,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
+    /// Render this many frames in one process, each turned by --azimuth-step from the last; the statistics report the first frame and the median of the others (the image is the first frame's).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    frames: usize,
+    /// Azimuth step between the frames of --frames (degrees, vtkCamera::Azimuth).
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    azimuth_step: f64,
     /// Global sample distance Δs in world units (default: the dataset's preset).
     #[arg(long, value_name = "D", allow_negative_numbers = true)]
     sample_distance: Option<f64>,
@@ -89,8 +104,15 @@ fn value_format(s: &str) -> Result<ValueFormat> {
 pub fn run(args: RenderArgs) -> Result<()> {
     let depth = depth_format(&args.depth)?;
     let values = value_format(&args.values)?;
+    let (pipeline, method) = args.pipeline.resolve()?;
+    if args.frames == 0 {
+        return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
+    }
+    let read_started = Instant::now();
     let scene = load_scene(&args.input, &args.view)?;
+    let read_s = read_started.elapsed().as_secs_f64();
     let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
+    config.integration.method = method;
     config.integration.sample_distance = args.sample_distance.unwrap_or(scene.sample_distance);
     config.integration.opacity_correction = !args.no_opacity_correction;
     config.integration.termination_opacity = args.termination;
@@ -98,7 +120,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     config.depth_format = depth;
     config.value_format = values;
 
+    let preprocess_started = Instant::now();
     let mesh = PeelingMesh::with_seams(&scene.grid);
+    let mut preprocess_s = preprocess_started.elapsed().as_secs_f64();
     let reference_mode = if args.reference_exact {
         Some(ReferenceMode::Exact)
     } else if args.reference {
@@ -125,8 +149,29 @@ pub fn run(args: RenderArgs) -> Result<()> {
             } else {
                 None
             };
+            let started = Instant::now();
             let mut renderer = PeelingRenderer::new(&scene.grid, mesh)?;
+            let gl = renderer.gl_setup();
+            // The renderer's own pre-processing (static geometry, hull,
+            // convexity): its construction less the GL set-up.
+            preprocess_s +=
+                (started.elapsed().as_secs_f64() - gl.context_s - gl.compile_s - gl.upload_s)
+                    .max(0.0);
+            renderer.set_pipeline(pipeline);
             let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
+            // The warm-up ran in the first frame's prepare.
+            stats.setup.warmup_s = renderer.gl_setup().warmup_s;
+            if args.frames > 1 {
+                let mut later = Vec::with_capacity(args.frames - 1);
+                let mut camera = config.camera;
+                for _ in 1..args.frames {
+                    camera = camera.azimuth(args.azimuth_step);
+                    let mut turned = config.clone();
+                    turned.camera = camera;
+                    later.push(renderer.render(&turned, &scene.transfer)?.1.total_s);
+                }
+                stats.frames = Some(curvipeel::frame::FrameSeries::new(stats.total_s, later));
+            }
             if let Some(truth) = truth {
                 let e = metrics::compare(&image, &truth.image)?;
                 stats.error_rmse = Some(e.rgba.rmse);
@@ -139,6 +184,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
             (image, stats)
         }
     };
+    let mut stats = stats;
+    stats.setup.read_s = read_s;
+    stats.setup.preprocess_s = preprocess_s;
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
     println!("image            {}", args.out.display());
@@ -219,6 +267,26 @@ fn print_stats(name: &str, s: &FrameStats) {
             s.total_s, s.gl_s, s.gl_percent, s.cpu_s, s.cpu_percent
         );
     }
+    if let Some(f) = &s.frames {
+        println!(
+            "frames           {} in one process: first {:.3} s, median of the others {:.3} s",
+            f.count, f.first_s, f.median_s
+        );
+    }
+    if !s.pipeline.is_empty() {
+        println!("pipeline         {}", s.pipeline);
+    }
+    if s.cpu_steps + s.watchdog_steps + s.off_grid_rays + s.cycled_rays > 0 {
+        println!(
+            "repairs          {} CPU steps ({} by the watchdog), {} rays off the grid, {} on neighbour cycles",
+            s.cpu_steps, s.watchdog_steps, s.off_grid_rays, s.cycled_rays
+        );
+    }
+    let t = &s.setup;
+    println!(
+        "outside frame    read {:.3} s, pre-processing {:.3} s, EGL context {:.3} s, shaders {:.3} s, vertex upload {:.3} s, warm-up {:.3} s",
+        t.read_s, t.preprocess_s, t.context_s, t.compile_s, t.upload_s, t.warmup_s
+    );
     if let Some(t) = s.reference_s {
         println!("reference        {t:.3} s (exact CPU reference, the truth of the error)");
     }

@@ -19,11 +19,58 @@ use glow::HasContext;
 /// Clear colour of the ID attachment: reads back as 0xFFFFFFFF, "no triangle".
 pub const NO_TRIANGLE: u32 = u32::MAX;
 
-/// Which colour attachment a pass writes.
+/// Which colour attachments a pass writes: the paper's two passes write
+/// one each (`Ids`, then `Values`); the one-draw default writes `Both`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Attachment {
     Ids,
     Values,
+    Both,
+}
+
+/// A pixel rectangle of the target (window coordinates, y up): what a pass
+/// clears, draws and reads back (the scissor box of the live rays).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    pub x: usize,
+    pub y: usize,
+    pub width: usize,
+    pub height: usize,
+}
+
+impl Region {
+    /// The whole `width`×`height` target.
+    pub fn whole(width: usize, height: usize) -> Region {
+        Region {
+            x: 0,
+            y: 0,
+            width,
+            height,
+        }
+    }
+
+    pub fn pixel_count(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// The smallest region holding every pixel index (y·`target_width` + x)
+    /// of `pixels`; `None` when there is none.
+    pub fn bounding(target_width: usize, pixels: impl IntoIterator<Item = u32>) -> Option<Region> {
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        for p in pixels {
+            let (x, y) = (p as usize % target_width, p as usize / target_width);
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        (x0 != usize::MAX).then(|| Region {
+            x: x0,
+            y: y0,
+            width: x1 + 1 - x0,
+            height: y1 + 1 - y0,
+        })
+    }
 }
 
 pub struct OffscreenTarget {
@@ -106,30 +153,40 @@ impl OffscreenTarget {
         self.width * self.height
     }
 
-    /// Binds the framebuffer for drawing into one colour attachment, and for
-    /// reading from it; sets the viewport to the whole target.
+    /// Binds the framebuffer for drawing into `attachment`'s colour
+    /// attachments (fragment output 0 → IDs, 1 → values); sets the viewport
+    /// to the whole target.
     pub fn bind(&self, gl: &glow::Context, attachment: Attachment) {
-        let buffer = match attachment {
-            Attachment::Ids => glow::COLOR_ATTACHMENT0,
-            Attachment::Values => glow::COLOR_ATTACHMENT1,
+        let buffers = match attachment {
+            Attachment::Ids => [glow::COLOR_ATTACHMENT0, glow::NONE],
+            Attachment::Values => [glow::NONE, glow::COLOR_ATTACHMENT1],
+            Attachment::Both => [glow::COLOR_ATTACHMENT0, glow::COLOR_ATTACHMENT1],
         };
         // SAFETY: state changes on the current context.
         unsafe {
             gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.fbo));
-            gl.draw_buffers(&[buffer]);
-            gl.read_buffer(buffer);
+            gl.draw_buffers(&buffers);
             gl.viewport(0, 0, self.width as i32, self.height as i32);
         }
     }
 
-    /// Triangle IDs of the last ID pass (bind with `Attachment::Ids` first).
-    pub fn read_ids(&self, gl: &glow::Context, out: &mut Vec<u32>) -> Result<()> {
+    /// Triangle IDs of the last pass that wrote them, inside `region`, into
+    /// `out` (the whole target, y·width + x; pixels outside keep their value).
+    pub fn read_ids(&self, gl: &glow::Context, region: Region, out: &mut Vec<u32>) -> Result<()> {
         out.resize(self.pixel_count(), 0);
         // SAFETY: `out` holds width·height u32 = 4 bytes per BGRA pixel;
         // PACK_ALIGNMENT 4 adds no row padding for 4-byte pixels.
         let bytes =
             unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4) };
-        self.read_whole(gl, glow::BGRA, glow::UNSIGNED_BYTE, 4, bytes);
+        self.read_region(
+            gl,
+            glow::COLOR_ATTACHMENT0,
+            region,
+            glow::BGRA,
+            glow::UNSIGNED_BYTE,
+            4,
+            bytes,
+        );
         // BGRA bytes in memory are B,G,R,A = ID bytes 0,1,2,3: on a
         // big-endian host the u32 must be byte-swapped.
         if cfg!(target_endian = "big") {
@@ -140,22 +197,31 @@ impl OffscreenTarget {
         check_gl(gl, "glReadPixels(GL_BGRA, GL_UNSIGNED_BYTE)")
     }
 
-    /// Window depth in [0, 1] of the last pass, as float.
-    pub fn read_depth(&self, gl: &glow::Context, out: &mut Vec<f32>) -> Result<()> {
+    /// Window depth in [0, 1] of the last pass inside `region`, as float.
+    pub fn read_depth(&self, gl: &glow::Context, region: Region, out: &mut Vec<f32>) -> Result<()> {
         out.resize(self.pixel_count(), 0.0);
         // SAFETY: `out` holds width·height f32.
         let bytes =
             unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4) };
-        self.read_whole(gl, glow::DEPTH_COMPONENT, glow::FLOAT, 4, bytes);
+        self.read_region(
+            gl,
+            glow::NONE,
+            region,
+            glow::DEPTH_COMPONENT,
+            glow::FLOAT,
+            4,
+            bytes,
+        );
         check_gl(gl, "glReadPixels(GL_DEPTH_COMPONENT, GL_FLOAT)")
     }
 
-    /// Data values of the last value pass (bind with `Attachment::Values`
-    /// first). R32F is read as is; R8 is de-normalised from [0, 1] back to
-    /// `range` (lo, hi), the inverse of the value shader's normalisation.
+    /// Data values of the last pass that wrote them, inside `region`. R32F
+    /// is read as is; R8 is de-normalised from [0, 1] back to `range` (lo,
+    /// hi), the inverse of the value shader's normalisation.
     pub fn read_values(
         &self,
         gl: &glow::Context,
+        region: Region,
         range: (f32, f32),
         bytes_scratch: &mut Vec<u8>,
         out: &mut Vec<f32>,
@@ -167,43 +233,87 @@ impl OffscreenTarget {
                 // SAFETY: `out` holds width·height f32 = 4 bytes per R32F pixel.
                 let bytes =
                     unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, n * 4) };
-                self.read_whole(gl, glow::RED, glow::FLOAT, 4, bytes);
+                self.read_region(
+                    gl,
+                    glow::COLOR_ATTACHMENT1,
+                    region,
+                    glow::RED,
+                    glow::FLOAT,
+                    4,
+                    bytes,
+                );
             }
             ValueFormat::Unorm8 => {
                 // Alignment 1 for the 1-byte R8 rows.
                 bytes_scratch.resize(n, 0);
-                self.read_whole(gl, glow::RED, glow::UNSIGNED_BYTE, 1, bytes_scratch);
+                self.read_region(
+                    gl,
+                    glow::COLOR_ATTACHMENT1,
+                    region,
+                    glow::RED,
+                    glow::UNSIGNED_BYTE,
+                    1,
+                    bytes_scratch,
+                );
                 let (lo, hi) = range;
-                for (v, &b) in out.iter_mut().zip(bytes_scratch.iter()) {
-                    *v = lo + (hi - lo) * (b as f32 / 255.0);
+                for row in region.y..region.y + region.height {
+                    let span =
+                        row * self.width + region.x..row * self.width + region.x + region.width;
+                    for (v, &b) in out[span.clone()].iter_mut().zip(&bytes_scratch[span]) {
+                        *v = lo + (hi - lo) * (b as f32 / 255.0);
+                    }
                 }
             }
         }
         check_gl(gl, "glReadPixels(GL_RED)")
     }
 
-    /// glReadPixels of the whole target into `bytes`, which must hold
-    /// width·height pixels of (`format`, `ty`) with rows packed at `alignment`.
-    fn read_whole(
+    /// glReadPixels of `region` from colour attachment `buffer` (`NONE`
+    /// for depth) into `bytes`, which holds the whole target in (`format`,
+    /// `ty`) with `pixel_bytes` per pixel: rows land at their place in the
+    /// whole image (GL_PACK_ROW_LENGTH = width), so nothing is copied twice.
+    #[allow(clippy::too_many_arguments)]
+    fn read_region(
         &self,
         gl: &glow::Context,
+        buffer: u32,
+        region: Region,
         format: u32,
         ty: u32,
-        alignment: i32,
+        pixel_bytes: usize,
         bytes: &mut [u8],
     ) {
-        // SAFETY: the callers size `bytes` to the whole target in this format.
+        assert!(
+            region.x + region.width <= self.width
+                && region.y + region.height <= self.height
+                && bytes.len() >= self.pixel_count() * pixel_bytes,
+            "readback region {region:?} outside the {}x{} target",
+            self.width,
+            self.height
+        );
+        if region.pixel_count() == 0 {
+            return;
+        }
+        let first = (region.y * self.width + region.x) * pixel_bytes;
+        // SAFETY: `bytes` holds the whole target (asserted above), and the
+        // region's last row ends at or before its end; PACK_ALIGNMENT 1
+        // and ROW_LENGTH = width make row r land at first + r·width·pixel_bytes.
         unsafe {
-            gl.pixel_store_i32(glow::PACK_ALIGNMENT, alignment);
+            if buffer != glow::NONE {
+                gl.read_buffer(buffer);
+            }
+            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+            gl.pixel_store_i32(glow::PACK_ROW_LENGTH, self.width as i32);
             gl.read_pixels(
-                0,
-                0,
-                self.width as i32,
-                self.height as i32,
+                region.x as i32,
+                region.y as i32,
+                region.width as i32,
+                region.height as i32,
                 format,
                 ty,
-                glow::PixelPackData::Slice(Some(bytes)),
+                glow::PixelPackData::Slice(Some(&mut bytes[first..])),
             );
+            gl.pixel_store_i32(glow::PACK_ROW_LENGTH, 0);
         }
     }
 

@@ -8,5 +8,5 @@ pub mod framebuffer;
 pub mod shader;
 
 pub use context::{check_gl, GlContext, GlInfo, DEBIAN_PACKAGES};
-pub use framebuffer::{Attachment, OffscreenTarget, NO_TRIANGLE};
+pub use framebuffer::{Attachment, OffscreenTarget, Region, NO_TRIANGLE};
 pub use shader::Program;

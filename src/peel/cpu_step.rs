@@ -28,7 +28,7 @@
 //! in the iterations where the GL shows it a face behind it.
 
 use super::peeling::{finish_segment, PeelInputs, Step};
-use super::rays::{RayStatus, Rays};
+use super::rays::{RayMut, RayStatus};
 use super::FrameView;
 use crate::preprocess::TRIANGLES_PER_CELL;
 use crate::reference::watertight::{intersect, Facing, RaySpace};
@@ -37,8 +37,8 @@ use crate::reference::watertight::{intersect, Facing, RaySpace};
 /// line misses its cell is looked for in the 26 cells around it, then in
 /// every cell; one that is in no cell at its distance leaves the grid
 /// there (`RayState::ended_off_grid`).
-pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r: u32) -> Step {
-    let ray = rays.rays[r as usize];
+pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, target: RayMut<'_>) -> Step {
+    let ray = *target.state;
     let (px, py) = view.grid_xy(ray.pixel as usize);
     let (origin, dir) = view.camera.pixel_ray(px, py);
     let rs = RaySpace::new(origin, dir);
@@ -120,7 +120,7 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
                 .map(|k| bary[k] * scalars[nodes[k]] as f64)
                 .sum::<f64>() as f32;
             let t = t.max(ray.distance);
-            let ray = &mut rays.rays[r as usize];
+            let ray = &mut *target.state;
             ray.cell = entry / TRIANGLES_PER_CELL;
             ray.entered_through = entry;
             ray.distance = t;
@@ -134,7 +134,7 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
         // No cell holds the ray: its line has left the grid there (a
         // grazing ray the rasteriser kept one face too long). It leaves as
         // through the hull (its re-entry, if any, is still ahead), counted.
-        let ray = &mut rays.rays[r as usize];
+        let ray = &mut *target.state;
         ray.ended_off_grid = true;
         ray.waited = 0;
         match ray.reentry.take() {
@@ -159,8 +159,8 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, rays: &mut Rays, r
         .sum::<f64>() as f32;
     let t = t.max(ray.distance);
     let depth = view.camera.window_depth(origin + dir * t) as f32;
-    rays.rays[r as usize].cell = tri / TRIANGLES_PER_CELL;
-    finish_segment(view, input, rays, r, tri, t, depth.max(ray.depth), value)
+    target.state.cell = tri / TRIANGLES_PER_CELL;
+    finish_segment(view, input, target, tri, t, depth.max(ray.depth), value)
 }
 
 /// The exit of `cell` for the ray at distance `from`: the nearest

@@ -28,7 +28,9 @@
 //! (the near plane is in front of the bounds), so leaving the all-cells
 //! pass out then is exact.
 
-use super::passes::{GridPasses, PassState, TriangleStream};
+use super::geometry::TriangleList;
+use super::pass_state::PassState;
+use super::passes::GridPasses;
 use super::rays::{RayState, Rays, Reentry};
 use super::{timed, FrameView, FrameWork};
 use crate::error::Result;
@@ -49,9 +51,9 @@ pub struct EntrySummary {
 
 /// The triangle lists the entry passes draw.
 pub struct EntryLists<'a> {
-    pub hull: &'a TriangleStream,
+    pub hull: &'a TriangleList,
     /// All cells' triangles, only for viewpoints inside the grid's bounds.
-    pub all_cells: Option<&'a TriangleStream>,
+    pub all_cells: Option<&'a TriangleList>,
 }
 
 /// Rows 1–9: creates one ray per pixel that sees the grid, in pixel order,
@@ -67,16 +69,15 @@ pub fn find_entries(
     let mut summary = EntrySummary::default();
     // Rows 01–02: back-face culling; the render list is the hull.
     timed(&mut work.gl_time, || passes.upload(lists.hull))?;
-    // Rows 03–05: IDs and depth of the nearest entry face (GL_LESS).
+    // Rows 03–05: IDs and depth of the nearest entry face (GL_LESS);
+    // row 06: data values on those faces.
     timed(&mut work.gl_time, || {
-        passes.id_pass(&work.view.view_projection, PassState::ENTRY)
+        passes.pass(
+            &work.view.view_projection,
+            PassState::ENTRY,
+            work.view.need_values,
+        )
     })?;
-    // Row 06: data values on those faces.
-    if work.view.need_values {
-        timed(&mut work.gl_time, || {
-            passes.value_pass(&work.view.view_projection, PassState::ENTRY)
-        })?;
-    }
     match lists.all_cells {
         // Row 07: every pixel that saw a triangle holds on to its cell.
         None => timed(&mut work.cpu_time, || {
@@ -98,13 +99,12 @@ pub fn find_entries(
     // starting inside a cell already hold the nearest hull entry ahead.)
     if work.view.need_reentry && summary.rays > summary.inside_rays {
         timed(&mut work.gl_time, || {
-            passes.id_pass(&work.view.view_projection, PassState::REENTRY)
+            passes.pass(
+                &work.view.view_projection,
+                PassState::REENTRY,
+                work.view.need_values,
+            )
         })?;
-        if work.view.need_values {
-            timed(&mut work.gl_time, || {
-                passes.value_pass(&work.view.view_projection, PassState::REENTRY)
-            })?;
-        }
         timed(&mut work.cpu_time, || {
             for ray in rays.rays.iter_mut() {
                 let p = ray.pixel as usize;
@@ -133,7 +133,7 @@ fn entering_ray(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32
         id / TRIANGLES_PER_CELL,
         distance,
         passes.depth[pixel],
-        view.value_at(passes, pixel),
+        view.value_at(&passes.readback(), pixel),
     );
     ray.entered_through = id;
     ray
@@ -147,7 +147,7 @@ fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) 
             .camera
             .depth_to_distance(x, y, passes.depth[pixel] as f64),
         depth: passes.depth[pixel],
-        value: view.value_at(passes, pixel),
+        value: view.value_at(&passes.readback(), pixel),
     }
 }
 
@@ -158,7 +158,7 @@ fn inside_entries(
     passes: &mut GridPasses,
     grid: &CurvilinearGrid,
     mesh: &PeelingMesh,
-    all_cells: &TriangleStream,
+    all_cells: &TriangleList,
     work: &mut FrameWork<'_>,
     rays: &mut Rays,
 ) -> Result<usize> {

@@ -35,6 +35,8 @@
 
 pub mod cpu_step;
 pub mod entry;
+pub mod geometry;
+pub mod pass_state;
 pub mod passes;
 pub mod peeling;
 pub mod rays;
@@ -42,7 +44,7 @@ pub mod reentry_peel;
 pub mod rle;
 pub mod stuck;
 
-pub use passes::{Cull, DepthTest, Fill, PassState};
+pub use pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 pub use peeling::{iteration_bound, watchdog_waits, PeelSummary};
 pub use rays::{RayState, RayStatus};
 pub use stuck::{
@@ -55,8 +57,9 @@ use crate::grid::{Bounds, CurvilinearGrid};
 use crate::integrate::IntegrationSettings;
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::{Camera, TransferFunction};
+use geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
 use glam::{DVec3, Mat4};
-use passes::{GridPasses, TriangleSource, TriangleStream};
+use passes::GridPasses;
 use peeling::LoopBuffers;
 use rays::Rays;
 use rle::ImageRle;
@@ -72,6 +75,10 @@ pub struct IterationView<'a> {
     /// Rays still active after this iteration.
     pub active_rays: usize,
     pub image: &'a Image,
+    /// The exit pass's triangle list (after the CPU cull) and the region it
+    /// was drawn in (`None`: the whole image).
+    pub render_list: &'a TriangleList,
+    pub region: Option<crate::gl::Region>,
 }
 
 /// The shortcuts that leave out work a scene does not need. All on by
@@ -108,6 +115,56 @@ impl Shortcuts {
     };
 }
 
+/// How a frame is drawn, on top of the paper's rules (which no option
+/// changes). `Pipeline::default()` is the fast configuration;
+/// [`Pipeline::LITERAL`] draws as the paper does. The integration (closed
+/// form or the paper's sampling) is chosen in `IntegrationSettings`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pipeline {
+    /// One draw into two attachments per pass, or the paper's two passes.
+    pub passes: PassCount,
+    /// Leave out on the CPU the triangles of the active cells that are
+    /// surely front faces (`geometry::ExitFaceCuller`), before the GL's
+    /// front-face culling sees them.
+    pub cpu_cull: bool,
+    /// Clear, draw and read only the bounding box of the live rays.
+    pub scissor: bool,
+}
+
+impl Default for Pipeline {
+    fn default() -> Self {
+        Pipeline {
+            passes: PassCount::One,
+            cpu_cull: true,
+            scissor: true,
+        }
+    }
+}
+
+impl Pipeline {
+    /// The paper's drawing: two passes per iteration, every triangle of
+    /// every active cell to the GL, the whole image cleared and read.
+    pub const LITERAL: Pipeline = Pipeline {
+        passes: PassCount::Two,
+        cpu_cull: false,
+        scissor: false,
+    };
+
+    /// In words, for the statistics.
+    pub fn describe(&self, settings: &IntegrationSettings) -> String {
+        format!(
+            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}",
+            match self.passes {
+                PassCount::One => "1 draw (IDs + values)",
+                PassCount::Two => "2 passes (IDs, then values)",
+            },
+            settings.method.name(),
+            if self.cpu_cull { "on" } else { "off" },
+            if self.scissor { "on" } else { "off" },
+        )
+    }
+}
+
 /// Per-frame constants the steps share.
 pub struct FrameView<'a> {
     pub camera: Camera,
@@ -135,9 +192,9 @@ impl FrameView<'_> {
     /// The data value read at `pixel` in the last value pass (0 when the
     /// value passes are skipped: a constant transfer function ignores it).
     #[inline]
-    pub fn value_at(&self, passes: &GridPasses, pixel: usize) -> f32 {
+    pub fn value_at(&self, readback: &passes::Readback<'_>, pixel: usize) -> f32 {
         if self.need_values {
-            passes.values[pixel]
+            readback.values[pixel]
         } else {
             0.0
         }
@@ -170,9 +227,12 @@ pub struct PeelingRenderer {
     bounds: Bounds,
     origin: DVec3,
     passes: GridPasses,
-    source: TriangleSource,
+    geometry: StaticGeometry,
+    culler: ExitFaceCuller,
+    pipeline: Pipeline,
+    pool: Option<rayon::ThreadPool>,
     hull: Vec<u32>,
-    hull_stream: TriangleStream,
+    hull_list: TriangleList,
     hull_allows_reentry: bool,
     buffers: LoopBuffers,
     rays: Rays,
@@ -215,12 +275,12 @@ impl PeelingRenderer {
                 format!("{}", mesh.triangle_count()),
             ));
         }
-        let passes = GridPasses::new(grid)?;
-        let source = TriangleSource::new(grid, &mesh);
+        let geometry = StaticGeometry::new(grid, &mesh);
+        let passes = GridPasses::new(grid, &geometry)?;
         let hull = mesh.hull_triangles();
-        let mut hull_stream = TriangleStream::default();
+        let mut hull_list = TriangleList::default();
         for &t in &hull {
-            hull_stream.push_triangle(&source, t);
+            hull_list.push_triangle(&geometry, t);
         }
         let hull_allows_reentry = entry::hull_allows_reentry(grid, &mesh, &hull);
         let bounds = grid.bounds();
@@ -229,9 +289,12 @@ impl PeelingRenderer {
             origin: bounds.center(),
             bounds,
             passes,
-            source,
+            geometry,
+            culler: ExitFaceCuller::default(),
+            pipeline: Pipeline::default(),
+            pool: None,
             hull,
-            hull_stream,
+            hull_list,
             hull_allows_reentry,
             buffers: LoopBuffers::default(),
             rays: Rays::default(),
@@ -273,6 +336,32 @@ impl PeelingRenderer {
     /// Whether some ray could enter the grid twice (hull not convex).
     pub fn hull_allows_reentry(&self) -> bool {
         self.hull_allows_reentry
+    }
+    /// How frames are drawn (see [`Pipeline`]).
+    pub fn set_pipeline(&mut self, p: Pipeline) {
+        self.pipeline = p;
+    }
+    pub fn pipeline(&self) -> Pipeline {
+        self.pipeline
+    }
+    /// Run the CPU work over rays on `threads` threads of its own (`None`:
+    /// rayon's global pool, one thread per core). The image does not
+    /// depend on it.
+    pub fn set_threads(&mut self, threads: Option<usize>) -> Result<()> {
+        self.pool = match threads {
+            None => None,
+            Some(n) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| Error::Other(format!("a pool of {n} threads: {e}")))?,
+            ),
+        };
+        Ok(())
+    }
+    /// GL set-up times (context, compilation, static upload, warm-up).
+    pub fn gl_setup(&self) -> passes::GlSetupTimes {
+        self.passes.setup
     }
     pub fn set_shortcuts(&mut self, s: Shortcuts) {
         self.shortcuts = s;
@@ -382,8 +471,17 @@ impl PeelingRenderer {
         tf: &TransferFunction,
         observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
     ) -> Result<(Image, FrameStats)> {
-        let started = Instant::now();
         config.validate(self.gl_info().max_image_size())?;
+        // Outside the frame's clock: the target and the warm-up draws of
+        // every shader variant (only when the size or formats changed).
+        self.passes.prepare(
+            config.width,
+            config.height,
+            config.depth_format,
+            config.value_format,
+        )?;
+        self.passes.set_pass_count(self.pipeline.passes);
+        let started = Instant::now();
         let camera = self.camera(config);
         let inside = camera.eye_inside(&self.bounds);
         let s = self.shortcuts;
@@ -437,12 +535,6 @@ impl PeelingRenderer {
             );
         }
 
-        self.passes.prepare(
-            config.width,
-            config.height,
-            config.depth_format,
-            config.value_format,
-        )?;
         let mut work = FrameWork {
             view: FrameView {
                 view_projection: camera.gl_view_projection(),
@@ -462,14 +554,14 @@ impl PeelingRenderer {
         // §3.2, rows 1–9.
         self.rays.clear(self.record_paths);
         let all_cells = all_cells_entry.then(|| {
-            let mut stream = TriangleStream::default();
+            let mut list = TriangleList::default();
             for cell in 0..self.mesh.cell_count() as u32 {
-                stream.push_cell(&self.source, cell);
+                list.push_cell(&self.geometry, cell);
             }
-            stream
+            list
         });
         let lists = entry::EntryLists {
-            hull: &self.hull_stream,
+            hull: &self.hull_list,
             all_cells: all_cells.as_ref(),
         };
         let entry = entry::find_entries(
@@ -501,7 +593,9 @@ impl PeelingRenderer {
         let inputs = peeling::PeelInputs {
             grid: &self.grid,
             mesh: &self.mesh,
-            source: &self.source,
+            geometry: &self.geometry,
+            pipeline: self.pipeline,
+            pool: self.pool.as_ref(),
             tf,
             stuck_policy: self.stuck_policy,
             edge_tie_repass: self.edge_tie_repass,
@@ -509,7 +603,7 @@ impl PeelingRenderer {
             non_convex: &self.non_convex,
             watchdog_waits: peeling::watchdog_waits(self.grid.cell_dims()),
             all_reentries: self.all_reentries && config.reentry,
-            hull: &self.hull_stream,
+            hull: &self.hull_list,
             iteration_bound: self.iteration_bound(),
             max_segments: peeling::max_segments(self.mesh.cell_count(), self.hull.len()),
         };
@@ -520,6 +614,7 @@ impl PeelingRenderer {
             &mut self.rays,
             &mut self.rle,
             &mut self.buffers,
+            &mut self.culler,
             observer,
         )?;
 
@@ -528,11 +623,13 @@ impl PeelingRenderer {
         let memory_bytes = self.rays.bytes()
             + self.rle.bytes()
             + self.buffers.bytes()
-            + self.hull_stream.bytes()
+            + self.hull_list.bytes()
+            + self.culler.bytes()
             + all_cells.as_ref().map_or(0, |s| s.bytes())
             + self.passes.readback_bytes()
-            // The node copy (x, y, z, scalar as f32) the streams are cut from.
-            + self.source.bytes();
+            // The node copy (x, y, z, scalar as f32) the culler projects.
+            + self.geometry.bytes();
+        let gl_setup = self.passes.setup;
         let mut stats = FrameStats {
             renderer: "peel (GL)".into(),
             iterations: peel.iterations,
@@ -545,6 +642,22 @@ impl PeelingRenderer {
             edge_tie_rays: peel.edge_tie_rays,
             edge_tie_passes: peel.edge_tie_passes,
             deadlocked_rays: peel.deadlocked_rays,
+            cpu_steps: peel.cpu_steps,
+            watchdog_steps: peel.watchdog_steps,
+            off_grid_rays: peel.off_grid_rays,
+            cycled_rays: peel.cycled_rays,
+            reentries: peel.reentries,
+            drawn_triangles: peel.drawn_triangles,
+            culled_triangles: peel.culled_triangles,
+            pass_pixels: peel.pass_pixels,
+            pipeline: self.pipeline.describe(&config.integration),
+            setup: crate::frame::SetupTimes {
+                context_s: gl_setup.context_s,
+                compile_s: gl_setup.compile_s,
+                upload_s: gl_setup.upload_s,
+                warmup_s: gl_setup.warmup_s,
+                ..Default::default()
+            },
             gl_s: work.gl_time.as_secs_f64(),
             cpu_s: work.cpu_time.as_secs_f64(),
             total_s: started.elapsed().as_secs_f64(),
@@ -557,6 +670,32 @@ impl PeelingRenderer {
         };
         stats.finish_percentages();
         Ok((image, stats))
+    }
+
+    /// The GL floor of a frame (benchmarks): draws each recorded exit-pass
+    /// triangle list in its region with the one-draw program, each draw
+    /// ended by glFinish, no readback and no CPU work; returns the seconds.
+    pub fn gl_floor(
+        &mut self,
+        config: &FrameConfig,
+        lists: &[(TriangleList, Option<crate::gl::Region>)],
+    ) -> Result<f64> {
+        config.validate(self.gl_info().max_image_size())?;
+        self.passes.prepare(
+            config.width,
+            config.height,
+            config.depth_format,
+            config.value_format,
+        )?;
+        let vp = self.camera(config).gl_view_projection();
+        let started = Instant::now();
+        for (list, region) in lists {
+            self.passes.set_region(*region);
+            self.passes.upload(list)?;
+            self.passes.draw_only(&vp, PassState::EXIT)?;
+        }
+        self.passes.set_region(None);
+        Ok(started.elapsed().as_secs_f64())
     }
 
     // ----- Lower-level passes, for illustrations (Figure 4) and checks -----
@@ -578,11 +717,12 @@ impl PeelingRenderer {
             config.depth_format,
             config.value_format,
         )?;
-        let mut stream = TriangleStream::default();
+        self.passes.set_pass_count(self.pipeline.passes);
+        let mut list = TriangleList::default();
         for &t in triangles {
-            stream.push_triangle(&self.source, t);
+            list.push_triangle(&self.geometry, t);
         }
-        self.passes.upload(&stream)?;
+        self.passes.upload(&list)?;
         Ok(vp)
     }
 

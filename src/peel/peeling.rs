@@ -23,16 +23,20 @@
 //! iteration that advances no ray goes to the stuck-ray policy.
 
 use super::cpu_step::cpu_step;
-use super::passes::{GridPasses, PassState, TriangleSource, TriangleStream};
-use super::rays::{RayState, RayStatus, Rays};
+use super::geometry::{ExitFaceCuller, StaticGeometry, TriangleList, ALL_TRIANGLES};
+use super::pass_state::PassState;
+use super::passes::{GridPasses, Readback};
+use super::rays::{RayMut, RayState, RayStatus, Rays};
 use super::rle::ImageRle;
 use super::stuck::{self, StuckRayPolicy, StuckReason};
+use super::Pipeline;
 use super::{timed, FrameView, FrameWork, IterationView};
 use crate::error::{Error, Result};
-use crate::gl::NO_TRIANGLE;
+use crate::gl::{Region, NO_TRIANGLE};
 use crate::grid::CurvilinearGrid;
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::TransferFunction;
+use rayon::prelude::*;
 
 /// Buffers the loop reuses from frame to frame (no allocation in the hot
 /// loop once they have grown).
@@ -45,7 +49,7 @@ pub struct LoopBuffers {
     epoch: u32,
     /// Per cell: drawn at least once this frame (distinct_cells).
     drawn: Vec<bool>,
-    pub stream: TriangleStream,
+    pub list: TriangleList,
     /// Rays (indices) for the re-pass: edge ties, blind rays, wait cycles.
     pub ties: Vec<u32>,
     /// (ray, cell it waits for) of the waiting rays this iteration.
@@ -54,11 +58,13 @@ pub struct LoopBuffers {
     pub graph: stuck::WaitGraph,
     /// The tie re-pass: its cells, its triangle list, its per-pixel filter.
     pub tie_cells: Vec<u32>,
-    pub tie_stream: TriangleStream,
+    pub tie_list: TriangleList,
     pub held: Vec<u32>,
     pub floors: Vec<f32>,
     /// Every ray's pixel (for rebuilding the RLE after re-entries).
     pub pixels: Vec<u32>,
+    /// (ray, what it did) of this iteration's rays, in ray order.
+    pub steps: Vec<(u32, Step)>,
 }
 
 impl LoopBuffers {
@@ -70,8 +76,9 @@ impl LoopBuffers {
             + self.held.capacity()
             + self.floors.capacity())
             + self.drawn.capacity()
-            + self.stream.bytes()
-            + self.tie_stream.bytes()
+            + self.list.bytes()
+            + self.tie_list.bytes()
+            + std::mem::size_of::<(u32, Step)>() * self.steps.capacity()
             + 8 * self.waits.capacity()
             + self.graph.bytes()
     }
@@ -150,12 +157,22 @@ pub struct PeelSummary {
     pub cycled_rays: usize,
     /// Rays the CPU step found off the grid (see `cpu_step`).
     pub off_grid_rays: usize,
+    /// Triangles the exit passes sent to the GL, and those the CPU cull
+    /// left out (`Pipeline::cpu_cull`).
+    pub drawn_triangles: usize,
+    pub culled_triangles: usize,
+    /// Pixels the exit passes cleared, drew and read (`Pipeline::scissor`).
+    pub pass_pixels: usize,
 }
 
 pub struct PeelInputs<'a> {
     pub grid: &'a CurvilinearGrid,
     pub mesh: &'a PeelingMesh,
-    pub source: &'a TriangleSource,
+    pub geometry: &'a StaticGeometry,
+    pub pipeline: Pipeline,
+    /// The threads the per-ray steps and the cull run on (`None`: rayon's
+    /// global pool).
+    pub pool: Option<&'a rayon::ThreadPool>,
     pub tf: &'a TransferFunction,
     pub stuck_policy: StuckRayPolicy,
     /// Resolve edge ties with a re-pass (off: the paper's literal waits).
@@ -172,7 +189,7 @@ pub struct PeelInputs<'a> {
     /// (issue 6.3) instead of the §3.2 GREATER pass's single one.
     pub all_reentries: bool,
     /// The hull (front faces: the entry peel draws it).
-    pub hull: &'a TriangleStream,
+    pub hull: &'a TriangleList,
     /// n_max of `iteration_bound`: no ray of a valid grid has more segments.
     pub max_segments: usize,
     /// Past this many iterations the frame fails (`iteration_bound`).
@@ -213,10 +230,18 @@ pub fn peel(
     rays: &mut Rays,
     rle: &mut ImageRle,
     buffers: &mut LoopBuffers,
+    culler: &mut ExitFaceCuller,
     mut observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
 ) -> Result<PeelSummary> {
     let mut summary = PeelSummary::default();
     buffers.start_frame(input.mesh.cell_count());
+    let (width, height) = (work.view.camera.width, work.view.camera.height);
+    culler.begin_frame(
+        &work.view.view_projection,
+        width,
+        height,
+        input.mesh.cell_count(),
+    );
     loop {
         // Row 18 of the previous iteration (row 07 before the first): the
         // render list is every cell some ray still holds on to.
@@ -239,61 +264,68 @@ pub fn peel(
         }
         summary.iterations += 1;
         summary.rendered_cells += buffers.active_cells.len();
-        timed(&mut work.cpu_time, || {
-            buffers.stream.clear();
-            for &cell in &buffers.active_cells {
-                buffers.drawn[cell as usize] = true;
-                buffers.stream.push_cell(input.source, cell);
-            }
+        let region = timed(&mut work.cpu_time, || {
+            build_render_list(input, rays, rle, buffers, culler, &mut summary, width)
         });
+        summary.pass_pixels += if input.pipeline.scissor {
+            region.pixel_count()
+        } else {
+            width * height
+        };
         // Row 08 holds from here on: front-face culling, so exit faces show.
-        // Rows 12–14: render the list shaded with cell IDs, read IDs and depth.
+        // Rows 12–16: render the list shaded with triangle IDs and data
+        // values; read IDs, depth and values (one draw, or the paper's two).
         timed(&mut work.gl_time, || -> Result<()> {
-            passes.upload(&buffers.stream)?;
-            passes.id_pass(&work.view.view_projection, PassState::EXIT)
+            passes.set_region(input.pipeline.scissor.then_some(region));
+            passes.upload(&buffers.list)?;
+            let drawn = passes.pass(
+                &work.view.view_projection,
+                PassState::EXIT,
+                work.view.need_values,
+            );
+            passes.set_region(None);
+            drawn
         })?;
-        // Rows 15–16: the same list shaded with data values, read them.
-        if work.view.need_values {
-            timed(&mut work.gl_time, || {
-                passes.value_pass(&work.view.view_projection, PassState::EXIT)
-            })?;
-        }
-        // Row 17: volume integration, and each ray's move to its next cell.
+        // Row 17: volume integration, and each ray's move to its next cell:
+        // every ray of the RLE at once (each reads its own pixel and changes
+        // only itself, so the bits do not depend on the thread count).
         let (mut cpu_steps, mut watchdog, mut given_up) = (0usize, 0usize, 0usize);
         let mut advanced = timed(&mut work.cpu_time, || {
+            let readback = passes.readback();
+            in_pool(input.pool, || {
+                step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
+            });
             buffers.ties.clear();
             buffers.waits.clear();
             let mut advanced = 0;
-            for run in rle.runs() {
-                for r in run.ray..run.ray + run.len {
-                    match step_ray(passes, &work.view, input, rays, r) {
-                        Step::Advanced => advanced += 1,
-                        // Rule C: the exact CPU step at once.
-                        Step::Behind => {
-                            cpu_steps += 1;
-                            if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+            for &(r, step) in &buffers.steps {
+                match step {
+                    Step::Advanced => advanced += 1,
+                    // Rule C: the exact CPU step at once.
+                    Step::Behind => {
+                        cpu_steps += 1;
+                        if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
+                            advanced += 1;
+                        } else {
+                            given_up += 1;
+                        }
+                    }
+                    Step::WaitsFor(cell) => {
+                        let ray = &mut rays.rays[r as usize];
+                        ray.waited += 1;
+                        // Rule D: the watchdog.
+                        if input.exact_fallback && ray.waited > input.watchdog_waits {
+                            watchdog += 1;
+                            if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
                                 advanced += 1;
                             } else {
                                 given_up += 1;
                             }
+                        } else {
+                            buffers.waits.push((r, cell));
                         }
-                        Step::WaitsFor(cell) => {
-                            let ray = &mut rays.rays[r as usize];
-                            ray.waited += 1;
-                            // Rule D: the watchdog.
-                            if input.exact_fallback && ray.waited > input.watchdog_waits {
-                                watchdog += 1;
-                                if cpu_step(&work.view, input, rays, r) == Step::Advanced {
-                                    advanced += 1;
-                                } else {
-                                    given_up += 1;
-                                }
-                            } else {
-                                buffers.waits.push((r, cell));
-                            }
-                        }
-                        Step::Tie | Step::Blind | Step::Backward => buffers.ties.push(r),
                     }
+                    Step::Tie | Step::Blind | Step::Backward => buffers.ties.push(r),
                 }
             }
             advanced
@@ -361,13 +393,86 @@ pub fn peel(
                 active_cells: &buffers.active_cells,
                 active_rays: rle.active_rays(),
                 image: &image,
+                render_list: &buffers.list,
+                region: input.pipeline.scissor.then_some(region),
             });
         }
     }
     summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
+    summary.culled_triangles = culler.removed;
     summary.cycled_rays = rays.rays.iter().filter(|r| r.cycled).count();
     summary.off_grid_rays = rays.rays.iter().filter(|r| r.ended_off_grid).count();
     Ok(summary)
+}
+
+/// Rows 07/18 → 02: the render list of this iteration, the active cells'
+/// triangles as indices into the static vertex buffer, without those the
+/// CPU cull knows to be front faces (`Pipeline::cpu_cull`); returns the
+/// bounding box of the live rays (the scissor region).
+fn build_render_list(
+    input: &PeelInputs<'_>,
+    rays: &Rays,
+    rle: &ImageRle,
+    buffers: &mut LoopBuffers,
+    culler: &mut ExitFaceCuller,
+    summary: &mut PeelSummary,
+    width: usize,
+) -> Region {
+    if input.pipeline.cpu_cull {
+        in_pool(input.pool, || {
+            culler.prepare(input.geometry, &buffers.active_cells)
+        });
+    }
+    buffers.list.clear();
+    for &cell in &buffers.active_cells {
+        buffers.drawn[cell as usize] = true;
+        let mask = if input.pipeline.cpu_cull {
+            culler.mask(cell)
+        } else {
+            ALL_TRIANGLES
+        };
+        buffers.list.push_cell_masked(input.geometry, cell, mask);
+    }
+    summary.drawn_triangles += buffers.list.triangle_count();
+    Region::bounding(width, rle.rays().map(|r| rays.rays[r as usize].pixel))
+        .expect("the render list is not empty, so some ray is active")
+}
+
+/// Runs `f` on `pool`'s threads, or on rayon's global pool.
+fn in_pool<T: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
+    }
+}
+
+/// Row 17 for every ray of the RLE, in parallel over runs of rays; the
+/// steps come back in ray order.
+fn step_all_rays(
+    passes: &Readback<'_>,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    rle: &ImageRle,
+    steps: &mut Vec<(u32, Step)>,
+) {
+    let pieces = rays.split_runs(rle.runs());
+    let stepped: Vec<(u32, Step)> = pieces
+        .into_par_iter()
+        .flat_map_iter(|(first, states, paths)| {
+            let mut paths = paths.map(|p| p.iter_mut());
+            states
+                .iter_mut()
+                .enumerate()
+                .map(|(k, state)| {
+                    let path = paths.as_mut().map(|p| p.next().expect("one path per ray"));
+                    let step = step_ray(passes, view, input, RayMut { state, path });
+                    (first + k as u32, step)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    *steps = stepped;
 }
 
 /// What one ray did with the last readback.
@@ -397,13 +502,12 @@ pub enum Step {
 /// if it sees its own cell's exit face it integrates up to it (§3.4) and
 /// moves on through the LUT, or takes its re-entry, or finishes.
 pub fn step_ray(
-    passes: &GridPasses,
+    passes: &Readback<'_>,
     view: &FrameView<'_>,
     input: &PeelInputs<'_>,
-    rays: &mut Rays,
-    r: u32,
+    target: RayMut<'_>,
 ) -> Step {
-    let ray: &mut RayState = &mut rays.rays[r as usize];
+    let ray: &RayState = target.state;
     let pixel = ray.pixel as usize;
     let seen = passes.ids[pixel];
     if seen == NO_TRIANGLE {
@@ -446,8 +550,7 @@ pub fn step_ray(
     finish_segment(
         view,
         input,
-        rays,
-        r,
+        target,
         seen,
         exit_distance,
         exit_depth,
@@ -462,15 +565,14 @@ pub fn step_ray(
 pub fn finish_segment(
     view: &FrameView<'_>,
     input: &PeelInputs<'_>,
-    rays: &mut Rays,
-    r: u32,
+    target: RayMut<'_>,
     seen: u32,
     exit_distance: f64,
     exit_depth: f32,
     exit_value: f32,
 ) -> Step {
     let settings = view.settings;
-    let ray: &mut RayState = &mut rays.rays[r as usize];
+    let RayMut { state: ray, path } = target;
     ray.stalled = if exit_distance > ray.distance {
         0
     } else {
@@ -494,8 +596,8 @@ pub fn finish_segment(
     }
     ray.visits += 1;
     ray.last_exit = seen;
-    if let Some(paths) = &mut rays.paths {
-        paths[r as usize].push(ray.cell);
+    if let Some(path) = path {
+        path.push(ray.cell);
     }
     // A ray with more segments than a line can have in a valid grid is on
     // a neighbour cycle (inverted, overlapping cells: `stiff::folded`); it

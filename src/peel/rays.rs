@@ -100,6 +100,14 @@ impl RayState {
     }
 }
 
+/// One ray's state and, when paths are recorded, its path: what the
+/// per-ray steps (row 17) may change, and nothing else, so rays can be
+/// stepped in parallel.
+pub struct RayMut<'a> {
+    pub state: &'a mut RayState,
+    pub path: Option<&'a mut Vec<u32>>,
+}
+
 /// All rays of a frame, in pixel order, plus optional path recording.
 #[derive(Default, Debug)]
 pub struct Rays {
@@ -123,6 +131,42 @@ impl Rays {
 
     pub fn len(&self) -> usize {
         self.rays.len()
+    }
+
+    /// Ray `r` for a step.
+    pub fn get_mut(&mut self, r: u32) -> RayMut<'_> {
+        RayMut {
+            state: &mut self.rays[r as usize],
+            path: self.paths.as_mut().map(|p| &mut p[r as usize]),
+        }
+    }
+
+    /// The rays of `runs` (disjoint, increasing ranges of ray indices) as
+    /// separate mutable pieces, each with its first index, for stepping
+    /// them in parallel.
+    pub fn split_runs<'a>(
+        &'a mut self,
+        runs: &[super::rle::Run],
+    ) -> Vec<(u32, &'a mut [RayState], Option<&'a mut [Vec<u32>]>)> {
+        let mut out = Vec::with_capacity(runs.len());
+        let mut states: &mut [RayState] = &mut self.rays;
+        let mut paths: Option<&mut [Vec<u32>]> = self.paths.as_deref_mut();
+        let mut consumed = 0u32;
+        for run in runs {
+            let skip = (run.ray - consumed) as usize;
+            let (_, rest) = std::mem::take(&mut states).split_at_mut(skip);
+            let (piece, rest) = rest.split_at_mut(run.len as usize);
+            states = rest;
+            let path_piece = paths.take().map(|p| {
+                let (_, rest) = p.split_at_mut(skip);
+                let (piece, rest) = rest.split_at_mut(run.len as usize);
+                paths = Some(rest);
+                piece
+            });
+            out.push((run.ray, piece, path_piece));
+            consumed = run.ray + run.len;
+        }
+        out
     }
 
     pub fn is_empty(&self) -> bool {

@@ -17,7 +17,8 @@
 //! With `all_reentries` off (the default, the paper's schedule) nothing
 //! here runs.
 
-use super::passes::{CellFilter, PassState};
+use super::pass_state::PassState;
+use super::passes::CellFilter;
 use super::peeling::{LoopBuffers, PeelInputs};
 use super::rays::{RayStatus, Rays};
 use super::{timed, FrameWork, GridPasses};
@@ -81,10 +82,11 @@ pub fn peel_next_entries(
     timed(&mut work.gl_time, || -> Result<()> {
         passes.upload(input.hull)?;
         passes.set_cell_filter(Some(filter))?;
-        passes.id_pass(&work.view.view_projection, PassState::ENTRY)?;
-        if work.view.need_values {
-            passes.value_pass(&work.view.view_projection, PassState::ENTRY)?;
-        }
+        passes.pass(
+            &work.view.view_projection,
+            PassState::ENTRY,
+            work.view.need_values,
+        )?;
         passes.set_cell_filter(None)
     })?;
     timed(&mut work.cpu_time, || {
@@ -102,7 +104,7 @@ pub fn peel_next_entries(
             ray.entered_through = id;
             ray.distance = distance.max(ray.distance);
             ray.depth = depth.max(ray.depth);
-            ray.value = work.view.value_at(passes, pixel);
+            ray.value = work.view.value_at(&passes.readback(), pixel);
             ray.status = RayStatus::Active;
             ray.waited = 0;
             outcome.reentered += 1;

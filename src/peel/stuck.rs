@@ -40,7 +40,8 @@
 //! iteration cap); [`StuckRayPolicy`] says what it does.
 
 use super::cpu_step::cpu_step;
-use super::passes::{CellFilter, PassState};
+use super::pass_state::PassState;
+use super::passes::CellFilter;
 use super::peeling::{step_ray, LoopBuffers, PeelInputs, Step};
 use super::rays::{RayStatus, Rays};
 use super::rle::ImageRle;
@@ -73,9 +74,9 @@ pub fn resolve_edge_ties(
 ) -> Result<Repass> {
     timed(&mut work.cpu_time, || {
         buffers.collect_tie_cells(rays);
-        buffers.tie_stream.clear();
+        buffers.tie_list.clear();
         for &cell in &buffers.tie_cells {
-            buffers.tie_stream.push_cell(input.source, cell);
+            buffers.tie_list.push_cell(input.geometry, cell);
         }
         buffers.held.clear();
         buffers.held.resize(passes.ids.len(), NO_TRIANGLE);
@@ -91,7 +92,7 @@ pub fn resolve_edge_ties(
         cells: &buffers.held,
         floors: &buffers.floors,
     };
-    draw_filtered(passes, work, &buffers.tie_stream, filter)?;
+    draw_filtered(passes, work, &buffers.tie_list, filter)?;
     // Only the tied rays read this pass: every other pixel was unfiltered
     // and saw just the few tie cells.
     let mut outcome = Repass {
@@ -100,13 +101,13 @@ pub fn resolve_edge_ties(
     };
     timed(&mut work.cpu_time, || {
         for &r in &buffers.ties {
-            match step_ray(passes, &work.view, input, rays, r) {
+            match step_ray(&passes.readback(), &work.view, input, rays.get_mut(r)) {
                 Step::Advanced => outcome.advanced += 1,
                 // Filtered, the pixel shows its own cell or nothing: rule B,
                 // the exact CPU step (or give up when the fallback is off).
                 _ if input.exact_fallback => {
                     outcome.cpu_steps += 1;
-                    if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+                    if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
                         outcome.advanced += 1;
                     } else {
                         outcome.given_up += 1;
@@ -271,21 +272,22 @@ pub fn find_wait_cycles(rays: &Rays, buffers: &mut LoopBuffers) {
     }
 }
 
-/// Uploads `stream` and draws the ID pass (and the value pass when values
+/// Uploads `list` and draws the ID pass (and the value pass when values
 /// are needed) without culling, with the per-pixel cell filter.
 fn draw_filtered(
     passes: &mut GridPasses,
     work: &mut FrameWork<'_>,
-    stream: &super::passes::TriangleStream,
+    list: &super::geometry::TriangleList,
     filter: CellFilter<'_>,
 ) -> Result<()> {
     timed(&mut work.gl_time, || -> Result<()> {
-        passes.upload(stream)?;
+        passes.upload(list)?;
         passes.set_cell_filter(Some(filter))?;
-        passes.id_pass(&work.view.view_projection, PassState::OWN_CELL)?;
-        if work.view.need_values {
-            passes.value_pass(&work.view.view_projection, PassState::OWN_CELL)?;
-        }
+        passes.pass(
+            &work.view.view_projection,
+            PassState::OWN_CELL,
+            work.view.need_values,
+        )?;
         passes.set_cell_filter(None)
     })
 }
@@ -361,7 +363,7 @@ pub fn give_up_stuck_rays(
 }
 
 /// The hook the loop calls for stuck rays (see [`StuckRayPolicy`]).
-/// `buffers.stream` still holds the iteration's render list.
+/// `buffers.active_cells` still holds the iteration's render list.
 #[allow(clippy::too_many_arguments)]
 pub fn resolve_stuck_rays(
     policy: StuckRayPolicy,
@@ -385,18 +387,26 @@ pub fn resolve_stuck_rays(
                 buffers.held[ray.pixel as usize] = ray.cell;
                 buffers.floors[ray.pixel as usize] = ray.depth + work.view.depth_tolerance;
             }
+            // All twelve triangles of every active cell: this pass does not
+            // cull, so the CPU cull's list would lack the front faces.
+            buffers.tie_list.clear();
+            for &cell in &buffers.active_cells {
+                buffers.tie_list.push_cell(input.geometry, cell);
+            }
         });
         let filter = CellFilter {
             cells: &buffers.held,
             floors: &buffers.floors,
         };
-        draw_filtered(passes, work, &buffers.stream, filter)?;
+        draw_filtered(passes, work, &buffers.tie_list, filter)?;
         outcome.rendered_cells = buffers.active_cells.len();
         outcome.advanced = timed(&mut work.cpu_time, || {
             let mut advanced = 0;
             for run in rle.runs() {
                 for r in run.ray..run.ray + run.len {
-                    if step_ray(passes, &work.view, input, rays, r) == Step::Advanced {
+                    if step_ray(&passes.readback(), &work.view, input, rays.get_mut(r))
+                        == Step::Advanced
+                    {
                         advanced += 1;
                     }
                 }
@@ -411,7 +421,7 @@ pub fn resolve_stuck_rays(
         timed(&mut work.cpu_time, || {
             for r in rle.rays().collect::<Vec<_>>() {
                 outcome.cpu_steps += 1;
-                if cpu_step(&work.view, input, rays, r) == Step::Advanced {
+                if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
                     outcome.advanced += 1;
                 } else {
                     outcome.given_up += 1;

@@ -1,5 +1,10 @@
 //! §3.4 Volume integration, on the CPU (Figure 6, row 17).
 //!
+//! Two methods ([`IntegrationMethod`]): by default each segment is
+//! integrated in closed form ([`closed_form`]: no sampling error, pieces of
+//! zero opacity skipped); `--integration sampled` is the paper's sampling,
+//! described here.
+//!
 //! Each ray segment between an entry and an exit face is sampled at a global
 //! sample distance Δs, the data value interpolated linearly between the two
 //! face values, and accumulated front to back with the paper's formula
@@ -20,11 +25,36 @@
 //! literal behaviour) a point sample sits at every multiple of Δs and uses the
 //! table opacity as is.
 
+pub mod closed_form;
+
 use crate::scene::TransferFunction;
+
+/// How a segment is integrated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub enum IntegrationMethod {
+    /// Exactly, per piece of linear transfer function (the default):
+    /// closed-form optical depth, emission by a fixed Gauss rule with a
+    /// stated bound ([`closed_form`]).
+    #[default]
+    ClosedForm,
+    /// The paper's sampling on the global sample grid (§3.4).
+    Sampled,
+}
+
+impl IntegrationMethod {
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegrationMethod::ClosedForm => "closed-form",
+            IntegrationMethod::Sampled => "sampled",
+        }
+    }
+}
 
 /// Parameters of the integral that are fixed for a frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegrationSettings {
+    /// Closed form (default) or the paper's sampling.
+    pub method: IntegrationMethod,
     /// Global sample distance Δs in world units.
     pub sample_distance: f64,
     /// Correct opacity to the sample length (on by default).
@@ -36,6 +66,7 @@ pub struct IntegrationSettings {
 impl Default for IntegrationSettings {
     fn default() -> Self {
         IntegrationSettings {
+            method: IntegrationMethod::ClosedForm,
             sample_distance: 0.1,
             opacity_correction: true,
             termination_opacity: 0.99,
@@ -86,8 +117,11 @@ impl RayIntegral {
     }
 
     /// Integrates the segment from distance `t0` (value `v0`) to `t1`
-    /// (value `v1`) along the ray. Segments must come front to back and may
-    /// be empty (t1 ≤ t0, e.g. a cell thinner than the depth resolution).
+    /// (value `v1`) along the ray, by `settings.method`. Segments must come
+    /// front to back and may be empty (t1 ≤ t0, e.g. a cell thinner than
+    /// the depth resolution). The closed form is the opacity-corrected
+    /// model's limit; without opacity correction (the paper's literal
+    /// per-sample opacity, which has no Δs → 0 limit) the segment is sampled.
     pub fn integrate_segment(
         &mut self,
         t0: f64,
@@ -98,6 +132,18 @@ impl RayIntegral {
         settings: &IntegrationSettings,
     ) {
         if t1 <= t0 {
+            return;
+        }
+        if settings.method == IntegrationMethod::ClosedForm && settings.opacity_correction {
+            closed_form::integrate_segment(
+                self,
+                t0,
+                v0,
+                t1,
+                v1,
+                tf,
+                closed_form::EmissionRule::Gauss,
+            );
             return;
         }
         let ds = settings.sample_distance;
@@ -158,6 +204,7 @@ mod tests {
         for ds in [0.013, 0.1, 0.7, 5.0] {
             let s = IntegrationSettings {
                 sample_distance: ds,
+                method: IntegrationMethod::Sampled,
                 ..Default::default()
             };
             let mut r = RayIntegral::default();
@@ -179,6 +226,7 @@ mod tests {
         let tf = TransferFunction::constant([1.0; 3], 0.1);
         let s = IntegrationSettings {
             sample_distance: 0.25,
+            method: IntegrationMethod::Sampled,
             opacity_correction: false,
             ..Default::default()
         };

@@ -1,0 +1,134 @@
+//! The flags that say how a frame is drawn and integrated (on top of the
+//! paper's rules, which none of them changes), and how many frames are
+//! rendered in one process.
+
+use curvipeel::integrate::IntegrationMethod;
+use curvipeel::peel::{PassCount, Pipeline};
+use curvipeel::{Error, Result};
+
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct PipelineArgs {
+    /// All of the four below at once: `fast` (the default: 1 draw, closed-form, CPU cull, scissor) or `paper` (2 passes, sampled, no CPU cull, whole image); the flags below override it.
+    #[arg(long, value_name = "fast|paper")]
+    pub pipeline: Option<String>,
+    /// Draws per pass: 1 (IDs and values into two attachments in one draw) or 2 (the paper's ID pass, then value pass).
+    #[arg(long, value_name = "1|2")]
+    pub passes: Option<String>,
+    /// Segment integration: closed-form (exact per piece of the transfer function) or sampled (the paper's §3.4 global sample grid).
+    #[arg(long, value_name = "closed-form|sampled")]
+    pub integration: Option<String>,
+    /// Leave out on the CPU the faces of the active cells that are surely front faces (the GL would cull them): on or off.
+    #[arg(long, value_name = "on|off")]
+    pub cpu_cull: Option<String>,
+    /// Clear, draw and read only the bounding box of the live rays: on or off.
+    #[arg(long, value_name = "on|off")]
+    pub scissor: Option<String>,
+}
+
+fn on_off(flag: &str, value: &str) -> Result<bool> {
+    match value {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        other => Err(Error::argument(flag, "on or off", other)),
+    }
+}
+
+impl PipelineArgs {
+    /// The drawing pipeline and the integration method these flags select.
+    pub fn resolve(&self) -> Result<(Pipeline, IntegrationMethod)> {
+        let (mut pipeline, mut method) = match self.pipeline.as_deref() {
+            None | Some("fast") => (Pipeline::default(), IntegrationMethod::ClosedForm),
+            Some("paper") => (Pipeline::LITERAL, IntegrationMethod::Sampled),
+            Some(other) => return Err(Error::argument("--pipeline", "fast or paper", other)),
+        };
+        if let Some(p) = &self.passes {
+            pipeline.passes = match p.as_str() {
+                "1" => PassCount::One,
+                "2" => PassCount::Two,
+                other => return Err(Error::argument("--passes", "1 or 2", other)),
+            };
+        }
+        if let Some(m) = &self.integration {
+            method = match m.as_str() {
+                "closed-form" => IntegrationMethod::ClosedForm,
+                "sampled" => IntegrationMethod::Sampled,
+                other => {
+                    return Err(Error::argument(
+                        "--integration",
+                        "closed-form or sampled",
+                        other,
+                    ))
+                }
+            };
+        }
+        if let Some(c) = &self.cpu_cull {
+            pipeline.cpu_cull = on_off("--cpu-cull", c)?;
+        }
+        if let Some(s) = &self.scissor {
+            pipeline.scissor = on_off("--scissor", s)?;
+        }
+        Ok((pipeline, method))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_and_overrides() {
+        let fast = PipelineArgs::default().resolve().unwrap();
+        assert_eq!(fast, (Pipeline::default(), IntegrationMethod::ClosedForm));
+        let paper = PipelineArgs {
+            pipeline: Some("paper".into()),
+            ..Default::default()
+        };
+        assert_eq!(
+            paper.resolve().unwrap(),
+            (Pipeline::LITERAL, IntegrationMethod::Sampled)
+        );
+        let mixed = PipelineArgs {
+            pipeline: Some("paper".into()),
+            passes: Some("1".into()),
+            ..Default::default()
+        };
+        assert_eq!(mixed.resolve().unwrap().0.passes, PassCount::One);
+    }
+
+    #[test]
+    fn bad_values_name_the_flag() {
+        for (args, flag) in [
+            (
+                PipelineArgs {
+                    passes: Some("3".into()),
+                    ..Default::default()
+                },
+                "--passes",
+            ),
+            (
+                PipelineArgs {
+                    integration: Some("exact".into()),
+                    ..Default::default()
+                },
+                "--integration",
+            ),
+            (
+                PipelineArgs {
+                    cpu_cull: Some("yes".into()),
+                    ..Default::default()
+                },
+                "--cpu-cull",
+            ),
+            (
+                PipelineArgs {
+                    pipeline: Some("turbo".into()),
+                    ..Default::default()
+                },
+                "--pipeline",
+            ),
+        ] {
+            let e = args.resolve().unwrap_err().to_string();
+            assert!(e.contains(flag), "{e}");
+        }
+    }
+}

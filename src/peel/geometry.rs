@@ -1,0 +1,473 @@
+//! The grid's triangles as the GL draws them (§3.1 pre-processing, once per
+//! grid), the per-pass triangle lists (Figure 6 rows 2, 7 and 18: the render
+//! list), and the CPU cull of faces that cannot be any ray's exit.
+//!
+//! **Static vertex buffer.** Cell `c` owns the 12 vertices `12c … 12c+11`;
+//! vertex `12c + r` is a copy of one corner of the cell's triangle `r` and is
+//! that triangle's *provoking* (last) vertex, so its index is the triangle's
+//! ID (`glsl/triangle.vert` passes `gl_VertexID` on, flat). The other two
+//! corners of a triangle use any copy standing at the right corner (same
+//! position and value). The buffer is built and uploaded once per grid
+//! (16 bytes per vertex: position re-centred in f64 then rounded to f32,
+//! and the node's scalar); a pass uploads only its index list, 3 indices per
+//! triangle. An indexed draw lets the GL shade each copy once: the notes
+//! measured a pass's cost in vertex processing, and 36 separate vertices per
+//! cell cost about twice as much.
+//!
+//! **Exit-face cull** ([`ExitFaceCuller`]). Front-face culling (§3.3) throws
+//! away about half of every active cell's triangles after the GL has
+//! transformed and set them up. The culler removes beforehand, on the CPU,
+//! the triangles that are front-facing by a margin no vertex snapping can
+//! overturn, so the GL still decides every near-edge-on triangle.
+
+use crate::grid::CurvilinearGrid;
+use crate::preprocess::{triangle_corner_offsets, PeelingMesh, TRIANGLES_PER_CELL};
+use glam::{DMat4, DVec4, Mat4};
+use rayon::prelude::*;
+
+/// One vertex of the static buffer: node position (re-centred, f32) and the
+/// node's scalar. The triangle ID is the vertex index (see module docs).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub value: f32,
+}
+
+/// Where triangle corners come from: the grid's nodes and, per relative
+/// triangle, its three corners as corner numbers di + 2·dj + 4·dk of the
+/// cell, for right-handed (`[0]`) and left-handed (`[1]`) cells: the same
+/// winding as `PeelingMesh::triangle_nodes`, without its per-triangle
+/// arithmetic.
+#[derive(Clone, Debug)]
+pub struct StaticGeometry {
+    corners: [[[u8; 3]; 12]; 2],
+    /// Which corner the copy `r` stands at.
+    copy_corner: [[u8; 12]; 2],
+    /// The three vertices (copies 0..12) of triangle `r`, in winding order,
+    /// rotated so that copy `r` comes last.
+    local: [[[u8; 3]; 12]; 2],
+    /// Node-index offset of each corner number from the cell's first node.
+    corner_offset: [u32; 8],
+    node_dims: [usize; 3],
+    cell_dims: [usize; 3],
+    /// Per cell: 1 when left-handed (windings flipped), else 0.
+    handedness: Vec<u8>,
+    /// Node position (x, y, z, as the GL gets it) and scalar.
+    nodes: Vec<[f32; 4]>,
+}
+
+/// Picks for each of the 12 triangles the corner its own copy stands at, so
+/// that every corner of the cell has a copy, and the local vertex triples.
+fn copy_layout(corners: &[[u8; 3]; 12]) -> ([u8; 12], [[u8; 3]; 12]) {
+    // Depth-first search over the 3¹² choices; the first cover is found
+    // within a few hundred steps.
+    fn search(t: usize, corners: &[[u8; 3]; 12], choice: &mut [u8; 12], covered: u8) -> bool {
+        if t == 12 {
+            return covered == 0xFF;
+        }
+        // Corners still uncovered must be reachable by the triangles left.
+        let reachable = corners[t..]
+            .iter()
+            .flatten()
+            .fold(covered, |m, &c| m | (1 << c));
+        if reachable != 0xFF {
+            return false;
+        }
+        for k in 0..3 {
+            choice[t] = corners[t][k];
+            if search(t + 1, corners, choice, covered | (1 << choice[t])) {
+                return true;
+            }
+        }
+        false
+    }
+    let mut choice = [0u8; 12];
+    assert!(
+        search(0, corners, &mut choice, 0),
+        "every cell corner lies on some triangle"
+    );
+    let copy_of = |corner: u8| choice.iter().position(|&c| c == corner).expect("covered") as u8;
+    let local = std::array::from_fn(|t| {
+        let c = corners[t];
+        // Rotate (a, b, c) → keeps the winding; bring the own copy last.
+        let k = c.iter().position(|&x| x == choice[t]).expect("own corner");
+        let rotated = [c[(k + 1) % 3], c[(k + 2) % 3], c[k]];
+        [copy_of(rotated[0]), copy_of(rotated[1]), t as u8]
+    });
+    (choice, local)
+}
+
+impl StaticGeometry {
+    pub fn new(grid: &CurvilinearGrid, mesh: &PeelingMesh) -> StaticGeometry {
+        let node_dims = grid.node_dims();
+        let mut corners = [[[0u8; 3]; 12]; 2];
+        for rel in 0..TRIANGLES_PER_CELL {
+            let c = triangle_corner_offsets(rel).map(|d| (d[0] + 2 * d[1] + 4 * d[2]) as u8);
+            corners[0][rel as usize] = c;
+            corners[1][rel as usize] = [c[0], c[2], c[1]];
+        }
+        let (right_copies, right_local) = copy_layout(&corners[0]);
+        let (left_copies, left_local) = copy_layout(&corners[1]);
+        let corner_offset = std::array::from_fn(|n| {
+            let d = [n & 1, (n >> 1) & 1, (n >> 2) & 1];
+            (d[0] + node_dims[0] * (d[1] + node_dims[1] * d[2])) as u32
+        });
+        let (_, positions) = grid.gl_positions();
+        let nodes = positions
+            .iter()
+            .zip(grid.scalars())
+            .map(|(p, &s)| [p[0], p[1], p[2], s])
+            .collect();
+        StaticGeometry {
+            corners,
+            copy_corner: [right_copies, left_copies],
+            local: [right_local, left_local],
+            corner_offset,
+            node_dims,
+            cell_dims: mesh.lattice.cells,
+            handedness: mesh
+                .cell_orientation
+                .iter()
+                .map(|&o| u8::from(o < 0))
+                .collect(),
+            nodes,
+        }
+    }
+
+    pub fn cell_count(&self) -> usize {
+        self.handedness.len()
+    }
+
+    #[inline]
+    fn first_node(&self, cell: u32) -> u32 {
+        let c = cell as usize;
+        let i = c % self.cell_dims[0];
+        let j = (c / self.cell_dims[0]) % self.cell_dims[1];
+        let k = c / (self.cell_dims[0] * self.cell_dims[1]);
+        (i + self.node_dims[0] * (j + self.node_dims[1] * k)) as u32
+    }
+
+    /// The node at corner number `corner` (di + 2·dj + 4·dk) of `cell`.
+    #[inline]
+    fn corner_node(&self, cell: u32, corner: u8) -> usize {
+        (self.first_node(cell) + self.corner_offset[corner as usize]) as usize
+    }
+
+    /// The static vertex buffer: 12 vertices per cell, vertex 12c + r the
+    /// provoking vertex of triangle 12c + r (see module docs).
+    pub fn vertices(&self) -> Vec<Vertex> {
+        (0..self.cell_count() as u32)
+            .into_par_iter()
+            .flat_map_iter(|cell| {
+                let hand = self.handedness[cell as usize] as usize;
+                self.copy_corner[hand].map(|corner| {
+                    let n = self.nodes[self.corner_node(cell, corner)];
+                    Vertex {
+                        position: [n[0], n[1], n[2]],
+                        value: n[3],
+                    }
+                })
+            })
+            .collect()
+    }
+
+    /// The three vertices of `triangle` as the GL gets them, in winding
+    /// order, provoking vertex last (for checks and the CPU cull).
+    pub fn triangle_vertices(&self, triangle: u32) -> [Vertex; 3] {
+        let cell = triangle / TRIANGLES_PER_CELL;
+        let rel = (triangle % TRIANGLES_PER_CELL) as usize;
+        let hand = self.handedness[cell as usize] as usize;
+        self.local[hand][rel].map(|copy| {
+            let n = self.nodes[self.corner_node(cell, self.copy_corner[hand][copy as usize])];
+            Vertex {
+                position: [n[0], n[1], n[2]],
+                value: n[3],
+            }
+        })
+    }
+
+    /// Bytes of the CPU node copy, for `FrameStats::memory_mb`.
+    pub fn bytes(&self) -> usize {
+        16 * self.nodes.capacity() + self.handedness.capacity()
+    }
+}
+
+/// A triangle list of one pass: three indices into the static vertex buffer
+/// per triangle, reused across iterations without reallocating.
+#[derive(Default, Debug, Clone)]
+pub struct TriangleList {
+    pub indices: Vec<u32>,
+}
+
+impl TriangleList {
+    pub fn clear(&mut self) {
+        self.indices.clear();
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// The triangle ID of entry k (its provoking vertex's index).
+    pub fn triangle_id(&self, k: usize) -> u32 {
+        self.indices[3 * k + 2]
+    }
+
+    /// Adds one triangle by ID.
+    #[inline]
+    pub fn push_triangle(&mut self, geometry: &StaticGeometry, triangle: u32) {
+        let cell = triangle / TRIANGLES_PER_CELL;
+        let rel = (triangle % TRIANGLES_PER_CELL) as usize;
+        let hand = geometry.handedness[cell as usize] as usize;
+        let first = cell * TRIANGLES_PER_CELL;
+        let tri = geometry.local[hand][rel];
+        self.indices.extend_from_slice(&[
+            first + tri[0] as u32,
+            first + tri[1] as u32,
+            first + tri[2] as u32,
+        ]);
+    }
+
+    /// Adds all twelve triangles of a cell (what §3.3 renders per active cell).
+    #[inline]
+    pub fn push_cell(&mut self, geometry: &StaticGeometry, cell: u32) {
+        self.push_cell_masked(geometry, cell, ALL_TRIANGLES);
+    }
+
+    /// Adds the triangles `r` of `cell` whose bit `1 << r` is set in `mask`.
+    #[inline]
+    pub fn push_cell_masked(&mut self, geometry: &StaticGeometry, cell: u32, mask: u16) {
+        let hand = geometry.handedness[cell as usize] as usize;
+        let first = cell * TRIANGLES_PER_CELL;
+        for (rel, tri) in geometry.local[hand].iter().enumerate() {
+            if mask & (1 << rel) != 0 {
+                self.indices.extend_from_slice(&[
+                    first + tri[0] as u32,
+                    first + tri[1] as u32,
+                    first + tri[2] as u32,
+                ]);
+            }
+        }
+    }
+
+    /// Bytes held (capacity), for `FrameStats::memory_mb`.
+    pub fn bytes(&self) -> usize {
+        4 * self.indices.capacity()
+    }
+}
+
+/// A mask with all twelve triangles of a cell.
+pub const ALL_TRIANGLES: u16 = (1 << TRIANGLES_PER_CELL) - 1;
+
+/// The CPU cull of faces that cannot be any ray's exit (see module docs).
+///
+/// The GL culls a triangle of an exit pass when its window-space winding is
+/// counter-clockwise (front face). The culler projects the cell's corners
+/// exactly as the GL does (same f32 positions, same view-projection, in
+/// f64) and removes a triangle only when twice its signed window area
+/// exceeds `perimeter / 64` px². The rasteriser snaps each vertex to 1/256
+/// px (at most 1/512 px per coordinate), which changes twice the area by at
+/// most about `perimeter · √2/512 + 3·2/512²` px², so a removed triangle is
+/// one the GL would have culled whatever the snapping, with a factor of
+/// more than 2 to spare (f32 transformation errors, ~1e-7 · 256 px, are
+/// far below). A cell with a corner at or behind the eye plane keeps all
+/// its triangles. The mask of a cell is computed the first time it is
+/// active in a frame and then reused.
+#[derive(Default, Debug)]
+pub struct ExitFaceCuller {
+    window: DMat4,
+    width: f64,
+    height: f64,
+    /// Per cell: the frame stamp its mask was computed for.
+    stamp: Vec<u32>,
+    masks: Vec<u16>,
+    epoch: u32,
+    scratch: Vec<u32>,
+    /// Triangles removed this frame (counted once per cell and triangle).
+    pub removed: usize,
+}
+
+/// Twice the signed window area above which a triangle counts as surely
+/// front-facing, per pixel of its perimeter (see [`ExitFaceCuller`]).
+pub const CULL_MARGIN_PER_PERIMETER: f64 = 1.0 / 64.0;
+
+impl ExitFaceCuller {
+    /// Starts a frame: the view-projection the GL uses and the target size.
+    pub fn begin_frame(
+        &mut self,
+        view_projection: &Mat4,
+        width: usize,
+        height: usize,
+        cells: usize,
+    ) {
+        self.window = view_projection.as_dmat4();
+        self.width = width as f64;
+        self.height = height as f64;
+        if self.stamp.len() != cells {
+            self.stamp = vec![0; cells];
+            self.masks = vec![ALL_TRIANGLES; cells];
+            self.epoch = 0;
+        }
+        if self.epoch == u32::MAX {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        self.removed = 0;
+    }
+
+    /// Computes the masks of the `cells` not yet seen this frame (in
+    /// parallel; each mask depends on its cell only, so the result is the
+    /// same on any number of threads).
+    pub fn prepare(&mut self, geometry: &StaticGeometry, cells: &[u32]) {
+        let epoch = self.epoch;
+        self.scratch.clear();
+        self.scratch.extend(
+            cells
+                .iter()
+                .copied()
+                .filter(|&c| self.stamp[c as usize] != epoch),
+        );
+        let fresh: Vec<u16> = self
+            .scratch
+            .par_iter()
+            .map(|&c| self.exit_mask(geometry, c))
+            .collect();
+        for (&c, m) in self.scratch.iter().zip(fresh) {
+            self.stamp[c as usize] = epoch;
+            self.masks[c as usize] = m;
+            self.removed += (ALL_TRIANGLES & !m).count_ones() as usize;
+        }
+    }
+
+    /// The mask of `cell` (after `prepare`).
+    #[inline]
+    pub fn mask(&self, cell: u32) -> u16 {
+        debug_assert_eq!(self.stamp[cell as usize], self.epoch);
+        self.masks[cell as usize]
+    }
+
+    /// Bit r set: triangle r of `cell` may be an exit face (kept).
+    fn exit_mask(&self, geometry: &StaticGeometry, cell: u32) -> u16 {
+        let hand = geometry.handedness[cell as usize] as usize;
+        let mut window = [[0.0f64; 2]; 8];
+        for (corner, w) in window.iter_mut().enumerate() {
+            let n = geometry.nodes[geometry.corner_node(cell, corner as u8)];
+            let clip = self.window * DVec4::new(n[0] as f64, n[1] as f64, n[2] as f64, 1.0);
+            if clip.w <= 0.0 || !clip.w.is_finite() {
+                return ALL_TRIANGLES;
+            }
+            *w = [
+                (clip.x / clip.w + 1.0) * 0.5 * self.width,
+                (clip.y / clip.w + 1.0) * 0.5 * self.height,
+            ];
+        }
+        let mut mask = ALL_TRIANGLES;
+        for (rel, tri) in geometry.corners[hand].iter().enumerate() {
+            let [a, b, c] = tri.map(|k| window[k as usize]);
+            let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
+                + (c[0] - b[0]).hypot(c[1] - b[1])
+                + (a[0] - c[0]).hypot(a[1] - c[1]);
+            if twice_area > CULL_MARGIN_PER_PERIMETER * perimeter {
+                mask &= !(1 << rel);
+            }
+        }
+        mask
+    }
+
+    pub fn bytes(&self) -> usize {
+        4 * self.stamp.capacity() + 2 * self.masks.capacity() + 4 * self.scratch.capacity()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::synthetic;
+
+    /// The static buffer must wind every triangle exactly as
+    /// `PeelingMesh::triangle_nodes` (the §3.1 reference, up to a rotation of
+    /// the three corners, which keeps the winding), for right- and
+    /// left-handed cells, and the provoking (last) vertex of each triangle
+    /// must be the vertex whose index is the triangle's ID.
+    #[test]
+    fn static_buffer_matches_mesh_triangles() {
+        for mirror in [false, true] {
+            let mut g = synthetic::warped(3, 4, 2, 0.1);
+            if mirror {
+                g = synthetic::mirrored_x(&g);
+            }
+            let m = PeelingMesh::new(&g);
+            let geometry = StaticGeometry::new(&g, &m);
+            let vertices = geometry.vertices();
+            assert_eq!(vertices.len(), 12 * m.cell_count());
+            let (_, pos) = g.gl_positions();
+            let mut list = TriangleList::default();
+            for cell in 0..m.cell_count() as u32 {
+                list.push_cell(&geometry, cell);
+            }
+            assert_eq!(list.triangle_count(), m.triangle_count());
+            for t in 0..m.triangle_count() as u32 {
+                let k = t as usize;
+                assert_eq!(
+                    list.triangle_id(k),
+                    t,
+                    "triangle {t}: provoking vertex index"
+                );
+                let got: Vec<[f32; 4]> = list.indices[3 * k..3 * k + 3]
+                    .iter()
+                    .map(|&i| {
+                        let v = vertices[i as usize];
+                        [v.position[0], v.position[1], v.position[2], v.value]
+                    })
+                    .collect();
+                let expect: Vec<[f32; 4]> = m
+                    .triangle_nodes(t)
+                    .iter()
+                    .map(|&n| [pos[n][0], pos[n][1], pos[n][2], g.scalars()[n]])
+                    .collect();
+                let rotation = (0..3).find(|&r| (0..3).all(|i| got[i] == expect[(i + r) % 3]));
+                assert!(rotation.is_some(), "triangle {t}: {got:?} vs {expect:?}");
+                let direct = geometry.triangle_vertices(t);
+                assert!((0..3).all(|i| {
+                    let v = direct[i];
+                    [v.position[0], v.position[1], v.position[2], v.value] == got[i]
+                }));
+            }
+            let mut one = TriangleList::default();
+            one.push_triangle(&geometry, 17);
+            assert_eq!(one.indices, list.indices[51..54]);
+        }
+    }
+
+    /// The cull keeps every triangle that faces away from the eye (an exit
+    /// face) and removes only faces turned toward it: seen straight down
+    /// the z axis from +z (orthographic), a rectilinear cell's +Z face
+    /// (toward the eye) is removed and its −Z face (the exit) kept; the four side faces are
+    /// edge-on (zero area) and must be kept for the GL to decide.
+    #[test]
+    fn cull_removes_only_clear_front_faces() {
+        let g = synthetic::rectilinear(1, 1, 1);
+        let m = PeelingMesh::new(&g);
+        let geometry = StaticGeometry::new(&g, &m);
+        // Orthographic view from +z: x, y → window, depth along −z.
+        let vp = Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, -10.0, 10.0);
+        let mut culler = ExitFaceCuller::default();
+        culler.begin_frame(&vp, 64, 64, 1);
+        culler.prepare(&geometry, &[0]);
+        let mask = culler.mask(0);
+        // Paper order: −X, −Y, −Z, +X, +Y, +Z faces, two triangles each.
+        assert_eq!(
+            mask & 0b110000_000000,
+            0,
+            "+Z faces the eye: removed ({mask:012b})"
+        );
+        assert_eq!(mask & 0b000000_110000, 0b110000, "−Z is the exit: kept");
+        for side in [0usize, 1, 3, 4] {
+            assert_eq!(mask >> (2 * side) & 0b11, 0b11, "edge-on side {side}: kept");
+        }
+        assert_eq!(culler.removed, 2);
+    }
+}
