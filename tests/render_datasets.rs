@@ -29,6 +29,13 @@ fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
     let mesh = PeelingMesh::with_seams(&grid);
     let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
     config.integration.sample_distance = p.sample_distance;
+    // The paper's sampling (§3.4) on both sides: the global sample grid
+    // makes the image insensitive to sub-sample shifts of a segment end, so
+    // the bound below tests paths, not quantisation. (With the closed form
+    // one grazing Neghip ray, which loses a sliver of path at a snapped
+    // edge, differs by 1.6 levels; tests/render_pipeline.rs bounds the
+    // closed form's RMSE against the exact reference instead.)
+    config.integration.method = curvipeel::integrate::IntegrationMethod::Sampled;
     // The reference with the GL's one re-entry, sampled exactly as the GL
     // path samples: what remains between the two is the GL's quantisation.
     let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(Reentry::GlSingle);

@@ -4,6 +4,7 @@ use curvipeel::grid::datasets;
 use curvipeel::harness::report::Index;
 use curvipeel::harness::sweep;
 use curvipeel::harness::views::{view_of_dataset, ViewSetup};
+use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -22,6 +23,12 @@ pub struct SweepArgs {
     /// Data directory (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
     #[arg(long, value_name = "DIR")]
     pub data_dir: Option<PathBuf>,
+    /// Camera JSON (VTK's terms) to rotate instead of the view's own (one dataset only).
+    #[arg(long, value_name = "FILE")]
+    pub camera: Option<PathBuf>,
+    /// Transfer function (ParaView preset JSON) instead of the view's own (one dataset only).
+    #[arg(long, value_name = "FILE")]
+    pub tf: Option<PathBuf>,
     /// Output folder (one sub-folder per dataset when several are given).
     #[arg(long, value_name = "DIR", default_value = "out/sweep")]
     pub out: PathBuf,
@@ -47,6 +54,19 @@ pub fn run(args: SweepArgs) -> Result<()> {
         .iter()
         .map(|k| view_of_dataset(k, "--dataset"))
         .collect::<Result<Vec<_>>>()?;
+    if keys.len() > 1 && (args.camera.is_some() || args.tf.is_some()) {
+        return Err(Error::argument(
+            if args.camera.is_some() {
+                "--camera"
+            } else {
+                "--tf"
+            },
+            "one dataset in --dataset (a camera or transfer function fits one grid)",
+            format!("{} datasets: {}", keys.len(), args.dataset),
+        ));
+    }
+    let camera = args.camera.as_deref().map(CameraSpec::load).transpose()?;
+    let tf = args.tf.as_deref().map(TransferFunction::load).transpose()?;
     let dir = datasets::data_dir(args.data_dir.as_deref());
     let mut index = Index::new(format!(
         "Figure 12: 360° rotation in {}° steps at {}",
@@ -65,7 +85,13 @@ pub fn run(args: SweepArgs) -> Result<()> {
         ));
     }
     for (key, view) in keys.iter().zip(views) {
-        let setup = ViewSetup::load(view, &dir)?;
+        let mut setup = ViewSetup::load(view, &dir)?;
+        if let Some(c) = camera {
+            setup.camera = c;
+        }
+        if let Some(t) = &tf {
+            setup.transfer = t.clone();
+        }
         let label = setup.label();
         let sub = if keys.len() > 1 {
             PathBuf::from(key)
