@@ -1,20 +1,22 @@
 // The cell filter of the re-passes (peel::stuck, peel::reentry_peel), shared
-// by every fragment shader (prepended after the #version line): a pixel whose
-// entry in the held-cell texture is a cell keeps only that cell's fragments
-// (Cell_ID = Triangle_ID / 12) beyond its depth floor; 0xFFFFFFFF leaves the
-// pixel unfiltered; 0xFFFFFFFE keeps any cell beyond the floor (the hull
-// entry peel).
-uniform bool u_cell_filter;
+// by every fragment shader: each program is compiled twice, with
+// CELL_FILTER 0 for ordinary passes (no discard, no texture fetch) and 1 for
+// the re-passes. A pixel whose entry in the held-cell texture is a cell
+// keeps only that cell's fragments (Cell_ID = Triangle_ID / 12) beyond its
+// depth floor; 0xFFFFFFFF leaves the pixel unfiltered; 0xFFFFFFFE keeps any
+// cell beyond the floor (the hull entry peel).
+#if CELL_FILTER
 layout(binding = 0) uniform usampler2D u_held_cells;
 layout(binding = 1) uniform sampler2D u_depth_floor;
 
 bool filtered_out(uint id) {
-    if (!u_cell_filter) {
-        return false;
-    }
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     uint held = texelFetch(u_held_cells, pixel, 0).r;
     return held != 0xFFFFFFFFu
         && ((held != 0xFFFFFFFEu && held != id / 12u)
             || gl_FragCoord.z <= texelFetch(u_depth_floor, pixel, 0).r);
 }
+#define DISCARD_FILTERED(id) if (filtered_out(id)) { discard; }
+#else
+#define DISCARD_FILTERED(id)
+#endif

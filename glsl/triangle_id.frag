@@ -10,8 +10,6 @@ flat in uint v_id;
 layout(location = 0) out vec4 o_id;
 
 void main() {
-    if (filtered_out(v_id)) {
-        discard;
-    }
+    DISCARD_FILTERED(v_id)
     o_id = unpackUnorm4x8(v_id).zyxw;
 }

@@ -16,9 +16,7 @@ layout(location = 0) out vec4 o_id;
 layout(location = 1) out vec4 o_value;
 
 void main() {
-    if (filtered_out(v_id)) {
-        discard;
-    }
+    DISCARD_FILTERED(v_id)
     o_id = unpackUnorm4x8(v_id).zyxw;
     float v = u_normalise != 0 ? clamp((v_value - u_range.x) * u_range.y, 0.0, 1.0) : v_value;
     o_value = vec4(v, 0.0, 0.0, 1.0);

@@ -13,9 +13,7 @@ uniform vec2 u_range;      // (lo, 1 / (hi − lo)), used when normalising
 layout(location = 1) out vec4 o_value;
 
 void main() {
-    if (filtered_out(v_id)) {
-        discard;
-    }
+    DISCARD_FILTERED(v_id)
     float v = u_normalise != 0 ? clamp((v_value - u_range.x) * u_range.y, 0.0, 1.0) : v_value;
     o_value = vec4(v, 0.0, 0.0, 1.0);
 }

@@ -103,6 +103,8 @@ struct Piece {
     c0: [f64; 3],
     c1: [f64; 3],
     unit_length: f64,
+    /// ln u0, once per piece (each depth evaluation then takes one ln_1p).
+    ln_u0: f64,
 }
 
 impl Piece {
@@ -111,8 +113,15 @@ impl Piece {
         if s <= 0.0 {
             return 0.0;
         }
-        let us = self.u0 + (self.u1 - self.u0) * (s / self.length);
-        let m = mean_log(self.u0, us.clamp(0.0, 1.0));
+        let us = (self.u0 + (self.u1 - self.u0) * (s / self.length)).clamp(0.0, 1.0);
+        let m = if self.u0 > 0.0 && us > 0.0 && us != self.u0 {
+            // mean_log(u0, us) = ln u0 + ln(1 + r)·(1 + 1/r) − 1, r = (us − u0)/u0.
+            let r = (us - self.u0) / self.u0;
+            let l = r.ln_1p();
+            self.ln_u0 + l + l / r - 1.0
+        } else {
+            mean_log(self.u0, us)
+        };
         if m == f64::NEG_INFINITY {
             f64::INFINITY
         } else {
@@ -304,6 +313,7 @@ pub fn integrate_segment(
             c0,
             c1,
             unit_length: tf.unit_length,
+            ln_u0: u0.ln(),
         }
         .composite(ray, rule);
     };

@@ -84,31 +84,42 @@ pub struct Readback<'a> {
 struct PassProgram {
     program: Program,
     view_projection: glow::UniformLocation,
-    id_offset: glow::UniformLocation,
-    cell_filter: glow::UniformLocation,
+    /// None where the program does not read the ID (the value program
+    /// without the cell filter: the linker drops the uniform).
+    id_offset: Option<glow::UniformLocation>,
     /// The value programs' normalisation (None for the ID program).
     normalise: Option<(glow::UniformLocation, glow::UniformLocation)>,
 }
 
 impl PassProgram {
     /// `fragment_main` is composed after the `#version` line and the shared
-    /// cell-filter block (`glsl/cell_filter.glsl`).
-    fn new(gl: &glow::Context, name: &str, fragment_main: &str, values: bool) -> Result<Self> {
+    /// cell-filter block (`glsl/cell_filter.glsl`), with the filter compiled
+    /// in (`filter`, the re-passes) or out (ordinary passes: no discard, no
+    /// texture fetch, which keeps llvmpipe's fragment path short).
+    fn new(
+        gl: &glow::Context,
+        name: &str,
+        fragment_main: &str,
+        values: bool,
+        filter: bool,
+    ) -> Result<Self> {
         let fragment = format!(
-            "#version 450 core\n{}\n{}",
+            "#version 450 core\n#define CELL_FILTER {}\n{}\n{}",
+            u8::from(filter),
             include_str!("../../glsl/cell_filter.glsl"),
             fragment_main
         );
+        let name = format!("{name}{}", if filter { " (cell filter)" } else { "" });
         let program = Program::new(
             gl,
-            name,
+            &name,
             include_str!("../../glsl/triangle.vert"),
             &fragment,
         )?;
         Ok(PassProgram {
             view_projection: program.uniform(gl, "u_view_projection")?,
-            id_offset: program.uniform(gl, "u_id_offset")?,
-            cell_filter: program.uniform(gl, "u_cell_filter")?,
+            // SAFETY: a query on a linked program.
+            id_offset: unsafe { gl.get_uniform_location(program.program, "u_id_offset") },
             normalise: if values {
                 Some((
                     program.uniform(gl, "u_normalise")?,
@@ -127,7 +138,8 @@ impl PassProgram {
 pub struct GlSetupTimes {
     /// EGL display, context and glow loader.
     pub context_s: f64,
-    /// Compiling and linking the three programs.
+    /// Compiling and linking the six programs (three, each with and
+    /// without the cell filter).
     pub compile_s: f64,
     /// Building and uploading the static vertex buffer (§3.1, once per grid).
     pub upload_s: f64,
@@ -141,9 +153,10 @@ pub struct GlSetupTimes {
 /// the CPU copies of the last readbacks.
 pub struct GridPasses {
     context: GlContext,
-    id_program: PassProgram,
-    value_program: PassProgram,
-    id_value_program: PassProgram,
+    /// Indexed by `usize::from(cell_filter)`: ordinary, filtered.
+    id_program: [PassProgram; 2],
+    value_program: [PassProgram; 2],
+    id_value_program: [PassProgram; 2],
     vao: glow::VertexArray,
     vertex_buffer: glow::Buffer,
     index_buffer: glow::Buffer,
@@ -196,20 +209,23 @@ impl GridPasses {
         let context_s = started.elapsed().as_secs_f64();
         let started = Instant::now();
         let gl = context.gl();
-        let id_program = PassProgram::new(
-            gl,
+        let both = |name: &str, source: &str, values: bool| -> Result<[PassProgram; 2]> {
+            Ok([
+                PassProgram::new(gl, name, source, values, false)?,
+                PassProgram::new(gl, name, source, values, true)?,
+            ])
+        };
+        let id_program = both(
             "triangle ID program",
             include_str!("../../glsl/triangle_id.frag"),
             false,
         )?;
-        let value_program = PassProgram::new(
-            gl,
+        let value_program = both(
             "triangle value program",
             include_str!("../../glsl/triangle_value.frag"),
             true,
         )?;
-        let id_value_program = PassProgram::new(
-            gl,
+        let id_value_program = both(
             "triangle ID and value program",
             include_str!("../../glsl/triangle_id_value.frag"),
             true,
@@ -486,8 +502,9 @@ impl GridPasses {
                 false,
                 &vp.to_cols_array(),
             );
-            gl.uniform_1_u32(Some(&program.id_offset), self.id_offset);
-            gl.uniform_1_i32(Some(&program.cell_filter), i32::from(self.cell_filter));
+            if let Some(offset) = &program.id_offset {
+                gl.uniform_1_u32(Some(offset), self.id_offset);
+            }
             if let Some((u_normalise, u_range)) = &program.normalise {
                 gl.uniform_1_i32(Some(u_normalise), i32::from(normalise));
                 gl.uniform_2_f32(Some(u_range), lo, inv);
@@ -606,7 +623,7 @@ impl GridPasses {
     /// ended by glFinish, without any readback (for benchmarks).
     pub fn draw_only(&mut self, view_projection: &Mat4, state: PassState) -> Result<()> {
         let normalise = self.target()?.value_format == ValueFormat::Unorm8;
-        self.use_program(&self.id_value_program, view_projection, normalise);
+        self.use_program(&self.id_value_program[0], view_projection, normalise);
         self.draw(Attachment::Both, state)?;
         // SAFETY: glFinish has no preconditions; the GL clock stops after it.
         unsafe { self.context.gl().finish() };
@@ -621,6 +638,7 @@ impl GridPasses {
             Attachment::Values => &self.value_program,
             Attachment::Both => &self.id_value_program,
         };
+        let program = &program[usize::from(self.cell_filter)];
         self.use_program(program, vp, normalise);
         self.draw(attachment, state)?;
         let gl = self.context.gl();
@@ -674,9 +692,14 @@ impl Drop for GridPasses {
                 gl.delete_buffer(self.vertex_buffer);
                 gl.delete_buffer(self.index_buffer);
                 gl.delete_vertex_array(self.vao);
-                gl.delete_program(self.id_program.program.program);
-                gl.delete_program(self.value_program.program.program);
-                gl.delete_program(self.id_value_program.program.program);
+                for p in self
+                    .id_program
+                    .iter()
+                    .chain(&self.value_program)
+                    .chain(&self.id_value_program)
+                {
+                    gl.delete_program(p.program.program);
+                }
             }
         }
     }
