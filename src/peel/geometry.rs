@@ -261,6 +261,11 @@ impl TriangleList {
 pub const ALL_TRIANGLES: u16 = (1 << TRIANGLES_PER_CELL) - 1;
 
 /// The CPU cull of faces that cannot be any ray's exit (see module docs).
+/// It removes two kinds of triangles, each one the GL would draw nothing
+/// of: surely front-facing ones, and those that cover no pixel centre
+/// ([`misses_every_pixel_centre`]). (Triangles whose pixels hold no live
+/// ray could go too, since a ray reads only its own pixel; measured, they
+/// are 0.3 % of the rest on the VTK views, not worth a per-iteration table.)
 ///
 /// The GL culls a triangle of an exit pass when its window-space winding is
 /// counter-clockwise (front face). The culler projects the cell's corners
@@ -286,6 +291,25 @@ pub struct ExitFaceCuller {
     scratch: Vec<u32>,
     /// Triangles removed this frame (counted once per cell and triangle).
     pub removed: usize,
+}
+
+/// How far beyond a triangle's window bounding box a pixel centre must lie
+/// for the triangle to surely miss it: 1/64 px, eight times the most that
+/// snapping to 1/256 px moves a vertex (1/512 px per coordinate), with f32
+/// transformation errors (~1e-7 · 256 px) far below.
+pub const PIXEL_CENTRE_MARGIN: f64 = 1.0 / 64.0;
+
+/// Whether the triangle's window bounding box, grown by
+/// [`PIXEL_CENTRE_MARGIN`], holds no pixel centre (k + ½) along x or along
+/// y: then it covers no pixel whatever the fill rule, writes nothing, and
+/// no ray can see it (slivers of thin boundary-layer cells, faces seen
+/// edge-on, cells smaller than a pixel).
+fn misses_every_pixel_centre(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
+    (0..2).any(|axis| {
+        let lo = a[axis].min(b[axis]).min(c[axis]) - PIXEL_CENTRE_MARGIN;
+        let hi = a[axis].max(b[axis]).max(c[axis]) + PIXEL_CENTRE_MARGIN;
+        (hi - 0.5).floor() < (lo - 0.5).ceil()
+    })
 }
 
 /// Twice the signed window area above which a triangle counts as surely
@@ -370,7 +394,9 @@ impl ExitFaceCuller {
             let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
                 + (c[0] - b[0]).hypot(c[1] - b[1])
                 + (a[0] - c[0]).hypot(a[1] - c[1]);
-            if twice_area > CULL_MARGIN_PER_PERIMETER * perimeter {
+            if twice_area > CULL_MARGIN_PER_PERIMETER * perimeter
+                || misses_every_pixel_centre(a, b, c)
+            {
                 mask &= !(1 << rel);
             }
         }
@@ -442,32 +468,74 @@ mod tests {
         }
     }
 
-    /// The cull keeps every triangle that faces away from the eye (an exit
-    /// face) and removes only faces turned toward it: seen straight down
-    /// the z axis from +z (orthographic), a rectilinear cell's +Z face
-    /// (toward the eye) is removed and its −Z face (the exit) kept; the four side faces are
-    /// edge-on (zero area) and must be kept for the GL to decide.
+    /// A sliver between two pixel-centre columns covers none of them, and
+    /// one that reaches within the margin of a centre is kept.
     #[test]
-    fn cull_removes_only_clear_front_faces() {
+    fn slivers_between_pixel_centres_are_found() {
+        // x from 3.55 to 4.45: no centre (3.5 or 4.5) within 1/64 px.
+        assert!(misses_every_pixel_centre(
+            [3.55, 0.0],
+            [4.45, 0.0],
+            [4.0, 9.0]
+        ));
+        // x up to 4.49: 4.5 is within the margin, kept.
+        assert!(!misses_every_pixel_centre(
+            [3.55, 0.0],
+            [4.49, 0.0],
+            [4.0, 9.0]
+        ));
+        // Wide in x but between rows 7.5 and 8.5 in y.
+        assert!(misses_every_pixel_centre(
+            [0.0, 7.6],
+            [20.0, 7.7],
+            [10.0, 8.4]
+        ));
+        // A big triangle covers centres.
+        assert!(!misses_every_pixel_centre(
+            [0.0, 0.0],
+            [10.0, 0.0],
+            [0.0, 10.0]
+        ));
+    }
+
+    /// The cull keeps every triangle that faces away from the eye (an exit
+    /// face) and removes only faces turned toward it or covering no pixel
+    /// centre: seen straight down the z axis from +z (orthographic), a
+    /// rectilinear cell's +Z face (toward the eye) goes, its −Z face (the
+    /// exit) stays; the four side faces are edge-on, lines on pixel edges
+    /// that cover no centre, and go too. Turned by 10° about y (+x toward
+    /// −z, away from the eye), +X becomes an exit (kept) and −X faces the eye.
+    #[test]
+    fn cull_removes_only_faces_no_ray_can_exit_through() {
         let g = synthetic::rectilinear(1, 1, 1);
         let m = PeelingMesh::new(&g);
         let geometry = StaticGeometry::new(&g, &m);
-        // Orthographic view from +z: x, y → window, depth along −z.
-        let vp = Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, -10.0, 10.0);
-        let mut culler = ExitFaceCuller::default();
-        culler.begin_frame(&vp, 64, 64, 1);
-        culler.prepare(&geometry, &[0]);
-        let mask = culler.mask(0);
+        let ortho = Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, -10.0, 10.0);
+        let mask_of = |vp: Mat4| {
+            let mut culler = ExitFaceCuller::default();
+            culler.begin_frame(&vp, 64, 64, 1);
+            culler.prepare(&geometry, &[0]);
+            (culler.mask(0), culler.removed)
+        };
         // Paper order: −X, −Y, −Z, +X, +Y, +Z faces, two triangles each.
+        let (mask, removed) = mask_of(ortho);
         assert_eq!(
-            mask & 0b110000_000000,
-            0,
-            "+Z faces the eye: removed ({mask:012b})"
+            mask, 0b000000_110000,
+            "only −Z, the exit, is kept: {mask:012b}"
         );
-        assert_eq!(mask & 0b000000_110000, 0b110000, "−Z is the exit: kept");
-        for side in [0usize, 1, 3, 4] {
-            assert_eq!(mask >> (2 * side) & 0b11, 0b11, "edge-on side {side}: kept");
-        }
-        assert_eq!(culler.removed, 2);
+        assert_eq!(removed, 10);
+        let turned = ortho * Mat4::from_rotation_y(10f32.to_radians());
+        let (mask, _) = mask_of(turned);
+        assert_eq!(mask & 0b110000, 0b110000, "−Z still the exit: {mask:012b}");
+        assert_eq!(
+            mask & 0b000011_000000,
+            0b11_000000,
+            "+X seen from behind: kept ({mask:012b})"
+        );
+        assert_eq!(
+            mask & 0b000011,
+            0,
+            "−X faces the eye: removed ({mask:012b})"
+        );
     }
 }
