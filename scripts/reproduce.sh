@@ -5,7 +5,7 @@
 #   scripts/reproduce.sh [OUT_DIR]        (default: out/reproduce)
 #
 # Environment:
-#   CURVIPEEL_DATA_DIR  the data directory (default ../shared/data)
+#   CURVIPEEL_DATA_DIR  the data directory (default: reference/data/ of the crate, the committed copies)
 #   SWEEP_STEP          Figure 12's rotation step in degrees (default 30; the
 #                       paper's 2 takes about 95 minutes on 2 cores, see below)
 #   SIZES               Figure 12's image sizes (paper: "256 512")

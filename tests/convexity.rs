@@ -391,7 +391,7 @@ fn lox_post_is_convex_because_its_cells_are_prisms() {
     // (i, j) only, so every cell is a prism over a planar quadrilateral of
     // the (i, j) plane, and it is convex iff that quadrilateral is: four
     // turns of the same sign in 2D (closed form, no planes).
-    let g = read_plot3d_xyz("post/postxyz.bin");
+    let g = read_plot3d_xyz("postxyz.bin");
     let [ni, nj, nk] = g.node_dims();
     for k in 0..nk {
         for j in 0..nj {
@@ -431,7 +431,7 @@ fn lox_post_is_convex_because_its_cells_are_prisms() {
 
 #[test]
 fn blunt_fin_and_neghip_non_convex_counts() {
-    let fin = read_plot3d_xyz("bluntfin/bluntfinxyz.bin");
+    let fin = read_plot3d_xyz("bluntfinxyz.bin");
     let r = report_dataset("Blunt Fin", &fin);
     let m = PeelingMesh::new(&fin);
     for &c in r.non_convex.iter().chain(

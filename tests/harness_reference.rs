@@ -2,7 +2,7 @@
 //! loads with the same loaders `render --camera/--tf` uses, every camera
 //! looks at its dataset from outside, every transfer function shows some
 //! of its dataset's values. Dataset bounds and scalar ranges are those
-//! PROVENANCE.md records for the files in ../shared/data (Delta Wing: the
+//! reference/data/PROVENANCE.md records for the committed files (Delta Wing: the
 //! stand-in built in code), so this test needs no data file.
 
 use curvipeel::grid::{deltawing, Bounds};

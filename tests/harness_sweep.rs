@@ -3,7 +3,8 @@
 //! same small rotation rendered twice gives the same cells, iterations and
 //! rays per frame). Blunt Fin at small sizes to stay fast.
 //!
-//! Needs EGL + Mesa and ../shared/data: fails loudly when either is missing.
+//! Needs EGL + Mesa and the datasets (committed in reference/data/): fails
+//! loudly when either is missing.
 
 mod common;
 

@@ -5,7 +5,8 @@
 //! (`render --dataset bluntfin`, no other flag: the presets ARE the Table 1
 //! files) and with the reference files named explicitly.
 //!
-//! Needs EGL + Mesa and ../shared/data: fails loudly when either is missing.
+//! Needs EGL + Mesa and the datasets (committed in reference/data/): fails
+//! loudly when either is missing.
 
 mod common;
 

@@ -1,7 +1,8 @@
-//! The real Blunt Fin, LOX Post and Neghip files in ../shared/data, checked
-//! against the facts recorded in its PROVENANCE.md (dims, layout, padding,
-//! ranges, iblank planes, Neghip's checksummed raw file against the original
-//! SLC). Fails loudly when the data is missing (tests/common).
+//! The real Blunt Fin, LOX Post and Neghip files of the data directory (the
+//! committed reference/data/ unless $CURVIPEEL_DATA_DIR says otherwise),
+//! checked against the facts recorded in reference/data/PROVENANCE.md (dims,
+//! layout, padding, ranges, iblank planes, Neghip's inner 64³ of the SLC).
+//! Fails loudly when the data is missing (tests/common).
 
 mod common;
 
@@ -40,9 +41,12 @@ fn assert_range(what: &str, got: (f64, f64), want: (f64, f64), tol: (f64, f64)) 
 
 #[test]
 fn blunt_fin_xyz_and_q() {
-    let dir = common::data_dir();
     let ov = Plot3dOverrides::default();
-    let g = plot3d::read_xyz(&dir.join("bluntfin/bluntfinxyz.bin"), &ov).unwrap();
+    let g = plot3d::read_xyz(
+        &common::data_file(Dataset::BluntFin, "bluntfinxyz.bin"),
+        &ov,
+    )
+    .unwrap();
     assert_eq!(g.layout, nasa_layout(false));
     assert_eq!(g.dims, [40, 32, 32]);
     assert_eq!(
@@ -68,7 +72,7 @@ fn blunt_fin_xyz_and_q() {
         (1e-4, 1e-4),
     );
 
-    let q = plot3d::read_q(&dir.join("bluntfin/bluntfinq.bin"), &ov).unwrap();
+    let q = plot3d::read_q(&common::data_file(Dataset::BluntFin, "bluntfinq.bin"), &ov).unwrap();
     assert_eq!(q.layout, nasa_layout(false));
     assert_eq!(q.dims, [40, 32, 32]);
     assert_eq!(q.trailing_padding, 484, "819,712 − (28 + 20·40960)");
@@ -109,12 +113,25 @@ fn blunt_fin_xyz_and_q() {
     );
 }
 
+/// The 2001 revision of bluntfinxyz.bin is the same bytes and 500 zero bytes
+/// of padding (PROVENANCE.md); built here from the committed file, it must
+/// carry that revision's recorded sha256 and read as the same grid.
 #[test]
 fn both_blunt_fin_xyz_revisions_give_identical_grids() {
-    let dir = common::data_dir();
+    use sha2::{Digest, Sha256};
     let ov = Plot3dOverrides::default();
-    let new = plot3d::read_xyz(&dir.join("bluntfin/bluntfinxyz.bin"), &ov).unwrap();
-    let old = plot3d::read_xyz(&dir.join("bluntfin/bluntfinxyz_2001_padded.bin"), &ov).unwrap();
+    let path = common::data_file(Dataset::BluntFin, "bluntfinxyz.bin");
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes.extend_from_slice(&[0u8; 500]);
+    assert_eq!(
+        format!("{:x}", Sha256::digest(&bytes)),
+        "a927bdaf7e2c5cbff83a994ee987a10b55a0ac67d7e4042a00351fab489dc14a",
+        "PROVENANCE.md's sha256 of bluntfinxyz_2001_padded.bin"
+    );
+    let padded = common::scratch_dir("blunt_fin_2001").join("bluntfinxyz_2001_padded.bin");
+    std::fs::write(&padded, &bytes).unwrap();
+    let new = plot3d::read_xyz(&path, &ov).unwrap();
+    let old = plot3d::read_xyz(&padded, &ov).unwrap();
     assert_eq!(old.layout, new.layout);
     assert_eq!(old.trailing_padding, 500, "492,032 − 491,532");
     assert_eq!(old.dims, new.dims);
@@ -123,9 +140,8 @@ fn both_blunt_fin_xyz_revisions_give_identical_grids() {
 
 #[test]
 fn lox_post_iblank_planes_and_periodic_seam() {
-    let dir = common::data_dir();
     let ov = Plot3dOverrides::default();
-    let g = plot3d::read_xyz(&dir.join("post/postxyz.bin"), &ov).unwrap();
+    let g = plot3d::read_xyz(&common::data_file(Dataset::Post, "postxyz.bin"), &ov).unwrap();
     assert_eq!(
         g.layout,
         nasa_layout(true),
@@ -177,7 +193,7 @@ fn lox_post_iblank_planes_and_periodic_seam() {
         }
     }
 
-    let q = plot3d::read_q(&dir.join("post/postq.bin"), &ov).unwrap();
+    let q = plot3d::read_q(&common::data_file(Dataset::Post, "postq.bin"), &ov).unwrap();
     assert_eq!(q.trailing_padding, 0, "28 + 20n bytes exactly");
     assert_eq!([q.fsmach, q.alpha, q.re, q.time], [1.0, 1.0, 1000.0, 46.0]);
     assert!(
@@ -251,7 +267,7 @@ fn datasets_load_by_name_with_their_default_scalars() {
 }
 
 #[test]
-fn neghip_raw_is_the_inner_block_of_the_original_slc() {
+fn neghip_is_the_inner_block_of_the_original_slc() {
     let dir = common::data_dir();
     let grid = datasets::load(Dataset::Neghip, &dir).unwrap();
     let s = grid.scalars();
@@ -261,7 +277,7 @@ fn neghip_raw_is_the_inner_block_of_the_original_slc() {
     // PROVENANCE prints the mean to two decimals: ± half a unit of the last digit.
     assert!((mean - 18.40).abs() <= 0.005, "mean {mean}");
 
-    let vol = slc::read_slc(&dir.join("neghip/neghip.slc")).unwrap();
+    let vol = slc::read_slc(&common::data_file(Dataset::Neghip, "neghip.slc")).unwrap();
     assert_eq!(vol.dims, [66, 66, 66]);
     assert_eq!(vol.spacing, [1.0, 1.0, 1.0]);
     let inner = vol.without_border(1);
@@ -271,12 +287,12 @@ fn neghip_raw_is_the_inner_block_of_the_original_slc() {
     let from_slc: Vec<f32> = inner.voxels.iter().map(|&v| v as f32).collect();
     assert_eq!(
         from_slc, s,
-        "the raw file is the SLC volume without its border, x fastest"
+        "Neghip is the SLC volume without its border, x fastest"
     );
 }
 
 #[test]
-#[should_panic(expected = "files go in ../shared/data")]
+#[should_panic(expected = "committed in reference/data/")]
 fn missing_data_fails_loudly_saying_where_it_goes() {
     common::require_data("/no/such/data/dir".into());
 }

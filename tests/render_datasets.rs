@@ -1,4 +1,4 @@
-//! Blunt Fin, LOX Post and Neghip from ../shared/data at 256×256 with their
+//! Blunt Fin, LOX Post and Neghip from the data directory at 256×256 with their
 //! presets (the views of Figure 10 as this project reconstructs them: the
 //! paper publishes no cameras): every ray finishes, the iteration counts lie
 //! in the range of Table 1, the same frame twice gives the same bits, and

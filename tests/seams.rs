@@ -274,7 +274,7 @@ fn brute_force_coincident_faces(grid: &CurvilinearGrid, rel: f64) -> (Vec<(usize
 
 #[test]
 fn lox_post_seam_is_plane_j75_on_j0() {
-    let g = read_plot3d_xyz("post/postxyz.bin");
+    let g = read_plot3d_xyz("postxyz.bin");
     assert_eq!(g.node_dims(), [38, 76, 38]);
     let m = PeelingMesh::with_seams(&g);
     let r = m.seams.report();
@@ -319,7 +319,7 @@ fn lox_post_seam_is_plane_j75_on_j0() {
 
 #[test]
 fn blunt_fin_has_no_coincident_boundary_faces() {
-    let g = read_plot3d_xyz("bluntfin/bluntfinxyz.bin");
+    let g = read_plot3d_xyz("bluntfinxyz.bin");
     let m = PeelingMesh::with_seams(&g);
     let r = m.seams.report();
     println!("Blunt Fin seams: {r:?}");

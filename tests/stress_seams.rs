@@ -1,4 +1,4 @@
-//! Issue 6.2 and 6.7 on LOX Post (../shared/data) at 256²: the periodic
+//! Issue 6.2 and 6.7 on LOX Post (reference/data/) at 256²: the periodic
 //! seam j = 0 / 75 connected (`peel::mesh_for_rendering`) against the same
 //! frame without it, each measured against the exact reference (with the
 //! seam); and Post seen straight down its axis (every side wall grazing).

@@ -28,14 +28,16 @@ fn json(path: &std::path::Path) -> serde_json::Value {
 fn render_with_the_reference_and_with_the_error() {
     let dir = common::scratch_dir("verify_cli");
     let path = |f: &str| dir.join(f).to_str().unwrap().to_string();
-    let size = ["--size", "64x48"];
+    // The synthetic shell (the default scene before Blunt Fin): small and
+    // with re-entries, so every reference path is exercised in seconds.
+    let size = ["--dataset", "shell", "--size", "64x48"];
 
     // --reference and --reference-exact: the reference's statistics, the
     // oracle's schedule.
     for (flag, file) in [("--reference", "ref"), ("--reference-exact", "exact")] {
         let (png, stats) = (path(&format!("{file}.png")), path(&format!("{file}.json")));
         let (ok, out, err) = curvipeel(&[
-            "render", flag, "--out", &png, "--stats", &stats, size[0], size[1],
+            "render", flag, "--out", &png, "--stats", &stats, size[0], size[1], size[2], size[3],
         ]);
         assert!(ok, "{flag}: {err}");
         assert!(out.contains("cpu-reference"), "{out}");
@@ -54,6 +56,7 @@ fn render_with_the_reference_and_with_the_error() {
     let (png, stats, diff) = (path("gl.png"), path("gl.json"), path("diff.png"));
     let (ok, out, err) = curvipeel(&[
         "render", "--error", "--diff", &diff, "--out", &png, "--stats", &stats, size[0], size[1],
+        size[2], size[3],
     ]);
     assert!(ok, "{err}");
     assert!(
@@ -67,7 +70,7 @@ fn render_with_the_reference_and_with_the_error() {
         s["error_max"].as_f64().unwrap(),
         s["reference_s"].as_f64().unwrap(),
     );
-    // The default scene at 64×48: within one 8-bit level RMSE of the exact
+    // The synthetic shell at 64×48: within one 8-bit level RMSE of the exact
     // reference (tests/verify_synthetic.rs measures 7e-6 at 256²), not
     // identical (the GL samples, the exact reference does not), max ≥ rmse.
     assert!(rmse > 0.0 && rmse <= 1.0 / 255.0 && max >= rmse, "{s}");
@@ -75,7 +78,9 @@ fn render_with_the_reference_and_with_the_error() {
     let d = image::open(&diff).unwrap();
     assert_eq!((d.width(), d.height()), (64, 48));
     // Without --error no error keys.
-    let (ok, _, err) = curvipeel(&["render", "--out", &png, "--stats", &stats, size[0], size[1]]);
+    let (ok, _, err) = curvipeel(&[
+        "render", "--out", &png, "--stats", &stats, size[0], size[1], size[2], size[3],
+    ]);
     assert!(ok, "{err}");
     assert!(json(std::path::Path::new(&stats))
         .get("error_rmse")

@@ -1,4 +1,4 @@
-//! Blunt Fin, LOX Post and Neghip from ../shared/data at 256×256 with their
+//! Blunt Fin, LOX Post and Neghip from the data directory at 256×256 with their
 //! presets, against the CPU reference (`curvipeel::reference`):
 //!
 //! - the image error against the *exact* reference (no sampling error, every

@@ -1,23 +1,30 @@
 //! Flags shared by the subcommands that render: which grid (input), how it
 //! is looked at (camera, transfer function, image size).
 
-use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::grid::datasets::{self, Dataset, UnknownDataset};
 use curvipeel::grid::plot3d::{self, Plot3dOverrides};
 use curvipeel::grid::raw::{self, RawType};
-use curvipeel::grid::{synthetic, CurvilinearGrid};
+use curvipeel::grid::{deltawing, synthetic, CurvilinearGrid};
+use curvipeel::harness::published::View;
 use curvipeel::scene::presets::{self, PresetKind, ScenePreset};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
 
-/// Input selection: the embedded default scene when none is given.
+/// Every name `--dataset` accepts, as its help and its errors say it.
+pub const DATASET_NAMES: &str = "bluntfin, post or neghip (the paper's data files, from the data \
+directory), deltawing (the synthetic Delta Wing stand-in) or shell (the synthetic curved shell)";
+
+/// What `render` shows without an input flag: Table 1's row (a).
+pub const DEFAULT_DATASET: &str = "bluntfin";
+
+/// Input selection: Blunt Fin (Table 1 row (a)) when none is given.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct InputArgs {
-    /// One of the paper's datasets, read from the data directory: bluntfin | post | neghip (or deltawing: the synthetic stand-in).
+    /// A named scene: bluntfin (the default when no input flag is given), post or neghip (the paper's data files, from the data directory), deltawing (the synthetic Delta Wing stand-in) or shell (the synthetic curved shell).
     #[arg(long, value_name = "NAME")]
     pub dataset: Option<String>,
-    /// Directory holding bluntfin/, post/, neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     pub data_dir: Option<PathBuf>,
     /// A PLOT3D grid (XYZ) file.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["dataset", "raw"])]
@@ -113,22 +120,42 @@ fn parse_dims(s: &str) -> Result<[usize; 3]> {
     }
 }
 
+/// `--function` on an input without PLOT3D functions.
+fn no_function_for(what: &str) -> Error {
+    Error::argument(
+        "--function",
+        "a PLOT3D input (--dataset bluntfin|post, or --xyz with --q)",
+        what,
+    )
+}
+
+/// Reads a scene by its `--dataset` name, and which preset fits it.
+fn load_named(name: &str, input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
+    // Table 1 (c) and the curved shell are built in code, not read.
+    if name == deltawing::KEY || name == synthetic::SHELL_KEY {
+        if let Some(f) = input.function {
+            return Err(no_function_for(&format!(
+                "function {f} for the synthetic scene {name}"
+            )));
+        }
+        return Ok(if name == deltawing::KEY {
+            (deltawing::stand_in(), PresetKind::DeltaWing)
+        } else {
+            (synthetic::default_scene(), PresetKind::DefaultScene)
+        });
+    }
+    let dataset: Dataset = name
+        .parse()
+        .map_err(|e: UnknownDataset| Error::argument("--dataset", DATASET_NAMES, e.to_string()))?;
+    let dir = datasets::data_dir(input.data_dir.as_deref());
+    let grid = datasets::load_with_function(dataset, &dir, input.function)?;
+    Ok((grid, PresetKind::from_dataset_name(dataset.key())))
+}
+
 /// Reads the grid the input flags name, and which preset fits it.
 pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
     if let Some(name) = &input.dataset {
-        // Table 1 (c): the Delta Wing stand-in is built in code, not read.
-        if name == curvipeel::grid::deltawing::KEY {
-            return Ok((
-                curvipeel::grid::deltawing::stand_in(),
-                PresetKind::DeltaWing,
-            ));
-        }
-        let dataset: Dataset = name
-            .parse()
-            .map_err(|e: String| Error::argument("--dataset", "bluntfin, post or neghip", e))?;
-        let dir = datasets::data_dir(input.data_dir.as_deref());
-        let grid = datasets::load_with_function(dataset, &dir, input.function)?;
-        return Ok((grid, PresetKind::from_dataset_name(dataset.key())));
+        return load_named(name, input);
     }
     if let Some(xyz) = &input.xyz {
         let grid = plot3d::read_grid(
@@ -148,23 +175,23 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
                 .map_err(|e: String| Error::argument("--type", "u8, u16 or f32", e))?,
         };
         if input.function.is_some() {
-            return Err(Error::argument(
-                "--function",
-                "a PLOT3D input (--dataset bluntfin|post or --xyz)",
-                "a raw volume",
-            ));
+            return Err(no_function_for("a raw volume (--raw)"));
         }
         let grid = raw::read_raw(path, dims, ty, [1.0; 3])?;
         return Ok((grid, PresetKind::Generic));
     }
-    if input.function.is_some() {
-        return Err(Error::argument(
-            "--function",
-            "a PLOT3D input (--dataset bluntfin|post or --xyz)",
-            "the embedded default scene",
-        ));
+    load_named(DEFAULT_DATASET, input)
+}
+
+/// The Table 1 row a scene renders, when it is one of the paper's views
+/// (its preset, unchanged: no --camera, --tf, --azimuth, --elevation,
+/// --zoom, --size or --sample-distance of its own).
+pub fn table1_view(input: &InputArgs) -> Option<View> {
+    if input.xyz.is_some() || input.raw.is_some() {
+        return None;
     }
-    Ok((synthetic::default_scene(), PresetKind::DefaultScene))
+    let name = input.dataset.as_deref().unwrap_or(DEFAULT_DATASET);
+    View::ALL.into_iter().find(|v| v.dataset_key() == name)
 }
 
 /// Grid, camera, transfer function and size from the shared flags.

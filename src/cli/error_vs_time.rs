@@ -19,8 +19,7 @@ pub struct ErrorVsTimeArgs {
     /// Sample distances as factors of the view's own, comma-separated.
     #[arg(long, value_name = "LIST", default_value = "4,2,1,0.5,0.25")]
     factors: String,
-    /// Data directory (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     data_dir: Option<PathBuf>,
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "out/error_vs_time")]

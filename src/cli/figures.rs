@@ -13,8 +13,7 @@ use std::path::PathBuf;
 /// Flags every figure takes.
 #[derive(clap::Args)]
 pub struct FigureArgs {
-    /// Data directory (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     pub data_dir: Option<PathBuf>,
     /// Image size of each picture.
     #[arg(long, default_value_t = 256)]

@@ -1,15 +1,17 @@
 //! `curvipeel render`: one frame with the paper's parallel peeling. Without
-//! arguments it renders the embedded default scene to curvipeel.png and
-//! prints the frame's statistics (Table 1's columns).
+//! arguments it renders Table 1's row (a), Blunt Fin, from the committed
+//! data to curvipeel.png and prints the frame's statistics beside the
+//! published ones (any Table 1 row rendered as the row is set up gets them).
 //!
 //! `--reference` / `--reference-exact` render the same frame with the CPU
 //! reference instead (`curvipeel::reference`, sampled as the GL path samples
 //! or without sampling error); `--error` renders with both, the GL path and
 //! the exact reference, and prints the error between them beside each run
 //! time (`--diff` writes the difference image).
-use super::common::{load_scene, InputArgs, ViewArgs};
+use super::common::{load_scene, table1_view, InputArgs, ViewArgs};
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
+use curvipeel::harness::published::{self, View};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
 use curvipeel::peel::PeelingRenderer;
 use curvipeel::preprocess::PeelingMesh;
@@ -90,6 +92,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let depth = depth_format(&args.depth)?;
     let values = value_format(&args.values)?;
     let scene = load_scene(&args.input, &args.view)?;
+    let row = table1_view(&args.input).map(|v| (v, flags_off_table1(&args)));
     let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
     config.integration.sample_distance = args.sample_distance.unwrap_or(scene.sample_distance);
     config.integration.opacity_correction = !args.no_opacity_correction;
@@ -141,6 +144,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
+    if let Some((view, changed)) = row {
+        print_published(view, &changed, &stats)?;
+    }
     println!("image            {}", args.out.display());
     if let Some(path) = &args.diff {
         println!("difference image {}", path.display());
@@ -150,6 +156,90 @@ pub fn run(args: RenderArgs) -> Result<()> {
         std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))?;
         println!("statistics       {}", path.display());
     }
+    Ok(())
+}
+
+/// The flags that make this frame differ from its Table 1 row's setup
+/// (`harness::views::ViewSetup::config`: the preset view at 256×256, D24
+/// depth, R32F values, re-entry on, termination 0.99, opacity correction).
+fn flags_off_table1(args: &RenderArgs) -> Vec<&'static str> {
+    let v = &args.view;
+    let mut off = Vec::new();
+    let size_256 = super::common::parse_size(&v.size).is_ok_and(|s| s == (256, 256));
+    for (flag, changed) in [
+        ("--camera", v.camera.is_some()),
+        ("--azimuth", v.azimuth != 0.0),
+        ("--elevation", v.elevation != 0.0),
+        ("--zoom", v.zoom != 1.0),
+        ("--tf", v.tf.is_some()),
+        ("--size", !size_256),
+        ("--sample-distance", args.sample_distance.is_some()),
+        ("--no-opacity-correction", args.no_opacity_correction),
+        ("--termination", args.termination != 0.99),
+        ("--no-reentry", args.no_reentry),
+        ("--depth", args.depth != "24"),
+        ("--values", !matches!(args.values.as_str(), "r32f" | "R32F")),
+        ("--function", args.input.function.is_some()),
+    ] {
+        if changed {
+            off.push(flag);
+        }
+    }
+    off
+}
+
+/// The published Table 1 row beside this frame's numbers; when flags
+/// changed the row's setup, only a line that says which.
+fn print_published(view: View, changed: &[&str], s: &FrameStats) -> Result<()> {
+    let table = published::table1()?;
+    let p = table.row(view)?;
+    let label = format!("Table 1 ({}) {}", view.letter(), view.dataset_name());
+    if !changed.is_empty() {
+        println!(
+            "published        {label}: not compared, {} changed the row's setup",
+            changed.join(", ")
+        );
+        return Ok(());
+    }
+    println!("\n{label:<28} {:>12} {:>12}", "this run", "paper");
+    let row = |what: &str, ours: String, theirs: String| {
+        println!("{what:<28} {ours:>12} {theirs:>12}");
+    };
+    row(
+        "iterations",
+        s.iterations.to_string(),
+        p.iterations.to_string(),
+    );
+    row(
+        "rendered cells",
+        s.rendered_cells.to_string(),
+        p.rendered_cells.to_string(),
+    );
+    row(
+        "time s",
+        format!("{:.3}", s.total_s),
+        format!("{:.2}", p.time_s),
+    );
+    row(
+        "GL (paper: GPU) %",
+        format!("{:.1}", s.gl_percent),
+        format!("{:.1}", p.gpu_percent),
+    );
+    row(
+        "sample distance",
+        format!("{}", s.sample_distance),
+        format!("{}", p.sample_distance),
+    );
+    row(
+        "memory MB",
+        format!("{:.2}", s.memory_mb),
+        format!("{:.2}", p.memory_mb),
+    );
+    println!(
+        "(the paper's times are a GeForce4 4200 Go's of 2004; this run's are renderer {} \
+         on this machine)",
+        s.renderer
+    );
     Ok(())
 }
 

@@ -19,8 +19,7 @@ pub struct SweepArgs {
     /// Image sizes, comma-separated (the paper: 256,512).
     #[arg(long, value_name = "LIST", default_value = "256,512")]
     pub sizes: String,
-    /// Data directory (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     pub data_dir: Option<PathBuf>,
     /// Output folder (one sub-folder per dataset when several are given).
     #[arg(long, value_name = "DIR", default_value = "out/sweep")]

@@ -8,8 +8,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Table2Args {
-    /// Directory holding bluntfin/, post/ and neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     pub data_dir: Option<PathBuf>,
     /// Also write table2.csv, table2.md and index.md into this folder.
     #[arg(long, value_name = "DIR")]
@@ -44,8 +43,7 @@ fn write_table(out: &std::path::Path, name: &str, t: &Table, title: &str) -> Res
 
 #[derive(clap::Args)]
 pub struct Table1Args {
-    /// Directory holding bluntfin/, post/ and neghip/ (default: $CURVIPEEL_DATA_DIR, else ../shared/data).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     pub data_dir: Option<PathBuf>,
     /// Rows to measure, comma-separated letters (default: a,b,c,d).
     #[arg(long, value_name = "LIST", default_value = "a,b,c,d")]

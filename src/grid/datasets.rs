@@ -1,21 +1,27 @@
 //! The real datasets of the paper's Table 2, found by name in a data
 //! directory. The files are public (NASA's Blunt Fin and LOX Post via VTK's
-//! test data, Neghip via VolVis; see `PROVENANCE.md` in the data directory)
-//! and are never committed to this repository.
+//! test data, Neghip via VolVis) and ship with the crate in
+//! `reference/data/` (sources, checksums and pitfalls:
+//! `reference/data/PROVENANCE.md`).
 //!
-//! Layout of the data directory:
+//! A data directory may use either of two layouts, file by file: flat (the
+//! committed `reference/data/`) or one folder per dataset (the project's
+//! shared data directory). For each file the flat name is tried first:
 //!
 //! ```text
-//! bluntfin/bluntfinxyz.bin  bluntfin/bluntfinq.bin
-//! post/postxyz.bin          post/postq.bin
-//! neghip/neghip_64x64x64_uint8.raw
+//! flat                     one folder per dataset
+//! bluntfinxyz.bin          bluntfin/bluntfinxyz.bin     PLOT3D, big-endian f32
+//! bluntfinq.bin            bluntfin/bluntfinq.bin
+//! postxyz.bin              post/postxyz.bin             PLOT3D with iblank
+//! postq.bin                post/postq.bin
+//! neghip.slc               neghip/neghip.slc            VolVis SLC, 66³ u8 (64³ inside a zero border)
 //! ```
 //!
 //! Delta Wing, the fourth dataset of Table 2, could not be obtained.
 
 use super::plot3d::{self, Plot3dOverrides};
 use super::q_functions;
-use super::raw::{self, RawType};
+use super::raw::{self, slc};
 use super::{CurvilinearGrid, GridKind};
 use crate::error::{Error, Result};
 use std::ffi::OsString;
@@ -26,8 +32,26 @@ use std::str::FromStr;
 /// Environment variable naming the data directory (after `--data-dir`).
 pub const DATA_DIR_ENV: &str = "CURVIPEEL_DATA_DIR";
 
-/// Where the data directory is relative to the crate (a sibling `shared/`).
-pub const DEFAULT_DATA_DIR: &str = "../shared/data";
+/// The committed datasets: `reference/data/` of the crate's source folder,
+/// fixed at compile time so that every test and every working directory
+/// finds it.
+pub const DEFAULT_DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference/data");
+
+/// The one help text of every `--data-dir` flag: the lookup order of
+/// [`data_dir`] and the two layouts [`locate`] accepts.
+pub const DATA_DIR_HELP: &str = "Directory with the paper's datasets: --data-dir DIR, else \
+$CURVIPEEL_DATA_DIR, else reference/data/ of the crate's source folder (the committed copies). \
+Files may sit flat in it (bluntfinxyz.bin, bluntfinq.bin, postxyz.bin, postq.bin, neghip.slc) \
+or one folder per dataset (bluntfin/, post/, neghip/); the flat name is tried first.";
+
+/// One file of a dataset, under its two names (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DataFile {
+    /// The name in a flat data directory.
+    pub flat: &'static str,
+    /// The name in a data directory with one folder per dataset.
+    pub nested: &'static str,
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Dataset {
@@ -66,12 +90,24 @@ impl Dataset {
         }
     }
 
-    /// Files of the dataset, relative to the data directory.
-    pub fn files(self) -> &'static [&'static str] {
+    /// Files of the dataset, each under its flat and its nested name.
+    pub fn files(self) -> &'static [DataFile] {
+        const fn f(flat: &'static str, nested: &'static str) -> DataFile {
+            DataFile { flat, nested }
+        }
+        const BLUNT_FIN: [DataFile; 2] = [
+            f("bluntfinxyz.bin", "bluntfin/bluntfinxyz.bin"),
+            f("bluntfinq.bin", "bluntfin/bluntfinq.bin"),
+        ];
+        const POST: [DataFile; 2] = [
+            f("postxyz.bin", "post/postxyz.bin"),
+            f("postq.bin", "post/postq.bin"),
+        ];
+        const NEGHIP: [DataFile; 1] = [f("neghip.slc", "neghip/neghip.slc")];
         match self {
-            Dataset::BluntFin => &["bluntfin/bluntfinxyz.bin", "bluntfin/bluntfinq.bin"],
-            Dataset::Post => &["post/postxyz.bin", "post/postq.bin"],
-            Dataset::Neghip => &["neghip/neghip_64x64x64_uint8.raw"],
+            Dataset::BluntFin => &BLUNT_FIN,
+            Dataset::Post => &POST,
+            Dataset::Neghip => &NEGHIP,
         }
     }
 
@@ -95,52 +131,73 @@ impl fmt::Display for Dataset {
     }
 }
 
+/// What a failed [`Dataset`] parse found: the name, quoted.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownDataset(pub String);
+
+impl fmt::Display for UnknownDataset {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
+
 impl FromStr for Dataset {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
+    type Err = UnknownDataset;
+    /// A key (`bluntfin`) or the paper's name (`Blunt Fin`), any case.
+    fn from_str(s: &str) -> std::result::Result<Self, UnknownDataset> {
         let k = s.to_ascii_lowercase();
         Dataset::all()
             .into_iter()
             .find(|d| d.key() == k || d.name().eq_ignore_ascii_case(s))
-            .ok_or_else(|| format!("expected bluntfin, post or neghip, found {s:?}"))
+            .ok_or_else(|| UnknownDataset(s.to_string()))
     }
 }
 
-/// Neghip: 64³ u8 voxels, unit spacing (the SLC header's 1.0 1.0 1.0).
-const NEGHIP_DIMS: [usize; 3] = [64, 64, 64];
+/// Neghip's SLC volume: 66³ voxels, the 64³ of Table 2 inside a one-voxel
+/// border of zeros that is dropped (PROVENANCE.md, "Neghip").
+const NEGHIP_SLC_DIMS: [usize; 3] = [66, 66, 66];
 
-/// The data directory: the `--data-dir` flag, else `$CURVIPEEL_DATA_DIR`,
-/// else `../shared/data` relative to the current directory if it exists,
-/// else `../shared/data` relative to the crate's source (compile time).
+/// The data directory: the `--data-dir` flag, else `$CURVIPEEL_DATA_DIR`
+/// (an empty value counts as unset), else [`DEFAULT_DATA_DIR`].
 pub fn data_dir(flag: Option<&Path>) -> PathBuf {
-    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-    resolve_data_dir(
-        flag,
-        std::env::var_os(DATA_DIR_ENV),
-        &cwd,
-        Path::new(env!("CARGO_MANIFEST_DIR")),
-    )
+    resolve_data_dir(flag, std::env::var_os(DATA_DIR_ENV))
 }
 
-/// [`data_dir`] with its inputs explicit (testable without touching the
-/// process environment).
-pub fn resolve_data_dir(
-    flag: Option<&Path>,
-    env: Option<OsString>,
-    cwd: &Path,
-    manifest_dir: &Path,
-) -> PathBuf {
+/// [`data_dir`] with the environment explicit (testable without touching
+/// the process environment).
+pub fn resolve_data_dir(flag: Option<&Path>, env: Option<OsString>) -> PathBuf {
     if let Some(f) = flag {
         return f.to_path_buf();
     }
     if let Some(e) = env.filter(|e| !e.is_empty()) {
         return PathBuf::from(e);
     }
-    let beside_cwd = cwd.join(DEFAULT_DATA_DIR);
-    if beside_cwd.is_dir() {
-        return beside_cwd;
+    PathBuf::from(DEFAULT_DATA_DIR)
+}
+
+/// Where `file` of `dataset` is in `data_dir`: the flat name if it is a
+/// file, else the nested one; else an error naming both paths and the
+/// lookup order of the data directory.
+pub fn locate(dataset: Dataset, file: DataFile, data_dir: &Path) -> Result<PathBuf> {
+    let flat = data_dir.join(file.flat);
+    let nested = data_dir.join(file.nested);
+    for p in [&flat, &nested] {
+        if p.is_file() {
+            return Ok(p.clone());
+        }
     }
-    manifest_dir.join(DEFAULT_DATA_DIR)
+    Err(Error::format(
+        &flat,
+        format!(
+            "the public {} data file {} (flat, or {} in a data directory with one folder \
+             per dataset; the data directory is --data-dir DIR, else ${DATA_DIR_ENV}, \
+             else {DEFAULT_DATA_DIR}; sources in reference/data/PROVENANCE.md)",
+            dataset.name(),
+            file.flat,
+            file.nested
+        ),
+        format!("no such file, nor {}", nested.display()),
+    ))
 }
 
 /// Loads a dataset with its default scalar.
@@ -155,20 +212,11 @@ pub fn load_with_function(
     data_dir: &Path,
     function: Option<u32>,
 ) -> Result<CurvilinearGrid> {
-    let paths: Vec<PathBuf> = dataset.files().iter().map(|f| data_dir.join(f)).collect();
-    for p in &paths {
-        if !p.is_file() {
-            return Err(Error::format(
-                p,
-                format!(
-                    "the public {} data file (see README: the data directory is --data-dir, \
-                     else ${DATA_DIR_ENV}, else {DEFAULT_DATA_DIR})",
-                    dataset.name()
-                ),
-                "no such file",
-            ));
-        }
-    }
+    let paths = dataset
+        .files()
+        .iter()
+        .map(|&f| locate(dataset, f, data_dir))
+        .collect::<Result<Vec<PathBuf>>>()?;
     match dataset {
         Dataset::BluntFin | Dataset::Post => plot3d::read_grid_named(
             dataset.name(),
@@ -185,15 +233,33 @@ pub fn load_with_function(
                     format!("{f}"),
                 ));
             }
-            raw::read_raw_named(
-                dataset.name(),
-                &paths[0],
-                NEGHIP_DIMS,
-                RawType::U8,
-                [1.0; 3],
-            )
+            read_neghip(&paths[0])
         }
     }
+}
+
+/// Neghip from its original SLC file: the inner 64³ voxels (the border is
+/// all zeros), x fastest, unit spacing from the header. Byte for byte the
+/// `neghip_64x64x64_uint8.raw` that open-scivis-datasets publishes
+/// (PROVENANCE.md; `tests/data_files.rs` checks its sha512).
+fn read_neghip(path: &Path) -> Result<CurvilinearGrid> {
+    let vol = slc::read_slc(path)?;
+    if vol.dims != NEGHIP_SLC_DIMS {
+        return Err(Error::format(
+            path,
+            "Neghip's 66×66×66 voxels (64³ inside a one-voxel zero border)",
+            format!("{}×{}×{} voxels", vol.dims[0], vol.dims[1], vol.dims[2]),
+        ));
+    }
+    let inner = vol.without_border(1);
+    let scalars = inner.voxels.iter().map(|&v| f32::from(v)).collect();
+    raw::rectilinear_grid(
+        Dataset::Neghip.name(),
+        inner.dims,
+        inner.spacing,
+        scalars,
+        "u8 voxel value",
+    )
 }
 
 #[cfg(test)]
@@ -211,31 +277,37 @@ mod tests {
 
     #[test]
     fn data_dir_precedence() {
-        let tmp = std::env::temp_dir().join(format!("curvipeel-dd-{}", std::process::id()));
-        let cwd = tmp.join("crate");
-        let manifest = Path::new("/nowhere/crate");
-        std::fs::create_dir_all(&cwd).unwrap();
         // Flag beats everything.
         let flag = Path::new("/flag/dir");
-        assert_eq!(
-            resolve_data_dir(Some(flag), Some("/env".into()), &cwd, manifest),
-            flag
-        );
+        assert_eq!(resolve_data_dir(Some(flag), Some("/env".into())), flag);
         // Then the environment variable (an empty one counts as unset).
         assert_eq!(
-            resolve_data_dir(None, Some("/env".into()), &cwd, manifest),
+            resolve_data_dir(None, Some("/env".into())),
             Path::new("/env")
         );
-        // No ../shared/data beside the cwd: relative to the manifest.
+        // Else the committed copies, wherever the process runs.
+        let default = resolve_data_dir(None, Some("".into()));
         assert_eq!(
-            resolve_data_dir(None, Some("".into()), &cwd, manifest),
-            manifest.join(DEFAULT_DATA_DIR)
+            default,
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/data")
         );
-        // With one beside the cwd: that one.
-        std::fs::create_dir_all(tmp.join("shared/data")).unwrap();
+        assert_eq!(resolve_data_dir(None, None), default);
+    }
+
+    #[test]
+    fn both_layouts_are_found_flat_first() {
+        let tmp = std::env::temp_dir().join(format!("curvipeel-layout-{}", std::process::id()));
+        let file = Dataset::Neghip.files()[0];
+        std::fs::create_dir_all(tmp.join("neghip")).unwrap();
+        std::fs::write(tmp.join(file.nested), b"nested").unwrap();
         assert_eq!(
-            resolve_data_dir(None, None, &cwd, manifest),
-            cwd.join(DEFAULT_DATA_DIR)
+            locate(Dataset::Neghip, file, &tmp).unwrap(),
+            tmp.join(file.nested)
+        );
+        std::fs::write(tmp.join(file.flat), b"flat").unwrap();
+        assert_eq!(
+            locate(Dataset::Neghip, file, &tmp).unwrap(),
+            tmp.join(file.flat)
         );
         std::fs::remove_dir_all(&tmp).unwrap();
     }
@@ -245,11 +317,14 @@ mod tests {
         let e = load(Dataset::BluntFin, Path::new("/no/such/dir"))
             .unwrap_err()
             .to_string();
-        assert!(
-            e.contains("/no/such/dir/bluntfin/bluntfinxyz.bin")
-                && e.contains(DATA_DIR_ENV)
-                && e.contains("no such file"),
-            "{e}"
-        );
+        for part in [
+            "/no/such/dir/bluntfinxyz.bin",
+            "nor /no/such/dir/bluntfin/bluntfinxyz.bin",
+            DATA_DIR_ENV,
+            DEFAULT_DATA_DIR,
+            "no such file",
+        ] {
+            assert!(e.contains(part), "{part:?} missing from: {e}");
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! Delta Wing (synthetic stand-in): a grid built in code in place of the NASA
 //! Delta Wing dataset of the paper's Table 2, which could not be obtained
-//! (see PROVENANCE.md in the data directory).
+//! (see reference/data/PROVENANCE.md).
 //!
 //! **This is not the real dataset.** It has the real one's size — 56×54×70
 //! nodes, (55·53·69 =) 201,135 cells, the number Table 2 prints — and the

@@ -81,14 +81,18 @@ pub fn mirrored_x(grid: &CurvilinearGrid) -> CurvilinearGrid {
     .expect("mirroring keeps a valid grid")
 }
 
-/// The embedded default scene: a quarter of a thick cylindrical shell
-/// (curvilinear, 24×16×12 cells) with a smooth field that has two blobs and a
-/// ridge, so that a default render shows structure without any data file.
+/// The name `render --dataset` knows [`default_scene`] by.
+pub const SHELL_KEY: &str = "shell";
+
+/// The synthetic curved shell (`render --dataset shell`; the default scene
+/// before the datasets shipped with the crate): a quarter of a thick
+/// cylindrical shell (curvilinear, 24×16×12 cells) with a smooth field that
+/// has two blobs and a ridge, built in code, no data file.
 pub fn default_scene() -> CurvilinearGrid {
     use std::f64::consts::PI;
     let cells = [24, 16, 12];
     from_fn(
-        "default scene (curved shell)",
+        "synthetic curved shell",
         GridKind::Curvilinear,
         cells,
         |i, j, k| {

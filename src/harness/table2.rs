@@ -74,8 +74,12 @@ pub fn table2(data_dir: &Path) -> Result<Vec<Table2Row>> {
                     name: p.name,
                 });
             };
-            let dataset: Dataset = key.parse().map_err(|e: String| {
-                Error::format("reference/table2.json", "a known dataset key", e)
+            let dataset: Dataset = key.parse().map_err(|e: datasets::UnknownDataset| {
+                Error::format(
+                    "reference/table2.json",
+                    "a dataset key: bluntfin, post or neghip",
+                    e.to_string(),
+                )
             })?;
             let grid = datasets::load(dataset, data_dir)?;
             let cells = grid.cell_count();

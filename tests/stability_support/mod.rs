@@ -1,4 +1,4 @@
-//! Shared by the stability tests: the real PLOT3D grids of ../shared/data,
+//! Shared by the stability tests: the real PLOT3D grids of the data directory,
 //! and exact ray–triangle intersection for properties "by exact geometry".
 #![allow(dead_code)]
 
@@ -6,17 +6,23 @@ use curvipeel::grid::plot3d::{read_grid, Plot3dOverrides};
 use curvipeel::grid::CurvilinearGrid;
 use glam::DVec3;
 
-/// Reads a PLOT3D XYZ file of ../shared/data through the crate's own reader
-/// (geometry only; the scalar is irrelevant to these tests), panicking with
-/// where the data goes when it is missing.
-pub fn read_plot3d_xyz(rel: &str) -> CurvilinearGrid {
-    let path = curvipeel::grid::datasets::data_dir(None).join(rel);
-    assert!(
-        path.exists(),
-        "missing dataset {}: this test needs the public datasets in ../shared/data \
-         (see ../shared/data/PROVENANCE.md for where each file comes from)",
-        path.display()
-    );
+/// Reads a PLOT3D XYZ file (its flat name, e.g. `postxyz.bin`) of the data
+/// directory through the crate's own reader (geometry only; the scalar is
+/// irrelevant to these tests), panicking with where the data goes when it
+/// is missing.
+pub fn read_plot3d_xyz(flat_name: &str) -> CurvilinearGrid {
+    use curvipeel::grid::datasets::{self, Dataset};
+    let dir = datasets::data_dir(None);
+    let (dataset, file) = Dataset::all()
+        .into_iter()
+        .find_map(|d| {
+            d.files()
+                .iter()
+                .find(|f| f.flat == flat_name)
+                .map(|&f| (d, f))
+        })
+        .unwrap_or_else(|| panic!("{flat_name} is not a dataset file"));
+    let path = datasets::locate(dataset, file, &dir).unwrap_or_else(|e| panic!("{e}"));
     read_grid(&path, None, None, &Plot3dOverrides::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 

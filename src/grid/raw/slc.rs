@@ -13,8 +13,8 @@
 //! RLE: a control byte c, n = c & 0x7F; n = 0 ends the slice; if c & 0x80 the
 //! next n bytes are literal, else the next byte repeats n times.
 //!
-//! The renderer reads Neghip from the 64³ raw file; this decoder exists so a
-//! test can check that file against the original byte for byte.
+//! Neghip is read from `neghip.slc` through this decoder
+//! (`grid::datasets`: the inner 64³ of the 66³ volume).
 
 use crate::error::{Error, Result};
 use std::path::Path;
