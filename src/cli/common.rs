@@ -49,6 +49,12 @@ pub struct InputArgs {
     /// Voxel type of --raw: u8 | u16 | f32.
     #[arg(long = "type", value_name = "TYPE", requires = "raw")]
     pub raw_type: Option<String>,
+    /// A VTK XML structured grid (.vts: ASCII, binary or appended data; float32 or float64 points).
+    #[arg(long, value_name = "F.vts", conflicts_with_all = ["dataset", "xyz", "raw"])]
+    pub vts: Option<PathBuf>,
+    /// The point-data scalar array of --vts (default: its only one-component point-data array).
+    #[arg(long, value_name = "NAME", requires = "vts")]
+    pub array: Option<String>,
 }
 
 /// How the grid is looked at.
@@ -166,6 +172,13 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
         )?;
         return Ok((grid, PresetKind::Generic));
     }
+    if let Some(path) = &input.vts {
+        if input.function.is_some() {
+            return Err(no_function_for("a VTK structured grid (--vts)"));
+        }
+        let grid = curvipeel::grid::vts::read_vts(path, input.array.as_deref())?;
+        return Ok((grid, PresetKind::Generic));
+    }
     if let Some(path) = &input.raw {
         let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
         let ty: RawType = match &input.raw_type {
@@ -187,7 +200,7 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
 /// (its preset, unchanged: no --camera, --tf, --azimuth, --elevation,
 /// --zoom, --size or --sample-distance of its own).
 pub fn table1_view(input: &InputArgs) -> Option<View> {
-    if input.xyz.is_some() || input.raw.is_some() {
+    if input.xyz.is_some() || input.raw.is_some() || input.vts.is_some() {
         return None;
     }
     let name = input.dataset.as_deref().unwrap_or(DEFAULT_DATASET);

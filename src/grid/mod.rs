@@ -13,6 +13,7 @@ pub mod q_functions;
 pub mod raw;
 pub mod stiff;
 pub mod synthetic;
+pub mod vts;
 
 use crate::error::{Error, Result};
 use glam::DVec3;
