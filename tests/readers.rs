@@ -626,7 +626,7 @@ fn raw_bad_dims_spacing_and_values_are_rejected() {
 }
 
 #[test]
-fn multi_block_grid_says_it_renders_block_zero() {
+fn multi_block_grid_reads_every_block() {
     let dir = common::scratch_dir("multi_grid");
     let layout = Plot3dLayout {
         multi_block: true,
@@ -643,6 +643,14 @@ fn multi_block_grid_says_it_renders_block_zero() {
         .collect();
     let p = write(&dir, "m.xyz", &encode_xyz(layout, &blocks));
     let g = plot3d::read_grid_named("M", &p, None, None, &Plot3dOverrides::default()).unwrap();
-    assert_eq!(g.name(), "M (block 0 of 3)");
-    assert_eq!(g.node_dims(), dims[0]);
+    assert_eq!(g.name(), "M (3 blocks)");
+    // Every block is in the one lattice, node for node (grid::multiblock).
+    assert_eq!(g.blocks().len(), 3);
+    for (b, placed) in g.blocks().iter().enumerate() {
+        assert_eq!(placed.node_dims, dims[b]);
+        let back = curvipeel::grid::multiblock::block_data(&g, placed);
+        // The file holds float32 (plain_layout).
+        let stored: Vec<_> = pos[b].iter().map(|p| p.as_vec3().as_dvec3()).collect();
+        assert_eq!(back.positions, stored, "block {b}");
+    }
 }

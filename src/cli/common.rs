@@ -26,7 +26,7 @@ pub struct InputArgs {
     pub dataset: Option<String>,
     #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
     pub data_dir: Option<PathBuf>,
-    /// A PLOT3D grid (XYZ) file.
+    /// A PLOT3D grid (XYZ) file; every block of a multi-block file is rendered, as one scene.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["dataset", "raw"])]
     pub xyz: Option<PathBuf>,
     /// The PLOT3D solution (Q) file of --xyz.

@@ -101,6 +101,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     config.depth_format = depth;
     config.value_format = values;
 
+    refuse_eye_inside_multi_block(&scene.grid, &config)?;
     let mesh = PeelingMesh::with_seams(&scene.grid);
     let reference_mode = if args.reference_exact {
         Some(ReferenceMode::Exact)
@@ -157,6 +158,29 @@ pub fn run(args: RenderArgs) -> Result<()> {
         println!("statistics       {}", path.display());
     }
     Ok(())
+}
+
+/// A multi-block grid is one lattice with void cells between its blocks
+/// (`grid::multiblock`). With the eye inside the grid's bounds the peeling
+/// loop's entry pass draws every lattice cell (§3.2, footnote 2), void ones
+/// too, so rays could start in the space between blocks: refused, not
+/// rendered wrong.
+fn refuse_eye_inside_multi_block(grid: &CurvilinearGrid, config: &FrameConfig) -> Result<()> {
+    let bounds = grid.bounds();
+    if grid.blocks().is_empty() || !reference::frame_camera(grid, config).eye_inside(&bounds) {
+        return Ok(());
+    }
+    Err(Error::argument(
+        "--camera/--azimuth/--elevation/--zoom",
+        format!(
+            "an eye outside the bounding box {:?}..{:?} of the multi-block grid {} (inside it, \
+             the entry pass would also draw the void cells between its blocks)",
+            bounds.min.to_array(),
+            bounds.max.to_array(),
+            grid.name()
+        ),
+        format!("the eye at {:?}", config.camera.position),
+    ))
 }
 
 /// The flags that make this frame differ from its Table 1 row's setup

@@ -8,6 +8,7 @@
 
 pub mod datasets;
 pub mod deltawing;
+pub mod multiblock;
 pub mod plot3d;
 pub mod q_functions;
 pub mod raw;
@@ -69,6 +70,11 @@ impl Bounds {
 }
 
 /// A structured grid: node positions and one scalar per node, i fastest.
+///
+/// A multi-block grid ([`multiblock`]) is one lattice too: its blocks sit in
+/// boxes of the lattice's index space, and every cell outside them is a
+/// *void* cell that belongs to no block (`blocks` lists the boxes; empty for
+/// a single-block grid, whose every cell is real).
 #[derive(Clone, Debug)]
 pub struct CurvilinearGrid {
     name: String,
@@ -78,6 +84,28 @@ pub struct CurvilinearGrid {
     scalars: Vec<f32>,
     scalar_name: String,
     iblank: Option<Vec<i32>>,
+    blocks: Vec<GridBlock>,
+}
+
+/// Where one block of a multi-block grid sits in the lattice: its node dims
+/// and the lattice index of its node (0, 0, 0).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GridBlock {
+    pub node_dims: [usize; 3],
+    pub node_offset: [usize; 3],
+}
+
+impl GridBlock {
+    /// Whether lattice cell `c` is one of this block's cells.
+    pub fn holds_cell(&self, c: [usize; 3]) -> bool {
+        (0..3).all(|a| {
+            c[a] >= self.node_offset[a] && c[a] + 1 < self.node_offset[a] + self.node_dims[a]
+        })
+    }
+    /// (ni−1)(nj−1)(nk−1).
+    pub fn cell_count(&self) -> usize {
+        self.node_dims.iter().map(|d| d - 1).product()
+    }
 }
 
 /// Upper bound on the number of nodes a grid may have: a guard against dims
@@ -144,7 +172,52 @@ impl CurvilinearGrid {
             scalars,
             scalar_name: scalar_name.into(),
             iblank,
+            blocks: Vec::new(),
         })
+    }
+
+    /// Marks the grid as multi-block: `blocks` are the boxes of the lattice
+    /// that hold cells; every other cell is void (see [`multiblock`]). Each
+    /// box must lie inside the lattice and have a cell along every axis.
+    pub fn with_blocks(mut self, blocks: Vec<GridBlock>) -> Result<Self> {
+        for (b, block) in blocks.iter().enumerate() {
+            let fits = (0..3).all(|a| {
+                block.node_dims[a] >= 2
+                    && block.node_offset[a] + block.node_dims[a] <= self.node_dims[a]
+            });
+            if !fits {
+                return Err(Error::grid(
+                    &self.name,
+                    format!(
+                        "blocks of at least 2 nodes per axis inside the lattice {:?}",
+                        self.node_dims
+                    ),
+                    format!("block {b}: {block:?}"),
+                ));
+            }
+        }
+        self.blocks = blocks;
+        Ok(self)
+    }
+
+    /// The blocks of a multi-block grid; empty for a single-block grid.
+    pub fn blocks(&self) -> &[GridBlock] {
+        &self.blocks
+    }
+
+    /// Whether lattice cell `c` belongs to no block (never for a
+    /// single-block grid).
+    pub fn is_void_cell(&self, c: [usize; 3]) -> bool {
+        !self.blocks.is_empty() && !self.blocks.iter().any(|b| b.holds_cell(c))
+    }
+
+    /// The cells of the blocks: `cell_count()` less the void cells.
+    pub fn block_cell_count(&self) -> usize {
+        if self.blocks.is_empty() {
+            self.cell_count()
+        } else {
+            self.blocks.iter().map(GridBlock::cell_count).sum()
+        }
     }
 
     pub fn name(&self) -> &str {

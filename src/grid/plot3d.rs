@@ -19,6 +19,7 @@
 pub mod layout;
 pub mod write;
 
+use super::multiblock::{self, BlockData};
 use super::{q_functions, CurvilinearGrid, GridKind};
 use crate::error::{Error, Result};
 use glam::DVec3;
@@ -260,7 +261,10 @@ pub fn read_grid(
 /// Function number meaning "no scalar": allowed without a Q file.
 pub const NO_FUNCTION: u32 = 0;
 
-/// [`read_grid`] with a chosen grid name (e.g. "Blunt Fin").
+/// [`read_grid`] with a chosen grid name (e.g. "Blunt Fin"). Every block of
+/// a multi-block file is read and the blocks become one scene
+/// ([`super::multiblock`]: faces two blocks share are connected by the seam
+/// table); the Q file must hold as many blocks, with the same dims.
 pub fn read_grid_named(
     name: &str,
     xyz: &Path,
@@ -268,55 +272,84 @@ pub fn read_grid_named(
     function: Option<u32>,
     ov: &Plot3dOverrides,
 ) -> Result<CurvilinearGrid> {
-    let grid = read_xyz(xyz, ov)?;
-    let (scalars, scalar_name): (Vec<f32>, String) = match q {
-        Some(q_path) => {
-            let solution = read_q(q_path, ov)?;
+    let grids = read_xyz_blocks(xyz, ov)?;
+    let solutions = match q {
+        Some(q_path) => Some(read_q_blocks(q_path, ov)?),
+        None => None,
+    };
+    if let (Some(q_path), Some(sol)) = (q, &solutions) {
+        if sol.len() != grids.len() {
+            return Err(Error::format(
+                q_path,
+                format!(
+                    "{} blocks, as the XYZ file {} holds",
+                    grids.len(),
+                    xyz.display()
+                ),
+                format!("{} blocks", sol.len()),
+            ));
+        }
+    }
+    let mut scalar_name = String::new();
+    let mut blocks = Vec::with_capacity(grids.len());
+    for (b, grid) in grids.into_iter().enumerate() {
+        let (scalars, sname) =
+            block_scalars(xyz, q, &grid, solutions.as_ref().map(|s| &s[b]), function)?;
+        scalar_name = sname;
+        blocks.push(BlockData {
+            node_dims: grid.dims,
+            positions: grid.positions,
+            scalars,
+            iblank: grid.iblank,
+        });
+    }
+    let name = match blocks.len() {
+        1 => name.to_string(),
+        n => format!("{name} ({n} blocks)"),
+    };
+    multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name)
+}
+
+/// One block's scalar: `function` of its solution, or 0 without a Q file.
+fn block_scalars(
+    xyz: &Path,
+    q: Option<&Path>,
+    grid: &Plot3dGrid,
+    solution: Option<&Plot3dSolution>,
+    function: Option<u32>,
+) -> Result<(Vec<f32>, String)> {
+    match (q, solution) {
+        (Some(q_path), Some(solution)) => {
             if solution.dims != grid.dims {
                 return Err(Error::format(
                     q_path,
                     format!(
-                        "Q dims equal to the XYZ dims {} of {}",
+                        "Q dims equal to the XYZ dims {} of block {} of {}",
                         dims_str(grid.dims),
+                        grid.block,
                         xyz.display()
                     ),
                     format!("Q dims {}", dims_str(solution.dims)),
                 ));
             }
             let f = function.unwrap_or(q_functions::DENSITY);
-            let (values, fname) = q_functions::evaluate(f, &solution)?;
-            (values, format!("{fname} (PLOT3D function {f})"))
+            let (values, fname) = q_functions::evaluate(f, solution)?;
+            Ok((values, format!("{fname} (PLOT3D function {f})")))
         }
-        None => match function {
-            None | Some(NO_FUNCTION) => (
+        _ => match function {
+            None | Some(NO_FUNCTION) => Ok((
                 vec![0.0; grid.positions.len()],
                 "none (no Q file: scalar 0 everywhere)".to_string(),
-            ),
-            Some(f) => {
-                return Err(Error::argument(
-                    "--function",
-                    format!(
+            )),
+            Some(f) => Err(Error::argument(
+                "--function",
+                format!(
                     "a Q file to compute function {f} from (or function {NO_FUNCTION}: no scalar)"
                 ),
-                    format!("no Q file for {}", xyz.display()),
-                ))
-            }
+                format!("no Q file for {}", xyz.display()),
+            )),
         },
-    };
-    // A multi-block file renders its first block only: say so in the name.
-    let name = match grid.block_count {
-        1 => name.to_string(),
-        n => format!("{name} (block 0 of {n})"),
-    };
-    CurvilinearGrid::new(
-        name,
-        GridKind::Curvilinear,
-        grid.dims,
-        grid.positions,
-        scalars,
-        scalar_name,
-        grid.iblank,
-    )
+    }
 }
 
 pub(crate) fn dims_str(d: [usize; 3]) -> String {

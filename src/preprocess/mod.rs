@@ -184,6 +184,9 @@ pub struct PeelingMesh {
     /// seams, multi-block interfaces): triangle → triangle on the other side.
     pub seams: seams::SeamTable,
     node_dims: [usize; 3],
+    /// Per cell, whether it belongs to no block of a multi-block grid
+    /// (`grid::multiblock`); `None` for a single-block grid.
+    void: Option<Vec<bool>>,
 }
 
 impl PeelingMesh {
@@ -197,8 +200,16 @@ impl PeelingMesh {
             normals: Vec::new(),
             seams: seams::SeamTable::default(),
             node_dims,
+            void: None,
         };
         let cells = lattice.cell_count() as u32;
+        if !grid.blocks().is_empty() {
+            mesh.void = Some(
+                (0..cells)
+                    .map(|c| grid.is_void_cell(lattice.cell_coords(c)))
+                    .collect(),
+            );
+        }
         let majority = grid_orientation(grid);
         mesh.cell_orientation = (0..cells)
             .map(|c| {
@@ -271,11 +282,48 @@ impl PeelingMesh {
         })
     }
 
-    /// Neighbour cell through a triangle: the LUT inside the grid, the seam
+    /// Whether `cell` belongs to no block of a multi-block grid (never for
+    /// a single-block grid).
+    pub fn is_void_cell(&self, cell: u32) -> bool {
+        self.void.as_ref().is_some_and(|v| v[cell as usize])
+    }
+
+    /// Whether the grid has void cells (is multi-block).
+    pub fn has_void_cells(&self) -> bool {
+        self.void.is_some()
+    }
+
+    /// The LUT neighbour through `rel` (§3.1), except across a block's
+    /// boundary: none on the lattice's boundary, and none from a block's
+    /// cell into a void cell.
+    fn block_neighbor(&self, cell: u32, rel: u32) -> Option<u32> {
+        let n = self.lattice.lut_neighbor(cell, rel)?;
+        if self.is_void_cell(n) && !self.is_void_cell(cell) {
+            None
+        } else {
+            Some(n)
+        }
+    }
+
+    /// Whether the face through relative triangle `rel` lies on the boundary
+    /// of its block (the lattice's boundary for a single-block grid).
+    pub fn is_block_boundary_face(&self, cell: u32, rel: u32) -> bool {
+        self.block_neighbor(cell, rel).is_none()
+    }
+
+    /// Whether a cell can have a face on its block's boundary.
+    fn may_have_boundary_face(&self, cell: u32) -> bool {
+        match &self.void {
+            None => self.lattice.is_outer_cell(cell),
+            Some(v) => !v[cell as usize],
+        }
+    }
+
+    /// Neighbour cell through a triangle: the LUT inside a block, the seam
     /// table on connected boundary faces, `None` on the outer hull.
     pub fn neighbor_cell(&self, triangle: u32) -> Option<u32> {
         let (cell, rel) = split_triangle_id(triangle);
-        match self.lattice.lut_neighbor(cell, rel) {
+        match self.block_neighbor(cell, rel) {
             Some(n) => Some(n),
             None => self.seams.partner_cell(triangle),
         }
@@ -284,7 +332,7 @@ impl PeelingMesh {
     /// Neighbour triangle (the same face seen from the other cell).
     pub fn neighbor_triangle(&self, triangle: u32) -> Option<u32> {
         let (cell, rel) = split_triangle_id(triangle);
-        match self.lattice.lut_neighbor(cell, rel) {
+        match self.block_neighbor(cell, rel) {
             Some(n) => Some(mirrored_triangle(n, rel)),
             None => self.seams.partner(triangle),
         }
@@ -298,10 +346,11 @@ impl PeelingMesh {
     }
 
     /// Every hull triangle: what the entry passes render (§3.2, rows 1–2).
+    /// Void cells have none: only the faces of blocks are drawn.
     pub fn hull_triangles(&self) -> Vec<u32> {
         let mut out = Vec::new();
         for cell in 0..self.cell_count() as u32 {
-            if !self.lattice.is_outer_cell(cell) {
+            if !self.may_have_boundary_face(cell) {
                 continue;
             }
             for rel in 0..TRIANGLES_PER_CELL {

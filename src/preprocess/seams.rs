@@ -34,11 +34,13 @@
 //! whose cell lies on the *same* side (overlapping cells, not a seam); faces
 //! that coincide with more than one other face (ambiguous).
 //!
-//! **Multi-block.** `SeamTable::detect_blocks` takes any number of blocks,
-//! each with the global number of its first cell; triangle IDs in the table
-//! are then global (12·(first_cell + local cell) + rel), so one table connects
-//! both seams inside a block and faces shared between blocks. The peeling loop
-//! of a single block uses `detect` (one block, first cell 0).
+//! **Multi-block.** The renderer takes a multi-block grid as one lattice
+//! whose blocks are separated by void cells (`grid::multiblock`); a block's
+//! faces toward void cells are boundary faces here like those on the
+//! lattice's boundary, so `detect` connects the faces two blocks share.
+//! `SeamTable::detect_blocks` also takes separate grids, each with the
+//! global number of its first cell; triangle IDs in the table are then
+//! global (12·(first_cell + local cell) + rel).
 
 use crate::grid::CurvilinearGrid;
 use glam::DVec3;
@@ -275,12 +277,19 @@ fn collect_boundary_faces(
     let p = block.grid.positions();
     let base = block.first_cell * TRIANGLES_PER_CELL;
     for cell in 0..mesh.cell_count() as u32 {
-        if !mesh.lattice.is_outer_cell(cell) {
+        // A multi-block grid laid out as one lattice (`grid::multiblock`):
+        // the faces of its blocks toward void cells are boundary faces too.
+        let candidate = if mesh.has_void_cells() {
+            !mesh.is_void_cell(cell)
+        } else {
+            mesh.lattice.is_outer_cell(cell)
+        };
+        if !candidate {
             continue;
         }
         for face in 0..6u32 {
             let (t0, t1) = (cell * 12 + 2 * face, cell * 12 + 2 * face + 1);
-            if !mesh.lattice.is_boundary_face(cell, 2 * face) {
+            if !mesh.is_block_boundary_face(cell, 2 * face) {
                 continue;
             }
             report.boundary_faces += 1;
@@ -337,24 +346,30 @@ fn match_tolerance(a: &BoundaryFace, b: &BoundaryFace, relative: f64) -> f64 {
 }
 
 /// Corner correspondence when every corner of `a` lies within the tolerance
-/// of a distinct corner of `b`; the correspondence must keep the quad's cyclic
-/// order (a rotation, possibly reversed), as two coincident faces' must.
+/// of a corner of `b` under one of the eight maps that keep the quad's
+/// cyclic order (a rotation, possibly reversed), as two coincident faces'
+/// must. A face with one edge collapsed (two corners at one place, as Blunt
+/// Fin has where its cells narrow to an edge, yet not of zero area) still
+/// has such a map; where two maps fit, the one that keeps the diagonal is
+/// taken, since both describe the same point set.
 fn corner_map(a: &BoundaryFace, b: &BoundaryFace, relative: f64) -> Option<CornerMap> {
     let tol = match_tolerance(a, b, relative);
     if (a.centroid - b.centroid).length() > tol {
         return None;
     }
-    let mut map = [usize::MAX; 4];
-    for (c, slot) in map.iter_mut().enumerate() {
-        let mut hits = (0..4).filter(|&d| (a.corners[c] - b.corners[d]).length() <= tol);
-        *slot = hits.next()?;
-        if hits.next().is_some() {
-            return None; // two corners of b at one place: a degenerate face
-        }
+    let near = |c: usize, d: usize| (a.corners[c] - b.corners[d]).length() <= tol;
+    let mut fitting = (0..4)
+        .flat_map(|start| [1, 3].map(|step| (start, step)))
+        .filter_map(|(start, step)| {
+            let map: CornerMap = std::array::from_fn(|c| (start + step * c) % 4);
+            (0..4).all(|c| near(c, map[c])).then_some(map)
+        });
+    let first = fitting.next()?;
+    let keeps_diagonal = |m: &CornerMap| m[0] == 0 || m[0] == 2;
+    if keeps_diagonal(&first) {
+        return Some(first);
     }
-    let step = (map[1] + 4 - map[0]) % 4;
-    let cyclic = (step == 1 || step == 3) && (0..4).all(|c| map[c] == (map[0] + step * c) % 4);
-    cyclic.then_some(map)
+    Some(fitting.find(keeps_diagonal).unwrap_or(first))
 }
 
 /// Spatial hash of face centroids, one level per power of two of the
@@ -453,5 +468,32 @@ mod tests {
         assert_eq!(corner_map(&a, &b, 1e-6), None);
         let rotated = face([sq[2], sq[3], sq[0], sq[1]]);
         assert_eq!(corner_map(&a, &rotated, 1e-6), Some([2, 3, 0, 1]));
+    }
+
+    #[test]
+    fn a_face_with_a_collapsed_edge_still_matches() {
+        // A triangle-shaped quad: corners 0 and 1 at one place, area 1/2.
+        let tri = [
+            DVec3::ZERO,
+            DVec3::ZERO,
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::Y,
+        ];
+        let face = |c: [DVec3; 4]| BoundaryFace {
+            triangles: [0, 1],
+            cell: 0,
+            corners: c,
+            centroid: c.iter().sum::<DVec3>() / 4.0,
+            longest_edge: 1.0,
+            area_vector: DVec3::Z,
+        };
+        let a = face(tri);
+        // The same face from the other side, listed in reverse order.
+        let b = face([tri[0], tri[3], tri[2], tri[1]]);
+        let map = corner_map(&a, &b, 1e-6).expect("the same point set");
+        for c in 0..4 {
+            assert_eq!(a.corners[c], b.corners[map[c]], "corner {c} → {map:?}");
+        }
+        assert!(map[0] == 0 || map[0] == 2, "the diagonal is kept: {map:?}");
     }
 }

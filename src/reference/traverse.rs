@@ -182,6 +182,8 @@ impl<'a> Tracer<'a> {
     pub fn cells_near(&self, lo: DVec3, hi: DVec3) -> Vec<u32> {
         let pad = DVec3::splat(1e3 * self.slack);
         (0..self.mesh.cell_count() as u32)
+            // Void cells of a multi-block grid hold no volume of the scene.
+            .filter(|&c| !self.mesh.is_void_cell(c))
             .filter(|&c| {
                 let (mut mn, mut mx) =
                     (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
