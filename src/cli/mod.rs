@@ -26,7 +26,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a grid with the paper's parallel peeling (the embedded default scene without arguments).
+    /// Render a grid with the paper's parallel peeling (Table 1 row (a), Blunt Fin, without arguments).
     Render(render::RenderArgs),
     /// Print GL_VENDOR, GL_RENDERER, GL_VERSION and the limits the renderer relies on.
     Info(info::InfoArgs),

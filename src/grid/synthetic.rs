@@ -1,5 +1,5 @@
-//! Grids built in code: the embedded default scene (no data file needed) and
-//! generators for tests with analytic fields.
+//! Grids built in code: the curved shell (`render --dataset shell`, no data
+//! file needed) and generators for tests with analytic fields.
 //!
 //! Every generator takes *cell* counts, not node counts.
 

@@ -1,5 +1,5 @@
 //! Default views: camera, transfer function and sample distance for the
-//! embedded default scene and for each of the paper's datasets, used when
+//! synthetic curved shell and for each of the paper's datasets, used when
 //! the user gives none.
 //!
 //! **One source of truth.** For the datasets of Table 1 the default view
@@ -13,7 +13,7 @@
 //!
 //! The paper publishes neither cameras nor transfer functions; the files are
 //! this project's reconstructions of Figure 10 (reference/views/README.md).
-//! The default scene and any other grid get a view built in code from
+//! The curved shell and any other grid get a view built in code from
 //! `CameraSpec::framing` (the bounding sphere fills the view angle).
 
 use crate::grid::CurvilinearGrid;
@@ -84,7 +84,7 @@ pub struct ScenePreset {
 /// The datasets with a preset of their own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PresetKind {
-    /// `synthetic::default_scene()`.
+    /// `synthetic::default_scene()`, the curved shell (`--dataset shell`).
     DefaultScene,
     BluntFin,
     LoxPost,
