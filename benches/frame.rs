@@ -16,7 +16,7 @@
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
 //! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
-//! `render --dataset` reads them).
+//! `render --dataset` reads them, from reference/data by default).
 
 use curvipeel::frame::{FrameConfig, FrameStats};
 use curvipeel::gl::Region;

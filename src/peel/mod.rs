@@ -555,8 +555,12 @@ impl PeelingRenderer {
         self.rays.clear(self.record_paths);
         let all_cells = all_cells_entry.then(|| {
             let mut list = TriangleList::default();
+            // Every cell of every block (the void cells between the blocks
+            // of a multi-block grid are no part of it).
             for cell in 0..self.mesh.cell_count() as u32 {
-                list.push_cell(&self.geometry, cell);
+                if !self.mesh.is_void_cell(cell) {
+                    list.push_cell(&self.geometry, cell);
+                }
             }
             list
         });
