@@ -340,7 +340,7 @@ pub fn cases(size: usize) -> Vec<StressCase> {
     let c = co.grid.bounds().center();
     let d = co.grid.bounds().diagonal();
     let cam = look(c + DVec3::new(0.0, 0.0, 2.0 * d), c, DVec3::Y);
-    let tf = tf_for(&co.grid, 2.0);
+    let tf = tf_for(&co.grid, 1.0);
     let cfg = frame(&co.grid, size, cam);
     let mut sc = case(
         5,

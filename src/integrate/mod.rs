@@ -161,7 +161,10 @@ impl RayIntegral {
                 let len = b - a;
                 if len > 0.0 {
                     let v = value_at(0.5 * (a + b));
-                    let unit_alpha = tf.opacity(v);
+                    // An opacity per unit length above 1 (a table built in
+                    // code; files are checked) is fully opaque, as in the
+                    // closed form: (1 − a)^x of a negative base would be NaN.
+                    let unit_alpha = tf.opacity(v).clamp(0.0, 1.0);
                     let alpha = 1.0 - (1.0 - unit_alpha).powf(len / tf.unit_length);
                     if alpha > 0.0 {
                         self.composite(tf.color(v), alpha);
