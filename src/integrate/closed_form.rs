@@ -22,9 +22,12 @@
 //! 3. Integration by parts turns the emission into
 //!    `c(p) − e^{−τ(q)} c(q) + c′ ∫ e^{−τ}`: only the smooth, bounded,
 //!    monotone J = ∫ e^{−τ} dt is left, and only where the colour varies.
-//!    [`EmissionRule::Gauss`] (the renderer's) takes J by 4-point
-//!    Gauss–Legendre on sub-pieces cut so that on each the optical depth
-//!    and the relative change of u are at most [`GAUSS_SUBPIECE_RHO`];
+//!    [`EmissionRule::Gauss`] (the renderer's) takes J by the trapezoid
+//!    rule with endpoint-derivative correction when its a-priori bound is
+//!    below [`TRAPEZOID_TOLERANCE`] (short pieces: no evaluation beyond
+//!    the ends), else by 4-point Gauss–Legendre on sub-pieces cut so that
+//!    on each the optical depth and the relative change of u are at most
+//!    [`GAUSS_SUBPIECE_RHO`];
 //!    [`EmissionRule::Adaptive`] (the exact reference's) by adaptive Simpson
 //!    to a stated tolerance.
 //!
@@ -53,6 +56,11 @@ pub enum EmissionRule {
 /// The most optical depth and relative change of u = 1 − a on one
 /// sub-piece of the Gauss rule.
 pub const GAUSS_SUBPIECE_RHO: f64 = 0.5;
+
+/// The most colour error per piece the corrected trapezoid rule may make
+/// (its a-priori bound, see `transmittance_integral_corrected_trapezoid`);
+/// below the Gauss rule's own bound, so the stated bound is unchanged.
+pub const TRAPEZOID_TOLERANCE: f64 = 1e-9;
 
 /// At most this many sub-pieces per piece (reached only where u nearly
 /// vanishes, i.e. opacity per unit length → 1, where e^{−τ} drops to 0 and
@@ -161,6 +169,35 @@ impl Piece {
         sum
     }
 
+    /// J by the trapezoid rule with its endpoint-derivative correction,
+    /// L/2·(T(0) + T(L)) + L²/12·(T′(0) − T′(L)) with T′ = −κT, which needs
+    /// no evaluation beyond the piece's ends — when its error bound allows.
+    /// The rule's error is L⁵/720 · T⁗(ξ), and with T = e^{−τ}, τ′ = κ,
+    /// T⁗ = T·(κ⁴ − 6κ²κ′ + 4κκ″ + 3κ′² − κ‴); for κ = −ln(u)/ℓ with u
+    /// linear, |κ⁽ʲ⁾| ≤ (j−1)!·|u′|ʲ/(u_minʲ ℓ) (j ≥ 1) and κ ≤ −ln(u_min)/ℓ.
+    /// The piece's colour error |c′|·|ΔJ| is then at most
+    /// max|Δc|·L⁴·B/720 with B the bound on |T⁗|; the rule is taken only
+    /// when that is below [`TRAPEZOID_TOLERANCE`], else `None`.
+    fn transmittance_integral_corrected_trapezoid(&self, t_end: f64, steepest: f64) -> Option<f64> {
+        let u_min = self.u0.min(self.u1);
+        if u_min <= 0.0 {
+            return None;
+        }
+        let l = self.length;
+        let du = (self.u1 - self.u0).abs() / l;
+        let ell = self.unit_length;
+        let m1 = -u_min.ln() / ell;
+        let r = du / u_min;
+        let (m2, m3, m4) = (r / ell, r * r / ell, 2.0 * r * r * r / ell);
+        let bound = m1.powi(4) + 6.0 * m1 * m1 * m2 + 4.0 * m1 * m3 + 3.0 * m2 * m2 + m4;
+        if steepest * l.powi(5) * bound / 720.0 > TRAPEZOID_TOLERANCE {
+            return None;
+        }
+        let kappa0 = -self.ln_u0 / ell;
+        let kappa1 = -self.u1.ln() / ell;
+        Some(0.5 * l * (1.0 + t_end) + l * l / 12.0 * (-kappa0 + kappa1 * t_end))
+    }
+
     /// J by adaptive Simpson to absolute `tol`.
     fn transmittance_integral_adaptive(&self, tol: f64) -> f64 {
         let (a, b) = (0.0, self.length);
@@ -210,7 +247,9 @@ impl Piece {
             0.0
         } else {
             match rule {
-                EmissionRule::Gauss => self.transmittance_integral_gauss(total_depth),
+                EmissionRule::Gauss => self
+                    .transmittance_integral_corrected_trapezoid(t_end, steepest)
+                    .unwrap_or_else(|| self.transmittance_integral_gauss(total_depth)),
                 EmissionRule::Adaptive { tolerance } => {
                     self.transmittance_integral_adaptive(tolerance / steepest)
                 }
@@ -387,13 +426,14 @@ mod tests {
 
     /// The Gauss rule against the adaptive one (tolerance 1e-12) on
     /// segments of a varying colour and opacity map, values rising and
-    /// falling, lengths 0.01–20 and opacities per unit length up to 0.99:
+    /// falling, lengths 1e-4–20 and opacities per unit length up to 0.99:
     /// the colour and opacity differences stay below the stated 1.2e-8 per
     /// sub-piece (here bounded by 1.2e-8 · 64 pieces = 7.7e-7 per segment;
     /// the measured maximum is printed and is far lower).
     #[test]
     fn gauss_rule_meets_its_bound() {
         let mut worst: f64 = 0.0;
+        let mut short_worst: f64 = 0.0;
         let mut seed = 0x9E37_79B9_7F4A_7C15u64;
         let mut next = || {
             seed ^= seed << 13;
@@ -404,7 +444,7 @@ mod tests {
         for case in 0..400 {
             let max_opacity = [0.05, 0.4, 0.9, 0.99][case % 4];
             let tf = TransferFunction::default_for_range(0.0, 4.0, 1.0, max_opacity);
-            let length = 0.01 * 2000f64.powf(next());
+            let length = 1e-4 * 2e5f64.powf(next());
             let (v0, v1) = (4.0 * next(), 4.0 * next());
             let t0 = 10.0 * next();
             let mut gauss = RayIntegral::default();
@@ -431,9 +471,19 @@ mod tests {
                 .map(|k| (gauss.color[k] - exact.color[k]).abs())
                 .fold((gauss.opacity() - exact.opacity()).abs(), f64::max);
             worst = worst.max(e);
+            if length < 0.05 {
+                short_worst = short_worst.max(e);
+            }
         }
-        eprintln!("Gauss rule, largest difference from the adaptive rule: {worst:.2e}");
+        eprintln!(
+            "fixed rules, largest difference from the adaptive rule: {worst:.2e} \
+             (segments under 0.05: {short_worst:.2e})"
+        );
         assert!(worst < 7.7e-7, "{worst:e}");
+        // Short segments take the corrected trapezoid rule (bound 1e-9 per
+        // piece, at most 3 pieces here: the map has 3 colour points) or the
+        // Gauss rule: 3e-9 plus the adaptive rule's own 1e-12 and rounding.
+        assert!(short_worst < 3.1e-9, "{short_worst:e}");
     }
 
     /// Zero-opacity ranges are skipped, whole or in part: a segment whose
