@@ -52,25 +52,6 @@ impl Region {
     pub fn pixel_count(&self) -> usize {
         self.width * self.height
     }
-
-    /// The smallest region holding every pixel index (y·`target_width` + x)
-    /// of `pixels`; `None` when there is none.
-    pub fn bounding(target_width: usize, pixels: impl IntoIterator<Item = u32>) -> Option<Region> {
-        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-        for p in pixels {
-            let (x, y) = (p as usize % target_width, p as usize / target_width);
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        (x0 != usize::MAX).then(|| Region {
-            x: x0,
-            y: y0,
-            width: x1 + 1 - x0,
-            height: y1 + 1 - y0,
-        })
-    }
 }
 
 pub struct OffscreenTarget {

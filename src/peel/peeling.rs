@@ -63,8 +63,11 @@ pub struct LoopBuffers {
     pub floors: Vec<f32>,
     /// Every ray's pixel (for rebuilding the RLE after re-entries).
     pub pixels: Vec<u32>,
-    /// (ray, what it did) of this iteration's rays, in ray order.
+    /// (ray, what it did) of this iteration's rays that did not simply
+    /// advance, in ray order.
     pub steps: Vec<(u32, Step)>,
+    /// The bounding box of the active rays' pixels this iteration.
+    pub live_region: Option<Region>,
 }
 
 impl LoopBuffers {
@@ -104,17 +107,37 @@ impl LoopBuffers {
 
     /// Rows 7/18: the cells held by active rays, each once, in increasing ID
     /// order (a fixed draw order keeps equal-depth ties deterministic).
-    fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
+    /// In the same pass: the bounding box of the active rays' pixels (the
+    /// scissor region), in `live_region`.
+    fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle, width: usize) {
         let epoch = self.next_epoch();
         self.active_cells.clear();
-        for r in rle.rays() {
-            let cell = rays.rays[r as usize].cell as usize;
-            if self.stamp[cell] != epoch {
-                self.stamp[cell] = epoch;
-                self.active_cells.push(cell as u32);
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        for run in rle.runs() {
+            // A run is consecutive pixel indices; it may wrap to later rows.
+            let (first, last) = (run.pixel as usize, (run.pixel + run.len - 1) as usize);
+            let (x, y) = (first % width, first / width);
+            let (xl, yl) = (last % width, last / width);
+            let (from, to) = if yl == y { (x, xl) } else { (0, width - 1) };
+            x0 = x0.min(from);
+            x1 = x1.max(to);
+            y0 = y0.min(y);
+            y1 = y1.max(yl);
+            for r in run.ray..run.ray + run.len {
+                let cell = rays.rays[r as usize].cell as usize;
+                if self.stamp[cell] != epoch {
+                    self.stamp[cell] = epoch;
+                    self.active_cells.push(cell as u32);
+                }
             }
         }
         self.active_cells.sort_unstable();
+        self.live_region = (x0 != usize::MAX).then(|| Region {
+            x: x0,
+            y: y0,
+            width: x1 + 1 - x0,
+            height: y1 + 1 - y0,
+        });
     }
 
     /// The cells held by the tied rays, each once, sorted.
@@ -246,7 +269,7 @@ pub fn peel(
         // Row 18 of the previous iteration (row 07 before the first): the
         // render list is every cell some ray still holds on to.
         timed(&mut work.cpu_time, || {
-            buffers.collect_active_cells(rays, rle)
+            buffers.collect_active_cells(rays, rle, width)
         });
         // Row 19: until the render list is empty.
         if buffers.active_cells.is_empty() {
@@ -265,7 +288,7 @@ pub fn peel(
         summary.iterations += 1;
         summary.rendered_cells += buffers.active_cells.len();
         let region = timed(&mut work.cpu_time, || {
-            build_render_list(input, rays, rle, buffers, culler, &mut summary, width)
+            build_render_list(input, buffers, culler, &mut summary)
         });
         summary.pass_pixels += if input.pipeline.scissor {
             region.pixel_count()
@@ -292,12 +315,12 @@ pub fn peel(
         let (mut cpu_steps, mut watchdog, mut given_up) = (0usize, 0usize, 0usize);
         let mut advanced = timed(&mut work.cpu_time, || {
             let readback = passes.readback();
-            in_pool(input.pool, || {
+            let mut advanced = in_pool(input.pool, || {
                 step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
             });
             buffers.ties.clear();
             buffers.waits.clear();
-            let mut advanced = 0;
+            // The rays that did not simply advance, in ray order.
             for &(r, step) in &buffers.steps {
                 match step {
                     Step::Advanced => advanced += 1,
@@ -411,12 +434,9 @@ pub fn peel(
 /// bounding box of the live rays (the scissor region).
 fn build_render_list(
     input: &PeelInputs<'_>,
-    rays: &Rays,
-    rle: &ImageRle,
     buffers: &mut LoopBuffers,
     culler: &mut ExitFaceCuller,
     summary: &mut PeelSummary,
-    width: usize,
 ) -> Region {
     if input.pipeline.cpu_cull {
         in_pool(input.pool, || {
@@ -434,7 +454,8 @@ fn build_render_list(
         buffers.list.push_cell_masked(input.geometry, cell, mask);
     }
     summary.drawn_triangles += buffers.list.triangle_count();
-    Region::bounding(width, rle.rays().map(|r| rays.rays[r as usize].pixel))
+    buffers
+        .live_region
         .expect("the render list is not empty, so some ray is active")
 }
 
@@ -446,8 +467,8 @@ fn in_pool<T: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> T + Se
     }
 }
 
-/// Row 17 for every ray of the RLE, in parallel over runs of rays; the
-/// steps come back in ray order.
+/// Row 17 for every ray of the RLE, in parallel over runs of rays; returns
+/// how many advanced, and leaves the others' steps in `steps`, in ray order.
 fn step_all_rays(
     passes: &Readback<'_>,
     view: &FrameView<'_>,
@@ -455,24 +476,35 @@ fn step_all_rays(
     rays: &mut Rays,
     rle: &ImageRle,
     steps: &mut Vec<(u32, Step)>,
-) {
+) -> usize {
     let pieces = rays.split_runs(rle.runs());
-    let stepped: Vec<(u32, Step)> = pieces
+    // Contiguous runs folded per thread, then joined left to right: the
+    // order of the rays is kept whatever the split.
+    let (advanced, others) = pieces
         .into_par_iter()
-        .flat_map_iter(|(first, states, paths)| {
-            let mut paths = paths.map(|p| p.iter_mut());
-            states
-                .iter_mut()
-                .enumerate()
-                .map(|(k, state)| {
+        .fold(
+            || (0usize, Vec::new()),
+            |(mut advanced, mut others), (first, states, paths)| {
+                let mut paths = paths.map(|p| p.iter_mut());
+                for (k, state) in states.iter_mut().enumerate() {
                     let path = paths.as_mut().map(|p| p.next().expect("one path per ray"));
-                    let step = step_ray(passes, view, input, RayMut { state, path });
-                    (first + k as u32, step)
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect();
-    *steps = stepped;
+                    match step_ray(passes, view, input, RayMut { state, path }) {
+                        Step::Advanced => advanced += 1,
+                        step => others.push((first + k as u32, step)),
+                    }
+                }
+                (advanced, others)
+            },
+        )
+        .reduce(
+            || (0, Vec::new()),
+            |(a, mut left), (b, right)| {
+                left.extend(right);
+                (a + b, left)
+            },
+        );
+    *steps = others;
+    advanced
 }
 
 /// What one ray did with the last readback.
