@@ -68,6 +68,8 @@ pub struct LoopBuffers {
     pub steps: Vec<(u32, Step)>,
     /// The bounding box of the active rays' pixels this iteration.
     pub live_region: Option<Region>,
+    /// Waiting rays past rule D's watchdog this iteration.
+    pub watchdog_due: Vec<u32>,
 }
 
 impl LoopBuffers {
@@ -316,11 +318,21 @@ pub fn peel(
         let mut advanced = timed(&mut work.cpu_time, || {
             let readback = passes.readback();
             let mut advanced = in_pool(input.pool, || {
-                step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
+                step_all_rays(&readback, &work.view, input, rays, rle, buffers)
             });
             buffers.ties.clear();
             buffers.waits.clear();
-            // The rays that did not simply advance, in ray order.
+            // Rule D: the watchdog, for the rays that waited too long.
+            for i in 0..buffers.watchdog_due.len() {
+                watchdog += 1;
+                let r = buffers.watchdog_due[i];
+                if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
+                    advanced += 1;
+                } else {
+                    given_up += 1;
+                }
+            }
+            // The other rays that did not simply advance, in ray order.
             for &(r, step) in &buffers.steps {
                 match step {
                     Step::Advanced => advanced += 1,
@@ -333,21 +345,7 @@ pub fn peel(
                             given_up += 1;
                         }
                     }
-                    Step::WaitsFor(cell) => {
-                        let ray = &mut rays.rays[r as usize];
-                        ray.waited += 1;
-                        // Rule D: the watchdog.
-                        if input.exact_fallback && ray.waited > input.watchdog_waits {
-                            watchdog += 1;
-                            if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
-                                advanced += 1;
-                            } else {
-                                given_up += 1;
-                            }
-                        } else {
-                            buffers.waits.push((r, cell));
-                        }
-                    }
+                    Step::WaitsFor(cell) => buffers.waits.push((r, cell)),
                     Step::Tie | Step::Blind | Step::Backward => buffers.ties.push(r),
                 }
             }
@@ -468,42 +466,55 @@ fn in_pool<T: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> T + Se
 }
 
 /// Row 17 for every ray of the RLE, in parallel over runs of rays; returns
-/// how many advanced, and leaves the others' steps in `steps`, in ray order.
+/// how many advanced, and leaves in `buffers.steps` the others' steps and
+/// in `buffers.watchdog_due` the waiting rays past the watchdog, each in
+/// ray order.
 fn step_all_rays(
     passes: &Readback<'_>,
     view: &FrameView<'_>,
     input: &PeelInputs<'_>,
     rays: &mut Rays,
     rle: &ImageRle,
-    steps: &mut Vec<(u32, Step)>,
+    buffers: &mut LoopBuffers,
 ) -> usize {
     let pieces = rays.split_runs(rle.runs());
     // Contiguous runs folded per thread, then joined left to right: the
     // order of the rays is kept whatever the split.
-    let (advanced, others) = pieces
+    type Outcome = (usize, Vec<(u32, Step)>, Vec<u32>);
+    let join = |(a, mut left, mut left_due): Outcome, (b, right, right_due): Outcome| {
+        left.extend(right);
+        left_due.extend(right_due);
+        (a + b, left, left_due)
+    };
+    let (advanced, others, due) = pieces
         .into_par_iter()
         .fold(
-            || (0usize, Vec::new()),
-            |(mut advanced, mut others), (first, states, paths)| {
+            || (0usize, Vec::new(), Vec::new()),
+            |(mut advanced, mut others, mut due), (first, states, paths)| {
                 let mut paths = paths.map(|p| p.iter_mut());
                 for (k, state) in states.iter_mut().enumerate() {
                     let path = paths.as_mut().map(|p| p.next().expect("one path per ray"));
+                    let r = first + k as u32;
                     match step_ray(passes, view, input, RayMut { state, path }) {
                         Step::Advanced => advanced += 1,
-                        step => others.push((first + k as u32, step)),
+                        Step::WaitsFor(cell) => {
+                            // Figure 5's wait, counted for rule D's watchdog.
+                            state.waited += 1;
+                            if input.exact_fallback && state.waited > input.watchdog_waits {
+                                due.push(r);
+                            } else {
+                                others.push((r, Step::WaitsFor(cell)));
+                            }
+                        }
+                        step => others.push((r, step)),
                     }
                 }
-                (advanced, others)
+                (advanced, others, due)
             },
         )
-        .reduce(
-            || (0, Vec::new()),
-            |(a, mut left), (b, right)| {
-                left.extend(right);
-                (a + b, left)
-            },
-        );
-    *steps = others;
+        .reduce(|| (0, Vec::new(), Vec::new()), join);
+    buffers.steps = others;
+    buffers.watchdog_due = due;
     advanced
 }
 
