@@ -236,3 +236,61 @@ fn render_reports_frames_pipeline_and_setup_times() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--passes"));
 }
+
+/// `sweep --camera F --tf F` rotates the given camera with the given
+/// transfer function (one dataset): with Table 1 (a)'s own files the CSV
+/// is that of the plain sweep apart from the timing columns; with two
+/// datasets the flags are refused, naming the flag.
+#[test]
+fn sweep_takes_a_camera_and_a_transfer_function() {
+    let dir = common::scratch_dir("sweep_camera_tf");
+    let views = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference");
+    let run = |out: &str, extra: &[&std::ffi::OsStr]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+            .args([
+                "sweep",
+                "--dataset",
+                "bluntfin",
+                "--step",
+                "180",
+                "--sizes",
+                "32",
+            ])
+            .arg("--out")
+            .arg(dir.join(out))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // Columns without the times (time_s, gl_s, cpu_s: 4th–6th).
+        std::fs::read_to_string(dir.join(out).join("sweep.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                [&f[..3], &f[6..]].concat().join(",")
+            })
+            .collect::<Vec<_>>()
+    };
+    let plain = run("plain", &[]);
+    let camera = views.join("views/a_bluntfin.json");
+    let tf = views.join("tf/bluntfin.json");
+    let given = run(
+        "given",
+        &[
+            "--camera".as_ref(),
+            camera.as_os_str(),
+            "--tf".as_ref(),
+            tf.as_os_str(),
+        ],
+    );
+    assert_eq!(plain, given);
+    assert!(plain.len() >= 3, "{plain:?}");
+    let two = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args(["sweep", "--dataset", "bluntfin,post", "--camera"])
+        .arg(&camera)
+        .output()
+        .unwrap();
+    assert!(!two.status.success());
+    assert!(String::from_utf8_lossy(&two.stderr).contains("--camera"));
+}
