@@ -171,6 +171,67 @@ impl FrameSeries {
     }
 }
 
+/// How the peeling loop ended. With every repair on it always finishes (or
+/// fails past its stated bound: a bug); with fewer (`render --literal`,
+/// `--repairs`) it may stop with rays that never finished, and says where.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum LoopEnd {
+    /// Every ray finished: the render list became empty (Figure 6 row 19).
+    #[default]
+    Finished,
+    /// Iteration `iteration` advanced no ray: the next one would draw the
+    /// same cells, read the same pixels and repeat it exactly, forever (the
+    /// paper's waits deadlocked). The loop stops there.
+    NoProgress {
+        iteration: usize,
+        unfinished_rays: usize,
+    },
+    /// The loop reached its iteration bound at `iteration` (without the
+    /// watchdog the stated bound of reference/stability.md §5 does not hold,
+    /// so this is a stop, not an error).
+    Bound {
+        iteration: usize,
+        unfinished_rays: usize,
+    },
+}
+
+impl LoopEnd {
+    /// Rays that never finished.
+    pub fn unfinished_rays(&self) -> usize {
+        match *self {
+            LoopEnd::Finished => 0,
+            LoopEnd::NoProgress {
+                unfinished_rays, ..
+            }
+            | LoopEnd::Bound {
+                unfinished_rays, ..
+            } => unfinished_rays,
+        }
+    }
+
+    /// In words, for the printed summary.
+    pub fn describe(&self) -> String {
+        match *self {
+            LoopEnd::Finished => "finished: every ray left the grid or became opaque".into(),
+            LoopEnd::NoProgress {
+                iteration,
+                unfinished_rays,
+            } => format!(
+                "stopped at iteration {iteration}: no ray advanced (deadlock: the next iteration \
+                 would repeat it exactly); {unfinished_rays} rays never finished"
+            ),
+            LoopEnd::Bound {
+                iteration,
+                unfinished_rays,
+            } => format!(
+                "stopped at iteration {iteration}: the iteration bound; {unfinished_rays} rays \
+                 never finished"
+            ),
+        }
+    }
+}
+
 /// Statistics of one frame, printed and written as JSON (`--stats`). Keys
 /// follow the paper's Table 1 columns.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -184,8 +245,15 @@ pub struct FrameStats {
     /// Pixels whose ray enters the grid.
     pub rays: usize,
     pub rays_with_reentry: usize,
-    /// Rays the peeling loop gave up on (no progress or iteration cap).
+    /// Rays a repair of the peeling loop gave up on (it found no exit either).
     pub stuck_rays: usize,
+    /// How the peeling loop ended, and the rays that never finished when it
+    /// stopped early (only without some repairs: `render --literal`).
+    pub loop_end: LoopEnd,
+    pub unfinished_rays: usize,
+    /// The repairs that ran on top of the paper's rules (GL renderer; see
+    /// `peel::RepairSet`), in words.
+    pub repairs: String,
     /// Iterations in which no ray advanced and the stuck-ray policy stepped
     /// in (the GL renderer's own-cell pass).
     pub stuck_resolutions: usize,

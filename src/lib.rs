@@ -8,13 +8,14 @@
 //! | grid input (datasets, Table 2) | [`grid`]                      |
 //! | §3.1 pre-processing            | [`preprocess`]                |
 //! | §3.2 entry and re-entry        | [`peel::entry`]               |
-//! | §3.3 parallel peeling          | [`peel::peeling`]             |
+//! | §3.3 parallel peeling          | [`peel::core`]                |
 //! | §3.4 volume integration        | [`integrate`]                 |
 //! | §4 results harness             | [`harness`]                   |
 //!
 //! GL plumbing (EGL context, shaders, framebuffers) lives apart in [`gl`];
 //! the exact CPU reference that tests and error reports measure against is
-//! [`reference`]; the CLI in `main.rs` only parses flags and calls these.
+//! [`reference`]; the exact ray casting it shares with the GL renderer's CPU
+//! step is [`raycast`]; the CLI in `main.rs` only parses flags and calls these.
 
 pub mod error;
 pub mod frame;
@@ -25,6 +26,7 @@ pub mod integrate;
 pub mod metrics;
 pub mod peel;
 pub mod preprocess;
+pub mod raycast;
 pub mod reference;
 pub mod scene;
 

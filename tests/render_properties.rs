@@ -4,9 +4,10 @@
 //!
 //! Needs EGL + Mesa: fails loudly naming the Debian packages when missing.
 
+use curvipeel::frame::LoopEnd;
 use curvipeel::frame::{DepthFormat, FrameConfig, Image, ValueFormat};
 use curvipeel::grid::{synthetic, CurvilinearGrid, GridKind};
-use curvipeel::peel::{PeelingRenderer, Shortcuts, StuckRayPolicy};
+use curvipeel::peel::{PeelingRenderer, RepairSet, Shortcuts};
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -250,7 +251,8 @@ fn a_mirrored_grid_renders_the_mirror_image() {
 /// neighbour's face through a rasterisation tie at a shared edge wait for
 /// it, while the neighbour's rays wait for them); with the tie re-pass and
 /// the wait-cycle search every ray finishes, none is given up, and no
-/// iteration ever stalls.
+/// iteration ever stalls. The literal loop stops at the first iteration
+/// that advances no ray and says how many never finished.
 #[test]
 fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     let grid = synthetic::default_scene();
@@ -262,12 +264,34 @@ fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     assert_eq!(fixed.stuck_rays, 0, "{fixed:?}");
     assert_eq!(fixed.stuck_resolutions, 0, "{fixed:?}");
     assert!(fixed.edge_tie_rays > 0, "this view has ties: {fixed:?}");
-    r.set_edge_tie_repass(false);
-    r.set_stuck_policy(StuckRayPolicy::Stop);
+    assert_eq!(fixed.loop_end, LoopEnd::Finished, "{fixed:?}");
+    r.set_repairs(RepairSet::NONE);
     let (_, literal) = r.render(&config, &preset.transfer).unwrap();
     // More than a tenth of the rays end up waiting forever.
-    assert!(literal.stuck_rays * 10 > literal.rays, "{literal:?}");
+    assert!(literal.unfinished_rays * 10 > literal.rays, "{literal:?}");
     assert!(literal.iterations < fixed.iterations);
+    // It stopped at its last iteration, for want of progress, and nothing
+    // but the paper's rules ran.
+    assert_eq!(
+        literal.loop_end,
+        LoopEnd::NoProgress {
+            iteration: literal.iterations,
+            unfinished_rays: literal.unfinished_rays
+        }
+    );
+    assert_eq!(
+        literal.stuck_rays, 0,
+        "no repair gave up on a ray: {literal:?}"
+    );
+    assert_eq!(
+        (
+            literal.edge_tie_passes,
+            literal.cpu_steps,
+            literal.watchdog_steps
+        ),
+        (0, 0, 0),
+        "{literal:?}"
+    );
 }
 
 /// The embedded default scene (what `curvipeel render` shows) against the

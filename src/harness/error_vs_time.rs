@@ -135,7 +135,7 @@ pub fn table(label: &str, points: &[ErrorPoint]) -> Result<Table> {
     let t = t.with_timing_columns(&["time_s"])?;
     Ok(if points.iter().any(|p| p.stuck_rays > 0) {
         t.with_note(
-            "Where stuck_rays > 0 the GL loop gave up on some rays (peel::stuck): each leaves a \
+            "Where stuck_rays > 0 the GL loop gave up on some rays (peel::repairs): each leaves a \
              wrong pixel (error_max), and the RMSE stops falling with the sample distance.",
         )
     } else {

@@ -32,7 +32,7 @@ use super::geometry::TriangleList;
 use super::pass_state::PassState;
 use super::passes::GridPasses;
 use super::rays::{RayState, Rays, Reentry};
-use super::{timed, FrameView, FrameWork};
+use super::state::{timed, FrameView, FrameWork};
 use crate::error::Result;
 use crate::gl::NO_TRIANGLE;
 use crate::grid::CurvilinearGrid;

@@ -1,30 +1,33 @@
 //! The parallel peeling renderer (§3), on the GL pipeline, step by step as
-//! the paper's Figure 6:
+//! the paper's Figure 6. Start at [`core::figure6`]: rows 01–19 in one
+//! function, in order.
 //!
-//! | Figure 6 | what                                           | module       |
-//! |----------|------------------------------------------------|--------------|
-//! | 01–09    | entry and re-entry from the hull (§3.2)        | [`entry`]    |
-//! | (§3.2)   | run-length encoding of image space (Levoy)     | [`rle`]      |
-//! | 10–19    | peeling the active cells (§3.3)                | [`peeling`]  |
-//! | 17       | volume integration (§3.4)                      | `integrate`  |
-//! | 3,6,12,15| the ID / value passes and their readbacks      | [`passes`]   |
-//! | (issue 6)| every re-entry: hull front faces peeled in depth | [`reentry_peel`] |
-//! | (issue 6)| the exact CPU step for rays the GL cannot move | [`cpu_step`] |
+//! | Figure 6  | what                                              | module       |
+//! |-----------|---------------------------------------------------|--------------|
+//! | 01–19     | the loop, literally                               | [`core`]     |
+//! | 01–09     | entry and re-entry from the hull (§3.2)           | [`entry`]    |
+//! | (§3.2)    | run-length encoding of image space (Levoy)        | [`rle`]      |
+//! | 17        | what a ray does with what it sees (§3.3, §3.4)    | [`rule`]     |
+//! | 3–6, 12–16| the GL passes: objects, draw and readback         | [`passes`]   |
+//! |           | their GL state (culling, depth test, fill)        | [`pass_state`] |
+//! |           | the static vertex buffer and per-pass index lists | [`geometry`] |
+//! | —         | the repairs, on top of the rules (not in the paper) | [`repairs`] |
 //!
-//! Per-ray state lives in [`rays`]. A frame: `PeelingRenderer::render`.
+//! Shared types (frame constants, buffers, counts, bounds) are in
+//! [`state`], per-ray state in [`rays`], the options of a frame (repairs,
+//! drawing pipeline, shortcuts) in [`options`]. Arrows point one way: `core`
+//! uses `repairs`, `rule`, `entry`; `repairs` use `rule`; everything uses
+//! `state`; nothing imports `core` or this module.
 //!
-//! Not in the paper, and needed on every real dataset ([`stuck`]): the
+//! Not in the paper, and needed on every real dataset ([`repairs`]): the
 //! rasteriser hands a pixel centre within 1/256 px of a shared edge to
-//! either triangle, and the paper's waits then deadlock. Rays that see
-//! another cell's face beyond their own position, see nothing, go straight
-//! back to the cell they came from, or wait on a cycle of waits get their
-//! next crossing from a re-pass of their own cells (per-pixel cell filter
-//! and depth floor, no culling) in the same iteration; the paper's schedule
-//! is untouched elsewhere. An iteration with no progress at all goes to the
-//! `StuckRayPolicy` hook; what the GL still cannot move takes one exact CPU
-//! step ([`cpu_step`]), and the loop is bounded by
-//! [`peeling::iteration_bound`] (an error past it, never a hang; see
-//! reference/stability.md).
+//! either triangle, and the paper's waits then deadlock (78 % of Blunt
+//! Fin's rays never finish: `render --literal`). The repairs re-pass the
+//! tied rays' own cells, break wait cycles, take an exact CPU step where
+//! the GL cannot move a ray, bound every wait, and (optionally) find every
+//! re-entry; `RepairSet` selects them, `RepairSet::NONE` is the paper. With
+//! the watchdog the loop is bounded by [`state::iteration_bound`] (an error
+//! past it, never a hang; see reference/stability.md).
 //!
 //! Work a given scene does not need is left out, exactly (the image does
 //! not change; tests compare bits), and said in `FrameStats::skipped`:
@@ -33,191 +36,36 @@
 //! when it is fully transparent, and the all-cells entry passes when the eye
 //! is outside the grid's bounds.
 
-pub mod cpu_step;
+pub mod core;
 pub mod entry;
 pub mod geometry;
+pub mod options;
 pub mod pass_state;
 pub mod passes;
-pub mod peeling;
 pub mod rays;
-pub mod reentry_peel;
+pub mod repairs;
 pub mod rle;
-pub mod stuck;
+pub mod rule;
+pub mod state;
 
+pub use options::{Pipeline, RepairSet, Shortcuts};
 pub use pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
-pub use peeling::{iteration_bound, watchdog_waits, PeelSummary};
 pub use rays::{RayState, RayStatus};
-pub use stuck::{
-    give_up_stuck_rays, resolve_stuck_rays, StuckContext, StuckOutcome, StuckRayPolicy, StuckReason,
-};
+pub use state::{iteration_bound, watchdog_waits, IterationView, LoopEnd, PeelSummary};
 
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, FrameStats, Image};
 use crate::grid::{Bounds, CurvilinearGrid};
-use crate::integrate::IntegrationSettings;
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::{Camera, TransferFunction};
 use geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
 use glam::{DVec3, Mat4};
 use passes::GridPasses;
-use peeling::LoopBuffers;
 use rays::Rays;
+use repairs::Repairs;
 use rle::ImageRle;
+use state::{FrameView, FrameWork, LoopBuffers, PeelInputs};
 use std::time::{Duration, Instant};
-
-/// What the observer of `render_observed` sees after every peeling
-/// iteration (Figure 9: remaining cells and the image accumulated so far).
-pub struct IterationView<'a> {
-    /// 1 for the first iteration of rows 10–19.
-    pub iteration: usize,
-    /// The cells rendered in this iteration (sorted IDs).
-    pub active_cells: &'a [u32],
-    /// Rays still active after this iteration.
-    pub active_rays: usize,
-    pub image: &'a Image,
-    /// The exit pass's triangle list (after the CPU cull) and the region it
-    /// was drawn in (`None`: the whole image).
-    pub render_list: &'a TriangleList,
-    pub region: Option<crate::gl::Region>,
-}
-
-/// The shortcuts that leave out work a scene does not need. All on by
-/// default; each one can be turned off to check it changes nothing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Shortcuts {
-    /// Skip the GREATER re-entry passes when the hull is convex.
-    pub reentry_only_if_possible: bool,
-    /// Skip the value passes when the transfer function is constant.
-    pub values_only_if_needed: bool,
-    /// Skip integration when the transfer function is fully transparent.
-    pub integrate_only_if_visible: bool,
-    /// Use the hull for entries (not all cells) when the eye is outside.
-    pub hull_entry_when_outside: bool,
-}
-
-impl Default for Shortcuts {
-    fn default() -> Self {
-        Shortcuts {
-            reentry_only_if_possible: true,
-            values_only_if_needed: true,
-            integrate_only_if_visible: true,
-            hull_entry_when_outside: true,
-        }
-    }
-}
-
-impl Shortcuts {
-    pub const NONE: Shortcuts = Shortcuts {
-        reentry_only_if_possible: false,
-        values_only_if_needed: false,
-        integrate_only_if_visible: false,
-        hull_entry_when_outside: false,
-    };
-}
-
-/// How a frame is drawn, on top of the paper's rules (which no option
-/// changes). `Pipeline::default()` is the fast configuration;
-/// [`Pipeline::LITERAL`] draws as the paper does. The integration (closed
-/// form or the paper's sampling) is chosen in `IntegrationSettings`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Pipeline {
-    /// One draw into two attachments per pass, or the paper's two passes.
-    pub passes: PassCount,
-    /// Leave out on the CPU the triangles of the active cells that are
-    /// surely front faces (`geometry::ExitFaceCuller`), before the GL's
-    /// front-face culling sees them.
-    pub cpu_cull: bool,
-    /// Clear, draw and read only the bounding box of the live rays.
-    pub scissor: bool,
-}
-
-impl Default for Pipeline {
-    fn default() -> Self {
-        Pipeline {
-            passes: PassCount::One,
-            cpu_cull: true,
-            scissor: true,
-        }
-    }
-}
-
-impl Pipeline {
-    /// The paper's drawing: two passes per iteration, every triangle of
-    /// every active cell to the GL, the whole image cleared and read.
-    pub const LITERAL: Pipeline = Pipeline {
-        passes: PassCount::Two,
-        cpu_cull: false,
-        scissor: false,
-    };
-
-    /// In words, for the statistics.
-    pub fn describe(&self, settings: &IntegrationSettings) -> String {
-        format!(
-            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}",
-            match self.passes {
-                PassCount::One => "1 draw (IDs + values)",
-                PassCount::Two => "2 passes (IDs, then values)",
-            },
-            settings.method.name(),
-            if self.cpu_cull { "on" } else { "off" },
-            if self.scissor { "on" } else { "off" },
-        )
-    }
-}
-
-/// Per-frame constants the steps share.
-pub struct FrameView<'a> {
-    pub camera: Camera,
-    pub view_projection: Mat4,
-    pub settings: IntegrationSettings,
-    pub min_segment_length: Option<f64>,
-    pub tf: &'a TransferFunction,
-    pub need_values: bool,
-    pub need_reentry: bool,
-    pub integrate: bool,
-    /// Two window depths closer than this are the same surface: the two
-    /// rasterisations of one face from its two cells differ by up to
-    /// 1.9e-7 (the notes' interpolation error), a D24 step is 6e-8 and an
-    /// f32 ulp below 1 is 6e-8; 8 ulp of 1.0 (9.5e-7) covers them all.
-    pub depth_tolerance: f32,
-}
-
-impl FrameView<'_> {
-    /// (x, y) of a pixel index y·width + x.
-    #[inline]
-    pub fn grid_xy(&self, pixel: usize) -> (usize, usize) {
-        (pixel % self.camera.width, pixel / self.camera.width)
-    }
-
-    /// The data value read at `pixel` in the last value pass (0 when the
-    /// value passes are skipped: a constant transfer function ignores it).
-    #[inline]
-    pub fn value_at(&self, readback: &passes::Readback<'_>, pixel: usize) -> f32 {
-        if self.need_values {
-            readback.values[pixel]
-        } else {
-            0.0
-        }
-    }
-}
-
-/// A frame in progress: its constants and its two clocks.
-pub struct FrameWork<'a> {
-    pub view: FrameView<'a>,
-    /// Draw, upload and readback time (each pass ends with glFinish).
-    pub gl_time: Duration,
-    /// Integration, list building and RLE time.
-    pub cpu_time: Duration,
-}
-
-/// Runs `f` and adds its wall time to `clock`.
-#[inline]
-pub fn timed<T>(clock: &mut Duration, f: impl FnOnce() -> T) -> T {
-    let start = Instant::now();
-    let out = f();
-    *clock += start.elapsed();
-    out
-}
 
 /// The §3 renderer for one grid: GL context, uploaded nodes, preprocessed
 /// mesh, and the buffers reused from frame to frame.
@@ -238,18 +86,18 @@ pub struct PeelingRenderer {
     rays: Rays,
     rle: ImageRle,
     shortcuts: Shortcuts,
-    stuck_policy: StuckRayPolicy,
+    /// The repairs a frame runs, and their scratch.
+    repair_set: RepairSet,
+    repairs: Repairs,
     record_paths: bool,
     max_iterations: Option<usize>,
-    edge_tie_repass: bool,
-    all_reentries: bool,
     last_summary: PeelSummary,
     /// Cells non-convex at the default tolerance (§3.3; rule C applies).
     non_convex: Vec<u32>,
 }
 
 /// The mesh every render path should use: §3.1's cells and triangles with
-/// coincident boundary faces connected (issue 6.2: LOX Post's j = 0 / 75
+/// coincident boundary faces connected (reference/stability.md §2: LOX Post's j = 0 / 75
 /// seam, multi-block interfaces), so rays cross seams instead of ending or
 /// re-entering there. Costs one seam detection (36 ms on LOX Post).
 pub fn mesh_for_rendering(grid: &CurvilinearGrid) -> PeelingMesh {
@@ -300,10 +148,9 @@ impl PeelingRenderer {
             rays: Rays::default(),
             rle: ImageRle::default(),
             shortcuts: Shortcuts::default(),
-            stuck_policy: StuckRayPolicy::default(),
+            repair_set: RepairSet::default(),
+            repairs: Repairs::default(),
             record_paths: false,
-            edge_tie_repass: true,
-            all_reentries: false,
             non_convex: crate::preprocess::convexity::classify(
                 grid,
                 &mesh,
@@ -314,7 +161,7 @@ impl PeelingRenderer {
             )
             .non_convex,
             last_summary: PeelSummary::default(),
-            // None: the stated bound `peeling::iteration_bound`.
+            // None: the stated bound `state::iteration_bound`.
             max_iterations: None,
             mesh,
         })
@@ -366,28 +213,34 @@ impl PeelingRenderer {
     pub fn set_shortcuts(&mut self, s: Shortcuts) {
         self.shortcuts = s;
     }
-    pub fn set_stuck_policy(&mut self, p: StuckRayPolicy) {
-        self.stuck_policy = p;
+    /// Which repairs run on top of the paper's rules (`RepairSet::NONE`:
+    /// Figure 6 literally; the default: all but `every_reentry`).
+    pub fn set_repairs(&mut self, set: RepairSet) {
+        self.repair_set = set;
     }
-    /// Lowers the iteration bound (past it a frame fails with an error);
-    /// the default is the stated bound `peeling::iteration_bound`.
+    pub fn repairs(&self) -> RepairSet {
+        self.repair_set
+    }
+    /// Lowers the iteration bound (past it a frame fails with an error, or,
+    /// without the watchdog, stops: `LoopEnd::Bound`); the default is the
+    /// stated bound `state::iteration_bound`.
     pub fn set_max_iterations(&mut self, n: usize) {
         self.max_iterations = Some(n);
     }
     /// The iteration bound of this grid (stability.md §5).
     pub fn iteration_bound(&self) -> usize {
-        let bound = peeling::iteration_bound(
+        let bound = state::iteration_bound(
             self.mesh.cell_count(),
             self.hull.len(),
-            peeling::watchdog_waits(self.grid.cell_dims()),
+            state::watchdog_waits(self.grid.cell_dims()),
         );
         self.max_iterations.map_or(bound, |m| m.min(bound))
     }
     /// Find every re-entry by peeling the hull's front faces in depth order
-    /// (issue 6.3; off by default: the paper's single GREATER re-entry and
-    /// its schedule).
+    /// (the every-re-entry repair; off by default: §3.2's single GREATER
+    /// re-entry and the paper's schedule).
     pub fn set_all_reentries(&mut self, on: bool) {
-        self.all_reentries = on;
+        self.repair_set.every_reentry = on;
     }
     /// Cells classified non-convex at the default tolerance (sorted).
     pub fn non_convex_cells(&self) -> &[u32] {
@@ -397,12 +250,6 @@ impl PeelingRenderer {
     /// re-entries found by the entry peel, besides `FrameStats`).
     pub fn last_summary(&self) -> PeelSummary {
         self.last_summary
-    }
-    /// Resolve edge ties with a re-pass of the tied rays' own cells (on by
-    /// default; off gives the paper's literal waits, which deadlock on real
-    /// grids, see `stuck`).
-    pub fn set_edge_tie_repass(&mut self, on: bool) {
-        self.edge_tie_repass = on;
     }
     /// Debug hook: record the cells every ray exits, in order.
     pub fn set_record_paths(&mut self, on: bool) {
@@ -488,10 +335,10 @@ impl PeelingRenderer {
         let mut skipped = Vec::new();
 
         // Decide what this scene needs; each skip is exact.
-        let need_reentry = if config.reentry && self.all_reentries {
+        let need_reentry = if config.reentry && self.repair_set.every_reentry {
             skipped.push(
                 "re-entry passes (GL_GREATER, §3.2 rows 8–9): every re-entry comes from the hull \
-                 entry peel"
+                 entry peel (the every-reentry repair)"
                     .to_string(),
             );
             false
@@ -551,7 +398,7 @@ impl PeelingRenderer {
             cpu_time: Duration::ZERO,
         };
 
-        // §3.2, rows 1–9.
+        // Rows 01–19: `core::figure6`.
         self.rays.clear(self.record_paths);
         let all_cells = all_cells_entry.then(|| {
             let mut list = TriangleList::default();
@@ -568,14 +415,31 @@ impl PeelingRenderer {
             hull: &self.hull_list,
             all_cells: all_cells.as_ref(),
         };
-        let entry = entry::find_entries(
-            &mut self.passes,
-            &self.grid,
-            &self.mesh,
-            lists,
-            &mut work,
-            &mut self.rays,
-        )?;
+        let inputs = PeelInputs {
+            grid: &self.grid,
+            mesh: &self.mesh,
+            geometry: &self.geometry,
+            pipeline: self.pipeline,
+            pool: self.pool.as_ref(),
+            tf,
+            repairs: self.repair_set,
+            non_convex: &self.non_convex,
+            watchdog_waits: state::watchdog_waits(self.grid.cell_dims()),
+            all_reentries: self.repair_set.every_reentry && config.reentry,
+            hull: &self.hull_list,
+            iteration_bound: self.iteration_bound(),
+            max_segments: state::max_segments(self.mesh.cell_count(), self.hull.len()),
+        };
+        let peeler = core::Peeler {
+            passes: &mut self.passes,
+            input: &inputs,
+            rays: &mut self.rays,
+            rle: &mut self.rle,
+            buffers: &mut self.buffers,
+            culler: &mut self.culler,
+            repairs: &mut self.repairs,
+        };
+        let (entry, peel) = core::figure6(peeler, lists, &mut work, observer)?;
         if entry.rays == 0 {
             return Err(Error::argument(
                 "--camera",
@@ -588,45 +452,13 @@ impl PeelingRenderer {
                 ),
             ));
         }
-        // §3.2 end: run-length encode image space over the pixels with a ray.
-        timed(&mut work.cpu_time, || {
-            self.rle.rebuild(self.rays.rays.iter().map(|r| r.pixel));
-        });
-
-        // §3.3, rows 10–19.
-        let inputs = peeling::PeelInputs {
-            grid: &self.grid,
-            mesh: &self.mesh,
-            geometry: &self.geometry,
-            pipeline: self.pipeline,
-            pool: self.pool.as_ref(),
-            tf,
-            stuck_policy: self.stuck_policy,
-            edge_tie_repass: self.edge_tie_repass,
-            exact_fallback: self.stuck_policy == StuckRayPolicy::OwnCellPass,
-            non_convex: &self.non_convex,
-            watchdog_waits: peeling::watchdog_waits(self.grid.cell_dims()),
-            all_reentries: self.all_reentries && config.reentry,
-            hull: &self.hull_list,
-            iteration_bound: self.iteration_bound(),
-            max_segments: peeling::max_segments(self.mesh.cell_count(), self.hull.len()),
-        };
-        let peel = peeling::peel(
-            &mut self.passes,
-            &inputs,
-            &mut work,
-            &mut self.rays,
-            &mut self.rle,
-            &mut self.buffers,
-            &mut self.culler,
-            observer,
-        )?;
 
         self.last_summary = peel;
         let image = self.rays.image(config.width, config.height);
         let memory_bytes = self.rays.bytes()
             + self.rle.bytes()
             + self.buffers.bytes()
+            + self.repairs.bytes()
             + self.hull_list.bytes()
             + self.culler.bytes()
             + all_cells.as_ref().map_or(0, |s| s.bytes())
@@ -642,6 +474,9 @@ impl PeelingRenderer {
             rays: entry.rays,
             rays_with_reentry: entry.rays_with_reentry,
             stuck_rays: peel.stuck_rays,
+            loop_end: peel.end,
+            unfinished_rays: peel.end.unfinished_rays(),
+            repairs: self.repair_set.describe(),
             stuck_resolutions: peel.stuck_resolutions,
             edge_tie_rays: peel.edge_tie_rays,
             edge_tie_passes: peel.edge_tie_passes,

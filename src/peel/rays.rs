@@ -30,7 +30,8 @@ pub enum RayStatus {
     Exited,
     /// Early ray termination: accumulated opacity reached the threshold.
     Opaque,
-    /// The stuck-ray guard gave up on it (see `peeling::StuckRayPolicy`).
+    /// Never finished: a repair found no exit for it, or the loop stopped
+    /// with it still waiting (`LoopEnd`).
     Stuck,
 }
 
@@ -64,7 +65,7 @@ pub struct RayState {
     pub cycled: bool,
     /// Consecutive segments without progress in distance (a ray along a
     /// shared edge or vertex passes a few cells at one point; many more is a
-    /// zero-length neighbour cycle, see `peeling::finish_segment`).
+    /// zero-length neighbour cycle, see `rule::finish_segment`).
     pub stalled: u32,
     /// Ended by the CPU step: no cell around it lies on its line.
     pub ended_off_grid: bool,
@@ -171,6 +172,17 @@ impl Rays {
 
     pub fn is_empty(&self) -> bool {
         self.rays.is_empty()
+    }
+
+    /// Gives up on every active ray of `rle` (status Stuck, out of the
+    /// RLE: the image keeps what each has); returns how many.
+    pub fn give_up(&mut self, rle: &mut super::rle::ImageRle) -> usize {
+        let stuck = rle.active_rays();
+        for r in rle.rays() {
+            self.rays[r as usize].status = RayStatus::Stuck;
+        }
+        rle.retain(|_| false);
+        stuck
     }
 
     /// Bytes held (capacity), for `FrameStats::memory_mb`.

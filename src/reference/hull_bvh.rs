@@ -8,7 +8,7 @@
 //! (1e-9 of the scene size, far above the rounding of the slab test) and a
 //! ray parallel to a slab is tested by exact comparison instead of division.
 
-use super::watertight::{intersect, Facing, RaySpace};
+use crate::raycast::watertight::{intersect, Facing, RaySpace};
 use glam::DVec3;
 
 /// Triangles per leaf: a few, since the exact test is cheap next to the

@@ -29,7 +29,7 @@
 //!
 //! | step                                    | here                         |
 //! |-----------------------------------------|------------------------------|
-//! | exact ray–triangle test (Woop et al.)    | [`watertight`]               |
+//! | exact ray–triangle test (Woop et al.)    | [`crate::raycast::watertight`] |
 //! | entry / re-entry, §3.2 rows 1–9          | [`hull_bvh`], [`traverse`]   |
 //! | cell to cell, §3.3 rows 12–18            | [`traverse`]                 |
 //! | volume integration, §3.4 row 17          | `integrate`, [`exact`]       |
@@ -53,7 +53,6 @@ pub mod hull_bvh;
 pub mod oracle;
 pub mod render;
 pub mod traverse;
-pub mod watertight;
 
 pub use oracle::{simulate, OracleOptions, Schedule};
 pub use render::{frame_camera, render, render_with};

@@ -17,10 +17,10 @@
 //!   contains the ray origin, found by the 12 triangle planes of the cell.
 
 use super::hull_bvh::{EntryHit, HullBvh};
-use super::watertight::{intersect, Facing, RaySpace, RayVertex, TriangleHit};
 use crate::error::{Error, Result};
 use crate::grid::CurvilinearGrid;
 use crate::preprocess::{split_triangle_id, triangle_corner_offsets, PeelingMesh};
+use crate::raycast::watertight::{intersect, Facing, RaySpace, RayVertex, TriangleHit};
 use glam::DVec3;
 
 /// Which entries of a ray are integrated. Every entry is traced either way,
@@ -221,10 +221,7 @@ impl<'a> Tracer<'a> {
 
     /// Scalar at barycentric `bary` of a triangle.
     fn value(&self, triangle: u32, bary: [f64; 3]) -> f64 {
-        let n = self.mesh.triangle_nodes(triangle);
-        bary[0] * self.scalars[n[0]] as f64
-            + bary[1] * self.scalars[n[1]] as f64
-            + bary[2] * self.scalars[n[2]] as f64
+        crate::raycast::barycentric_value(self.mesh, self.scalars, triangle, bary)
     }
 
     /// The exit of `cell` for a ray that entered it at `t_in`: the nearest

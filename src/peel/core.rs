@@ -1,0 +1,222 @@
+//! Figure 6 as one loop: [`figure6`] is the paper's pseudo-code, rows 01–19
+//! in order (§3.2 entry, §3.3 peeling, §3.4 integration), and nothing else
+//! but two things the figure leaves implicit and one hook:
+//!
+//! - the stop of a loop that can no longer change (an iteration that
+//!   advanced no ray would repeat exactly, forever: the paper's waits
+//!   deadlock on real grids), reported as `LoopEnd::NoProgress` with the
+//!   rays that never finished, and the iteration bound;
+//! - what a ray does with what it sees is [`rule`](super::rule) (row 17);
+//! - the repairs (`repairs`), called at one place per iteration, after row
+//!   17. With `RepairSet::NONE` (`render --literal`) they do nothing and
+//!   this is the paper's method literally.
+
+use super::entry::{self, EntryLists, EntrySummary};
+use super::geometry::{ExitFaceCuller, ALL_TRIANGLES};
+use super::pass_state::PassState;
+use super::passes::GridPasses;
+use super::rays::Rays;
+use super::repairs::{Iteration, Repairs};
+use super::rle::ImageRle;
+use super::rule::{self, Step};
+use super::state::{
+    in_pool, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, PeelInputs, PeelSummary,
+};
+use crate::error::{Error, Result};
+use crate::gl::Region;
+
+/// What the loop works on: the GL passes, the rays and their RLE, and the
+/// buffers reused from frame to frame.
+pub struct Peeler<'a, 'i> {
+    pub passes: &'a mut GridPasses,
+    pub input: &'a PeelInputs<'i>,
+    pub rays: &'a mut Rays,
+    pub rle: &'a mut ImageRle,
+    pub buffers: &'a mut LoopBuffers,
+    pub culler: &'a mut ExitFaceCuller,
+    pub repairs: &'a mut Repairs,
+}
+
+/// One frame, Figure 6 rows 01–19.
+pub fn figure6(
+    p: Peeler<'_, '_>,
+    lists: EntryLists<'_>,
+    work: &mut FrameWork<'_>,
+    mut observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
+) -> Result<(EntrySummary, PeelSummary)> {
+    let Peeler {
+        passes,
+        input,
+        rays,
+        rle,
+        buffers,
+        culler,
+        repairs,
+    } = p;
+    // Rows 01–07 (§3.2): back-face culling, the hull shaded with IDs and
+    // with data values (GL_LESS), IDs, depth and values read: every ray's
+    // entry cell. Rows 08–09: the same with the depth test flipped (the
+    // farthest entry: a re-entry where its ID differs).
+    let entry = entry::find_entries(passes, input.grid, input.mesh, lists, work, rays)?;
+    // §3.2, end: run-length encode image space over the pixels with a ray.
+    timed(&mut work.cpu_time, || {
+        rle.rebuild(rays.rays.iter().map(|r| r.pixel))
+    });
+
+    let mut summary = PeelSummary::default();
+    let (width, height) = (work.view.camera.width, work.view.camera.height);
+    buffers.start_frame(input.mesh.cell_count());
+    culler.begin_frame(
+        &work.view.view_projection,
+        width,
+        height,
+        input.mesh.cell_count(),
+    );
+    // Row 10: do {
+    loop {
+        // Row 18 of the previous iteration (row 07 before the first): the
+        // render list is every cell some ray still holds on to.
+        timed(&mut work.cpu_time, || {
+            buffers.collect_active_cells(rays, rle)
+        });
+        // Row 19: } while (render-list is not empty).
+        if buffers.active_cells.is_empty() {
+            break;
+        }
+        if summary.iterations >= input.iteration_bound {
+            // With the watchdog the bound is a theorem (stability.md §5):
+            // past it is a bug, an error, never a hang. Without it the bound
+            // is only where the loop stops.
+            if input.repairs.watchdog {
+                return Err(Error::Other(format!(
+                    "peeling did not finish within its bound of {} iterations ({} rays still \
+                     active): a broken grid or a bug in the repairs",
+                    input.iteration_bound,
+                    rle.active_rays()
+                )));
+            }
+            let unfinished_rays = rays.give_up(rle);
+            summary.end = LoopEnd::Bound {
+                iteration: summary.iterations,
+                unfinished_rays,
+            };
+            break;
+        }
+        summary.iterations += 1;
+        summary.rendered_cells += buffers.active_cells.len();
+        // Row 11: the render list's triangles, less those the CPU cull
+        // knows to be front faces; the live rays' box (the scissor).
+        let region = timed(&mut work.cpu_time, || {
+            build_render_list(input, rays, rle, buffers, culler, &mut summary, width)
+        });
+        summary.pass_pixels += if input.pipeline.scissor {
+            region.pixel_count()
+        } else {
+            width * height
+        };
+        // Rows 12–16, front-face culling since row 08: render the list
+        // shaded with cell IDs and with data values; retrieve IDs, depth
+        // and values (one draw into two targets, or the paper's two passes).
+        timed(&mut work.gl_time, || -> Result<()> {
+            passes.set_region(input.pipeline.scissor.then_some(region));
+            passes.upload(&buffers.list)?;
+            let drawn = passes.pass(
+                &work.view.view_projection,
+                PassState::EXIT,
+                work.view.need_values,
+            );
+            passes.set_region(None);
+            drawn
+        })?;
+        // Row 17: perform volume integration: every ray of the RLE that sees
+        // its own cell's exit integrates up to it and moves on; the others
+        // wait (`rule`).
+        let advanced = timed(&mut work.cpu_time, || {
+            let readback = passes.readback();
+            in_pool(input.pool, || {
+                rule::step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
+            });
+            buffers
+                .steps
+                .iter()
+                .filter(|(_, s)| *s == Step::Advanced)
+                .count()
+        });
+        // Not in the paper: the repairs, for the rays the rule leaves
+        // waiting for ever (none with `RepairSet::NONE`).
+        let repaired = repairs.after_step(
+            Iteration {
+                passes: &mut *passes,
+                input,
+                work: &mut *work,
+                rays: &mut *rays,
+                rle: &mut *rle,
+                buffers: &mut *buffers,
+            },
+            advanced,
+            &mut summary,
+        )?;
+        // §3.2: "The RLE is updated for every pixel that is completed
+        // during peeling."
+        timed(&mut work.cpu_time, || {
+            rle.retain(|r| rays.rays[r as usize].is_active())
+        });
+        // Not in the paper: nothing moved, so the next iteration would be
+        // this one again, for ever. Stop, and say so.
+        if advanced + repaired == 0 && !rle.is_empty() {
+            let unfinished_rays = rays.give_up(rle);
+            summary.end = LoopEnd::NoProgress {
+                iteration: summary.iterations,
+                unfinished_rays,
+            };
+        }
+        if let Some(obs) = observer.as_deref_mut() {
+            obs(&IterationView {
+                iteration: summary.iterations,
+                active_cells: &buffers.active_cells,
+                active_rays: rle.active_rays(),
+                image: &rays.image(width, height),
+                render_list: &buffers.list,
+                region: input.pipeline.scissor.then_some(region),
+            });
+        }
+    }
+    summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
+    summary.culled_triangles = culler.removed;
+    summary.cycled_rays = rays.rays.iter().filter(|r| r.cycled).count();
+    summary.off_grid_rays = rays.rays.iter().filter(|r| r.ended_off_grid).count();
+    Ok((entry, summary))
+}
+
+/// Row 11 (rows 07/18 → 12): the render list's triangles as indices into
+/// the static vertex buffer, without those the CPU cull knows to be front
+/// faces (`Pipeline::cpu_cull`); returns the bounding box of the live rays
+/// (the scissor region).
+fn build_render_list(
+    input: &PeelInputs<'_>,
+    rays: &Rays,
+    rle: &ImageRle,
+    buffers: &mut LoopBuffers,
+    culler: &mut ExitFaceCuller,
+    summary: &mut PeelSummary,
+    width: usize,
+) -> Region {
+    if input.pipeline.cpu_cull {
+        in_pool(input.pool, || {
+            culler.prepare(input.geometry, &buffers.active_cells)
+        });
+    }
+    buffers.list.clear();
+    for &cell in &buffers.active_cells {
+        buffers.drawn[cell as usize] = true;
+        let mask = if input.pipeline.cpu_cull {
+            culler.mask(cell)
+        } else {
+            ALL_TRIANGLES
+        };
+        buffers.list.push_cell_masked(input.geometry, cell, mask);
+    }
+    summary.drawn_triangles += buffers.list.triangle_count();
+    Region::bounding(width, rle.rays().map(|r| rays.rays[r as usize].pixel))
+        .expect("the render list is not empty, so some ray is active")
+}

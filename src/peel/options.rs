@@ -1,0 +1,251 @@
+//! What a frame is told besides its `FrameConfig`, three orthogonal
+//! choices:
+//!
+//! - [`RepairSet`]: which of the repairs run on top of the paper's rules
+//!   (what a ray does with what it sees); empty: Figure 6 literally;
+//! - [`Pipeline`]: how an iteration is drawn (passes, CPU cull, scissor);
+//!   no choice changes an image;
+//! - [`Shortcuts`]: work a scene does not need, left out exactly.
+
+use super::pass_state::PassCount;
+use crate::error::{Error, Result};
+use crate::integrate::IntegrationSettings;
+
+/// The shortcuts that leave out work a scene does not need. All on by
+/// default; each one can be turned off to check it changes nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shortcuts {
+    /// Skip the GREATER re-entry passes when the hull is convex.
+    pub reentry_only_if_possible: bool,
+    /// Skip the value passes when the transfer function is constant.
+    pub values_only_if_needed: bool,
+    /// Skip integration when the transfer function is fully transparent.
+    pub integrate_only_if_visible: bool,
+    /// Use the hull for entries (not all cells) when the eye is outside.
+    pub hull_entry_when_outside: bool,
+}
+
+impl Default for Shortcuts {
+    fn default() -> Self {
+        Shortcuts {
+            reentry_only_if_possible: true,
+            values_only_if_needed: true,
+            integrate_only_if_visible: true,
+            hull_entry_when_outside: true,
+        }
+    }
+}
+
+impl Shortcuts {
+    pub const NONE: Shortcuts = Shortcuts {
+        reentry_only_if_possible: false,
+        values_only_if_needed: false,
+        integrate_only_if_visible: false,
+        hull_entry_when_outside: false,
+    };
+}
+
+/// How a frame is drawn, on top of the paper's rules (which no option
+/// changes). `Pipeline::default()` is the fast configuration;
+/// [`Pipeline::LITERAL`] draws as the paper does. The integration (closed
+/// form or the paper's sampling) is chosen in `IntegrationSettings`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pipeline {
+    /// One draw into two attachments per pass, or the paper's two passes.
+    pub passes: PassCount,
+    /// Leave out on the CPU the triangles of the active cells that are
+    /// surely front faces (`geometry::ExitFaceCuller`), before the GL's
+    /// front-face culling sees them.
+    pub cpu_cull: bool,
+    /// Clear, draw and read only the bounding box of the live rays.
+    pub scissor: bool,
+}
+
+impl Default for Pipeline {
+    fn default() -> Self {
+        Pipeline {
+            passes: PassCount::One,
+            cpu_cull: true,
+            scissor: true,
+        }
+    }
+}
+
+impl Pipeline {
+    /// The paper's drawing: two passes per iteration, every triangle of
+    /// every active cell to the GL, the whole image cleared and read.
+    pub const LITERAL: Pipeline = Pipeline {
+        passes: PassCount::Two,
+        cpu_cull: false,
+        scissor: false,
+    };
+
+    /// In words, for the statistics.
+    pub fn describe(&self, settings: &IntegrationSettings) -> String {
+        format!(
+            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}",
+            match self.passes {
+                PassCount::One => "1 draw (IDs + values)",
+                PassCount::Two => "2 passes (IDs, then values)",
+            },
+            settings.method.name(),
+            if self.cpu_cull { "on" } else { "off" },
+            if self.scissor { "on" } else { "off" },
+        )
+    }
+}
+
+/// The repairs: what the peeling loop does, on top of Figure 6's rules, for
+/// rays that the rules leave waiting forever on real grids. Each is one
+/// module of `peel::repairs`, whose doc names the failure it repairs and the
+/// measurement that shows it (reference/stability.md). [`RepairSet::NONE`]
+/// is the paper's method and nothing else (`render --literal`); the default
+/// is every repair but `every_reentry` (which changes the paper's schedule).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RepairSet {
+    /// Rays that see another cell's face beyond their position (an edge
+    /// tie), nothing at all, or their own exit leading straight back get
+    /// their exit from a filtered re-pass of their own cells.
+    pub edge_ties: bool,
+    /// Waiting rays on a cycle of waits (Tarjan) join that re-pass.
+    pub wait_cycles: bool,
+    /// Rules B and C: the exact CPU step for a ray the GL cannot move (its
+    /// own exit in front of it in a non-convex cell; the re-pass showed it
+    /// nothing; no ray advanced even after the own-cell pass).
+    pub cpu_step: bool,
+    /// Rule D: a ray that waited more than W iterations takes the CPU step.
+    pub watchdog: bool,
+    /// An iteration that advanced no ray: the own-cell pass of every active
+    /// ray, then (with `cpu_step`) the CPU step, then give up.
+    pub no_progress: bool,
+    /// Every re-entry, by peeling the hull's front faces beyond each exit,
+    /// instead of §3.2's single GL_GREATER one.
+    pub every_reentry: bool,
+}
+
+impl Default for RepairSet {
+    fn default() -> Self {
+        RepairSet {
+            every_reentry: false,
+            ..RepairSet::ALL
+        }
+    }
+}
+
+impl RepairSet {
+    /// The paper's rules and nothing else.
+    pub const NONE: RepairSet = RepairSet {
+        edge_ties: false,
+        wait_cycles: false,
+        cpu_step: false,
+        watchdog: false,
+        no_progress: false,
+        every_reentry: false,
+    };
+    pub const ALL: RepairSet = RepairSet {
+        edge_ties: true,
+        wait_cycles: true,
+        cpu_step: true,
+        watchdog: true,
+        no_progress: true,
+        every_reentry: true,
+    };
+
+    /// Every repair by its `--repairs` name, in the order they run.
+    pub const NAMES: [&'static str; 6] = [
+        "edge-ties",
+        "wait-cycles",
+        "cpu-step",
+        "watchdog",
+        "no-progress",
+        "every-reentry",
+    ];
+
+    fn flag(&mut self, name: &str) -> Option<&mut bool> {
+        Some(match name {
+            "edge-ties" => &mut self.edge_ties,
+            "wait-cycles" => &mut self.wait_cycles,
+            "cpu-step" => &mut self.cpu_step,
+            "watchdog" => &mut self.watchdog,
+            "no-progress" => &mut self.no_progress,
+            "every-reentry" => &mut self.every_reentry,
+            _ => return None,
+        })
+    }
+
+    /// Parses `--repairs`: `none`, `default`, `all`, or a comma-separated
+    /// list of [`RepairSet::NAMES`].
+    pub fn parse(s: &str) -> Result<RepairSet> {
+        let expected = format!(
+            "none, default, all, or a comma-separated list of {}",
+            RepairSet::NAMES.join(", ")
+        );
+        match s.trim() {
+            "none" => return Ok(RepairSet::NONE),
+            "default" => return Ok(RepairSet::default()),
+            "all" => return Ok(RepairSet::ALL),
+            _ => {}
+        }
+        let mut set = RepairSet::NONE;
+        for name in s.split(',').map(str::trim) {
+            match set.flag(name) {
+                Some(on) => *on = true,
+                None => {
+                    return Err(Error::argument(
+                        "--repairs",
+                        expected,
+                        format!("\"{s}\" (\"{name}\" is not a repair)"),
+                    ))
+                }
+            }
+        }
+        Ok(set)
+    }
+
+    /// The names of the repairs on, in the order they run.
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut copy = *self;
+        RepairSet::NAMES
+            .into_iter()
+            .filter(|n| *copy.flag(n).expect("a known name"))
+            .collect()
+    }
+
+    /// In words, for the statistics.
+    pub fn describe(&self) -> String {
+        if *self == RepairSet::NONE {
+            "none (Figure 6's rules only)".to_string()
+        } else {
+            self.names().join(", ")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn repair_sets_parse_and_print_back() {
+        assert_eq!(RepairSet::parse("none").unwrap(), RepairSet::NONE);
+        assert_eq!(RepairSet::parse("all").unwrap(), RepairSet::ALL);
+        assert_eq!(RepairSet::parse("default").unwrap(), RepairSet::default());
+        assert!(!RepairSet::default().every_reentry);
+        let some = RepairSet::parse("edge-ties, watchdog").unwrap();
+        assert_eq!(some.names(), ["edge-ties", "watchdog"]);
+        assert_eq!(RepairSet::parse(&some.names().join(",")).unwrap(), some);
+        for set in [RepairSet::ALL, RepairSet::default()] {
+            assert_eq!(RepairSet::parse(&set.names().join(",")).unwrap(), set);
+        }
+        assert_eq!(RepairSet::NONE.describe(), "none (Figure 6's rules only)");
+    }
+
+    #[test]
+    fn an_unknown_repair_names_the_flag_and_the_choices() {
+        let e = RepairSet::parse("edge-ties,magic").unwrap_err().to_string();
+        assert!(
+            e.contains("--repairs") && e.contains("magic") && e.contains("wait-cycles"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,156 @@
+//! Repair: the exact CPU step, rules B and C of reference/stability.md §5.
+//! Not in the paper.
+//!
+//! **Failure.** Some rays the GL cannot move on at all:
+//!
+//! * **C (not beyond).** The ray sees its own cell's exit face *in front of*
+//!   its position: a non-convex cell it re-entered (§3.3's "stuck" ray; the
+//!   GL_LESS pass shows the cell's first exit again), or a depth tie in a
+//!   cell thinner than a depth step.
+//! * **B (deadlock).** The filtered own-cell re-pass left it without an
+//!   exit (a cell whose faces do not cover its pixel after vertex
+//!   snapping, a zero-area face, a cyclic overlap); or no ray advanced in
+//!   an iteration even after the own-cell pass (`no_progress`).
+//!
+//! The watchdog (rule D, `watchdog`) orders the same step.
+//! Measurement: reference/stability.md, phase 2, "The exact CPU step" (LOX
+//! Post seen straight down its axis: 152 CPU steps in 59,844 rays, 0 given
+//! up; 24 were given up without it); on the datasets at their preset views
+//! it never runs. Counted: `FrameStats::cpu_steps`, `off_grid_rays`.
+//!
+//! **Repair.** The reference's peeling step, done for one ray: the ray
+//! through the pixel centre (`Camera::pixel_ray`), the watertight test
+//! against the 12 triangles of the ray's cell (`raycast`, positions
+//! re-centred in f64 on the GL's origin), the exit the nearest back-facing
+//! hit at or beyond the ray's distance, the value there by barycentric
+//! interpolation (what GL's perspective-correct interpolation computes),
+//! the window depth by `Camera::window_depth`; then the same row-17 code
+//! as a GL exit (`rule::finish_segment`). Non-convex cells are handled
+//! here, by this step, rather than by drawing their tetrahedra
+//! (`preprocess::tetra`): on the paper's data no cell is non-convex at the
+//! default tolerance, so the tetrahedral GL path would never run, and a ray
+//! needs the CPU step only in the iterations where the GL shows it a face
+//! behind it.
+
+use crate::peel::rays::{RayMut, RayStatus};
+use crate::peel::rule::{finish_segment, Step};
+use crate::peel::state::{FrameView, PeelInputs};
+use crate::preprocess::TRIANGLES_PER_CELL;
+use crate::raycast::barycentric_value;
+use crate::raycast::cells::CellSpace;
+use crate::raycast::watertight::RaySpace;
+
+/// Advances one ray by one exact segment (`Step::Advanced`). A ray whose
+/// line misses its cell is looked for in the 26 cells around it, then in
+/// every cell; one that is in no cell at its distance leaves the grid
+/// there (`RayState::ended_off_grid`).
+pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, target: RayMut<'_>) -> Step {
+    let ray = *target.state;
+    let space = CellSpace {
+        mesh: input.mesh,
+        positions: input.grid.positions(),
+        shift: view.camera.origin,
+    };
+    let (px, py) = view.grid_xy(ray.pixel as usize);
+    let (origin, dir) = view.camera.pixel_ray(px, py);
+    let rs = RaySpace::new(origin, dir);
+    // Hits a hair before the ray's position (rounding of the GL's depth)
+    // still count as ahead: 1e-9 of the depth range.
+    let slack = 1e-9 * (view.camera.far - view.camera.near).abs();
+    let mut found = space.exit_of(&rs, ray.cell, ray.distance, slack, true);
+    // A neighbour cell counts as holding the ray when the ray entered it at
+    // or before its distance *as the depth buffer read it*: the GL's entry
+    // distance is quantised to a 24-bit depth step, so the containment test
+    // allows four such steps (a stricter 1e-9 slack sent rays entering at a
+    // snapped hull edge off the grid on their first step).
+    let depth_step = 4.0 / f64::from(1u32 << 24);
+    let quantised =
+        (view
+            .camera
+            .depth_to_distance(px, py, (f64::from(ray.depth) + depth_step).min(1.0))
+            - ray.distance)
+            .abs();
+    let containment_slack = slack.max(quantised);
+    if found.is_none() {
+        // The ray's line misses its cell: a rasteriser tie at a grazing
+        // edge gave it a neighbour's face earlier. It is in one of the 26
+        // cells around: the one it is inside of at its distance (a front
+        // hit at or before it, a back hit at or after it), nearest exit.
+        found = space.nearest_exit_among(
+            space.cells_around(ray.cell),
+            &rs,
+            ray.distance,
+            containment_slack,
+        );
+    }
+    if found.is_none() {
+        // Rare (a handful of rays per frame on LOX Post seen down its
+        // axis): every cell, O(N) triangle tests.
+        found = space.nearest_exit_among(
+            0..input.mesh.cell_count() as u32,
+            &rs,
+            ray.distance,
+            containment_slack,
+        );
+    }
+    if found.is_none() {
+        // The GL placed the ray on a hull face its exact line does not
+        // cross (vertex snapping at a hull edge or corner): the exact line
+        // is outside the grid here. It enters (again) at the nearest
+        // front-facing hull triangle ahead, as the reference's entry search
+        // finds it; the gap between is empty space and adds nothing.
+        // Only for a ray that has not crossed a cell yet (the GL's first
+        // entry was misplaced), and only with progress: a ray standing on
+        // the entry found again, or one already inside the grid and grazing
+        // a wall, would cycle here for many iterations (measured: 638,000
+        // on LOX Post seen down its axis); those leave the grid below.
+        let entry = if ray.visits == 0 {
+            space
+                .next_hull_entry(&rs, ray.distance - containment_slack)
+                .filter(|&(tri, t, _)| {
+                    tri != ray.entered_through || t > ray.distance + containment_slack
+                })
+        } else {
+            None
+        };
+        if let Some((entry, t, bary)) = entry {
+            let value = barycentric_value(input.mesh, input.grid.scalars(), entry, bary) as f32;
+            let t = t.max(ray.distance);
+            let ray = &mut *target.state;
+            ray.cell = entry / TRIANGLES_PER_CELL;
+            ray.entered_through = entry;
+            ray.distance = t;
+            ray.depth = (view.camera.window_depth(origin + dir * t) as f32).max(ray.depth);
+            ray.value = value;
+            ray.waited = 0;
+            return Step::Advanced;
+        }
+    }
+    let Some((tri, t, bary)) = found else {
+        // No cell holds the ray: its line has left the grid there (a
+        // grazing ray the rasteriser kept one face too long). It leaves as
+        // through the hull (its re-entry, if any, is still ahead), counted.
+        let ray = &mut *target.state;
+        ray.ended_off_grid = true;
+        ray.waited = 0;
+        match ray.reentry.take() {
+            Some(re) if !input.all_reentries && re.distance > ray.distance => {
+                ray.cell = re.triangle / TRIANGLES_PER_CELL;
+                ray.entered_through = re.triangle;
+                ray.distance = re.distance;
+                ray.depth = re.depth;
+                ray.value = re.value;
+            }
+            _ => {
+                ray.status = RayStatus::Exited;
+                ray.seeking_entry = input.all_reentries;
+            }
+        }
+        return Step::Advanced;
+    };
+    let value = barycentric_value(input.mesh, input.grid.scalars(), tri, bary) as f32;
+    let t = t.max(ray.distance);
+    let depth = view.camera.window_depth(origin + dir * t) as f32;
+    target.state.cell = tri / TRIANGLES_PER_CELL;
+    finish_segment(view, input, target, tri, t, depth.max(ray.depth), value)
+}

@@ -1,0 +1,99 @@
+//! Repair: every re-entry, the hull's front faces peeled in depth order.
+//! Not in the paper's method (§3.2 finds one re-entry and leaves more to "a
+//! software path").
+//!
+//! **Failure.** §3.2's GL_GREATER pass finds at most one re-entry per ray
+//! (the farthest entry face): a ray with three or more entries skips the
+//! intervals between. Measured (reference/stability.md phase 2 §3):
+//! `stiff::serpentine(5)` (5 entries per ray) against `Reentry::All`,
+//! max|d| 8.1e-2 with the single re-entry, 6.1e-5 with this repair.
+//!
+//! **Repair.** Every entry is found on the GL, lazily: in an iteration in
+//! which some rays left the grid through the hull, the hull is drawn once
+//! more as the entry pass (back-face culling, GL_LESS), with a per-pixel
+//! depth floor at each such ray's exit (`filtered`, "any cell" mode).
+//! Fragments not beyond the exit are discarded, so each pixel shows the
+//! nearest entry face behind its exit: the next entry interval (a depth
+//! peel, Everitt 2001). A ray that sees one re-enters there, with the GL's
+//! depth and value; one that sees nothing is done. The GREATER passes are
+//! skipped then (`FrameStats::skipped`). Cost: two hull passes per
+//! iteration in which a ray left the hull. Off by default: it changes the
+//! paper's schedule. Counted: `FrameStats::reentries`.
+
+use super::filtered::{PixelFilter, ANY_CELL};
+use crate::error::Result;
+use crate::gl::NO_TRIANGLE;
+use crate::peel::pass_state::PassState;
+use crate::peel::passes::GridPasses;
+use crate::peel::rays::{RayStatus, Rays};
+use crate::peel::state::{timed, FrameWork, PeelInputs};
+use crate::preprocess::TRIANGLES_PER_CELL;
+
+/// What one entry peel did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EntryPeel {
+    /// Rays that had left the hull and were looked at.
+    pub peeled: usize,
+    /// Of them, rays that found a next entry and are active again.
+    pub reentered: usize,
+}
+
+/// Finds the next entry of every ray with `seeking_entry` set (`seekers`
+/// and `filter` are scratch).
+pub fn peel_next_entries(
+    passes: &mut GridPasses,
+    input: &PeelInputs<'_>,
+    work: &mut FrameWork<'_>,
+    rays: &mut Rays,
+    seekers: &mut Vec<u32>,
+    filter: &mut PixelFilter,
+) -> Result<EntryPeel> {
+    let mut outcome = EntryPeel::default();
+    timed(&mut work.cpu_time, || {
+        seekers.clear();
+        for (r, ray) in rays.rays.iter_mut().enumerate() {
+            if ray.seeking_entry {
+                ray.seeking_entry = false;
+                if ray.status == RayStatus::Exited {
+                    seekers.push(r as u32);
+                }
+            }
+        }
+    });
+    if seekers.is_empty() {
+        return Ok(outcome);
+    }
+    outcome.peeled = seekers.len();
+    timed(&mut work.cpu_time, || {
+        filter.fill(
+            passes.ids.len(),
+            work.view.depth_tolerance,
+            seekers.iter().map(|&r| &rays.rays[r as usize]),
+            |_| ANY_CELL,
+        );
+    });
+    // Rows 01–06 again, beyond each ray's exit.
+    filter.draw(passes, work, input.hull, PassState::ENTRY)?;
+    timed(&mut work.cpu_time, || {
+        for &r in seekers.iter() {
+            let ray = &mut rays.rays[r as usize];
+            let pixel = ray.pixel as usize;
+            let id = passes.ids[pixel];
+            if id == NO_TRIANGLE {
+                continue;
+            }
+            let (x, y) = work.view.grid_xy(pixel);
+            let depth = passes.depth[pixel];
+            let distance = work.view.camera.depth_to_distance(x, y, depth as f64);
+            ray.cell = id / TRIANGLES_PER_CELL;
+            ray.entered_through = id;
+            ray.distance = distance.max(ray.distance);
+            ray.depth = depth.max(ray.depth);
+            ray.value = work.view.value_at(&passes.readback(), pixel);
+            ray.status = RayStatus::Active;
+            ray.waited = 0;
+            outcome.reentered += 1;
+        }
+    });
+    Ok(outcome)
+}

@@ -1,0 +1,210 @@
+//! Figure 6 row 17 for one ray: what a ray does with what the last pass
+//! showed at its pixel (§3.3).
+//!
+//! * It sees a triangle of its own cell (Triangle_ID / 12 = Cell_ID): it
+//!   integrates from its current (distance, value) to that face's
+//!   (distance, value) (§3.4) and moves on to the neighbour through the LUT
+//!   (§3.1); through a hull face it takes its re-entry if it has one left
+//!   (§3.2), else it is finished. Early ray termination finishes it too.
+//! * It sees another cell's triangle, or nothing: it waits (Figure 5's
+//!   green rays, blocked by rays that are behind).
+//!
+//! [`step_ray`] also says *how* a ray waits ([`Step`]), because some ways
+//! of waiting never end on a real grid; what happens to those is the
+//! repairs' business (`repairs`), not this rule's. Two sightings that the
+//! paper would advance on are held back only when the repair that handles
+//! them is on: `Step::Backward` (edge ties) and `Step::Behind` (the CPU
+//! step); with `RepairSet::NONE` both advance as the paper says.
+
+use super::passes::Readback;
+use super::rays::{RayMut, RayState, RayStatus, Rays};
+use super::rle::ImageRle;
+pub use super::state::Step;
+use super::state::{FrameView, PeelInputs};
+use crate::gl::NO_TRIANGLE;
+use crate::preprocess::TRIANGLES_PER_CELL;
+use rayon::prelude::*;
+
+/// Row 17 for every ray of the RLE, in parallel over runs of rays (each
+/// ray reads its own pixel and changes only itself, so the bits do not
+/// depend on the thread count); the steps come back in ray order.
+pub fn step_all_rays(
+    readback: &Readback<'_>,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    rle: &ImageRle,
+    steps: &mut Vec<(u32, Step)>,
+) {
+    let pieces = rays.split_runs(rle.runs());
+    let stepped: Vec<(u32, Step)> = pieces
+        .into_par_iter()
+        .flat_map_iter(|(first, states, paths)| {
+            let mut paths = paths.map(|p| p.iter_mut());
+            states
+                .iter_mut()
+                .enumerate()
+                .map(|(k, state)| {
+                    let path = paths.as_mut().map(|p| p.next().expect("one path per ray"));
+                    let step = step_ray(readback, view, input, RayMut { state, path });
+                    (first + k as u32, step)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    *steps = stepped;
+}
+
+/// Row 17 for one ray from the last readbacks (`ids/depth/values`): if it
+/// sees its own cell's exit face it integrates up to it (§3.4) and moves
+/// on through the LUT, or takes its re-entry, or finishes.
+pub fn step_ray(
+    passes: &Readback<'_>,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    target: RayMut<'_>,
+) -> Step {
+    let ray: &RayState = target.state;
+    let pixel = ray.pixel as usize;
+    let seen = passes.ids[pixel];
+    if seen == NO_TRIANGLE {
+        return Step::Blind;
+    }
+    if seen / TRIANGLES_PER_CELL != ray.cell {
+        // A cell this ray already passed lies at or in front of its
+        // position: wait for the rays behind (Figure 5). Beyond it, nothing
+        // of another cell can be seen in a grid of non-overlapping cells.
+        return if passes.depth[pixel] > ray.depth + view.depth_tolerance {
+            Step::Tie
+        } else {
+            Step::WaitsFor(seen / TRIANGLES_PER_CELL)
+        };
+    }
+    let depth = passes.depth[pixel];
+    let returns = input.repairs.edge_ties && ray.entered_through != NO_TRIANGLE && {
+        let back = input.mesh.neighbor_cell(ray.entered_through);
+        back.is_some() && input.mesh.neighbor_cell(seen) == back
+    };
+    if returns && depth <= ray.depth + view.depth_tolerance {
+        return Step::Backward;
+    }
+    // Rule C (stability.md §5): the own cell's exit shows *in front of* the
+    // ray's position (a non-convex cell re-entered, §3.3): the GL cannot
+    // move it on; the exact CPU step does.
+    if input.repairs.cpu_step
+        && depth + view.depth_tolerance < ray.depth
+        && input.non_convex.binary_search(&ray.cell).is_ok()
+    {
+        return Step::Behind;
+    }
+    let (x, y) = view.grid_xy(pixel);
+    let depth_distance = view.camera.depth_to_distance(x, y, depth as f64);
+    // Depth quantisation can put an exit a hair before the entry of a thin
+    // cell: the ray never moves backward.
+    let exit_distance = depth_distance.max(ray.distance);
+    let exit_value = view.value_at(passes, pixel);
+    let exit_depth = depth.max(ray.depth);
+    finish_segment(
+        view,
+        input,
+        target,
+        seen,
+        exit_distance,
+        exit_depth,
+        exit_value,
+    )
+}
+
+/// Row 17 once a ray's exit is known (from the GL readback or the CPU
+/// step): integrate up to it (§3.4) and move on through the LUT or seam
+/// table, take the re-entry, or finish.
+#[allow(clippy::too_many_arguments)]
+pub fn finish_segment(
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    target: RayMut<'_>,
+    seen: u32,
+    exit_distance: f64,
+    exit_depth: f32,
+    exit_value: f32,
+) -> Step {
+    let settings = view.settings;
+    let RayMut { state: ray, path } = target;
+    ray.stalled = if exit_distance > ray.distance {
+        0
+    } else {
+        ray.stalled + 1
+    };
+    if view.integrate {
+        // §4.2: a segment is never shorter than the minimum length, so thin
+        // cells still contribute.
+        let end = match view.min_segment_length {
+            Some(l) => exit_distance.max(ray.distance + l),
+            None => exit_distance,
+        };
+        ray.integral.integrate_segment(
+            ray.distance,
+            ray.value as f64,
+            end,
+            exit_value as f64,
+            input.tf,
+            &settings,
+        );
+    }
+    ray.visits += 1;
+    ray.last_exit = seen;
+    if let Some(path) = path {
+        path.push(ray.cell);
+    }
+    // Not in the paper, a bound rather than a rule (it is what makes the
+    // loop finite, with or without repairs): a ray with more segments than a
+    // line can have in a valid grid is on a neighbour cycle (inverted,
+    // overlapping cells: `stiff::folded`); it ends, as the reference's walk
+    // ends at its step limit. Likewise a ray that crosses more cells than
+    // the grid's Manhattan size W without moving forward (grazing a wall, it
+    // goes round the cells of one edge at one distance): measured on LOX
+    // Post seen down its axis, where one such ray otherwise ran to the
+    // 6N+H cut, 638,000 iterations. Counted (`cycled_rays`).
+    if ray.visits as usize > input.max_segments || ray.stalled > input.watchdog_waits {
+        ray.status = RayStatus::Exited;
+        ray.cycled = true;
+        return Step::Advanced;
+    }
+    // Early ray termination (§3.2/§3.3): the RLE drops the ray.
+    if ray.integral.is_opaque(&settings) {
+        ray.status = RayStatus::Opaque;
+        return Step::Advanced;
+    }
+    ray.waited = 0;
+    match input.mesh.neighbor_cell(seen) {
+        // Into the neighbour cell through the LUT (§3.1), or across a seam.
+        Some(next) => {
+            ray.cell = next;
+            ray.entered_through = input.mesh.neighbor_triangle(seen).unwrap_or(NO_TRIANGLE);
+            ray.distance = exit_distance;
+            ray.depth = exit_depth;
+            ray.value = exit_value;
+        }
+        // The every-re-entry repair: the ray leaves the RLE unless the next
+        // hull-entry peel finds a front face beyond this exit.
+        None if input.all_reentries => {
+            ray.distance = exit_distance;
+            ray.depth = exit_depth;
+            ray.status = RayStatus::Exited;
+            ray.seeking_entry = true;
+        }
+        // Out through the hull: the re-entry (§3.2), if one is left and lies
+        // beyond this exit, else the ray is done.
+        None => match ray.reentry.take() {
+            Some(re) if re.distance > exit_distance => {
+                ray.cell = re.triangle / TRIANGLES_PER_CELL;
+                ray.entered_through = re.triangle;
+                ray.distance = re.distance;
+                ray.depth = re.depth;
+                ray.value = re.value;
+            }
+            _ => ray.status = RayStatus::Exited,
+        },
+    }
+    Step::Advanced
+}
