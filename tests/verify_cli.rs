@@ -103,3 +103,143 @@ fn conflicting_reference_flags_are_clear_errors() {
         );
     }
 }
+
+/// `render --literal`: Figure 6's rules and nothing else. On Blunt Fin (the
+/// default dataset and view, 256²) the paper's waits deadlock: the run ends
+/// with exit status 0 and says at which iteration the loop stopped, why,
+/// and how many rays never finished, and no repair ran. The default run of
+/// the same view finishes every ray.
+#[test]
+fn literal_render_reports_its_deadlock_with_numbers() {
+    let dir = common::scratch_dir("verify_cli_literal");
+    let (png, stats) = (dir.join("lit.png"), dir.join("lit.json"));
+    let (png, stats) = (png.to_str().unwrap(), stats.to_str().unwrap());
+    let (ok, out, err) = curvipeel(&["render", "--literal", "--out", png, "--stats", stats]);
+    assert!(ok, "--literal exits with status 0: {err}");
+    let s = json(std::path::Path::new(stats));
+    let (iterations, rays) = (
+        s["iterations"].as_u64().unwrap(),
+        s["rays"].as_u64().unwrap(),
+    );
+    let unfinished = s["unfinished_rays"].as_u64().unwrap();
+    assert_eq!(s["loop_end"]["reason"], "no_progress", "{s}");
+    assert_eq!(s["loop_end"]["iteration"].as_u64(), Some(iterations), "{s}");
+    assert_eq!(s["loop_end"]["unfinished_rays"].as_u64(), Some(unfinished));
+    // Measured: 4,176 of 19,077 rays (22 %) never finish, the loop stops
+    // at iteration 72 (the default run takes 75). A tenth is far below
+    // that and far above what any repair leaves (0).
+    assert!(unfinished * 10 > rays, "{s}");
+    assert!(
+        out.contains(&format!("stopped at iteration {iterations}")),
+        "{out}"
+    );
+    assert!(
+        out.contains(&format!("{unfinished} rays never finished")),
+        "{out}"
+    );
+    // Nothing but the paper's rules ran.
+    assert!(s["repairs"].as_str().unwrap().starts_with("none"), "{s}");
+    for counter in [
+        "edge_tie_passes",
+        "deadlocked_rays",
+        "cpu_steps",
+        "watchdog_steps",
+        "stuck_rays",
+        "stuck_resolutions",
+        "off_grid_rays",
+        "reentries",
+    ] {
+        assert_eq!(s[counter].as_u64(), Some(0), "{counter}: {s}");
+    }
+    // The same view with the default repairs: every ray finishes.
+    let (ok, out, err) = curvipeel(&["render", "--out", png, "--stats", stats]);
+    assert!(ok, "{err}");
+    let s = json(std::path::Path::new(stats));
+    assert_eq!(s["loop_end"]["reason"], "finished", "{s}");
+    assert_eq!(s["unfinished_rays"].as_u64(), Some(0), "{s}");
+    assert!(s["edge_tie_passes"].as_u64().unwrap() > 0, "{s}");
+    assert!(
+        out.contains("repairs          edge-ties, wait-cycles, cpu-step, watchdog, no-progress"),
+        "{out}"
+    );
+}
+
+/// `--repairs` takes a list; a bad name, or both --literal and --repairs,
+/// is a clear error naming the flag; the statistics name what ran.
+#[test]
+fn repairs_are_chosen_by_name() {
+    let dir = common::scratch_dir("verify_cli_repairs");
+    let (png, stats) = (dir.join("r.png"), dir.join("r.json"));
+    let (png, stats) = (png.to_str().unwrap(), stats.to_str().unwrap());
+    let size = ["--dataset", "shell", "--size", "64x48"];
+    let (ok, _, err) = curvipeel(&[
+        "render",
+        "--repairs",
+        "edge-ties,magic",
+        "--out",
+        png,
+        size[0],
+        size[1],
+        size[2],
+        size[3],
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("--repairs") && err.contains("magic") && err.contains("wait-cycles"),
+        "{err}"
+    );
+    let (ok, _, err) = curvipeel(&["render", "--literal", "--repairs", "all", "--out", png]);
+    assert!(!ok);
+    assert!(
+        err.contains("--literal") && err.contains("--repairs"),
+        "{err}"
+    );
+    let (ok, _, err) = curvipeel(&[
+        "render",
+        "--repairs",
+        "edge-ties, wait-cycles",
+        "--out",
+        png,
+        "--stats",
+        stats,
+        size[0],
+        size[1],
+        size[2],
+        size[3],
+    ]);
+    assert!(ok, "{err}");
+    let s = json(std::path::Path::new(stats));
+    assert_eq!(s["repairs"], "edge-ties, wait-cycles", "{s}");
+    assert_eq!(s["cpu_steps"].as_u64(), Some(0), "{s}");
+}
+
+/// `--reference` says whose each count is and which re-entry rule it took:
+/// the GL run's (§3.2's first and farthest entry by default, every entry
+/// with the every-reentry repair).
+#[test]
+fn the_reference_says_whose_counts_it_prints() {
+    let dir = common::scratch_dir("verify_cli_whose");
+    let (png, stats) = (dir.join("w.png"), dir.join("w.json"));
+    let (png, stats) = (png.to_str().unwrap(), stats.to_str().unwrap());
+    let size = ["--dataset", "shell", "--size", "64x48"];
+    for (extra, rule) in [
+        (None, "the first and the farthest entry"),
+        (Some("all"), "every entry"),
+    ] {
+        let mut args = vec!["render", "--reference", "--out", png, "--stats", stats];
+        args.extend(size);
+        if let Some(r) = extra {
+            args.extend(["--repairs", r]);
+        }
+        let (ok, out, err) = curvipeel(&args);
+        assert!(ok, "{err}");
+        assert!(
+            out.contains("iterations")
+                && out.contains("(oracle: the GL loop predicted on the reference's paths)"),
+            "{out}"
+        );
+        assert!(out.contains("with re-entry; reference)"), "{out}");
+        let s = json(std::path::Path::new(stats));
+        assert!(s["pipeline"].as_str().unwrap().contains(rule), "{s}");
+    }
+}

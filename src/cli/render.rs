@@ -3,20 +3,30 @@
 //! data to curvipeel.png and prints the frame's statistics beside the
 //! published ones (any Table 1 row rendered as the row is set up gets them).
 //!
+//! `--literal` runs Figure 6's rules and nothing else (no repair, see
+//! `peel::repairs`); `--repairs` picks the repairs one by one. The loop then
+//! may stop with rays that never finished (the paper's waits deadlock on
+//! real grids): the printout and the statistics say at which iteration, why,
+//! and how many rays; the exit status stays 0 (the frame was rendered as
+//! asked; the image holds what every ray integrated).
+//!
 //! `--reference` / `--reference-exact` render the same frame with the CPU
 //! reference instead (`curvipeel::reference`, sampled as the GL path samples
 //! or without sampling error); `--error` renders with both, the GL path and
 //! the exact reference, and prints the error between them beside each run
-//! time (`--diff` writes the difference image).
+//! time (`--diff` writes the difference image). The reference follows the
+//! re-entry rule of the GL run it stands for: §3.2's first and farthest
+//! entries (the GL's GL_LESS / GL_GREATER pair), every entry with the
+//! every-reentry repair, the first only with --no-reentry.
 use super::common::{load_scene, table1_view, InputArgs, ViewArgs};
 use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
 use curvipeel::harness::published::{self, View};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
-use curvipeel::peel::PeelingRenderer;
+use curvipeel::peel::{PeelingRenderer, RepairSet};
 use curvipeel::preprocess::PeelingMesh;
-use curvipeel::reference::{self, OracleOptions, ReferenceMode, ReferenceOptions};
+use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::TransferFunction;
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
@@ -30,6 +40,12 @@ pub struct RenderArgs {
     view: ViewArgs,
     #[command(flatten)]
     pipeline: PipelineArgs,
+    /// The paper's rules and nothing else (Figure 6, §3.3): no repair runs, the same as --repairs none. On real grids the waits then deadlock (rasteriser ties at shared edges): the loop stops at the first iteration in which no ray advances and reports how many rays never finished (exit status 0). Says nothing about drawing: add --pipeline paper for the paper's passes too.
+    #[arg(long, conflicts_with = "repairs")]
+    literal: bool,
+    /// Which repairs run on top of the paper's rules: none (= --literal), default (all but every-reentry), all, or a comma-separated list of edge-ties, wait-cycles, cpu-step, watchdog, no-progress, every-reentry (README "Where this departs from the paper").
+    #[arg(long, value_name = "LIST")]
+    repairs: Option<String>,
     /// Render this many frames in one process, each turned by --azimuth-step from the last; the statistics report the first frame and the median of the others (the image is the first frame's).
     #[arg(long, value_name = "N", default_value_t = 1)]
     frames: usize,
@@ -107,6 +123,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let depth = depth_format(&args.depth)?;
     let values = value_format(&args.values)?;
     let (pipeline, method) = args.pipeline.resolve()?;
+    let repairs = if args.literal {
+        RepairSet::NONE
+    } else {
+        match &args.repairs {
+            Some(list) => RepairSet::parse(list)?,
+            None => RepairSet::default(),
+        }
+    };
     if args.frames == 0 {
         return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
     }
@@ -134,14 +158,18 @@ pub fn run(args: RenderArgs) -> Result<()> {
     } else {
         None
     };
+    // The re-entry rule of the GL run, for the reference that stands for it.
+    let reentry = reentry_rule(&config, repairs);
     let (image, stats) = match reference_mode {
-        Some(mode) => render_reference(&scene.grid, &mesh, &scene.transfer, &config, mode)?,
+        Some(mode) => {
+            render_reference(&scene.grid, &mesh, &scene.transfer, &config, mode, reentry)?
+        }
         None => {
             let truth = if args.error {
                 // The truth first: the GL renderer takes the mesh.
                 let options = ReferenceOptions {
                     keep_paths: false,
-                    ..ReferenceOptions::new(ReferenceMode::Exact)
+                    ..ReferenceOptions::new(ReferenceMode::Exact).with_reentry(reentry)
                 };
                 Some(reference::render_with(
                     &scene.grid,
@@ -162,6 +190,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 (started.elapsed().as_secs_f64() - gl.context_s - gl.compile_s - gl.upload_s)
                     .max(0.0);
             renderer.set_pipeline(pipeline);
+            renderer.set_repairs(repairs);
             let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
             // The warm-up ran in the first frame's prepare.
             stats.setup.warmup_s = renderer.gl_setup().warmup_s;
@@ -252,6 +281,8 @@ fn flags_off_table1(args: &RenderArgs) -> Vec<&'static str> {
         ("--depth", args.depth != "24"),
         ("--values", !matches!(args.values.as_str(), "r32f" | "R32F")),
         ("--function", args.input.function.is_some()),
+        ("--literal", args.literal),
+        ("--repairs", args.repairs.is_some()),
     ] {
         if changed {
             off.push(flag);
@@ -273,7 +304,14 @@ fn print_published(view: View, changed: &[&str], s: &FrameStats) -> Result<()> {
         );
         return Ok(());
     }
-    println!("\n{label:<28} {:>12} {:>12}", "this run", "paper");
+    // Whose the numbers are: the GL run's, or the oracle's prediction on
+    // the reference's paths.
+    let whose = if s.renderer == "cpu-reference" {
+        "oracle"
+    } else {
+        "this run"
+    };
+    println!("\n{label:<28} {:>12} {:>12}", whose, "paper");
     let row = |what: &str, ours: String, theirs: String| {
         println!("{what:<28} {ours:>12} {theirs:>12}");
     };
@@ -315,23 +353,49 @@ fn print_published(view: View, changed: &[&str], s: &FrameStats) -> Result<()> {
     Ok(())
 }
 
-/// One frame with the CPU reference; the schedule columns (iterations,
-/// rendered and distinct cells) are the oracle's prediction of the GL loop
-/// on the reference's paths (`reference::oracle`).
+/// The re-entry rule of a GL run: none with --no-reentry, every entry with
+/// the every-reentry repair, else §3.2's single GL_GREATER re-entry.
+fn reentry_rule(config: &FrameConfig, repairs: RepairSet) -> Reentry {
+    if !config.reentry {
+        Reentry::FirstOnly
+    } else if repairs.every_reentry {
+        Reentry::All
+    } else {
+        Reentry::GlSingle
+    }
+}
+
+/// In words, for the statistics.
+fn describe_reentry(rule: Reentry) -> &'static str {
+    match rule {
+        Reentry::FirstOnly => "the first entry only (--no-reentry)",
+        Reentry::GlSingle => "the first and the farthest entry, as the GL's §3.2 passes",
+        Reentry::All => "every entry, as the GL's every-reentry repair",
+    }
+}
+
+/// One frame with the CPU reference, integrating the entries `reentry`
+/// selects (the GL run's rule); the schedule columns (iterations, rendered
+/// and distinct cells) are the oracle's prediction of the GL loop on the
+/// reference's paths as rendered (`reference::oracle`).
 fn render_reference(
     grid: &CurvilinearGrid,
     mesh: &PeelingMesh,
     tf: &TransferFunction,
     config: &FrameConfig,
     mode: ReferenceMode,
+    reentry: Reentry,
 ) -> Result<(Image, FrameStats)> {
-    let frame = reference::render_with(grid, mesh, tf, config, &ReferenceOptions::new(mode))?;
-    let schedule = reference::simulate(&frame.paths, &OracleOptions::gl());
+    let options = ReferenceOptions::new(mode).with_reentry(reentry);
+    let frame = reference::render_with(grid, mesh, tf, config, &options)?;
+    let schedule = reference::simulate(&frame.paths, &OracleOptions::as_rendered());
     let mut stats = frame.stats;
     stats.iterations = schedule.iterations;
     stats.rendered_cells = schedule.rendered_cells;
     stats.distinct_cells = schedule.distinct_cells;
     stats.renderer = "cpu-reference".into();
+    stats.pipeline = format!("CPU reference, re-entries: {}", describe_reentry(reentry));
+    stats.repairs = "none: exact paths (the repairs are the GL loop's)".into();
     if mode == ReferenceMode::Exact {
         stats.skipped.push(
             "sampling: exact integral per segment (--reference-exact), sample distance unused"
@@ -342,40 +406,40 @@ fn render_reference(
 }
 
 fn print_stats(name: &str, s: &FrameStats) {
+    let reference = s.renderer == "cpu-reference";
+    // Whose each count is: the GL loop's own, or, for --reference, the
+    // oracle's prediction of the GL loop on the reference's exact paths.
+    let (loop_counts, ray_counts) = if reference {
+        (
+            "oracle: the GL loop predicted on the reference's paths",
+            "reference",
+        )
+    } else {
+        ("GL loop", "GL entry passes")
+    };
     println!("grid             {name}");
     println!("image size       {}x{}", s.width, s.height);
-    println!("iterations       {}", s.iterations);
+    println!("iterations       {} ({loop_counts})", s.iterations);
     println!(
-        "rendered cells   {} ({} distinct)",
+        "rendered cells   {} ({} distinct; {loop_counts})",
         s.rendered_cells, s.distinct_cells
     );
     println!(
-        "rays             {} ({} with re-entry)",
+        "rays             {} ({} with re-entry; {ray_counts})",
         s.rays, s.rays_with_reentry
     );
-    if s.edge_tie_passes > 0 {
-        println!(
-            "re-passes        {} (rays: {} ties or edge-on faces, {} on wait cycles)",
-            s.edge_tie_passes, s.edge_tie_rays, s.deadlocked_rays
-        );
-    }
-    if s.stuck_rays > 0 {
-        println!(
-            "stuck rays       {} (the loop gave up on them)",
-            s.stuck_rays
-        );
-    }
     let error = match (s.error_rmse, s.error_max) {
         (Some(rmse), Some(max)) => format!("   error rmse {rmse:.3e}, max {max:.3e} (RGBA)"),
         _ => String::new(),
     };
-    if s.renderer == "cpu-reference" {
-        println!("renderer         cpu-reference (iterations and cells: the schedule oracle)");
+    if reference {
+        println!("renderer         cpu-reference");
         println!(
             "time             {:.3} s (rays {:.3} s)",
             s.total_s, s.cpu_s
         );
     } else {
+        println!("renderer         {}", s.renderer);
         println!(
             "time             {:.3} s (GL {:.3} s = {:.1} %, CPU {:.3} s = {:.1} %){error}",
             s.total_s, s.gl_s, s.gl_percent, s.cpu_s, s.cpu_percent
@@ -390,11 +454,27 @@ fn print_stats(name: &str, s: &FrameStats) {
     if !s.pipeline.is_empty() {
         println!("pipeline         {}", s.pipeline);
     }
-    if s.cpu_steps + s.watchdog_steps + s.off_grid_rays + s.cycled_rays > 0 {
+    println!("repairs          {}", s.repairs);
+    if !reference {
+        // Every counter of what ran besides the paper's rules (all 0 with
+        // --literal but the neighbour cycles, a bound that always holds).
         println!(
-            "repairs          {} CPU steps ({} by the watchdog), {} rays off the grid, {} on neighbour cycles",
-            s.cpu_steps, s.watchdog_steps, s.off_grid_rays, s.cycled_rays
+            "                 re-passes {} (rays: {} ties or edge-on faces, {} on wait cycles), \
+             CPU steps {} (rules B, C) + {} by the watchdog (rule D), off-grid look-ups {}, \
+             no-progress iterations {}, given up {}, re-entries by the entry peel {}, \
+             rays ended on neighbour cycles {}",
+            s.edge_tie_passes,
+            s.edge_tie_rays,
+            s.deadlocked_rays,
+            s.cpu_steps,
+            s.watchdog_steps,
+            s.off_grid_rays,
+            s.stuck_resolutions,
+            s.stuck_rays,
+            s.reentries,
+            s.cycled_rays
         );
+        println!("loop             {}", s.loop_end.describe());
     }
     let t = &s.setup;
     println!(
@@ -402,7 +482,10 @@ fn print_stats(name: &str, s: &FrameStats) {
         t.read_s, t.preprocess_s, t.context_s, t.compile_s, t.upload_s, t.warmup_s
     );
     if let Some(t) = s.reference_s {
-        println!("reference        {t:.3} s (exact CPU reference, the truth of the error)");
+        println!(
+            "reference        {t:.3} s (exact CPU reference with the GL run's re-entry rule, \
+             the truth of the error)"
+        );
     }
     println!("sample distance  {}", s.sample_distance);
     println!(
@@ -411,5 +494,33 @@ fn print_stats(name: &str, s: &FrameStats) {
     );
     for skip in &s.skipped {
         println!("skipped          {skip}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use curvipeel::scene::CameraSpec;
+    use glam::DVec3;
+
+    /// `--reference` and `--error` integrate the entries the GL run does:
+    /// §3.2's first and farthest by default, every entry with the
+    /// every-reentry repair, the first only with --no-reentry (a reference
+    /// with every entry beside a GL run with one compares unlike frames).
+    #[test]
+    fn the_reference_takes_the_gl_runs_reentry_rule() {
+        let bounds = curvipeel::grid::Bounds {
+            min: DVec3::ZERO,
+            max: DVec3::ONE,
+        };
+        let mut config = FrameConfig::new(8, 8, CameraSpec::framing(&bounds));
+        assert_eq!(
+            reentry_rule(&config, RepairSet::default()),
+            Reentry::GlSingle
+        );
+        assert_eq!(reentry_rule(&config, RepairSet::NONE), Reentry::GlSingle);
+        assert_eq!(reentry_rule(&config, RepairSet::ALL), Reentry::All);
+        config.reentry = false;
+        assert_eq!(reentry_rule(&config, RepairSet::ALL), Reentry::FirstOnly);
     }
 }

@@ -21,8 +21,9 @@
 //!
 //! Not in the paper, and needed on every real dataset ([`repairs`]): the
 //! rasteriser hands a pixel centre within 1/256 px of a shared edge to
-//! either triangle, and the paper's waits then deadlock (78 % of Blunt
-//! Fin's rays never finish: `render --literal`). The repairs re-pass the
+//! either triangle, and the paper's waits then deadlock (`render
+//! --literal`: 22 % of Blunt Fin's rays, 95 % of LOX Post's, 98 % of
+//! Neghip's never finish at 256²). The repairs re-pass the
 //! tied rays' own cells, break wait cycles, take an exact CPU step where
 //! the GL cannot move a ray, bound every wait, and (optionally) find every
 //! re-entry; `RepairSet` selects them, `RepairSet::NONE` is the paper. With

@@ -9,10 +9,13 @@
 //! the ray's true exit face shares with a neighbouring active cell's back
 //! face, and the fill rule gave the pixel to the neighbour. Waiting on it
 //! deadlocks (the neighbour's rays wait for this ray's cell, whose exit
-//! face coincides with their entry). Measured at 256² with the presets:
-//! Blunt Fin 28 such rays, LOX Post 74, Neghip 165; without a remedy 78 %,
-//! 95 % and 99 % of their rays end up waiting forever (README, "Where this
-//! departs from the paper"; `render --literal` shows it). Two more kinds of
+//! face coincides with their entry). Measured at 256² with the presets
+//! (stability phase 1): Blunt Fin 28 such rays, LOX Post 74, Neghip 165.
+//! Without any repair (`render --literal --dataset X`, default views, 256²)
+//! the loop deadlocks: Blunt Fin stops at iteration 72 with 4,176 of its
+//! 19,077 rays (22 %) unfinished, LOX Post at 122 with 60,491 of 63,665
+//! (95 %), Neghip at 77 with 42,048 of 42,801 (98 %); with the default
+//! repairs every ray finishes (tests/pinned_renders.rs). Two more kinds of
 //! rays could never move on their own: *blind* rays, which see nothing at
 //! all although their own cell was drawn (a tie put them into a cell that
 //! does not cover their pixel), and *backward* rays, whose own exit leads
