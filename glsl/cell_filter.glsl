@@ -1,4 +1,4 @@
-// The cell filter of the re-passes (peel::stuck, peel::reentry_peel), shared
+// The cell filter of the re-passes (peel::repairs::filtered), shared
 // by every fragment shader: each program is compiled twice, with
 // CELL_FILTER 0 for ordinary passes (no discard, no texture fetch) and 1 for
 // the re-passes. A pixel whose entry in the held-cell texture is a cell

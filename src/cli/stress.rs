@@ -1,5 +1,6 @@
-//! `curvipeel stress`: issue 6's table of stiff and extreme cases (GL
-//! against the exact reference), the same code as tests/stress_suite.rs.
+//! `curvipeel stress`: the table of stiff and extreme cases of
+//! reference/stability.md (GL against the exact reference), the same code
+//! as tests/stress_suite.rs.
 use curvipeel::harness::stress;
 use curvipeel::{Error, Result};
 
@@ -8,7 +9,7 @@ pub struct StressArgs {
     /// Image width and height in pixels.
     #[arg(long, default_value_t = 96)]
     size: usize,
-    /// Only the cases of this issue-6 item (1–7).
+    /// Only the cases of this section of reference/stability.md: 1 non-convex cells (§3.3, Figure 8), 2 seams, 3 more than one re-entry (§3.2), 4 tiny and degenerate cells (§4.2), 5 stuck rays and cycles, 6 far from the origin, 7 extreme views and sizes.
     #[arg(long)]
     item: Option<u8>,
 }
@@ -25,7 +26,7 @@ pub fn run(args: StressArgs) -> Result<()> {
         if !(1..=7).contains(&i) {
             return Err(Error::argument(
                 "--item",
-                "an issue-6 item in 1..=7",
+                "a section of reference/stability.md in 1..=7",
                 i.to_string(),
             ));
         }

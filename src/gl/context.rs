@@ -1,5 +1,5 @@
 //! Headless OpenGL 4.5 core on Mesa through EGL, no window, no X, no
-//! environment variables (issue 2, item 2).
+//! environment variables.
 //!
 //! There is **one EGL display per process**, kept in a `OnceLock` and never
 //! terminated: Mesa hands the same `EGLDisplay` to every caller of

@@ -1,5 +1,5 @@
 //! Stiff and extreme grids, each built to break one assumption of naive
-//! peeling (issue 6). Every generator says what it stresses and which
+//! peeling (reference/stability.md). Every generator says what it stresses and which
 //! property defines it; tests/stiff_grids.rs checks each property by exact
 //! geometry.
 //!
@@ -110,7 +110,7 @@ pub fn folded() -> CurvilinearGrid {
 /// Node plane j = `cells[1]` repeats plane j = 0 (computed as cos/sin of 2π,
 /// so equal to plane 0 only to within f64 rounding): a periodic seam, as in
 /// LOX Post. With `inner_radius` = 0 the faces at i = 0 collapse onto the
-/// axis (to an edge each), the degenerate case of issue 6 item 4.
+/// axis (to an edge each), the degenerate case of reference/stability.md §4.
 pub fn o_grid(
     cells: [usize; 3],
     inner_radius: f64,

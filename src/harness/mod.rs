@@ -13,7 +13,7 @@
 //! - [`report`]: tables as CSV and Markdown, and the `index.md` of a run;
 //! - [`index`]: stitches the sections of a run into one `index.md`;
 //! - [`plot`]: PNG plots (Figure 12, error against run time);
-//! - [`stress`]: issue 6's stiff and extreme cases against the reference.
+//! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
 
 pub mod error_vs_time;
 pub mod figures;

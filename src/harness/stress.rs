@@ -1,4 +1,4 @@
-//! Issue 6's stress table: every stiff or extreme case rendered by the GL
+//! The stress table of reference/stability.md: every stiff or extreme case rendered by the GL
 //! peeling loop and by the exact CPU reference (same frame, same mesh),
 //! with the image error, the iterations against their stated bound, the
 //! exact CPU steps the loop needed and the time. Shared by `curvipeel
@@ -21,14 +21,14 @@ use std::time::Instant;
 
 /// One stress case: a grid, a frame and what the answer must satisfy.
 pub struct StressCase {
-    /// Issue 6 item (1–7).
+    /// Section of reference/stability.md (1–7).
     pub item: u8,
     pub name: String,
     pub grid: CurvilinearGrid,
     pub mesh: PeelingMesh,
     pub config: FrameConfig,
     pub tf: TransferFunction,
-    /// GL: every re-entry by the hull entry peel (issue 6.3).
+    /// GL: every re-entry by the hull entry peel (the every-reentry repair).
     pub all_reentries: bool,
     /// Which entries the reference integrates (the GL's pair, or all).
     pub reference_reentry: Reentry,
@@ -571,7 +571,7 @@ fn run_inner(case: &StressCase, row: &mut StressRow) -> crate::Result<()> {
     Ok(())
 }
 
-/// Issue 6.6's second comparison: the offset grid against the same grid at
+/// reference/stability.md §6's second comparison: the offset grid against the same grid at
 /// the origin, both on the GL (same camera relative to the grid). Returns
 /// the largest RGBA difference.
 pub fn offset_pair(size: usize) -> crate::Result<f64> {
@@ -587,7 +587,7 @@ pub fn offset_pair(size: usize) -> crate::Result<f64> {
     Ok(metrics::compare(&images[0], &images[1])?.rgba.max_abs)
 }
 
-/// Issue 6.1's counts: cells flagged non-convex at the default tolerance
+/// reference/stability.md §1's counts: cells flagged non-convex at the default tolerance
 /// and at 1e-6 (relative violation).
 pub fn non_convex_counts(grid: &CurvilinearGrid) -> (usize, usize) {
     let mesh = PeelingMesh::new(grid);

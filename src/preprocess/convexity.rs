@@ -20,7 +20,7 @@
 //! `max(relative · h, absolute)`. A fold of relative depth τ lets a ray leave
 //! and re-enter the cell only if the ray runs within an angle of about τ of
 //! the folded triangles' planes, so τ trades tetrahedra (cost in every frame)
-//! against rare stuck rays (resolved by the stuck-ray fallback, see
+//! against rare stuck rays (resolved by the exact CPU step, peel::repairs, see
 //! reference/stability.md). `absolute` is the noise floor of the coordinates
 //! themselves: a grid whose coordinates are all exact f32 values (every
 //! PLOT3D file here) has each node rounded by up to half an f32 ulp, so a

@@ -201,7 +201,7 @@ impl Camera {
         // front of the eye. A 24-bit depth step at distance d is about
         // d² / (near · 2²⁴): near = far/10⁴ made it 6e-4·far at the far
         // plane, coarser than the cells of any grid with more than ~40
-        // cells across (issue 6.7). near = far/2¹⁰ gives 6e-5·far there
+        // cells across (reference/stability.md §7). near = far/2¹⁰ gives 6e-5·far there
         // (≈ 1 step per 1.6e-5 of far at mid-depth) and clips only the
         // first 0.1 % of the depth range, where both renderers start their
         // rays (the GL and the reference share this camera).
