@@ -40,7 +40,7 @@ fn check_pairs_are_exact(grid: &CurvilinearGrid, mesh: &PeelingMesh, tol: f64) {
         assert!(d <= tol, "seam pair {a}–{b}: nodes {d:e} apart");
         assert_eq!(mesh.neighbor_triangle(a), Some(b));
         assert_eq!(mesh.neighbor_triangle(b), Some(a));
-        let (na, nb) = (mesh.normals[a as usize], mesh.normals[b as usize]);
+        let (na, nb) = (mesh.triangle_normal(grid, a), mesh.triangle_normal(grid, b));
         assert!(
             na.dot(nb) < -0.99,
             "seam pair {a}–{b}: outward normals {na} and {nb} not opposite"

@@ -287,7 +287,7 @@ fn serpentine_ray_enters_once_per_layer() {
             .iter()
             .enumerate()
             .map(|(n, &(_, t))| {
-                let into = m.normals[t as usize].as_dvec3().dot(s.ray.direction) < 0.0;
+                let into = m.triangle_normal(&s.grid, t).dot(s.ray.direction) < 0.0;
                 assert_eq!(into, n % 2 == 0, "hit {n} of {layers} layers");
                 into
             })

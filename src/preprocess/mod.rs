@@ -32,7 +32,7 @@ pub mod seams;
 pub mod tetra;
 
 use crate::grid::CurvilinearGrid;
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 /// Triangles per hexahedral cell: six faces, two triangles each.
 pub const TRIANGLES_PER_CELL: u32 = 12;
@@ -177,9 +177,6 @@ pub struct PeelingMesh {
     pub lattice: CellLattice,
     /// +1 for cells with a right-handed index→space map, −1 for left-handed.
     pub cell_orientation: Vec<i8>,
-    /// Outward unit normal of every triangle (precomputed, as the paper
-    /// trades memory for speed); zero for degenerate triangles.
-    pub normals: Vec<Vec3>,
     /// Boundary faces that coincide with another boundary face (periodic
     /// seams, multi-block interfaces): triangle → triangle on the other side.
     pub seams: seams::SeamTable,
@@ -190,14 +187,15 @@ pub struct PeelingMesh {
 }
 
 impl PeelingMesh {
-    /// §3.1: decompose every cell into 12 triangles and precompute normals.
+    /// §3.1: decompose every cell into 12 triangles (implicit IDs and
+    /// corners, `triangle_nodes`; the renderer needs no normals: culling
+    /// reads the winding, see `triangle_normal` for tests).
     pub fn new(grid: &CurvilinearGrid) -> Self {
         let lattice = CellLattice::new(grid.cell_dims());
         let node_dims = grid.node_dims();
         let mut mesh = PeelingMesh {
             lattice,
             cell_orientation: Vec::new(),
-            normals: Vec::new(),
             seams: seams::SeamTable::default(),
             node_dims,
             void: None,
@@ -221,22 +219,16 @@ impl PeelingMesh {
                 }
             })
             .collect();
-        let mut normals = Vec::with_capacity(cells as usize * 12);
-        for c in 0..cells {
-            for rel in 0..TRIANGLES_PER_CELL {
-                let [a, b, cc] = mesh.triangle_nodes(c * TRIANGLES_PER_CELL + rel);
-                let p = grid.positions();
-                let n = (p[b] - p[a]).cross(p[cc] - p[a]);
-                let len = n.length();
-                normals.push(if len > 0.0 {
-                    (n / len).as_vec3()
-                } else {
-                    Vec3::ZERO
-                });
-            }
-        }
-        mesh.normals = normals;
         mesh
+    }
+
+    /// The outward unit normal of `triangle` (its CCW winding seen from
+    /// outside its cell), zero for a degenerate triangle. Not used by the
+    /// renderer (the GL culls by winding); tests check windings with it.
+    pub fn triangle_normal(&self, grid: &CurvilinearGrid, triangle: u32) -> DVec3 {
+        let [a, b, c] = self.triangle_nodes(triangle);
+        let p = grid.positions();
+        (p[b] - p[a]).cross(p[c] - p[a]).normalize_or_zero()
     }
 
     /// Same as `new`, and connects coincident boundary faces (seams) so that
@@ -459,7 +451,7 @@ mod tests {
                     let [a, ..] = m.triangle_nodes(t);
                     let out = g.positions()[a] - centre;
                     assert!(
-                        m.normals[t as usize].as_dvec3().dot(out) > 0.0,
+                        m.triangle_normal(&g, t).dot(out) > 0.0,
                         "mirror={mirror} cell {cell} rel {rel} normal points inward"
                     );
                 }
