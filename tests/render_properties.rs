@@ -294,6 +294,29 @@ fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     );
 }
 
+/// The watchdog alone (rule D) bounds every wait, the tied rays' too: on
+/// the scene where the literal waits deadlock, every ray finishes, by CPU
+/// steps the watchdog ordered. (A cap of 2,000 iterations, far above the
+/// few hundred this takes, turns a wait the watchdog missed into a failed
+/// frame instead of a run to the loose stated bound.)
+#[test]
+fn the_watchdog_alone_finishes_what_the_literal_rules_leave() {
+    let grid = synthetic::default_scene();
+    let preset = presets::preset(PresetKind::DefaultScene, &grid);
+    let mut config = FrameConfig::new(128, 128, preset.camera);
+    config.integration.sample_distance = preset.sample_distance;
+    let mut r = renderer(&grid);
+    r.set_repairs(RepairSet {
+        watchdog: true,
+        ..RepairSet::NONE
+    });
+    r.set_max_iterations(2000);
+    let (_, s) = r.render(&config, &preset.transfer).unwrap();
+    assert_eq!(s.loop_end, LoopEnd::Finished, "{s:?}");
+    assert!(s.watchdog_steps > 0, "{s:?}");
+    assert_eq!((s.edge_tie_passes, s.cpu_steps), (0, 0), "{s:?}");
+}
+
 /// The embedded default scene (what `curvipeel render` shows) against the
 /// exact CPU reference: the GL loop takes exactly the oracle's iterations
 /// (the paper's schedule on exact paths), and no channel differs by one

@@ -74,6 +74,7 @@ pub fn figure6(
     );
     // Row 10: do {
     loop {
+        let active_before = rle.active_rays();
         // Row 18 of the previous iteration (row 07 before the first): the
         // render list is every cell some ray still holds on to.
         timed(&mut work.cpu_time, || {
@@ -104,8 +105,9 @@ pub fn figure6(
         }
         summary.iterations += 1;
         summary.rendered_cells += buffers.active_cells.len();
-        // Row 11: the render list's triangles, less those the CPU cull
-        // knows to be front faces; the live rays' box (the scissor).
+        // Row 11, `{`: the render list as the GL draws it, the active
+        // cells' triangles less those the CPU cull knows to be front faces,
+        // and the live rays' box (the scissor).
         let region = timed(&mut work.cpu_time, || {
             build_render_list(input, rays, rle, buffers, culler, &mut summary, width)
         });
@@ -161,9 +163,12 @@ pub fn figure6(
         timed(&mut work.cpu_time, || {
             rle.retain(|r| rays.rays[r as usize].is_active())
         });
-        // Not in the paper: nothing moved, so the next iteration would be
-        // this one again, for ever. Stop, and say so.
-        if advanced + repaired == 0 && !rle.is_empty() {
+        // Not in the paper: no ray moved, finished or was given up, so the
+        // next iteration would be this one again, for ever. Stop, and say
+        // so. (With the watchdog waits are counted, so the state changes:
+        // it moves every waiting ray within W + 1 iterations.)
+        let unchanged = advanced + repaired == 0 && rle.active_rays() == active_before;
+        if unchanged && !rle.is_empty() && !input.repairs.watchdog {
             let unfinished_rays = rays.give_up(rle);
             summary.end = LoopEnd::NoProgress {
                 iteration: summary.iterations,

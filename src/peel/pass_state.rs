@@ -58,8 +58,9 @@ impl PassState {
         depth: DepthTest::Less,
         fill: Fill::Solid,
     };
-    /// Re-passes (`stuck`): no culling, LESS, with the cell filter: the
-    /// nearest crossing of the ray's own cell boundary beyond its position.
+    /// Re-passes (`repairs::edge_ties`, `repairs::no_progress`): no
+    /// culling, LESS, with the cell filter: the nearest crossing of the
+    /// ray's own cell boundary beyond its position.
     pub const OWN_CELL: PassState = PassState {
         cull: Cull::None,
         depth: DepthTest::Less,

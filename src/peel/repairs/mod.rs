@@ -114,9 +114,14 @@ impl Repairs {
                             self.waits.push((r, cell));
                         }
                     }
+                    Step::Tie | Step::Blind | Step::Backward if set.edge_ties => self.ties.push(r),
+                    // Without the re-pass these are waits like any other
+                    // (the paper's rule); the watchdog bounds them too.
                     Step::Tie | Step::Blind | Step::Backward => {
-                        if set.edge_ties {
-                            self.ties.push(r);
+                        let ray = &mut it.rays.rays[r as usize];
+                        if set.watchdog && watchdog::overdue(ray, input.watchdog_waits) {
+                            watchdog_steps += 1;
+                            exact(r, it.rays);
                         }
                     }
                 }

@@ -7,7 +7,9 @@
 //! has no stated bound on its iterations.
 //!
 //! **Repair.** A ray that has waited more than W consecutive iterations
-//! takes one exact CPU step (`cpu_step`). W = c_i + c_j + c_k, the cells
+//! takes one exact CPU step (`cpu_step`); without the edge-tie repair, a
+//! tied, blind or backward ray's wait counts too (with it those rays never
+//! wait: they are re-passed in the same iteration). W = c_i + c_j + c_k, the cells
 //! along the index axes (`state::watchdog_waits`): the paper's §4.1 bound on
 //! iterations for rectilinear grids, so no wait of a well-conditioned scene
 //! reaches it and the paper's schedule is unchanged there (it never fires
