@@ -265,10 +265,11 @@ pub struct FrameStats {
     /// GL renderer: waiting rays on a cycle of waits (a deadlock), resolved
     /// by the same re-pass.
     pub deadlocked_rays: usize,
-    /// GL renderer: CPU steps (exact steps for rays the GL cannot move),
-    /// those of them the watchdog ordered, rays the CPU step found off the
-    /// grid, rays ended on a neighbour cycle, re-entries found by the entry
-    /// peel (every-re-entry mode).
+    /// GL renderer: exact CPU steps for rays the GL cannot move (rules B
+    /// and C), the CPU steps the watchdog ordered (rule D, not included in
+    /// the first), rays the CPU step found off the grid (off-grid
+    /// look-ups), rays ended on a neighbour cycle, re-entries found by the
+    /// entry peel (the every-reentry repair). See `peel::repairs`.
     pub cpu_steps: usize,
     pub watchdog_steps: usize,
     pub off_grid_rays: usize,
