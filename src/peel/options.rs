@@ -123,12 +123,10 @@ pub struct RepairSet {
     pub every_reentry: bool,
 }
 
+/// Every repair but `every_reentry`, which changes the paper's schedule.
 impl Default for RepairSet {
     fn default() -> Self {
-        RepairSet {
-            every_reentry: false,
-            ..RepairSet::ALL
-        }
+        RepairSet::DEFAULT
     }
 }
 
@@ -140,6 +138,15 @@ impl RepairSet {
         cpu_step: false,
         watchdog: false,
         no_progress: false,
+        every_reentry: false,
+    };
+    /// What a frame runs unless told otherwise (`RepairSet::default()`).
+    pub const DEFAULT: RepairSet = RepairSet {
+        edge_ties: true,
+        wait_cycles: true,
+        cpu_step: true,
+        watchdog: true,
+        no_progress: true,
         every_reentry: false,
     };
     pub const ALL: RepairSet = RepairSet {
