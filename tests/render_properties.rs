@@ -4,9 +4,10 @@
 //!
 //! Needs EGL + Mesa: fails loudly naming the Debian packages when missing.
 
+use curvipeel::frame::LoopEnd;
 use curvipeel::frame::{DepthFormat, FrameConfig, Image, ValueFormat};
 use curvipeel::grid::{synthetic, CurvilinearGrid, GridKind};
-use curvipeel::peel::{PeelingRenderer, Shortcuts, StuckRayPolicy};
+use curvipeel::peel::{PeelingRenderer, RepairSet, Shortcuts};
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -250,7 +251,8 @@ fn a_mirrored_grid_renders_the_mirror_image() {
 /// neighbour's face through a rasterisation tie at a shared edge wait for
 /// it, while the neighbour's rays wait for them); with the tie re-pass and
 /// the wait-cycle search every ray finishes, none is given up, and no
-/// iteration ever stalls.
+/// iteration ever stalls. The literal loop stops at the first iteration
+/// that advances no ray and says how many never finished.
 #[test]
 fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     let grid = synthetic::default_scene();
@@ -262,12 +264,57 @@ fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     assert_eq!(fixed.stuck_rays, 0, "{fixed:?}");
     assert_eq!(fixed.stuck_resolutions, 0, "{fixed:?}");
     assert!(fixed.edge_tie_rays > 0, "this view has ties: {fixed:?}");
-    r.set_edge_tie_repass(false);
-    r.set_stuck_policy(StuckRayPolicy::Stop);
+    assert_eq!(fixed.loop_end, LoopEnd::Finished, "{fixed:?}");
+    r.set_repairs(RepairSet::NONE);
     let (_, literal) = r.render(&config, &preset.transfer).unwrap();
     // More than a tenth of the rays end up waiting forever.
-    assert!(literal.stuck_rays * 10 > literal.rays, "{literal:?}");
+    assert!(literal.unfinished_rays * 10 > literal.rays, "{literal:?}");
     assert!(literal.iterations < fixed.iterations);
+    // It stopped at its last iteration, for want of progress, and nothing
+    // but the paper's rules ran.
+    assert_eq!(
+        literal.loop_end,
+        LoopEnd::NoProgress {
+            iteration: literal.iterations,
+            unfinished_rays: literal.unfinished_rays
+        }
+    );
+    assert_eq!(
+        literal.stuck_rays, 0,
+        "no repair gave up on a ray: {literal:?}"
+    );
+    assert_eq!(
+        (
+            literal.edge_tie_passes,
+            literal.cpu_steps,
+            literal.watchdog_steps
+        ),
+        (0, 0, 0),
+        "{literal:?}"
+    );
+}
+
+/// The watchdog alone (rule D) bounds every wait, the tied rays' too: on
+/// the scene where the literal waits deadlock, every ray finishes, by CPU
+/// steps the watchdog ordered. (A cap of 2,000 iterations, far above the
+/// few hundred this takes, turns a wait the watchdog missed into a failed
+/// frame instead of a run to the loose stated bound.)
+#[test]
+fn the_watchdog_alone_finishes_what_the_literal_rules_leave() {
+    let grid = synthetic::default_scene();
+    let preset = presets::preset(PresetKind::DefaultScene, &grid);
+    let mut config = FrameConfig::new(128, 128, preset.camera);
+    config.integration.sample_distance = preset.sample_distance;
+    let mut r = renderer(&grid);
+    r.set_repairs(RepairSet {
+        watchdog: true,
+        ..RepairSet::NONE
+    });
+    r.set_max_iterations(2000);
+    let (_, s) = r.render(&config, &preset.transfer).unwrap();
+    assert_eq!(s.loop_end, LoopEnd::Finished, "{s:?}");
+    assert!(s.watchdog_steps > 0, "{s:?}");
+    assert_eq!((s.edge_tie_passes, s.cpu_steps), (0, 0), "{s:?}");
 }
 
 /// The embedded default scene (what `curvipeel render` shows) against the

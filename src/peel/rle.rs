@@ -9,6 +9,8 @@
 //! nothing here depends on rows.
 
 /// One run of active rays.
+use crate::gl::Region;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Run {
     pub pixel: u32,
@@ -108,6 +110,32 @@ impl ImageRle {
     }
 
     /// Bytes held (capacity), for `FrameStats::memory_mb`.
+    /// The bounding box of the active pixels of a `width`-wide image
+    /// (`None` when none is active), from the runs alone: a run is
+    /// consecutive pixel indices and may wrap to later rows.
+    pub fn bounding_region(&self, width: usize) -> Option<Region> {
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        for run in &self.runs {
+            if run.len == 0 {
+                continue;
+            }
+            let (first, last) = (run.pixel as usize, (run.pixel + run.len - 1) as usize);
+            let (x, y) = (first % width, first / width);
+            let (xl, yl) = (last % width, last / width);
+            let (from, to) = if yl == y { (x, xl) } else { (0, width - 1) };
+            x0 = x0.min(from);
+            x1 = x1.max(to);
+            y0 = y0.min(y);
+            y1 = y1.max(yl);
+        }
+        (x0 != usize::MAX).then(|| Region {
+            x: x0,
+            y: y0,
+            width: x1 + 1 - x0,
+            height: y1 + 1 - y0,
+        })
+    }
+
     pub fn bytes(&self) -> usize {
         (self.runs.capacity() + self.scratch.capacity()) * std::mem::size_of::<Run>()
     }
@@ -183,5 +211,35 @@ mod tests {
         assert_eq!(rle.rays().collect::<Vec<_>>(), vec![0, 2, 3, 4]);
         rle.retain(|_| false);
         assert!(rle.is_empty() && rle.runs().is_empty());
+    }
+
+    /// The runs' bounding box, with a run that wraps from one row to the
+    /// next covering whole rows.
+    #[test]
+    fn bounding_region_of_runs() {
+        let mut rle = ImageRle::default();
+        // 10 px wide: pixels 12, 13 (row 1) and 28, 29, 30, 31 (row 2, x 8–9, row 3, x 0–1).
+        rle.rebuild([12u32, 13, 28, 29, 30, 31]);
+        assert_eq!(
+            rle.bounding_region(10),
+            Some(Region {
+                x: 0,
+                y: 1,
+                width: 10,
+                height: 3
+            })
+        );
+        rle.rebuild([12u32, 13, 24]);
+        assert_eq!(
+            rle.bounding_region(10),
+            Some(Region {
+                x: 2,
+                y: 1,
+                width: 3,
+                height: 2
+            })
+        );
+        rle.rebuild(std::iter::empty());
+        assert_eq!(rle.bounding_region(10), None);
     }
 }

@@ -1,0 +1,274 @@
+//! Pinned renders: the image bits and the loop's counts of a fixed set of
+//! frames, so that a change of layout (issue 10: the literal core, the
+//! repairs as a layer) provably changes no image and no count.
+//!
+//! Pinning, not truth: every hash and count below is what commit 37b3709
+//! (main's HEAD when `literal-core` branched off) rendered itself, recorded
+//! by running this very file on that commit before anything was changed
+//! (each failing assertion prints the line to paste). Two deliberate
+//! changes since, re-pinned at the merge of `literal-core`: the closed
+//! form takes the endpoint-corrected trapezoid rule on short pieces (f32
+//! bits of 20 stress frames move within its 1e-9 bound; no count moves),
+//! and the cyclic-overlap case's transfer function went from an invalid
+//! opacity 2 per unit length to 1 (its counts change with its image). Whether these images
+//! are *right* is what tests/render_datasets.rs, tests/stress_suite.rs and
+//! the reference tests check; this file only says they did not move. A
+//! deliberate change of an image must update its line here and say why in
+//! the commit.
+//!
+//! Two kinds of frame:
+//! * `curvipeel render --dataset X` with every default (Blunt Fin, LOX
+//!   Post, Neghip from reference/data, 256², the fast pipeline): the sha256
+//!   of the PNG the binary writes and the counts of its --stats JSON;
+//! * library renders of the stress cases (`harness::stress::cases(64)`,
+//!   which between them run every repair: edge ties, wait cycles, the CPU
+//!   step, the every-re-entry peel, neighbour cycles): the sha256 of the
+//!   f32 RGBA bits (little endian, pixel order) and the same counts.
+//!
+//! Needs EGL + Mesa: fails loudly when missing.
+
+mod common;
+
+use curvipeel::frame::{FrameStats, Image};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+use std::process::Command;
+
+/// The counts pinned for every frame, in this order.
+const COUNTS: [&str; 12] = [
+    "iterations",
+    "rendered_cells",
+    "distinct_cells",
+    "rays",
+    "edge_tie_rays",
+    "edge_tie_passes",
+    "deadlocked_rays",
+    "cpu_steps",
+    "watchdog_steps",
+    "stuck_rays",
+    "off_grid_rays",
+    "cycled_rays",
+];
+
+fn counts_of(stats: &Value) -> Vec<u64> {
+    COUNTS
+        .iter()
+        .map(|k| {
+            stats[*k]
+                .as_u64()
+                .unwrap_or_else(|| panic!("no count {k} in {stats}"))
+        })
+        .collect()
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn image_hash(image: &Image) -> String {
+    let mut h = Sha256::new();
+    for px in &image.rgba {
+        for c in px {
+            h.update(c.to_bits().to_le_bytes());
+        }
+    }
+    hex(&h.finalize())
+}
+
+/// (name, sha256, counts in `COUNTS` order).
+type Pin = (&'static str, &'static str, [u64; 12]);
+
+fn check(name: &str, hash: &str, counts: &[u64], pins: &[Pin]) -> Option<String> {
+    let line = format!("(\"{name}\", \"{hash}\", {counts:?}),");
+    match pins.iter().find(|p| p.0 == name) {
+        Some(p) if p.1 == hash && p.2[..] == *counts => None,
+        Some(p) => Some(format!("{name}: pinned {} {:?}\n    now {line}", p.1, p.2)),
+        None => Some(format!("{name}: not pinned\n    now {line}")),
+    }
+}
+
+/// `curvipeel render --dataset X` (every default) at commit 37b3709.
+const CLI_PINS: &[Pin] = &[
+    (
+        "bluntfin",
+        "4e3befe9ec009b3dc2af31df41e2889addeec028c76ef77e5394ab5586ccd13d",
+        [75, 35623, 19505, 19077, 9, 7, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "post",
+        "ef2be6ea70c484be1cb1abb67168469bb76dc3fa126a2041733d0eb865c46a2c",
+        [142, 181290, 62517, 63665, 83, 55, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "neghip",
+        "a680cad146f4e843ffdf57ecff80807a1b89c11277035102eecd635542f28e96",
+        [187, 955774, 235589, 42801, 40, 28, 0, 0, 0, 0, 0, 0],
+    ),
+];
+
+/// `harness::stress::cases(64)` through `stress::render_gl` (see the
+/// module docs for the two re-pinned changes).
+const LIBRARY_PINS: &[Pin] = &[
+    (
+        "dented 4x4x1, dent 0.1 (8 non-convex)",
+        "4524d157a9b81d190ff99ef6072d108f37c9a9ad52e2a72c53c26a41af1480f2",
+        [7, 64, 16, 1849, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "dented 4x4x1 grazing 4°, every re-entry",
+        "01c36fee292ba6ce13938f56dbcfed0e760d0176b92bdeac8d339980806bd566",
+        [6, 52, 16, 1996, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "dented_interior 4x4x2 dent 0.3, 8° elevation",
+        "714d87395102616bdbac617974fc73dca84db673799fdcbbf6542523840132c1",
+        [13, 207, 32, 2120, 3, 5, 29, 0, 0, 0, 0, 0],
+    ),
+    (
+        "dented_interior 4x4x2 dent 0.3, 60° elevation",
+        "7098fe5538825fd7138b0089592b0fee59e52045a70eb433250a124ec2aa72ae",
+        [8, 135, 32, 2090, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "o_grid 3x16x2 seam j=0/16",
+        "88207fdd7a53739bfae02180eb97c4250bac122f9f8cc29c12ac04e32e4a4430",
+        [14, 608, 96, 1273, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "serpentine 5 layers (5 entries), every re-entry",
+        "985a3f17a20154b0d7d18bc52f07d52a3200caec64b9d79de31032ce02d75849",
+        [10, 221, 98, 584, 1, 1, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "graded 60x2x2 ratio 1e6",
+        "770c0fad8b62bc931450498a71d96f5ca51b3d600d735a6a610ebac10d010423",
+        [62, 1087, 240, 1670, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "graded ratio 1e6, min_segment_length = diag/2^24",
+        "770c0fad8b62bc931450498a71d96f5ca51b3d600d735a6a610ebac10d010423",
+        [62, 1087, 240, 1670, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "graded ratio 1e6, min_segment_length = diag*1e-3",
+        "7e2e82d14cf4ceb044088c8413d2240f2acdda58d4c835ad70c3767b0b1c9b60",
+        [62, 1087, 240, 1670, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "zero_volume_layer",
+        "181849367616f6e8fdb638d2baafa2be72d99a5d4a5f98301104c16e4682c4be",
+        [7, 82, 27, 2146, 151, 1, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "o_grid collapsed axis r0=0",
+        "e00e7d6074a2bf72f327d8ee1d8d39e1577553b035d54a48555c057eb8bfe947",
+        [14, 599, 96, 1424, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "folded (inverted cell): termination only",
+        "0c41b18eb085669d38f44b49f48a0da9e8a88a951f6247c0fbb2f0dbaa5bd072",
+        [9, 36, 3, 1477, 591, 9, 145, 282, 0, 0, 0, 42],
+    ),
+    (
+        "cyclic_overlap (3 sticks)",
+        "f5f0020371d5e226d345e289eced818f02b7a04ce52294fa9cafe9163042b65c",
+        [4, 39, 19, 332, 0, 1, 25, 0, 0, 0, 0, 0],
+    ),
+    (
+        "offset_tiny 1e6, cells 1e-3",
+        "557e391362bcc2c1da1d1d537b982d450cf05e5efc2e431982c4cef3b8a49ccd",
+        [10, 198, 64, 1978, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "camera inside warped 6^3",
+        "b317e871f60ad961df52b24e2ca8a8ce445cbba808794a0a675a742966c59d80",
+        [6, 10, 10, 4096, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "camera inside warped 24^3",
+        "6980e24aae77fe39503eac0dd3872b21ae9759832e2e4d4bbdc412219d9bdddc",
+        [23, 201, 201, 4096, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "axis-aligned ortho, pixel centres on vertices/edges/faces",
+        "8fb92d37e4ea3d62cbc16813e81b9b72e1acaa5ba9b30e7e1aab976c317e58db",
+        [6, 216, 216, 121, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "axis-aligned ortho, pixel centres on face interiors",
+        "5c0c0d68c52017f911dcff05f450959233875e968c8896edee6a837158e73e03",
+        [6, 216, 216, 144, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "grazing: warped 6^3 from 0.1° off the top",
+        "968a8adbfdc2cfa2177bda44c85a963f88583cadd7e9ed132627f3cb5789816e",
+        [10, 358, 216, 1681, 0, 0, 0, 1, 0, 0, 1, 0],
+    ),
+    (
+        "fully opaque TF (opacity 1e3 per unit)",
+        "9fe97a26d3fa424eaa6bc02054f824018b27779fa65e0996f7ed52a6d30cc61f",
+        [1, 91, 91, 2080, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "fully transparent TF",
+        "de2f256064a0af797747c2b97505dc0b9f3df0de4f489eac731c23ae9ca9cc31",
+        [16, 771, 216, 2080, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "single cell",
+        "c215bce6152a663fd4bda2ec5ea51d788ca4d8f4435898e68f2be24a8b9b2110",
+        [1, 1, 1, 2169, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+    (
+        "long thin 1000x2x2",
+        "c638401b34c9a2cd74bd777e794e88ec589ef528e963ef3572868309538f07c6",
+        [5, 29, 29, 9, 0, 0, 0, 0, 0, 0, 0, 0],
+    ),
+];
+
+#[test]
+fn default_renders_of_the_datasets_are_unchanged() {
+    let dir = common::scratch_dir("pinned_renders");
+    let data = common::data_dir();
+    let mut wrong = Vec::new();
+    for name in ["bluntfin", "post", "neghip"] {
+        let png = dir.join(format!("{name}.png"));
+        let json = dir.join(format!("{name}.json"));
+        let out = Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+            .args(["render", "--dataset", name, "--data-dir"])
+            .arg(&data)
+            .arg("--out")
+            .arg(&png)
+            .arg("--stats")
+            .arg(&json)
+            .output()
+            .expect("runs the binary");
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let hash = hex(&Sha256::digest(std::fs::read(&png).unwrap()));
+        let stats: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        wrong.extend(check(name, &hash, &counts_of(&stats), CLI_PINS));
+    }
+    assert!(wrong.is_empty(), "changed renders:\n{}", wrong.join("\n"));
+}
+
+#[test]
+fn library_renders_of_the_stress_cases_are_unchanged() {
+    let mut wrong = Vec::new();
+    for case in curvipeel::harness::stress::cases(64) {
+        let (image, _, stats) = curvipeel::harness::stress::render_gl(&case)
+            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        let stats: Value = serde_json::to_value::<&FrameStats>(&stats).unwrap();
+        let name: &'static str = Box::leak(case.name.clone().into_boxed_str());
+        wrong.extend(check(
+            name,
+            &image_hash(&image),
+            &counts_of(&stats),
+            LIBRARY_PINS,
+        ));
+    }
+    assert!(wrong.is_empty(), "changed renders:\n{}", wrong.join("\n"));
+}
