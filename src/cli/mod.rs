@@ -28,7 +28,8 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a grid with the paper's parallel peeling (Table 1 row (a), Blunt Fin, without arguments).
-    Render(render::RenderArgs),
+    // Boxed: by far the largest set of flags.
+    Render(Box<render::RenderArgs>),
     /// Print GL_VENDOR, GL_RENDERER, GL_VERSION and the limits the renderer relies on.
     Info(info::InfoArgs),
     /// The paper's Table 2 (datasets, grid type, cells) from the files themselves.
@@ -58,7 +59,7 @@ enum Command {
 pub fn run() -> curvipeel::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Render(a) => render::run(a),
+        Command::Render(a) => render::run(*a),
         Command::Info(a) => info::run(a),
         Command::Table2(a) => tables::run_table2(a),
         Command::Table1(a) => tables::run_table1(a),

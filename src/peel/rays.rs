@@ -109,6 +109,10 @@ pub struct RayMut<'a> {
     pub path: Option<&'a mut Vec<u32>>,
 }
 
+/// One run's rays for a parallel step: its first ray index, the rays'
+/// states and, when recorded, their paths.
+pub type RunPiece<'a> = (u32, &'a mut [RayState], Option<&'a mut [Vec<u32>]>);
+
 /// All rays of a frame, in pixel order, plus optional path recording.
 #[derive(Default, Debug)]
 pub struct Rays {
@@ -145,10 +149,7 @@ impl Rays {
     /// The rays of `runs` (disjoint, increasing ranges of ray indices) as
     /// separate mutable pieces, each with its first index, for stepping
     /// them in parallel.
-    pub fn split_runs<'a>(
-        &'a mut self,
-        runs: &[super::rle::Run],
-    ) -> Vec<(u32, &'a mut [RayState], Option<&'a mut [Vec<u32>]>)> {
+    pub fn split_runs<'a>(&'a mut self, runs: &[super::rle::Run]) -> Vec<RunPiece<'a>> {
         let mut out = Vec::with_capacity(runs.len());
         let mut states: &mut [RayState] = &mut self.rays;
         let mut paths: Option<&mut [Vec<u32>]> = self.paths.as_deref_mut();

@@ -149,7 +149,7 @@ impl TransferFunction {
 
     fn from_preset(path: &Path, p: ParaViewPreset) -> Result<TransferFunction> {
         let rgb = &p.rgb_points;
-        if rgb.is_empty() || rgb.len() % 4 != 0 {
+        if rgb.is_empty() || !rgb.len().is_multiple_of(4) {
             return Err(Error::format(
                 path,
                 "RGBPoints as a non-empty list of (x, r, g, b) quadruples",
