@@ -7,16 +7,16 @@
 # Environment:
 #   CURVIPEEL_DATA_DIR  the data directory (default: reference/data/ of the crate, the committed copies)
 #   SWEEP_STEP          Figure 12's rotation step in degrees (default 10; the
-#                       paper's 2 takes about 45 minutes on 2 cores, see below)
+#                       paper's 2 takes about 35 minutes on 2 cores, see below)
 #   SIZES               Figure 12's image sizes (paper: "256 512")
 #
 # Budget: the whole script is meant to finish in under 15 minutes on 2 cores
 # (llvmpipe). Figure 12 dominates: one angle at 256² and 512² costs about
-# 14 s for the three curvilinear datasets (Blunt Fin 1.1 s, LOX Post 4.5 s,
-# Delta Wing stand-in 8.5 s; measured with the fast frame), so the paper's
-# 180 angles take ~45 min. This script therefore rotates in 10° steps by
-# default (36 angles, ~9 min) and index.md says so; SWEEP_STEP=2 gives the
-# paper's sweep.
+# 11.6 s for the three curvilinear datasets with the fast frame (417 s for
+# 36 angles, 2026-12-15, commit 8ed3f62), so the paper's 180 angles take
+# ~35 min. This script therefore rotates in 10° steps by default (the whole
+# script: 7.4 min) and index.md says so; SWEEP_STEP=2 gives the paper's
+# sweep.
 #
 # Output is deterministic apart from timing columns (marked † in index.md).
 # View (c) is rendered on a synthetic stand-in of the Delta Wing, which could
