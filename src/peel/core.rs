@@ -24,6 +24,7 @@ use super::state::{
 };
 use crate::error::{Error, Result};
 use crate::gl::Region;
+use crate::preprocess::TRIANGLES_PER_CELL;
 
 /// What the loop works on: the GL passes, the rays and their RLE, and the
 /// buffers reused from frame to frame.
@@ -106,7 +107,7 @@ pub fn figure6(
         summary.iterations += 1;
         summary.rendered_cells += buffers.active_cells.len();
         // Row 11, `{`: the render list as the GL draws it, the active
-        // cells' triangles less those the CPU cull knows to be front faces,
+        // cells' triangles less those the CPU cull knows no ray can see,
         // and the live rays' box (the scissor).
         let region = timed(&mut work.cpu_time, || {
             build_render_list(input, rle, buffers, culler, &mut summary, width)
@@ -182,15 +183,14 @@ pub fn figure6(
         }
     }
     summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
-    summary.culled_triangles = culler.removed;
     summary.cycled_rays = rays.rays.iter().filter(|r| r.cycled).count();
     summary.off_grid_rays = rays.rays.iter().filter(|r| r.ended_off_grid).count();
     Ok((entry, summary))
 }
 
 /// Row 11 (rows 07/18 → 12): the render list's triangles as indices into
-/// the static vertex buffer, without those the CPU cull knows to be front
-/// faces (`Pipeline::cpu_cull`); returns the bounding box of the live rays
+/// the static vertex buffer, without those the CPU cull knows no ray can
+/// see (`Pipeline::cpu_cull`); returns the bounding box of the live rays
 /// (the scissor region).
 fn build_render_list(
     input: &PeelInputs<'_>,
@@ -216,6 +216,8 @@ fn build_render_list(
         buffers.list.push_cell_masked(input.geometry, cell, mask);
     }
     summary.drawn_triangles += buffers.list.triangle_count();
+    summary.culled_triangles +=
+        TRIANGLES_PER_CELL as usize * buffers.active_cells.len() - buffers.list.triangle_count();
     rle.bounding_region(width)
         .expect("the render list is not empty, so some ray is active")
 }

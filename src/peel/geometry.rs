@@ -289,8 +289,6 @@ pub struct ExitFaceCuller {
     masks: Vec<u16>,
     epoch: u32,
     scratch: Vec<u32>,
-    /// Triangles removed this frame (counted once per cell and triangle).
-    pub removed: usize,
 }
 
 /// How far beyond a triangle's window bounding box a pixel centre must lie
@@ -338,7 +336,6 @@ impl ExitFaceCuller {
             self.epoch = 0;
         }
         self.epoch += 1;
-        self.removed = 0;
     }
 
     /// Computes the masks of the `cells` not yet seen this frame (in
@@ -361,7 +358,6 @@ impl ExitFaceCuller {
         for (&c, m) in self.scratch.iter().zip(fresh) {
             self.stamp[c as usize] = epoch;
             self.masks[c as usize] = m;
-            self.removed += (ALL_TRIANGLES & !m).count_ones() as usize;
         }
     }
 
@@ -515,7 +511,8 @@ mod tests {
             let mut culler = ExitFaceCuller::default();
             culler.begin_frame(&vp, 64, 64, 1);
             culler.prepare(&geometry, &[0]);
-            (culler.mask(0), culler.removed)
+            let mask = culler.mask(0);
+            (mask, (ALL_TRIANGLES & !mask).count_ones())
         };
         // Paper order: −X, −Y, −Z, +X, +Y, +Z faces, two triangles each.
         let (mask, removed) = mask_of(ortho);

@@ -319,16 +319,9 @@ impl PeelingRenderer {
         tf: &TransferFunction,
         observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
     ) -> Result<(Image, FrameStats)> {
-        config.validate(self.gl_info().max_image_size())?;
         // Outside the frame's clock: the target and the warm-up draws of
         // every shader variant (only when the size or formats changed).
-        self.passes.prepare(
-            config.width,
-            config.height,
-            config.depth_format,
-            config.value_format,
-        )?;
-        self.passes.set_pass_count(self.pipeline.passes);
+        self.prepare_passes(config)?;
         let started = Instant::now();
         let camera = self.camera(config);
         let inside = camera.eye_inside(&self.bounds);
@@ -520,13 +513,7 @@ impl PeelingRenderer {
         config: &FrameConfig,
         lists: &[(TriangleList, Option<crate::gl::Region>)],
     ) -> Result<f64> {
-        config.validate(self.gl_info().max_image_size())?;
-        self.passes.prepare(
-            config.width,
-            config.height,
-            config.depth_format,
-            config.value_format,
-        )?;
+        self.prepare_passes(config)?;
         let vp = self.camera(config).gl_view_projection();
         let started = Instant::now();
         for (list, region) in lists {
@@ -540,8 +527,22 @@ impl PeelingRenderer {
 
     // ----- Lower-level passes, for illustrations (Figure 4) and checks -----
 
-    fn one_pass_setup(&mut self, config: &FrameConfig, triangles: &[u32]) -> Result<Mat4> {
+    /// Validates `config` and readies the GL side for it: the target (made
+    /// and warmed up when the size or formats changed) and the pass count.
+    fn prepare_passes(&mut self, config: &FrameConfig) -> Result<()> {
         config.validate(self.gl_info().max_image_size())?;
+        self.passes.prepare(
+            config.width,
+            config.height,
+            config.depth_format,
+            config.value_format,
+        )?;
+        self.passes.set_pass_count(self.pipeline.passes);
+        Ok(())
+    }
+
+    fn one_pass_setup(&mut self, config: &FrameConfig, triangles: &[u32]) -> Result<Mat4> {
+        self.prepare_passes(config)?;
         let limit = self.mesh.triangle_count() as u32;
         if let Some(&bad) = triangles.iter().find(|&&t| t >= limit) {
             return Err(Error::argument(
@@ -551,13 +552,6 @@ impl PeelingRenderer {
             ));
         }
         let vp = self.camera(config).gl_view_projection();
-        self.passes.prepare(
-            config.width,
-            config.height,
-            config.depth_format,
-            config.value_format,
-        )?;
-        self.passes.set_pass_count(self.pipeline.passes);
         let mut list = TriangleList::default();
         for &t in triangles {
             list.push_triangle(&self.geometry, t);

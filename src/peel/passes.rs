@@ -643,9 +643,7 @@ impl GridPasses {
         self.draw(attachment, state)?;
         let gl = self.context.gl();
         let target = self.target.as_ref().expect("drawn above");
-        let region = self
-            .region
-            .unwrap_or_else(|| Region::whole(target.width, target.height));
+        let region = self.region(target);
         if attachment != Attachment::Values {
             target.read_ids(gl, region, &mut self.ids)?;
             target.read_depth(gl, region, &mut self.depth)?;

@@ -182,7 +182,8 @@ pub struct LoopBuffers {
     pub drawn: Vec<bool>,
     /// The exit pass's triangles (rows 12–16).
     pub list: TriangleList,
-    /// (ray, what it did) of this iteration's rays, in ray order (row 17).
+    /// (ray, what it did) of this iteration's rays that did not simply
+    /// advance, in ray order (row 17).
     pub steps: Vec<(u32, Step)>,
 }
 
@@ -261,7 +262,7 @@ pub struct PeelSummary {
     /// Rays the CPU step found off the grid (see `repairs::cpu_step`).
     pub off_grid_rays: usize,
     /// Triangles the exit passes sent to the GL, and those the CPU cull
-    /// left out (`Pipeline::cpu_cull`).
+    /// left out (`Pipeline::cpu_cull`), both summed over the iterations.
     pub drawn_triangles: usize,
     pub culled_triangles: usize,
     /// Pixels the exit passes cleared, drew and read (`Pipeline::scissor`).

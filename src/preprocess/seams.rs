@@ -451,17 +451,22 @@ mod tests {
         assert_eq!(r.degenerate_faces, 0);
     }
 
-    #[test]
-    fn corner_map_rejects_a_non_cyclic_correspondence() {
-        let sq = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
-        let face = |c: [DVec3; 4]| BoundaryFace {
+    /// A unit-sized boundary face with these corners (longest edge 1, the
+    /// scale of the matching tolerance; normal +z).
+    fn face(c: [DVec3; 4]) -> BoundaryFace {
+        BoundaryFace {
             triangles: [0, 1],
             cell: 0,
             corners: c,
             centroid: c.iter().sum::<DVec3>() / 4.0,
             longest_edge: 1.0,
             area_vector: DVec3::Z,
-        };
+        }
+    }
+
+    #[test]
+    fn corner_map_rejects_a_non_cyclic_correspondence() {
+        let sq = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
         let a = face(sq);
         // Same four points listed as a "bow tie": not the same quadrilateral.
         let b = face([sq[0], sq[2], sq[1], sq[3]]);
@@ -479,14 +484,6 @@ mod tests {
             DVec3::new(1.0, 1.0, 0.0),
             DVec3::Y,
         ];
-        let face = |c: [DVec3; 4]| BoundaryFace {
-            triangles: [0, 1],
-            cell: 0,
-            corners: c,
-            centroid: c.iter().sum::<DVec3>() / 4.0,
-            longest_edge: 1.0,
-            area_vector: DVec3::Z,
-        };
         let a = face(tri);
         // The same face from the other side, listed in reverse order.
         let b = face([tri[0], tri[3], tri[2], tri[1]]);

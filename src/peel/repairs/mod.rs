@@ -44,7 +44,7 @@ pub struct Iteration<'a, 'i, 'f> {
     pub rays: &'a mut Rays,
     pub rle: &'a mut ImageRle,
     /// `active_cells` (this iteration's render list) and `steps` (what
-    /// every ray did, in ray order).
+    /// every ray that did not simply advance did, in ray order).
     pub buffers: &'a mut LoopBuffers,
 }
 
