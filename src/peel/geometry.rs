@@ -173,7 +173,8 @@ impl StaticGeometry {
     }
 
     /// The three vertices of `triangle` as the GL gets them, in winding
-    /// order, provoking vertex last (for checks and the CPU cull).
+    /// order, provoking vertex last (checks the index lists against it).
+    #[cfg(test)]
     pub fn triangle_vertices(&self, triangle: u32) -> [Vertex; 3] {
         let cell = triangle / TRIANGLES_PER_CELL;
         let rel = (triangle % TRIANGLES_PER_CELL) as usize;
