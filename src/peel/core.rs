@@ -20,7 +20,8 @@ use super::repairs::{Iteration, Repairs};
 use super::rle::ImageRle;
 use super::rule;
 use super::state::{
-    in_pool, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, PeelInputs, PeelSummary,
+    in_pool, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, Observer, PeelInputs,
+    PeelSummary,
 };
 use crate::error::{Error, Result};
 use crate::gl::Region;
@@ -43,7 +44,7 @@ pub fn figure6(
     p: Peeler<'_, '_>,
     lists: EntryLists<'_>,
     work: &mut FrameWork<'_>,
-    mut observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
+    mut observer: Option<Observer<'_>>,
 ) -> Result<(EntrySummary, PeelSummary)> {
     let Peeler {
         passes,
@@ -58,14 +59,32 @@ pub fn figure6(
     // with data values (GL_LESS), IDs, depth and values read: every ray's
     // entry cell. Rows 08–09: the same with the depth test flipped (the
     // farthest entry: a re-entry where its ID differs).
+    let hull_list = lists.hull;
     let entry = entry::find_entries(passes, input.grid, input.mesh, lists, work, rays)?;
     // §3.2, end: run-length encode image space over the pixels with a ray.
     timed(&mut work.cpu_time, || {
         rle.rebuild(rays.rays.iter().map(|r| r.pixel))
     });
+    let (width, height) = (work.view.camera.width, work.view.camera.height);
+    if let Some(obs) = observer.as_mut().filter(|o| o.entry) {
+        // Observation only (the trace): the entry as rows 01–09 left it.
+        buffers.start_frame(input.mesh.cell_count());
+        buffers.collect_active_cells(rays, rle);
+        (obs.on_iteration)(&IterationView {
+            iteration: 0,
+            active_cells: &buffers.active_cells,
+            active_rays: rle.active_rays(),
+            image: &rays.image(width, height),
+            render_list: hull_list,
+            region: None,
+            rays: &rays.rays,
+            steps: &[],
+            repaired: &[],
+            end: LoopEnd::Finished,
+        });
+    }
 
     let mut summary = PeelSummary::default();
-    let (width, height) = (work.view.camera.width, work.view.camera.height);
     buffers.start_frame(input.mesh.cell_count());
     culler.begin_frame(
         &work.view.view_projection,
@@ -171,14 +190,18 @@ pub fn figure6(
                 unfinished_rays,
             };
         }
-        if let Some(obs) = observer.as_deref_mut() {
-            obs(&IterationView {
+        if let Some(obs) = observer.as_mut() {
+            (obs.on_iteration)(&IterationView {
                 iteration: summary.iterations,
                 active_cells: &buffers.active_cells,
                 active_rays: rle.active_rays(),
                 image: &rays.image(width, height),
                 render_list: &buffers.list,
                 region: input.pipeline.scissor.then_some(region),
+                rays: &rays.rays,
+                steps: &buffers.steps,
+                repaired: repairs.log.as_deref().unwrap_or(&[]),
+                end: summary.end,
             });
         }
     }

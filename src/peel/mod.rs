@@ -52,6 +52,8 @@ pub mod state;
 pub use options::{Pipeline, RepairSet, Shortcuts};
 pub use pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 pub use rays::{RayState, RayStatus};
+pub use repairs::RepairKind;
+pub use state::Step;
 pub use state::{iteration_bound, watchdog_waits, IterationView, LoopEnd, PeelSummary};
 
 use crate::error::{Error, Result};
@@ -310,14 +312,42 @@ impl PeelingRenderer {
         tf: &TransferFunction,
         observer: &mut dyn FnMut(&IterationView<'_>),
     ) -> Result<(Image, FrameStats)> {
-        self.render_impl(config, tf, Some(observer))
+        self.render_impl(
+            config,
+            tf,
+            Some(state::Observer {
+                on_iteration: observer,
+                entry: false,
+            }),
+        )
+    }
+
+    /// As `render_observed`, and the observer also sees the entry
+    /// (iteration 0) and which repair moved which ray (the trace).
+    pub fn render_traced(
+        &mut self,
+        config: &FrameConfig,
+        tf: &TransferFunction,
+        observer: &mut dyn FnMut(&IterationView<'_>),
+    ) -> Result<(Image, FrameStats)> {
+        self.repairs.set_logging(true);
+        let out = self.render_impl(
+            config,
+            tf,
+            Some(state::Observer {
+                on_iteration: observer,
+                entry: true,
+            }),
+        );
+        self.repairs.set_logging(false);
+        out
     }
 
     fn render_impl(
         &mut self,
         config: &FrameConfig,
         tf: &TransferFunction,
-        observer: Option<&mut dyn FnMut(&IterationView<'_>)>,
+        observer: Option<state::Observer<'_>>,
     ) -> Result<(Image, FrameStats)> {
         // Outside the frame's clock: the target and the warm-up draws of
         // every shader variant (only when the size or formats changed).

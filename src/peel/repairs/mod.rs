@@ -48,9 +48,52 @@ pub struct Iteration<'a, 'i, 'f> {
     pub buffers: &'a mut LoopBuffers,
 }
 
+/// Which repair moved a ray on (the trace's record: `Repairs::log`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RepairKind {
+    /// The own-cell re-pass of a ray in an edge tie (or blind, or backward).
+    EdgeTie,
+    /// The same re-pass, for a ray on a cycle of waits.
+    WaitCycle,
+    /// The exact CPU step for rule C (own exit in front, non-convex cell).
+    CpuStep,
+    /// The exact CPU step the watchdog ordered for a ray that waited too long (rule D).
+    Watchdog,
+    /// The no-progress repair of an iteration that advanced no ray.
+    NoProgress,
+    /// The hull entry peel that found a ray's next entry.
+    EveryReentry,
+}
+
+impl RepairKind {
+    /// The name `render --repairs` knows it by.
+    pub fn name(self) -> &'static str {
+        match self {
+            RepairKind::EdgeTie => "edge-ties",
+            RepairKind::WaitCycle => "wait-cycles",
+            RepairKind::CpuStep => "cpu-step",
+            RepairKind::Watchdog => "watchdog",
+            RepairKind::NoProgress => "no-progress",
+            RepairKind::EveryReentry => "every-reentry",
+        }
+    }
+}
+
+/// What identifies a ray's progress: segments, status, cell, position. A
+/// repair that changed it moved the ray.
+fn progress_key(rays: &Rays, r: u32) -> (u32, super::rays::RayStatus, u32, u64) {
+    let ray = &rays.rays[r as usize];
+    (ray.visits, ray.status, ray.cell, ray.distance.to_bits())
+}
+
 /// The repairs' scratch, reused from iteration to iteration.
 #[derive(Default)]
 pub struct Repairs {
+    /// When recording (`set_logging`): this iteration's (ray, repair that
+    /// moved it), in the order the repairs ran. Observation only.
+    pub log: Option<Vec<(u32, RepairKind)>>,
+    /// Progress keys of the rays a repair is about to try (logging only).
+    before: Vec<(u32, (u32, super::rays::RayStatus, u32, u64))>,
     /// Rays for the re-pass: edge ties, blind and backward rays, wait cycles.
     ties: Vec<u32>,
     /// (ray, cell it waits for) of the waiting rays this iteration.
@@ -62,6 +105,32 @@ pub struct Repairs {
 }
 
 impl Repairs {
+    /// Record which repair moved which ray (the trace); off by default.
+    pub fn set_logging(&mut self, on: bool) {
+        self.log = on.then(Vec::new);
+    }
+
+    /// Logging only: remember the progress of `rays` before a repair runs.
+    fn snapshot(&mut self, rays: &Rays, candidates: impl Iterator<Item = u32>) {
+        if self.log.is_some() {
+            self.before.clear();
+            self.before
+                .extend(candidates.map(|r| (r, progress_key(rays, r))));
+        }
+    }
+
+    /// Logging only: log as moved by `kind` (or by `kind_at(k)` for the
+    /// k-th candidate) the remembered rays whose progress changed.
+    fn log_moved(&mut self, rays: &Rays, kind_at: impl Fn(usize) -> RepairKind) {
+        if let Some(log) = &mut self.log {
+            for (k, &(r, key)) in self.before.iter().enumerate() {
+                if progress_key(rays, r) != key {
+                    log.push((r, kind_at(k)));
+                }
+            }
+        }
+    }
+
     pub fn bytes(&self) -> usize {
         4 * self.ties.capacity()
             + 8 * self.waits.capacity()
@@ -82,17 +151,24 @@ impl Repairs {
         summary: &mut PeelSummary,
     ) -> Result<usize> {
         let set = it.input.repairs;
+        if let Some(log) = &mut self.log {
+            log.clear();
+        }
         if set == RepairSet::NONE {
             return Ok(0);
         }
         let (input, view) = (it.input, &it.work.view);
         let (mut repaired, mut cpu_steps, mut watchdog_steps, mut given_up) = (0, 0, 0, 0);
+        let log = &mut self.log;
         timed(&mut it.work.cpu_time, || {
             self.ties.clear();
             self.waits.clear();
-            let mut exact = |r: u32, rays: &mut Rays| {
+            let mut exact = |r: u32, rays: &mut Rays, kind: RepairKind| {
                 if cpu_step(view, input, rays.get_mut(r)) == Step::Advanced {
                     repaired += 1;
+                    if let Some(log) = log.as_mut() {
+                        log.push((r, kind));
+                    }
                 } else {
                     given_up += 1;
                 }
@@ -103,13 +179,13 @@ impl Repairs {
                     // Rule C: the exact CPU step at once (only with it on).
                     Step::Behind => {
                         cpu_steps += 1;
-                        exact(r, it.rays);
+                        exact(r, it.rays, RepairKind::CpuStep);
                     }
                     Step::WaitsFor(cell) => {
                         let ray = &mut it.rays.rays[r as usize];
                         if set.watchdog && watchdog::overdue(ray, input.watchdog_waits) {
                             watchdog_steps += 1;
-                            exact(r, it.rays);
+                            exact(r, it.rays, RepairKind::Watchdog);
                         } else {
                             self.waits.push((r, cell));
                         }
@@ -121,7 +197,7 @@ impl Repairs {
                         let ray = &mut it.rays.rays[r as usize];
                         if set.watchdog && watchdog::overdue(ray, input.watchdog_waits) {
                             watchdog_steps += 1;
-                            exact(r, it.rays);
+                            exact(r, it.rays, RepairKind::Watchdog);
                         }
                     }
                 }
@@ -144,6 +220,9 @@ impl Repairs {
             summary.deadlocked_rays += self.ties.len() - tie_count;
         }
         if !self.ties.is_empty() {
+            let ties = std::mem::take(&mut self.ties);
+            self.snapshot(it.rays, ties.iter().copied());
+            self.ties = ties;
             let repass = edge_ties::repass(
                 it.passes,
                 input,
@@ -153,6 +232,13 @@ impl Repairs {
                 &self.ties,
                 &mut self.repass,
             )?;
+            self.log_moved(it.rays, |k| {
+                if k < tie_count {
+                    RepairKind::EdgeTie
+                } else {
+                    RepairKind::WaitCycle
+                }
+            });
             repaired += repass.advanced;
             summary.edge_tie_rays += tie_count;
             summary.edge_tie_passes += 1;
@@ -166,6 +252,7 @@ impl Repairs {
             it.rle.retain(|r| it.rays.rays[r as usize].is_active())
         });
         if set.no_progress && advanced + repaired == 0 && !it.rle.is_empty() {
+            self.snapshot(it.rays, it.rle.rays());
             let outcome = no_progress::resolve(
                 it.passes,
                 input,
@@ -175,6 +262,7 @@ impl Repairs {
                 &it.buffers.active_cells,
                 &mut self.repass,
             )?;
+            self.log_moved(it.rays, |_| RepairKind::NoProgress);
             repaired += outcome.advanced;
             summary.stuck_resolutions += 1;
             summary.stuck_rays += outcome.given_up;
@@ -182,6 +270,11 @@ impl Repairs {
             summary.cpu_steps += outcome.cpu_steps;
         }
         if input.all_reentries {
+            let rays = &*it.rays;
+            self.snapshot(
+                rays,
+                (0..rays.len() as u32).filter(|&r| rays.rays[r as usize].seeking_entry),
+            );
             // The seekers reuse the ties' buffer.
             let found = every_reentry::peel_next_entries(
                 it.passes,
@@ -191,6 +284,7 @@ impl Repairs {
                 &mut self.ties,
                 &mut self.repass.filter,
             )?;
+            self.log_moved(it.rays, |_| RepairKind::EveryReentry);
             if found.reentered > 0 {
                 repaired += found.reentered;
                 summary.reentries += found.reentered;
