@@ -11,6 +11,7 @@ mod render;
 mod stress;
 pub(crate) mod sweep;
 mod tables;
+mod trace;
 
 use clap::{Parser, Subcommand};
 
@@ -54,6 +55,8 @@ enum Command {
     Index(tables::IndexArgs),
     /// Stiff and extreme cases: error against the reference, iterations, time.
     Stress(stress::StressArgs),
+    /// One frame iteration by iteration, for teaching: IDs, depth, cells, ray states, image (PNGs, JSON, APNG).
+    Trace(Box<trace::TraceArgs>),
 }
 
 pub fn run() -> curvipeel::Result<()> {
@@ -72,5 +75,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::ErrorVsTime(a) => error_vs_time::run(a),
         Command::Stress(a) => stress::run(a),
         Command::Index(a) => tables::run_index(a),
+        Command::Trace(a) => trace::run(*a),
     }
 }

@@ -13,6 +13,8 @@
 //! - [`report`]: tables as CSV and Markdown, and the `index.md` of a run;
 //! - [`index`]: stitches the sections of a run into one `index.md`;
 //! - [`plot`]: PNG plots (Figure 12, error against run time);
+//! - [`trace`]: one frame iteration by iteration, for teaching (IDs, depth,
+//!   cells, ray states, image; JSON; the walkthrough's worked example);
 //! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
 
 pub mod error_vs_time;
@@ -26,4 +28,5 @@ pub mod stress;
 pub mod sweep;
 pub mod table1;
 pub mod table2;
+pub mod trace;
 pub mod views;
