@@ -12,6 +12,7 @@ mod stress;
 pub(crate) mod sweep;
 mod tables;
 mod trace;
+mod view;
 
 use clap::{Parser, Subcommand};
 
@@ -57,6 +58,8 @@ enum Command {
     Stress(stress::StressArgs),
     /// One frame iteration by iteration, for teaching: IDs, depth, cells, ray states, image (PNGs, JSON, APNG).
     Trace(Box<trace::TraceArgs>),
+    /// A window to step through one frame's iterations (X11; under Xvfb without a display).
+    View(Box<view::ViewArgs>),
 }
 
 pub fn run() -> curvipeel::Result<()> {
@@ -76,5 +79,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::Stress(a) => stress::run(a),
         Command::Index(a) => tables::run_index(a),
         Command::Trace(a) => trace::run(*a),
+        Command::View(a) => view::run(*a),
     }
 }

@@ -10,8 +10,10 @@ use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
 
+/// The scene of `trace` and `view`: a dataset or grid file, or a
+/// synthetic warped grid (the default), and the view.
 #[derive(clap::Args)]
-pub struct TraceArgs {
+pub struct SceneArgs {
     #[command(flatten)]
     input: InputArgs,
     /// A synthetic warped grid of CXxCYxCZ cells (the default, 3x3x3, when no input flag is given).
@@ -35,6 +37,12 @@ pub struct TraceArgs {
     /// Image size W or WxH in pixels.
     #[arg(long, value_name = "W[xH]", default_value = "64")]
     size: String,
+}
+
+#[derive(clap::Args)]
+pub struct TraceArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Figure 6's rules alone, no repair: shows where and how the paper's waits deadlock.
     #[arg(long, conflicts_with = "repairs")]
     literal: bool,
@@ -76,7 +84,7 @@ fn parse_pixel(s: &str) -> Result<(usize, usize)> {
 }
 
 /// The synthetic warped grid of `--grid` with the generic preset's view.
-fn synthetic_scene(args: &TraceArgs) -> Result<Scene> {
+fn synthetic_scene(args: &SceneArgs) -> Result<Scene> {
     let (width, height) = parse_size(&args.size)?;
     if !(args.zoom > 0.0 && args.zoom.is_finite()) {
         return Err(Error::argument(
@@ -110,6 +118,28 @@ fn synthetic_scene(args: &TraceArgs) -> Result<Scene> {
     })
 }
 
+/// The scene the flags name and its frame (the preset's sample distance).
+pub fn load(args: &SceneArgs) -> Result<(Scene, FrameConfig)> {
+    let view = ViewArgs {
+        camera: args.camera.clone(),
+        azimuth: args.azimuth,
+        elevation: args.elevation,
+        zoom: args.zoom,
+        tf: args.tf.clone(),
+        size: args.size.clone(),
+    };
+    let i = &args.input;
+    let no_input = i.dataset.is_none() && i.xyz.is_none() && i.raw.is_none() && i.vts.is_none();
+    let scene = if no_input {
+        synthetic_scene(args)?
+    } else {
+        load_scene(i, &view)?
+    };
+    let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
+    config.integration.sample_distance = scene.sample_distance;
+    Ok((scene, config))
+}
+
 pub fn run(args: TraceArgs) -> Result<()> {
     if let Some(doc) = &args.walkthrough {
         let section = walkthrough::generate()?;
@@ -130,23 +160,7 @@ pub fn run(args: TraceArgs) -> Result<()> {
         .iter()
         .map(|s| parse_pixel(s))
         .collect::<Result<_>>()?;
-    let view = ViewArgs {
-        camera: args.camera.clone(),
-        azimuth: args.azimuth,
-        elevation: args.elevation,
-        zoom: args.zoom,
-        tf: args.tf.clone(),
-        size: args.size.clone(),
-    };
-    let i = &args.input;
-    let no_input = i.dataset.is_none() && i.xyz.is_none() && i.raw.is_none() && i.vts.is_none();
-    let scene = if no_input {
-        synthetic_scene(&args)?
-    } else {
-        load_scene(i, &view)?
-    };
-    let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
-    config.integration.sample_distance = scene.sample_distance;
+    let (scene, config) = load(&args.scene)?;
     let started = std::time::Instant::now();
     let t = trace::trace(&scene.grid, &config, &scene.transfer, repairs, &chosen)?;
     let traced_s = started.elapsed().as_secs_f64();

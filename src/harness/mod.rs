@@ -15,6 +15,7 @@
 //! - [`plot`]: PNG plots (Figure 12, error against run time);
 //! - [`trace`]: one frame iteration by iteration, for teaching (IDs, depth,
 //!   cells, ray states, image; JSON; the walkthrough's worked example);
+//! - [`view`]: a window on the trace (X11, GLX), to step through a frame;
 //! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
 
 pub mod error_vs_time;
@@ -29,4 +30,5 @@ pub mod sweep;
 pub mod table1;
 pub mod table2;
 pub mod trace;
+pub mod view;
 pub mod views;

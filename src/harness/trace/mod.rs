@@ -232,6 +232,10 @@ pub struct Trace {
     pub legend: Vec<(&'static str, [u8; 3])>,
     #[serde(skip)]
     pub images: Vec<IterationImages>,
+    /// Per iteration, the render list's cells (sorted; the entry's: the
+    /// cells the rays entered).
+    #[serde(skip)]
+    pub active_cells: Vec<Vec<u32>>,
 }
 
 /// What the observer keeps of one iteration.
@@ -514,6 +518,7 @@ pub fn trace(
             .map(|e| (e.name(), e.color()))
             .collect(),
         images: images_out,
+        active_cells: observed.into_iter().map(|o| o.active_cells).collect(),
     })
 }
 
