@@ -82,7 +82,11 @@ fn check_against_render(
             "iteration {}",
             c.iteration
         );
-        let repaired = c.events.get("repaired").copied().unwrap_or(0);
+        // A repair either moved a ray or gave it up; both are logged by repair.
+        let repaired = ["repaired", "given-up"]
+            .iter()
+            .map(|e| c.events.get(e).copied().unwrap_or(0))
+            .sum::<usize>();
         assert_eq!(
             c.repaired_by.values().sum::<usize>(),
             repaired,

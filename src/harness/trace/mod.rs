@@ -68,6 +68,8 @@ pub enum RayEvent {
     WaitingBehind,
     /// Row 17 left it waiting; a repair moved it (`repair` of the record).
     Repaired,
+    /// A repair tried it and found no exit either: given up (`stuck_rays`).
+    GivenUp,
     /// The loop stopped with the ray still waiting: the iteration advanced
     /// no ray, so the next would repeat it for ever (`trace --literal`).
     Deadlocked,
@@ -93,12 +95,13 @@ impl RayEvent {
             | RayEvent::WaitingBackward
             | RayEvent::WaitingBehind => [255, 140, 0],
             RayEvent::Repaired => [0, 200, 230],
+            RayEvent::GivenUp => [150, 20, 20],
             RayEvent::Deadlocked => [230, 30, 30],
             RayEvent::Finished => [55, 55, 55],
         }
     }
 
-    pub const ALL: [RayEvent; 14] = [
+    pub const ALL: [RayEvent; 15] = [
         RayEvent::Entering,
         RayEvent::Moving,
         RayEvent::Reentering,
@@ -111,6 +114,7 @@ impl RayEvent {
         RayEvent::WaitingBackward,
         RayEvent::WaitingBehind,
         RayEvent::Repaired,
+        RayEvent::GivenUp,
         RayEvent::Deadlocked,
         RayEvent::Finished,
     ];
@@ -130,6 +134,7 @@ impl RayEvent {
             RayEvent::WaitingBackward => "waiting-backward",
             RayEvent::WaitingBehind => "waiting-behind",
             RayEvent::Repaired => "repaired",
+            RayEvent::GivenUp => "given-up",
             RayEvent::Deadlocked => "deadlocked",
             RayEvent::Finished => "finished",
         }
@@ -265,7 +270,12 @@ fn classify(
         return RayEvent::Finished;
     }
     if repair.is_some() {
-        return RayEvent::Repaired;
+        // A repair changed it: moved it on, or found no exit and gave up.
+        return if after.status == RayStatus::Stuck {
+            RayEvent::GivenUp
+        } else {
+            RayEvent::Repaired
+        };
     }
     if let Some(step) = step {
         if deadlocked && after.status == RayStatus::Stuck {
