@@ -3,7 +3,7 @@
 //! the whole frame as one animated PNG (APNG, the `png` crate's encoder;
 //! browsers and most viewers play it, others show its first frame).
 
-use super::{IterationImages, Observed, Trace};
+use super::{IterationImages, RayEvent, Trace};
 use crate::error::{Error, Result};
 use crate::gl::NO_TRIANGLE;
 use crate::harness::figures::{buffer_image, id_image, save, side_by_side};
@@ -12,14 +12,16 @@ use std::path::{Path, PathBuf};
 
 /// The five pictures of one observed iteration; `buffers` are the pass's
 /// ID and depth readbacks and the wireframe's IDs, `depth_range` the
-/// frame's (min, max) window depth over drawn pixels.
+/// frame's (min, max) window depth over drawn pixels, `rays` every ray's
+/// pixel and event and the accumulated image.
 pub(super) fn iteration_images(
     width: usize,
     height: usize,
     buffers: (&[u32], &[f32], &[u32]),
     depth_range: (f32, f32),
-    o: &Observed,
+    rays: (&[u32], &[RayEvent], &RgbImage),
 ) -> IterationImages {
+    let (ray_pixels, events, accumulated) = rays;
     let (ids, depth, lines) = buffers;
     let (dmin, dmax) = depth_range;
     let span = (dmax - dmin).max(f32::MIN_POSITIVE);
@@ -35,8 +37,8 @@ pub(super) fn iteration_images(
         }
     });
     let mut state = vec![None; width * height];
-    for (ray, event) in o.rays.iter().zip(&o.events) {
-        state[ray.pixel as usize] = Some(*event);
+    for (&pixel, event) in ray_pixels.iter().zip(events) {
+        state[pixel as usize] = Some(*event);
     }
     IterationImages {
         ids: id_image(width, height, ids, true),
@@ -45,7 +47,7 @@ pub(super) fn iteration_images(
         rays: buffer_image(width, height, &state, |e| {
             e.map_or([0, 0, 0], |e| e.color())
         }),
-        image: o.image.clone(),
+        image: accumulated.clone(),
     }
 }
 

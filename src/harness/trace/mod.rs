@@ -244,16 +244,18 @@ pub struct Trace {
 }
 
 /// What the observer keeps of one iteration.
+/// Only the events are kept for every ray (one byte each); full states,
+/// verdicts and repairs only for the chosen rays, so a long frame of many
+/// rays stays small.
 struct Observed {
     iteration: usize,
     active_cells: Vec<u32>,
-    drawn_triangles: usize,
+    counters: IterationCounters,
+    /// Per ray (in pixel order, as `Tracer::pixels`).
     events: Vec<RayEvent>,
-    repairs: Vec<Option<RepairKind>>,
-    /// Row 17's verdict per ray (None: advanced, or the entry).
-    steps: Vec<Option<Step>>,
-    rays: Vec<RayState>,
-    rays_before: usize,
+    /// Per chosen ray: its state after the iteration, row 17's verdict
+    /// (None: advanced, or the entry) and the repair that moved it.
+    chosen: Vec<(RayState, Option<Step>, Option<RepairKind>)>,
     image: RgbImage,
 }
 
@@ -331,17 +333,34 @@ pub fn trace(
     let mut r = PeelingRenderer::new(grid, mesh_for_rendering(grid))?;
     r.set_repairs(repairs);
     let mut observed: Vec<Observed> = Vec::new();
+    // Every ray's pixel (rays are in pixel order) and the chosen ones' indices.
+    let mut pixels: Vec<u32> = Vec::new();
+    let mut chosen_rays: Vec<Option<usize>> = Vec::new();
+    let mut prev: Vec<RayState> = Vec::new();
     let mut step_of: Vec<Option<Step>> = Vec::new();
     let mut repair_of: Vec<Option<RepairKind>> = Vec::new();
+    let mut deadlock_at: Option<Deadlock> = None;
     let (_, stats) = r.render_traced(config, tf, &mut |v| {
         let n = v.rays.len();
+        if v.iteration == 0 {
+            pixels = v.rays.iter().map(|r| r.pixel).collect();
+            chosen_rays = chosen
+                .iter()
+                .map(|&(x, y)| {
+                    pixels
+                        .binary_search(&(gl_pixel(x, y, width, height) as u32))
+                        .ok()
+                })
+                .collect();
+        }
         let mut events = vec![RayEvent::Entering; n];
         step_of.clear();
         step_of.resize(n, None);
         repair_of.clear();
         repair_of.resize(n, None);
-        let rays_before;
-        if let Some(prev) = observed.last() {
+        let deadlocked =
+            matches!(v.end, LoopEnd::NoProgress { iteration, .. } if iteration == v.iteration);
+        if v.iteration > 0 {
             for &(ray, step) in v.steps {
                 step_of[ray as usize] = Some(step);
             }
@@ -349,50 +368,72 @@ pub fn trace(
                 // The last repair that moved it.
                 repair_of[ray as usize] = Some(kind);
             }
-            let deadlocked =
-                matches!(v.end, LoopEnd::NoProgress { iteration, .. } if iteration == v.iteration);
             for k in 0..n {
-                events[k] = classify(
-                    &prev.rays[k],
-                    &v.rays[k],
-                    step_of[k],
-                    repair_of[k],
-                    deadlocked,
-                );
+                events[k] = classify(&prev[k], &v.rays[k], step_of[k], repair_of[k], deadlocked);
             }
-            rays_before = prev.rays.iter().filter(|r| r.is_active()).count();
-        } else {
-            rays_before = n;
+        }
+        let mut c = IterationCounters {
+            iteration: v.iteration,
+            active_cells: v.active_cells.len(),
+            drawn_triangles: v.render_list.triangle_count(),
+            rays_before: if v.iteration == 0 {
+                n
+            } else {
+                prev.iter().filter(|r| r.is_active()).count()
+            },
+            rays_after: v.rays.iter().filter(|r| r.is_active()).count(),
+            ..Default::default()
+        };
+        for e in events.iter().filter(|&&e| e != RayEvent::Finished) {
+            *c.events.entry(e.name()).or_default() += 1;
+        }
+        for kind in repair_of.iter().flatten() {
+            *c.repaired_by.entry(kind.name()).or_default() += 1;
+        }
+        if let LoopEnd::NoProgress {
+            iteration,
+            unfinished_rays,
+        } = v.end
+        {
+            if deadlocked {
+                let mut waits = std::collections::BTreeMap::new();
+                let mut held = std::collections::BTreeMap::<u32, usize>::new();
+                for (k, e) in events.iter().enumerate() {
+                    if *e == RayEvent::Deadlocked {
+                        *waits.entry(deadlock_wait(step_of[k])).or_default() += 1;
+                        *held.entry(prev[k].cell).or_default() += 1;
+                    }
+                }
+                deadlock_at = Some(Deadlock {
+                    iteration,
+                    unfinished_rays,
+                    waits,
+                    held_cells: held.into_iter().collect(),
+                });
+            }
         }
         observed.push(Observed {
             iteration: v.iteration,
             active_cells: v.active_cells.to_vec(),
-            drawn_triangles: v.render_list.triangle_count(),
+            counters: c,
             events,
-            repairs: repair_of.clone(),
-            steps: step_of.clone(),
-            rays: v.rays.to_vec(),
-            rays_before,
+            chosen: chosen_rays
+                .iter()
+                .flatten()
+                .map(|&k| (v.rays[k], step_of[k], repair_of[k]))
+                .collect(),
             image: v.image.to_rgb8(),
         });
+        prev.clear();
+        prev.extend_from_slice(v.rays);
     })?;
-
-    // The chosen pixels' rays (rays are in pixel order).
-    let pixels: Vec<u32> = observed
-        .first()
-        .map(|o| o.rays.iter().map(|r| r.pixel).collect())
-        .unwrap_or_default();
-    let mut chosen_rays = Vec::new();
-    for &(x, y) in chosen {
-        let p = gl_pixel(x, y, width, height) as u32;
-        let ray = pixels.binary_search(&p).map_err(|_| {
-            Error::argument(
-                "--ray",
-                "a pixel whose ray enters the grid (see the entry's ids picture)",
-                format!("{x},{y}: no ray enters there"),
-            )
-        })?;
-        chosen_rays.push((x, y, ray));
+    if let Some(k) = chosen_rays.iter().position(|r| r.is_none()) {
+        let (x, y) = chosen[k];
+        return Err(Error::argument(
+            "--ray",
+            "a pixel whose ray enters the grid (see the entry's ids picture)",
+            format!("{x},{y}: no ray enters there"),
+        ));
     }
 
     // The passes' pictures, drawn by the renderer's own passes.
@@ -423,54 +464,32 @@ pub fn trace(
             (a.min(d), b.max(d))
         });
 
-    let mut counters = Vec::new();
     let mut images_out = Vec::new();
-    let mut traced: Vec<TracedRay> = chosen_rays
+    let mut traced: Vec<TracedRay> = chosen
         .iter()
-        .map(|&(x, y, _)| TracedRay {
+        .map(|&(x, y)| TracedRay {
             x,
             y,
             records: Vec::new(),
         })
         .collect();
     for (k, (o, (ids, depth, lines))) in observed.iter().zip(&buffers).enumerate() {
-        let mut c = IterationCounters {
-            iteration: o.iteration,
-            active_cells: o.active_cells.len(),
-            drawn_triangles: o.drawn_triangles,
-            rays_before: o.rays_before,
-            rays_after: o.rays.iter().filter(|r| r.is_active()).count(),
-            ..Default::default()
-        };
-        for e in &o.events {
-            if *e != RayEvent::Finished {
-                *c.events.entry(e.name()).or_default() += 1;
-            }
-        }
-        for kind in o.repairs.iter().flatten() {
-            *c.repaired_by.entry(kind.name()).or_default() += 1;
-        }
-        counters.push(c);
-        for (t, &(_, _, ray)) in traced.iter_mut().zip(&chosen_rays) {
-            let after = &o.rays[ray];
-            let before = if k == 0 {
-                None
-            } else {
-                Some(&observed[k - 1].rays[ray])
-            };
-            let event = o.events[ray];
+        for (i, t) in traced.iter_mut().enumerate() {
+            let (after, step, repair) = &o.chosen[i];
+            let before = (k > 0).then(|| &observed[k - 1].chosen[i].0);
+            let ray = chosen_rays[i].expect("checked above");
             let seen = ids[after.pixel as usize];
             t.records.push(RayRecord {
                 iteration: o.iteration,
-                event,
+                event: o.events[ray],
                 cell_before: before.filter(|b| b.is_active()).map(|b| b.cell),
                 cell_after: after.is_active().then_some(after.cell),
                 sees_cell: (seen != NO_TRIANGLE).then_some(seen / TRIANGLES_PER_CELL),
-                waits_for: match o.steps[ray] {
-                    Some(Step::WaitsFor(cell)) => Some(cell),
+                waits_for: match step {
+                    Some(Step::WaitsFor(cell)) => Some(*cell),
                     _ => None,
                 },
-                repair: o.repairs[ray].map(RepairKind::name),
+                repair: repair.map(RepairKind::name),
                 distance: after.distance,
                 opacity: after.integral.opacity(),
                 segments: after.visits,
@@ -481,37 +500,11 @@ pub fn trace(
             height,
             (ids, depth, lines),
             (dmin, dmax),
-            o,
+            (&pixels, &o.events, &o.image),
         ));
     }
-
-    let deadlock = match stats.loop_end {
-        LoopEnd::NoProgress {
-            iteration,
-            unfinished_rays,
-        } => {
-            let o = observed
-                .iter()
-                .find(|o| o.iteration == iteration)
-                .expect("the deadlocked iteration was observed");
-            let prev = &observed[observed.len() - 2];
-            let mut waits = std::collections::BTreeMap::new();
-            let mut held = std::collections::BTreeMap::<u32, usize>::new();
-            for (k, e) in o.events.iter().enumerate() {
-                if *e == RayEvent::Deadlocked {
-                    *waits.entry(deadlock_wait(o.steps[k])).or_default() += 1;
-                    *held.entry(prev.rays[k].cell).or_default() += 1;
-                }
-            }
-            Some(Deadlock {
-                iteration,
-                unfinished_rays,
-                waits,
-                held_cells: held.into_iter().collect(),
-            })
-        }
-        _ => None,
-    };
+    let counters = observed.iter().map(|o| o.counters.clone()).collect();
+    let deadlock = deadlock_at;
     Ok(Trace {
         grid: grid.name().to_string(),
         width,
