@@ -128,6 +128,8 @@ fn every_data_dir_help_is_the_one_true_text() {
         "figure4",
         "figure10",
         "error-vs-time",
+        "trace",
+        "view",
     ] {
         let (ok, out, err) = curvipeel(&dir, &[cmd, "--help"]);
         assert!(ok, "{cmd}: {err}");

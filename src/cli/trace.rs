@@ -13,6 +13,11 @@ use std::path::PathBuf;
 /// The scene of `trace` and `view`: a dataset or grid file, or a
 /// synthetic warped grid (the default), and the view.
 #[derive(clap::Args)]
+#[command(mut_arg("dataset", |a| a.help(
+    "A named scene: bluntfin, post or neghip (the paper's data files, from the data directory), \
+     deltawing (the synthetic Delta Wing stand-in) or shell (the synthetic curved shell); without \
+     an input flag the scene is the synthetic grid of --grid"
+)))]
 pub struct SceneArgs {
     #[command(flatten)]
     input: InputArgs,
