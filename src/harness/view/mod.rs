@@ -23,6 +23,7 @@
 //! framebuffer, read back before the swap, as PNG), `quit`; `#` starts a
 //! comment.
 
+pub mod gl;
 pub mod window;
 
 use crate::error::{Error, Result};
