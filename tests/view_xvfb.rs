@@ -147,7 +147,7 @@ fn view_under_xvfb_shows_the_offscreen_frame_and_exits_cleanly() {
     );
     let script_path = dir.join("script.txt");
     std::fs::write(&script_path, script).unwrap();
-    let out = Command::new(BIN)
+    let mut child = Command::new(BIN)
         .args([
             "view",
             "--size",
@@ -158,8 +158,23 @@ fn view_under_xvfb_shows_the_offscreen_frame_and_exits_cleanly() {
         ])
         .arg(&script_path)
         .env("DISPLAY", &xvfb.display)
-        .output()
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
         .expect("runs the binary");
+    // The script ends with quit, so the window must close by itself: a
+    // hang is a failure, not a stuck CI job. 60 s is 100× what the run
+    // takes on 2 cores (0.5 s).
+    let started = std::time::Instant::now();
+    while child.try_wait().expect("view's status").is_none() {
+        if started.elapsed() > std::time::Duration::from_secs(60) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("view did not exit within 60 s of a script that ends with quit");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().expect("view's output");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success(),
