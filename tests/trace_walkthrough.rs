@@ -192,6 +192,12 @@ fn trace_writes_pictures_json_and_an_animation() {
         json["rays"].as_array().unwrap().len(),
         walkthrough::RAYS.len()
     );
+    // The active cells of each iteration, as many as the counters say.
+    let cells = json["active_cells"].as_array().unwrap();
+    assert_eq!(cells.len(), t.counters.len());
+    for (c, list) in t.counters.iter().zip(cells) {
+        assert_eq!(list.as_array().unwrap().len(), c.active_cells);
+    }
     // The animation: one frame per observed iteration.
     let decoder = png::Decoder::new(std::io::BufReader::new(
         std::fs::File::open(dir.join("trace.png")).unwrap(),
@@ -215,6 +221,38 @@ fn a_pixel_without_a_ray_or_outside_the_image_is_refused_by_flag() {
             "{e}"
         );
     }
+}
+
+#[test]
+fn walkthrough_update_replaces_only_the_marked_section() {
+    let dir = std::env::temp_dir().join(format!("curvipeel-walkthrough-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let with = dir.join("with.md");
+    let section = format!("{}\nnew\n{}\n", walkthrough::BEGIN, walkthrough::END);
+    std::fs::write(
+        &with,
+        format!(
+            "before\n{}\nold\n{}\nafter\n",
+            walkthrough::BEGIN,
+            walkthrough::END
+        ),
+    )
+    .unwrap();
+    walkthrough::update_file(&with, &section).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        std::fs::read_to_string(&with).unwrap(),
+        format!("before\n{section}after\n")
+    );
+    let without = dir.join("without.md");
+    std::fs::write(&without, "no markers\n").unwrap();
+    let e = walkthrough::update_file(&without, &section)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("--walkthrough") && e.contains("without.md"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

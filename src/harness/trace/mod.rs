@@ -239,7 +239,6 @@ pub struct Trace {
     pub images: Vec<IterationImages>,
     /// Per iteration, the render list's cells (sorted; the entry's: the
     /// cells the rays entered).
-    #[serde(skip)]
     pub active_cells: Vec<Vec<u32>>,
 }
 
