@@ -243,7 +243,13 @@ pub fn load_with_function(
 /// `neghip_64x64x64_uint8.raw` that open-scivis-datasets publishes
 /// (PROVENANCE.md; `tests/data_files.rs` checks its sha512).
 fn read_neghip(path: &Path) -> Result<CurvilinearGrid> {
-    let vol = slc::read_slc(path)?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    neghip_from_slc_bytes(path, &bytes)
+}
+
+/// [`read_neghip`] for a file already in memory (`path` names it in errors).
+pub fn neghip_from_slc_bytes(path: &Path, bytes: &[u8]) -> Result<CurvilinearGrid> {
+    let vol = slc::decode_slc(path, bytes)?;
     if vol.dims != NEGHIP_SLC_DIMS {
         return Err(Error::format(
             path,
@@ -251,15 +257,25 @@ fn read_neghip(path: &Path) -> Result<CurvilinearGrid> {
             format!("{}×{}×{} voxels", vol.dims[0], vol.dims[1], vol.dims[2]),
         ));
     }
-    let inner = vol.without_border(1);
+    slc_grid(Dataset::Neghip.name(), &vol, 1)
+}
+
+/// An SLC volume without a border of `border` voxels as a rectilinear grid
+/// (the last step of reading Neghip; any dims, for `harness::fuzz`).
+pub fn slc_grid(name: &str, vol: &slc::SlcVolume, border: usize) -> Result<CurvilinearGrid> {
+    if vol.dims.iter().any(|&d| d < 2 * border + 2) {
+        return Err(Error::grid(
+            name,
+            format!(
+                "at least {} voxels along every axis (2 inside a {border}-voxel border)",
+                2 * border + 2
+            ),
+            format!("{}×{}×{} voxels", vol.dims[0], vol.dims[1], vol.dims[2]),
+        ));
+    }
+    let inner = vol.without_border(border);
     let scalars = inner.voxels.iter().map(|&v| f32::from(v)).collect();
-    raw::rectilinear_grid(
-        Dataset::Neghip.name(),
-        inner.dims,
-        inner.spacing,
-        scalars,
-        "u8 voxel value",
-    )
+    raw::rectilinear_grid(name, inner.dims, inner.spacing, scalars, "u8 voxel value")
 }
 
 #[cfg(test)]

@@ -211,10 +211,20 @@ pub fn read_xyz(path: &Path, ov: &Plot3dOverrides) -> Result<Plot3dGrid> {
 
 /// Reads every block of an XYZ file.
 pub fn read_xyz_blocks(path: &Path, ov: &Plot3dOverrides) -> Result<Vec<Plot3dGrid>> {
-    let bytes = read_file(path)?;
-    let det = layout::detect(path, &bytes, FileKind::Xyz, ov)?;
+    xyz_blocks_from_bytes(path, &read_file(path)?, ov)
+}
+
+/// Every block of an XYZ file already in memory (`path` names it in errors):
+/// what [`read_xyz_blocks`] does after reading, and what `harness::fuzz`
+/// mutates. Sizes are checked against `bytes.len()` before any array is made.
+pub fn xyz_blocks_from_bytes(
+    path: &Path,
+    bytes: &[u8],
+    ov: &Plot3dOverrides,
+) -> Result<Vec<Plot3dGrid>> {
+    let det = layout::detect(path, bytes, FileKind::Xyz, ov)?;
     (0..det.block_dims.len())
-        .map(|b| decode_xyz_block(path, &bytes, &det, b))
+        .map(|b| decode_xyz_block(path, bytes, &det, b))
         .collect()
 }
 
@@ -227,10 +237,18 @@ pub fn read_q(path: &Path, ov: &Plot3dOverrides) -> Result<Plot3dSolution> {
 
 /// Reads every block of a Q file.
 pub fn read_q_blocks(path: &Path, ov: &Plot3dOverrides) -> Result<Vec<Plot3dSolution>> {
-    let bytes = read_file(path)?;
-    let det = layout::detect(path, &bytes, FileKind::Q, ov)?;
+    q_blocks_from_bytes(path, &read_file(path)?, ov)
+}
+
+/// Every block of a Q file already in memory ([`xyz_blocks_from_bytes`] for Q).
+pub fn q_blocks_from_bytes(
+    path: &Path,
+    bytes: &[u8],
+    ov: &Plot3dOverrides,
+) -> Result<Vec<Plot3dSolution>> {
+    let det = layout::detect(path, bytes, FileKind::Q, ov)?;
     (0..det.block_dims.len())
-        .map(|b| decode_q_block(path, &bytes, &det, b))
+        .map(|b| decode_q_block(path, bytes, &det, b))
         .collect()
 }
 
@@ -274,9 +292,39 @@ pub fn read_grid_named(
 ) -> Result<CurvilinearGrid> {
     let grids = read_xyz_blocks(xyz, ov)?;
     let solutions = match q {
-        Some(q_path) => Some(read_q_blocks(q_path, ov)?),
+        Some(q_path) => Some((q_path, read_q_blocks(q_path, ov)?)),
         None => None,
     };
+    grid_from_blocks(name, xyz, grids, solutions, function)
+}
+
+/// [`read_grid_named`] for files already in memory: the XYZ bytes and, when
+/// given, the Q file's path and bytes.
+pub fn grid_from_bytes(
+    name: &str,
+    xyz: (&Path, &[u8]),
+    q: Option<(&Path, &[u8])>,
+    function: Option<u32>,
+    ov: &Plot3dOverrides,
+) -> Result<CurvilinearGrid> {
+    let grids = xyz_blocks_from_bytes(xyz.0, xyz.1, ov)?;
+    let solutions = match q {
+        Some((q_path, q_bytes)) => Some((q_path, q_blocks_from_bytes(q_path, q_bytes, ov)?)),
+        None => None,
+    };
+    grid_from_blocks(name, xyz.0, grids, solutions, function)
+}
+
+/// The decoded blocks of an XYZ file (and its Q file) as one scene.
+fn grid_from_blocks(
+    name: &str,
+    xyz: &Path,
+    grids: Vec<Plot3dGrid>,
+    solutions: Option<(&Path, Vec<Plot3dSolution>)>,
+    function: Option<u32>,
+) -> Result<CurvilinearGrid> {
+    let q = solutions.as_ref().map(|(p, _)| *p);
+    let solutions = solutions.map(|(_, s)| s);
     if let (Some(q_path), Some(sol)) = (q, &solutions) {
         if sol.len() != grids.len() {
             return Err(Error::format(

@@ -74,35 +74,29 @@ pub fn read_raw_named(
     ty: RawType,
     spacing: [f64; 3],
 ) -> Result<CurvilinearGrid> {
-    // Check what the caller asked for before touching the file.
-    let nodes = checked_node_count(name, dims).map_err(|e| match e {
-        Error::Grid {
-            expected, found, ..
-        } => Error::format(path, expected, found),
-        other => other,
-    })?;
-    if let Some(bad) = spacing.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
-        return Err(Error::argument(
-            "--spacing",
-            "three finite voxel spacings > 0",
-            format!("{bad} in {spacing:?}"),
-        ));
-    }
-    let expected = nodes * ty.bytes(); // ≤ MAX_NODES·4: no overflow
+    // Check what the caller asked for, and the file's size, before reading it.
+    let expected = expected_bytes(name, path, dims, ty, spacing)?;
     let len = std::fs::metadata(path)
         .map_err(|e| Error::io(path, e))?
         .len();
-    if len != expected as u64 {
-        return Err(Error::format(
-            path,
-            format!(
-                "{expected} bytes: {}×{}×{} {ty} voxels without a header",
-                dims[0], dims[1], dims[2]
-            ),
-            format!("{len} bytes"),
-        ));
-    }
+    check_length(path, dims, ty, expected, len)?;
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    raw_from_bytes(name, path, &bytes, dims, ty, spacing)
+}
+
+/// A raw volume already in memory (`path` names it in errors): what
+/// [`read_raw_named`] does after reading, and what `harness::fuzz` mutates.
+/// Dims, spacing and length are checked before any array is made.
+pub fn raw_from_bytes(
+    name: &str,
+    path: &Path,
+    bytes: &[u8],
+    dims: [usize; 3],
+    ty: RawType,
+    spacing: [f64; 3],
+) -> Result<CurvilinearGrid> {
+    let expected = expected_bytes(name, path, dims, ty, spacing)?;
+    check_length(path, dims, ty, expected, bytes.len() as u64)?;
     let scalars: Vec<f32> = match ty {
         RawType::U8 => bytes.iter().map(|&b| b as f32).collect(),
         RawType::U16 => bytes
@@ -123,6 +117,51 @@ pub fn read_raw_named(
         ));
     }
     rectilinear_grid(name, dims, spacing, scalars, &format!("{ty} voxel value"))
+}
+
+/// The byte length `dims` voxels of `ty` need, after checking dims (node
+/// count, checked arithmetic, at most `MAX_NODES`) and spacing.
+fn expected_bytes(
+    name: &str,
+    path: &Path,
+    dims: [usize; 3],
+    ty: RawType,
+    spacing: [f64; 3],
+) -> Result<usize> {
+    let nodes = checked_node_count(name, dims).map_err(|e| match e {
+        Error::Grid {
+            expected, found, ..
+        } => Error::format(path, expected, found),
+        other => other,
+    })?;
+    if let Some(bad) = spacing.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+        return Err(Error::argument(
+            "--spacing",
+            "three finite voxel spacings > 0",
+            format!("{bad} in {spacing:?}"),
+        ));
+    }
+    Ok(nodes * ty.bytes()) // ≤ MAX_NODES·4: no overflow
+}
+
+fn check_length(
+    path: &Path,
+    dims: [usize; 3],
+    ty: RawType,
+    expected: usize,
+    len: u64,
+) -> Result<()> {
+    if len != expected as u64 {
+        return Err(Error::format(
+            path,
+            format!(
+                "{expected} bytes: {}×{}×{} {ty} voxels without a header",
+                dims[0], dims[1], dims[2]
+            ),
+            format!("{len} bytes"),
+        ));
+    }
+    Ok(())
 }
 
 /// A rectilinear grid with node (i, j, k) at (i·sx, j·sy, k·sz).

@@ -19,11 +19,33 @@ const WHAT: &str = "a VTK XML StructuredGrid file (.vts)";
 /// Reads `path` and its point-data array `array` (when `None`: the file's
 /// only one-component point-data array). The grid is named after the file.
 pub fn read_vts(path: &Path, array: Option<&str>) -> Result<CurvilinearGrid> {
-    check_points_elements(path)?;
-    let mut vtk = vtkio::Vtk::import(path)
-        .map_err(|e| Error::format(path, WHAT, format!("a file vtkio cannot read: {e}")))?;
-    vtk.load_all_pieces()
-        .map_err(|e| Error::format(path, format!("{WHAT} with loadable pieces"), e.to_string()))?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    vts_from_bytes(path, &bytes, array)
+}
+
+/// [`read_vts`] for a file already in memory (`path` names it in errors),
+/// what `harness::fuzz` mutates. vtkio parses; a panic inside vtkio on a
+/// malformed file becomes an error naming the file, like any other refusal.
+pub fn vts_from_bytes(path: &Path, bytes: &[u8], array: Option<&str>) -> Result<CurvilinearGrid> {
+    check_points_elements(path, bytes)?;
+    let parsed = contain_panic(|| -> std::result::Result<vtkio::Vtk, String> {
+        let mut vtk =
+            vtkio::Vtk::parse_xml(bytes).map_err(|e| format!("a file vtkio cannot read: {e}"))?;
+        vtk.load_all_pieces()
+            .map_err(|e| format!("loadable pieces: {e}"))?;
+        Ok(vtk)
+    });
+    let vtk = match parsed {
+        Ok(Ok(vtk)) => vtk,
+        Ok(Err(found)) => return Err(Error::format(path, WHAT, found)),
+        Err(panic) => {
+            return Err(Error::format(
+                path,
+                WHAT,
+                format!("a file vtkio fails on ({})", panic_message(&panic)),
+            ))
+        }
+    };
     let pieces = match vtk.data {
         DataSet::StructuredGrid { pieces, .. } => pieces,
         other => {
@@ -195,11 +217,10 @@ fn point_scalars(
 /// (`points.unwrap()` in its XML conversion): refuse such a file first. The
 /// XML part of the file (before any appended data) must hold a `<Points`
 /// for every `<Piece`.
-fn check_points_elements(path: &Path) -> Result<()> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let xml = match find(&bytes, b"<AppendedData") {
+fn check_points_elements(path: &Path, bytes: &[u8]) -> Result<()> {
+    let xml = match find(bytes, b"<AppendedData") {
         Some(at) => &bytes[..at],
-        None => &bytes[..],
+        None => bytes,
     };
     let count = |tag: &[u8]| {
         xml.windows(tag.len() + 1)
@@ -220,6 +241,48 @@ fn check_points_elements(path: &Path) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+thread_local! {
+    /// Set while [`contain_panic`] runs vtkio on this thread.
+    static CONTAINING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` (vtkio) and turns a panic into `Err`. vtkio 0.6 indexes past the
+/// end of appended data whose offsets or sizes are corrupt (xml.rs:2246,
+/// found by `curvipeel fuzz`); such a file is refused like any other. A
+/// panic hook installed once keeps the contained panic from being printed
+/// and passes every other panic to the hook that was there before.
+fn contain_panic<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    install_quiet_hook();
+    CONTAINING.with(|c| c.set(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CONTAINING.with(|c| c.set(false));
+    result
+}
+
+/// Installs (once per process) the hook of [`contain_panic`]. `harness::fuzz`
+/// calls it before it sets a hook of its own on top, so that it still
+/// counts the panics vtkio raises.
+pub(crate) fn install_quiet_hook() {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !CONTAINING.with(|c| c.get()) {
+                previous(info)
+            }
+        }));
+    });
+}
+
+/// The message of a caught panic (a `&str` or `String` payload).
+fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".to_string())
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {

@@ -119,8 +119,18 @@ impl TransferFunction {
 
     /// Reads a ParaView colormap preset JSON file.
     pub fn load(path: &Path) -> Result<TransferFunction> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        TransferFunction::parse(&text, path)
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        TransferFunction::from_bytes(&bytes, path)
+    }
+
+    /// The bytes of a file already in memory (`source` names it in
+    /// errors): what [`TransferFunction::load`] does after reading, and what
+    /// `harness::fuzz` mutates. Text that is not UTF-8 is refused.
+    pub fn from_bytes(bytes: &[u8], source: &Path) -> Result<TransferFunction> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            Error::format(source, "a UTF-8 JSON text", format!("invalid UTF-8: {e}"))
+        })?;
+        TransferFunction::parse(text, source)
     }
 
     /// Parses the text of a preset file (`source` names it in errors): what

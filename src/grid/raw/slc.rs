@@ -142,11 +142,17 @@ pub fn decode_slc(path: &Path, bytes: &[u8]) -> Result<SlcVolume> {
         return Err(s.err("8 bits per voxel", format!("{bits}")));
     }
     let nodes = crate::grid::checked_node_count(&path.display().to_string(), dims)?;
-    let spacing = [
+    let spacing: [f64; 3] = [
         s.number("x spacing")?,
         s.number("y spacing")?,
         s.number("z spacing")?,
     ];
+    if let Some(bad) = spacing.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        return Err(s.err(
+            "three finite voxel spacings > 0",
+            format!("{bad} in {spacing:?}"),
+        ));
+    }
     let _unit: i32 = s.number("unit type")?;
     let _origin: i32 = s.number("data origin")?;
     let _modification: i32 = s.number("data modification")?;
@@ -159,7 +165,11 @@ pub fn decode_slc(path: &Path, bytes: &[u8]) -> Result<SlcVolume> {
         .ok_or_else(|| s.err("a small icon", format!("{iw}×{ih}")))?;
     s.take(icon, "RGB icon")?;
     let plane = dims[0] * dims[1];
-    let mut voxels = Vec::with_capacity(nodes);
+    // Reserve no more than the rest of the file can decode to (an RLE pair
+    // of 2 bytes gives at most 127 voxels), so that a header claiming many
+    // voxels in a short file allocates nothing before it is refused.
+    let left = bytes.len() - s.pos;
+    let mut voxels = Vec::with_capacity(nodes.min(left.saturating_mul(64)));
     for z in 0..dims[2] {
         match compression {
             0 => voxels.extend_from_slice(s.take(plane, "slice")?),
