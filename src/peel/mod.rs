@@ -531,6 +531,7 @@ impl PeelingRenderer {
     /// and warmed up when the size or formats changed) and the pass count.
     fn prepare_passes(&mut self, config: &FrameConfig) -> Result<()> {
         config.validate(self.gl_info().max_image_size())?;
+        self.camera(config).check("--camera")?;
         self.passes.prepare(
             config.width,
             config.height,

@@ -59,8 +59,18 @@ impl CameraSpec {
     }
 
     pub fn load(path: &Path) -> Result<CameraSpec> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        CameraSpec::parse(&text, path)
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        CameraSpec::from_bytes(&bytes, path)
+    }
+
+    /// The bytes of a file already in memory (`source` names it in
+    /// errors): what [`CameraSpec::load`] does after reading, and what
+    /// `harness::fuzz` mutates. Text that is not UTF-8 is refused.
+    pub fn from_bytes(bytes: &[u8], source: &Path) -> Result<CameraSpec> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            Error::format(source, "a UTF-8 JSON text", format!("invalid UTF-8: {e}"))
+        })?;
+        CameraSpec::parse(text, source)
     }
 
     /// Parses the text of a camera file (`source` names it in errors): what
@@ -233,6 +243,32 @@ impl Camera {
             projection,
             inverse_view_projection,
         }
+    }
+
+    /// Checks that the clipping range and matrices are usable: finite, and
+    /// far beyond near by more than f64 can lose. A camera so far from the
+    /// bounds that every corner lies at the same depth (e.g. 10¹⁹ away from a
+    /// grid of size 1) has no depth resolution left; `source` names the
+    /// camera (a file or flag) in the error.
+    pub fn check(&self, source: &str) -> Result<()> {
+        let matrices = [self.view, self.projection, self.inverse_view_projection];
+        let finite = matrices
+            .iter()
+            .all(|m| m.to_cols_array().iter().all(|v| v.is_finite()));
+        // 1e-9 of far: a 24-bit depth buffer resolves 6e-8 of the range, so a
+        // range below 1e-9·far is already unusable long before f64 fails.
+        if !(finite && self.near.is_finite() && self.far > self.near + 1e-9 * self.far.abs()) {
+            return Err(Error::argument(
+                source,
+                "a camera whose clipping range around the grid has depth resolution \
+                 (far > near, finite matrices)",
+                format!(
+                    "near {} far {} for the eye at {:?}",
+                    self.near, self.far, self.spec.position
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// View-projection matrix for the GL (positions relative to `origin`).
