@@ -5,6 +5,7 @@ mod common;
 mod compare;
 mod error_vs_time;
 mod figures;
+mod fuzz;
 mod info;
 mod pipeline;
 mod render;
@@ -54,6 +55,8 @@ enum Command {
     Index(tables::IndexArgs),
     /// Stiff and extreme cases: error against the reference, iterations, time.
     Stress(stress::StressArgs),
+    /// Seeded mutation fuzzing of every input format: inputs, clean errors, panics, slow inputs, peak memory per kind.
+    Fuzz(fuzz::FuzzArgs),
 }
 
 pub fn run() -> curvipeel::Result<()> {
@@ -72,5 +75,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::ErrorVsTime(a) => error_vs_time::run(a),
         Command::Stress(a) => stress::run(a),
         Command::Index(a) => tables::run_index(a),
+        Command::Fuzz(a) => fuzz::run(a),
     }
 }

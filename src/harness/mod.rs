@@ -14,9 +14,11 @@
 //! - [`index`]: stitches the sections of a run into one `index.md`;
 //! - [`plot`]: PNG plots (Figure 12, error against run time);
 //! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
+//! - [`fuzz`]: a seeded mutation fuzzer for every input format (`curvipeel fuzz`).
 
 pub mod error_vs_time;
 pub mod figures;
+pub mod fuzz;
 pub mod index;
 pub mod plot;
 pub mod published;
