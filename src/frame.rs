@@ -298,6 +298,13 @@ pub struct FrameStats {
     /// The algorithm's own data structures (Table 1 "Memory [MB]").
     pub memory_mb: f64,
     pub peak_rss_mb: f64,
+    /// Threads that stepped the rays (rayon: `RAYON_NUM_THREADS`, else one
+    /// per core, or `PeelingRenderer::set_threads`), and llvmpipe's raster
+    /// threads (`LP_NUM_THREADS`, counted in /proc/self/task; 0 where that
+    /// cannot be read or for the CPU reference). The image does not depend
+    /// on either (tests/determinism_threads.rs).
+    pub cpu_threads: usize,
+    pub gl_threads: usize,
     pub sample_distance: f64,
     pub width: usize,
     pub height: usize,
@@ -324,6 +331,18 @@ impl FrameStats {
         }
         self.peak_rss_mb = peak_rss_mb();
     }
+}
+
+/// llvmpipe's raster threads in this process: the threads named
+/// `llvmpipe-N` in /proc/self/task (Linux; 0 elsewhere or before a context).
+pub fn llvmpipe_threads() -> usize {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return 0;
+    };
+    tasks
+        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("comm")).ok())
+        .filter(|name| name.starts_with("llvmpipe-"))
+        .count()
 }
 
 /// Peak resident set size of this process (Linux: VmHWM in /proc/self/status).

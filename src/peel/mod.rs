@@ -502,6 +502,8 @@ impl PeelingRenderer {
             ..Default::default()
         };
         stats.finish_percentages();
+        stats.cpu_threads = state::in_pool(self.pool.as_ref(), rayon::current_num_threads);
+        stats.gl_threads = crate::frame::llvmpipe_threads();
         Ok((image, stats))
     }
 

@@ -221,6 +221,7 @@ pub fn render_with(
         ..Default::default()
     };
     stats.finish_percentages();
+    stats.cpu_threads = rayon::current_num_threads();
     Ok(ReferenceFrame {
         image,
         stats,
