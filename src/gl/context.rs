@@ -403,6 +403,60 @@ impl GlContext {
         f(LAST_VERTEX_CONVENTION);
         check_gl(&self.gl, "glProvokingVertex")
     }
+
+    /// glBufferData of `size` bytes into the buffer bound to `target`, from
+    /// `data` (`None`: allocate only), in every build: a failed allocation
+    /// (GL_OUT_OF_MEMORY) or any other GL error of the call is an error
+    /// naming `what` and the size, never a silent empty buffer. The size is a
+    /// u64 (glow's own entry points take i32 or a slice), checked against
+    /// GLsizeiptr.
+    pub fn buffer_data(&self, target: u32, size: u64, data: Option<&[u8]>, usage: u32, what: &str) -> Result<()> {
+        let gl_size = isize::try_from(size).map_err(|_| {
+            Error::Gl(format!("glBufferData of {what}: {size} bytes do not fit GLsizeiptr"))
+        })?;
+        if let Some(d) = data {
+            if d.len() as u64 != size {
+                return Err(Error::Gl(format!(
+                    "glBufferData of {what}: {size} bytes asked, {} given",
+                    d.len()
+                )));
+            }
+        }
+        let f = self
+            .display
+            .egl
+            .get_proc_address("glBufferData")
+            .ok_or_else(|| Error::Gl("glBufferData is missing".into()))?;
+        type BufferData = extern "system" fn(u32, isize, *const c_void, u32);
+        // SAFETY: glBufferData(GLenum, GLsizeiptr, const void*, GLenum) has
+        // this signature (GL 1.5 core); `data`, when given, holds `size` bytes.
+        let f: BufferData = unsafe { std::mem::transmute::<extern "system" fn(), BufferData>(f) };
+        // Errors pending from earlier calls are theirs: reported in debug
+        // builds (check_gl), dropped in release, so that what follows is
+        // this call's own.
+        check_gl(&self.gl, &format!("the GL calls before glBufferData of {what}"))?;
+        for _ in 0..8 {
+            // SAFETY: glGetError has no preconditions.
+            if unsafe { self.gl.get_error() } == glow::NO_ERROR {
+                break;
+            }
+        }
+        f(target, gl_size, data.map_or(std::ptr::null(), |d| d.as_ptr().cast()), usage);
+        // SAFETY: as above.
+        let e = unsafe { self.gl.get_error() };
+        let mib = size as f64 / (1024.0 * 1024.0);
+        match e {
+            glow::NO_ERROR => Ok(()),
+            glow::OUT_OF_MEMORY => Err(Error::Gl(format!(
+                "glBufferData of {what}: GL_OUT_OF_MEMORY for {size} bytes ({mib:.1} MiB): \
+                 the driver could not allocate the buffer"
+            ))),
+            other => Err(Error::Gl(format!(
+                "glBufferData of {what} ({size} bytes, {mib:.1} MiB): {}",
+                gl_error_name(other)
+            ))),
+        }
+    }
 }
 
 impl Drop for GlContext {

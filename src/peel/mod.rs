@@ -40,6 +40,7 @@
 pub mod core;
 pub mod entry;
 pub mod geometry;
+pub mod limits;
 pub mod options;
 pub mod pass_state;
 pub mod passes;
@@ -124,6 +125,11 @@ impl PeelingRenderer {
                 format!("{}", mesh.triangle_count()),
             ));
         }
+        limits::check_grid_capacity(
+            grid.name(),
+            grid.cell_count(),
+            limits::available_memory_bytes(),
+        )?;
         let geometry = StaticGeometry::new(grid, &mesh);
         let passes = GridPasses::new(grid, &geometry)?;
         let hull = mesh.hull_triangles();
@@ -532,6 +538,14 @@ impl PeelingRenderer {
     /// Validates `config` and readies the GL side for it: the target (made
     /// and warmed up when the size or formats changed) and the pass count.
     fn prepare_passes(&mut self, config: &FrameConfig) -> Result<()> {
+        limits::check_image_size(config.width, config.height, self.gl_info())?;
+        if !self.passes.holds_size(config.width, config.height) {
+            limits::check_image_memory(
+                config.width,
+                config.height,
+                limits::available_memory_bytes(),
+            )?;
+        }
         config.validate(self.gl_info().max_image_size())?;
         self.camera(config).check("--camera")?;
         self.passes.prepare(

@@ -244,7 +244,14 @@ impl GridPasses {
                 .create_buffer()
                 .map_err(|e| Error::Gl(format!("glCreateBuffers: {e}")))?;
             gl.bind_buffer(glow::ARRAY_BUFFER, Some(vertex_buffer));
-            gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, as_bytes(vertices), glow::STATIC_DRAW);
+            let bytes = as_bytes(vertices);
+            context.buffer_data(
+                glow::ARRAY_BUFFER,
+                bytes.len() as u64,
+                Some(bytes),
+                glow::STATIC_DRAW,
+                "the static vertex buffer (12 vertices of 16 B per cell)",
+            )?;
             gl.enable_vertex_attrib_array(0);
             gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, stride, 0);
             gl.enable_vertex_attrib_array(1);
@@ -333,6 +340,13 @@ impl GridPasses {
     /// size or formats changed; a new target is warmed up (every shader
     /// variant a frame uses drawn once, so the first timed frame does not
     /// pay llvmpipe's JIT). The region is reset to the whole target.
+    /// Whether the target already has this size (the frame allocates nothing new).
+    pub fn holds_size(&self, width: usize, height: usize) -> bool {
+        self.target
+            .as_ref()
+            .is_some_and(|t| t.width == width && t.height == height)
+    }
+
     pub fn prepare(
         &mut self,
         width: usize,
@@ -479,12 +493,15 @@ impl GridPasses {
         unsafe {
             gl.bind_vertex_array(Some(self.vao));
             gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(self.index_buffer));
-            gl.buffer_data_u8_slice(
-                glow::ELEMENT_ARRAY_BUFFER,
-                as_bytes(&list.indices),
-                glow::STREAM_DRAW,
-            );
         }
+        let bytes = as_bytes(&list.indices);
+        self.context.buffer_data(
+            glow::ELEMENT_ARRAY_BUFFER,
+            bytes.len() as u64,
+            Some(bytes),
+            glow::STREAM_DRAW,
+            "the triangle index list",
+        )?;
         check_gl(gl, "triangle list upload")
     }
 
