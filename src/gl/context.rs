@@ -404,15 +404,47 @@ impl GlContext {
         check_gl(&self.gl, "glProvokingVertex")
     }
 
+    /// glBufferSubData of `data` at byte `offset` of the buffer bound to
+    /// `target`, with a 64-bit offset (glow's takes an i32, which ends at
+    /// 2 GiB: 11 million cells of the static vertex buffer).
+    pub fn buffer_sub_data(&self, target: u32, offset: u64, data: &[u8], what: &str) -> Result<()> {
+        let gl_offset = isize::try_from(offset).map_err(|_| {
+            Error::Gl(format!(
+                "glBufferSubData of {what}: offset {offset} does not fit GLintptr"
+            ))
+        })?;
+        let f = self
+            .display
+            .egl
+            .get_proc_address("glBufferSubData")
+            .ok_or_else(|| Error::Gl("glBufferSubData is missing".into()))?;
+        type BufferSubData = extern "system" fn(u32, isize, isize, *const c_void);
+        // SAFETY: glBufferSubData(GLenum, GLintptr, GLsizeiptr, const void*)
+        // has this signature (GL 1.5 core); `data` holds `data.len()` bytes.
+        let f: BufferSubData =
+            unsafe { std::mem::transmute::<extern "system" fn(), BufferSubData>(f) };
+        f(target, gl_offset, data.len() as isize, data.as_ptr().cast());
+        check_gl(&self.gl, &format!("glBufferSubData of {what}"))
+    }
+
     /// glBufferData of `size` bytes into the buffer bound to `target`, from
     /// `data` (`None`: allocate only), in every build: a failed allocation
     /// (GL_OUT_OF_MEMORY) or any other GL error of the call is an error
     /// naming `what` and the size, never a silent empty buffer. The size is a
     /// u64 (glow's own entry points take i32 or a slice), checked against
     /// GLsizeiptr.
-    pub fn buffer_data(&self, target: u32, size: u64, data: Option<&[u8]>, usage: u32, what: &str) -> Result<()> {
+    pub fn buffer_data(
+        &self,
+        target: u32,
+        size: u64,
+        data: Option<&[u8]>,
+        usage: u32,
+        what: &str,
+    ) -> Result<()> {
         let gl_size = isize::try_from(size).map_err(|_| {
-            Error::Gl(format!("glBufferData of {what}: {size} bytes do not fit GLsizeiptr"))
+            Error::Gl(format!(
+                "glBufferData of {what}: {size} bytes do not fit GLsizeiptr"
+            ))
         })?;
         if let Some(d) = data {
             if d.len() as u64 != size {
@@ -434,14 +466,22 @@ impl GlContext {
         // Errors pending from earlier calls are theirs: reported in debug
         // builds (check_gl), dropped in release, so that what follows is
         // this call's own.
-        check_gl(&self.gl, &format!("the GL calls before glBufferData of {what}"))?;
+        check_gl(
+            &self.gl,
+            &format!("the GL calls before glBufferData of {what}"),
+        )?;
         for _ in 0..8 {
             // SAFETY: glGetError has no preconditions.
             if unsafe { self.gl.get_error() } == glow::NO_ERROR {
                 break;
             }
         }
-        f(target, gl_size, data.map_or(std::ptr::null(), |d| d.as_ptr().cast()), usage);
+        f(
+            target,
+            gl_size,
+            data.map_or(std::ptr::null(), |d| d.as_ptr().cast()),
+            usage,
+        );
         // SAFETY: as above.
         let e = unsafe { self.gl.get_error() };
         let mib = size as f64 / (1024.0 * 1024.0);

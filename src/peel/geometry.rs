@@ -157,7 +157,13 @@ impl StaticGeometry {
     /// The static vertex buffer: 12 vertices per cell, vertex 12c + r the
     /// provoking vertex of triangle 12c + r (see module docs).
     pub fn vertices(&self) -> Vec<Vertex> {
-        (0..self.cell_count() as u32)
+        self.vertices_of(0..self.cell_count() as u32)
+    }
+
+    /// The vertices of `cells` only (12 per cell, in order): what one chunk
+    /// of the static upload writes at offset 12·16·`cells.start` bytes.
+    pub fn vertices_of(&self, cells: std::ops::Range<u32>) -> Vec<Vertex> {
+        cells
             .into_par_iter()
             .flat_map_iter(|cell| {
                 let hand = self.handedness[cell as usize] as usize;

@@ -7,7 +7,7 @@
 //!   its per-pixel state within the memory the system has available;
 //! - the grid: triangle IDs are `gl_VertexID` (a signed 32-bit int) and are
 //!   written as 32-bit BGRA colour, so 12 vertices per cell must stay below
-//!   2³¹; the static vertex buffer (12 × 16 B per cell) must be allocatable.
+//!   2³¹; the static vertex buffer (12 × 16 B per cell) must fit in memory.
 //!
 //! A failed `glBufferData` is turned into an error naming the buffer and its
 //! size by `GlContext::buffer_data`.
@@ -24,7 +24,7 @@ use crate::gl::GlInfo;
 pub const BYTES_PER_PIXEL: u64 = 128;
 
 /// Bytes per cell of the static vertex buffer: 12 vertices of 16 bytes
-/// (x, y, z, value as f32). The GL's copy and the CPU's, while uploading.
+/// (x, y, z, value as f32), held by the GL (the CPU builds it in chunks).
 pub const VERTEX_BUFFER_BYTES_PER_CELL: u64 = 12 * 16;
 
 /// The image side limits of the context: each side at most
@@ -72,6 +72,8 @@ pub fn check_image_memory(width: usize, height: usize, available: Option<u64>) -
 /// 12·cells vertices below 2³¹ (`gl_VertexID` is a signed int; the IDs,
 /// written as 32-bit BGRA, then never reach 0xFFFFFFFF, "no triangle"),
 /// and the buffer's bytes within the memory available (`None`: no check).
+/// The CPU builds the buffer in chunks of 12 MiB (`peel::passes`), so the
+/// GL's copy is what must fit.
 pub fn check_grid_capacity(name: &str, cells: usize, available: Option<u64>) -> Result<()> {
     let vertices = (cells as u64).saturating_mul(12);
     if vertices >= i32::MAX as u64 {
@@ -86,17 +88,16 @@ pub fn check_grid_capacity(name: &str, cells: usize, available: Option<u64>) -> 
         ));
     }
     let bytes = (cells as u64).saturating_mul(VERTEX_BUFFER_BYTES_PER_CELL);
-    // The CPU builds the buffer, then the GL copies it: twice its size.
     if let Some(avail) = available {
-        if bytes.saturating_mul(2) > avail {
+        if bytes > avail {
             return Err(Error::grid(
                 name,
                 format!(
-                    "a static vertex buffer (12 × 16 B per cell, built on the CPU and \
-                     copied by the GL) within the {:.1} GiB of memory available",
+                    "a static vertex buffer (12 × 16 B per cell, held by the GL) \
+                     within the {:.1} GiB of memory available",
                     gib(avail)
                 ),
-                format!("{cells} cells: 2 × {:.1} GiB", gib(bytes)),
+                format!("{cells} cells: {:.2} GiB", gib(bytes)),
             ));
         }
     }
@@ -200,15 +201,15 @@ mod tests {
             );
         }
         assert!(check_grid_capacity("ok", (1usize << 31) / 12 - 1, None).is_ok());
-        // 2M cells: 2 × 366 MiB of vertex buffer, refused within 512 MiB.
-        let e = check_grid_capacity("2M", 2_000_000, Some(512 << 20))
+        // 2M cells: 366 MiB of vertex buffer, refused within 256 MiB.
+        let e = check_grid_capacity("2M", 2_000_000, Some(256 << 20))
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("vertex buffer") && e.contains("2000000 cells"),
             "{e}"
         );
-        assert!(check_grid_capacity("2M", 2_000_000, Some(1 << 30)).is_ok());
+        assert!(check_grid_capacity("2M", 2_000_000, Some(512 << 20)).is_ok());
     }
 
     #[test]

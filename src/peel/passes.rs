@@ -28,6 +28,9 @@ use glam::Mat4;
 use glow::HasContext;
 use std::time::Instant;
 
+/// Cells per chunk of the static vertex upload: 2¹⁶ cells, 12 MiB of vertices.
+const UPLOAD_CHUNK_CELLS: u32 = 1 << 16;
+
 /// What the re-passes filter by, per pixel (y·width + x): the cell whose
 /// fragments are kept (`NO_TRIANGLE`: pixel unfiltered) and the window
 /// depth they must lie beyond.
@@ -193,17 +196,53 @@ impl GridPasses {
                 format!("{} cells", geometry.cell_count()),
             ));
         }
-        let started = Instant::now();
-        let vertices = geometry.vertices();
-        let build_s = started.elapsed().as_secs_f64();
-        let mut passes = GridPasses::from_vertices(&vertices, grid.scalar_range())?;
-        passes.setup.upload_s += build_s;
-        Ok(passes)
+        // The buffer is allocated once and filled in chunks of cells, so
+        // the CPU never holds more than one chunk of it: at 2·10⁶ cells the
+        // whole buffer is 366 MiB, a chunk 12 MiB (benches/scale).
+        let cells = geometry.cell_count() as u32;
+        let bytes = geometry.cell_count() as u64 * std::mem::size_of::<Vertex>() as u64 * 12;
+        GridPasses::with_vertex_buffer(bytes, grid.scalar_range(), |context| {
+            let mut first = 0u32;
+            while first < cells {
+                let end = cells.min(first.saturating_add(UPLOAD_CHUNK_CELLS));
+                let chunk = geometry.vertices_of(first..end);
+                let offset = first as u64 * 12 * std::mem::size_of::<Vertex>() as u64;
+                // Inside the buffer: offset + chunk ≤ bytes.
+                context.buffer_sub_data(
+                    glow::ARRAY_BUFFER,
+                    offset,
+                    as_bytes(&chunk),
+                    "the static vertex buffer",
+                )?;
+                first = end;
+            }
+            Ok(())
+        })
     }
 
     /// As `new`, with any vertex buffer (the GL tests draw rectangles): the
     /// triangle ID of a triangle is its provoking (last) vertex's index.
     pub fn from_vertices(vertices: &[Vertex], scalar_range: (f32, f32)) -> Result<GridPasses> {
+        let bytes = as_bytes(vertices);
+        GridPasses::with_vertex_buffer(bytes.len() as u64, scalar_range, |context| {
+            // SAFETY: the vertex buffer is bound to ARRAY_BUFFER and holds these bytes.
+            unsafe {
+                context
+                    .gl()
+                    .buffer_sub_data_u8_slice(glow::ARRAY_BUFFER, 0, bytes)
+            };
+            check_gl(context.gl(), "static vertex buffer upload")
+        })
+    }
+
+    /// Creates the context and programs, allocates a vertex buffer of
+    /// `bytes` (a failed allocation is an error naming the size) and lets
+    /// `fill` write it while it is bound to ARRAY_BUFFER.
+    fn with_vertex_buffer(
+        bytes: u64,
+        scalar_range: (f32, f32),
+        fill: impl FnOnce(&GlContext) -> Result<()>,
+    ) -> Result<GridPasses> {
         let started = Instant::now();
         let context = GlContext::new()?;
         let context_s = started.elapsed().as_secs_f64();
@@ -244,14 +283,14 @@ impl GridPasses {
                 .create_buffer()
                 .map_err(|e| Error::Gl(format!("glCreateBuffers: {e}")))?;
             gl.bind_buffer(glow::ARRAY_BUFFER, Some(vertex_buffer));
-            let bytes = as_bytes(vertices);
             context.buffer_data(
                 glow::ARRAY_BUFFER,
-                bytes.len() as u64,
-                Some(bytes),
+                bytes,
+                None,
                 glow::STATIC_DRAW,
                 "the static vertex buffer (12 vertices of 16 B per cell)",
             )?;
+            fill(&context)?;
             gl.enable_vertex_attrib_array(0);
             gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, stride, 0);
             gl.enable_vertex_attrib_array(1);
