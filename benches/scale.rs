@@ -144,17 +144,24 @@ fn main() {
         .filter(|r| r.cells == fixed)
         .map(|r| ((r.size * r.size) as f64, r.frame_s))
         .collect();
+    let largest = rows.iter().map(|r| r.cells).max().unwrap_or(0);
+    let by_pixels_largest: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.cells == largest && largest != fixed)
+        .map(|r| ((r.size * r.size) as f64, r.frame_s))
+        .collect();
     let times: Vec<f64> = by_cells_frame
         .iter()
         .chain(&by_cells_pre)
         .chain(&by_pixels)
+        .chain(&by_pixels_largest)
         .map(|p| p.1)
         .collect();
     let lo = times.iter().copied().fold(f64::INFINITY, f64::min) / 2.0;
-    let hi = times.iter().copied().fold(0.0, f64::max) * 8.0; // room for the legend
-    let plot = Plot::new(
+    let hi = times.iter().copied().fold(0.0, f64::max) * 20.0; // room for the legend
+    let mut plot = Plot::new(
         "curvipeel: growth with cells and pixels (2-core VM, llvmpipe)",
-        "cells (at 256²)  /  pixels (at ~10⁵ cells)",
+        "cells (at 256²)  /  pixels (at ~10⁵ and ~2·10⁶ cells)",
         "seconds",
     )
     .log_log()
@@ -174,6 +181,13 @@ fn main() {
         by_pixels,
         Mark::LinePoints,
     ));
+    if !by_pixels_largest.is_empty() {
+        plot = plot.with_series(Series::new(
+            format!("frame vs pixels ({largest} cells)"),
+            by_pixels_largest,
+            Mark::LinePoints,
+        ));
+    }
     plot.save_png(&out.join("scale.png"))
         .unwrap_or_else(|e| fail("scale.png", e));
     println!(
