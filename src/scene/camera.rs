@@ -255,13 +255,17 @@ impl Camera {
         let finite = matrices
             .iter()
             .all(|m| m.to_cols_array().iter().all(|v| v.is_finite()));
-        // 1e-9 of far: a 24-bit depth buffer resolves 6e-8 of the range, so a
-        // range below 1e-9·far is already unusable long before f64 fails.
-        if !(finite && self.near.is_finite() && self.far > self.near + 1e-9 * self.far.abs()) {
+        // 1e-9 of the depths: a 24-bit depth buffer resolves 6e-8 of the
+        // range, so a range below 1e-9·|far| is unusable long before f64
+        // fails. A grid behind the eye (both depths negative) passes here:
+        // the renderer then reports that no ray enters it.
+        let span = (self.far - self.near).abs();
+        let scale = self.far.abs().max(self.near.abs());
+        if !(finite && self.near.is_finite() && self.far.is_finite() && span > 1e-9 * scale) {
             return Err(Error::argument(
                 source,
                 "a camera whose clipping range around the grid has depth resolution \
-                 (far > near, finite matrices)",
+                 (far and near apart, finite matrices)",
                 format!(
                     "near {} far {} for the eye at {:?}",
                     self.near, self.far, self.spec.position
