@@ -74,8 +74,28 @@ fn the_same_seed_gives_the_same_inputs_and_outcomes() {
     );
 }
 
-/// A finding is counted with its input: a panicking target is a panic,
-/// not a crash of the run (the driver's catch_unwind works).
+/// A panicking target is counted as a panic with its message, not a crash
+/// of the run; an accepted but unusable result is garbage.
+#[test]
+fn the_driver_classifies_panics_and_garbage() {
+    let (outcome, _) = fuzz::classify(|| panic!("a reader bug"));
+    // The message, with its location when the fuzz hook is installed (by
+    // the run in the test beside this one).
+    assert!(
+        matches!(&outcome, Outcome::Panic(m) if m.starts_with("a reader bug")),
+        "{outcome:?}"
+    );
+    let (outcome, _) = fuzz::classify(|| {
+        Err(curvipeel::Error::Other(format!(
+            "{} NaN bounds",
+            fuzz::targets::GARBAGE
+        )))
+    });
+    assert!(matches!(outcome, Outcome::Garbage(m) if m.contains("NaN bounds")));
+    let (outcome, _) = fuzz::classify(|| Err(curvipeel::Error::Other("refused".into())));
+    assert_eq!(outcome, Outcome::CleanError);
+}
+
 #[test]
 fn seeds_are_accepted_and_an_empty_file_is_a_clean_error() {
     for kind in InputKind::ALL {

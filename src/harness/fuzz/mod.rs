@@ -82,13 +82,24 @@ pub struct FuzzConfig {
 thread_local! {
     /// The message of the last panic on this thread, set by the fuzz hook.
     static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
+    /// Set while [`run_one`] runs an input on this thread: only then does
+    /// the fuzz hook keep a panic quiet; others go to the previous hook.
+    static FUZZING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 /// Runs one input; classifies the result and whether a panic was raised
 /// (and contained) on the way.
 pub fn run_one(kind: InputKind, input: &[u8]) -> (Outcome, Option<String>) {
+    classify(|| kind.run(input))
+}
+
+/// Runs `target` under `catch_unwind` and classifies how it ended (what
+/// [`run_one`] does with a reader).
+pub fn classify(target: impl FnOnce() -> crate::Result<()>) -> (Outcome, Option<String>) {
     LAST_PANIC.with(|p| p.borrow_mut().take());
-    let result = panic::catch_unwind(AssertUnwindSafe(|| kind.run(input)));
+    FUZZING.with(|f| f.set(true));
+    let result = panic::catch_unwind(AssertUnwindSafe(target));
+    FUZZING.with(|f| f.set(false));
     let raised = LAST_PANIC.with(|p| p.borrow_mut().take());
     let outcome = match result {
         Ok(Ok(())) => Outcome::Accepted,
@@ -123,15 +134,21 @@ pub fn input(kind: InputKind, seeds: &[Vec<u8>], seed: u64, index: u64) -> Vec<u
 }
 
 /// Fuzzes every kind of `config`, one after the other, on this thread.
-/// A quiet panic hook records messages while it runs (and the previous
-/// hook is restored after), so that a panic is counted, not printed.
+/// While it runs, a panic hook records the panics of inputs (counted, not
+/// printed) and passes every other panic to the hook that was there before.
 pub fn run(
     config: &FuzzConfig,
     mut progress: impl FnMut(&KindStats),
 ) -> std::io::Result<Vec<KindStats>> {
     crate::grid::vts::install_quiet_hook();
-    let previous = panic::take_hook();
-    panic::set_hook(Box::new(|info| {
+    let previous: std::sync::Arc<dyn Fn(&panic::PanicHookInfo<'_>) + Send + Sync> =
+        panic::take_hook().into();
+    let others = previous.clone();
+    panic::set_hook(Box::new(move |info| {
+        if !FUZZING.with(|f| f.get()) {
+            // A panic outside an input (another thread, another test): as before.
+            return others(info);
+        }
         let msg = match (
             info.payload().downcast_ref::<&str>().map(|s| s.to_string()),
             info.payload().downcast_ref::<String>(),
@@ -158,7 +175,8 @@ pub fn run(
         progress(&stats);
         all.push(stats);
     }
-    panic::set_hook(previous);
+    let _ = panic::take_hook();
+    panic::set_hook(Box::new(move |info| previous(info)));
     io_result.map(|_| all)
 }
 
