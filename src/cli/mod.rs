@@ -5,6 +5,7 @@ mod common;
 mod compare;
 mod error_vs_time;
 mod figures;
+mod fuzz;
 mod info;
 mod pipeline;
 mod render;
@@ -60,6 +61,8 @@ enum Command {
     Trace(Box<trace::TraceArgs>),
     /// A window to step through one frame's iterations (X11; under Xvfb without a display).
     View(Box<view::ViewArgs>),
+    /// Seeded mutation fuzzing of every input format: inputs, clean errors, panics, slow inputs, peak memory per kind.
+    Fuzz(fuzz::FuzzArgs),
 }
 
 pub fn run() -> curvipeel::Result<()> {
@@ -80,5 +83,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::Index(a) => tables::run_index(a),
         Command::Trace(a) => trace::run(*a),
         Command::View(a) => view::run(*a),
+        Command::Fuzz(a) => fuzz::run(a),
     }
 }

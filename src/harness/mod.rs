@@ -17,9 +17,11 @@
 //!   cells, ray states, image; JSON; the walkthrough's worked example);
 //! - [`view`]: a window on the trace (X11, GLX), to step through a frame;
 //! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
+//! - [`fuzz`]: a seeded mutation fuzzer for every input format (`curvipeel fuzz`).
 
 pub mod error_vs_time;
 pub mod figures;
+pub mod fuzz;
 pub mod index;
 pub mod plot;
 pub mod published;

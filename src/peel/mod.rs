@@ -40,6 +40,7 @@
 pub mod core;
 pub mod entry;
 pub mod geometry;
+pub mod limits;
 pub mod options;
 pub mod pass_state;
 pub mod passes;
@@ -126,6 +127,11 @@ impl PeelingRenderer {
                 format!("{}", mesh.triangle_count()),
             ));
         }
+        limits::check_grid_capacity(
+            grid.name(),
+            grid.cell_count(),
+            limits::available_memory_bytes(),
+        )?;
         let geometry = StaticGeometry::new(grid, &mesh);
         let passes = GridPasses::new(grid, &geometry)?;
         let hull = mesh.hull_triangles();
@@ -532,6 +538,8 @@ impl PeelingRenderer {
             ..Default::default()
         };
         stats.finish_percentages();
+        stats.cpu_threads = state::in_pool(self.pool.as_ref(), rayon::current_num_threads);
+        stats.gl_threads = crate::frame::llvmpipe_threads();
         Ok((image, stats))
     }
 
@@ -560,7 +568,16 @@ impl PeelingRenderer {
     /// Validates `config` and readies the GL side for it: the target (made
     /// and warmed up when the size or formats changed) and the pass count.
     fn prepare_passes(&mut self, config: &FrameConfig) -> Result<()> {
+        limits::check_image_size(config.width, config.height, self.gl_info())?;
+        if !self.passes.holds_size(config.width, config.height) {
+            limits::check_image_memory(
+                config.width,
+                config.height,
+                limits::available_memory_bytes(),
+            )?;
+        }
         config.validate(self.gl_info().max_image_size())?;
+        self.camera(config).check("--camera")?;
         self.passes.prepare(
             config.width,
             config.height,
