@@ -5,6 +5,7 @@ mod common;
 mod compare;
 mod error_vs_time;
 mod figures;
+mod fit_view;
 mod info;
 mod pipeline;
 mod render;
@@ -54,6 +55,8 @@ enum Command {
     Index(tables::IndexArgs),
     /// Stiff and extreme cases: error against the reference, iterations, time.
     Stress(stress::StressArgs),
+    /// Which views give a Table 1 row's published iterations and rendered cells (schedule oracle).
+    FitView(fit_view::FitViewArgs),
 }
 
 pub fn run() -> curvipeel::Result<()> {
@@ -72,5 +75,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::ErrorVsTime(a) => error_vs_time::run(a),
         Command::Stress(a) => stress::run(a),
         Command::Index(a) => tables::run_index(a),
+        Command::FitView(a) => fit_view::run(a),
     }
 }

@@ -1,0 +1,350 @@
+//! `curvipeel fit-view`: which views give a Table 1 row's published
+//! iterations and rendered cells (`harness::fit_view` does the search).
+use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::harness::fit_view::{
+    self, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target, Tried, ViewParams,
+};
+use curvipeel::harness::published::{self, View};
+use curvipeel::preprocess::PeelingMesh;
+use curvipeel::scene::presets::{preset, PresetKind};
+use curvipeel::scene::TransferFunction;
+use curvipeel::{Error, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct FitViewArgs {
+    /// Table 1 row: a (Blunt Fin), b (LOX Post) or d (Neghip); (c) has no real data.
+    #[arg(long, value_name = "a|b|d")]
+    pub view: String,
+    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
+    pub data_dir: Option<PathBuf>,
+    /// Transfer function (ParaView preset JSON) instead of the row's reference/tf file.
+    #[arg(long, value_name = "FILE")]
+    pub tf: Option<PathBuf>,
+    /// Image size (Table 1: 256).
+    #[arg(long, default_value_t = 256)]
+    pub size: usize,
+    /// Iterations to meet (default: the row's published count).
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Rendered cells to meet within 5 % (default: the row's published count).
+    #[arg(long)]
+    pub cells: Option<usize>,
+    /// Azimuth range in degrees, LO:HI:STEP (about +z, from +x toward +y).
+    #[arg(long, value_name = "LO:HI:STEP", default_value = "0:345:15")]
+    pub azimuth: String,
+    /// Elevation range in degrees, LO:HI:STEP (toward +z).
+    #[arg(long, value_name = "LO:HI:STEP", default_value = "-90:90:15")]
+    pub elevation: String,
+    /// Zoom factors, comma-separated (1: the bounding sphere fills the 30° view).
+    #[arg(long, value_name = "LIST", default_value = "1")]
+    pub zoom: String,
+    /// Projections, comma-separated: persp, ortho.
+    #[arg(long, value_name = "LIST", default_value = "persp,ortho")]
+    pub projection: String,
+    /// Refinement rounds around the closest views (each halves the angle step).
+    #[arg(long, default_value_t = 2)]
+    pub refine: usize,
+    /// How many closest views (plausible ones, and any) each round refines around.
+    #[arg(long, default_value_t = 2)]
+    pub refine_best: usize,
+    /// Opacity factors at which the closest views are re-counted (0: transparent, no early termination).
+    #[arg(long, value_name = "LIST", default_value = "0,0.5,1,2,4")]
+    pub opacity_scale: String,
+    /// Views listed per table.
+    #[arg(long, default_value_t = 5)]
+    pub top: usize,
+    /// Also render the closest plausible view and every match with the GL loop.
+    #[arg(long)]
+    pub gl: bool,
+    /// Write every view tried as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
+
+fn parse_list<T: std::str::FromStr>(text: &str, flag: &str, expected: &str) -> Result<Vec<T>> {
+    text.split(',')
+        .map(|p| p.trim().parse::<T>().ok())
+        .collect::<Option<Vec<T>>>()
+        .filter(|v| !v.is_empty())
+        .ok_or_else(|| Error::argument(flag, expected, text))
+}
+
+fn parse_projections(text: &str) -> Result<Vec<bool>> {
+    text.split(',')
+        .map(|p| match p.trim() {
+            "persp" => Ok(false),
+            "ortho" => Ok(true),
+            _ => Err(Error::argument(
+                "--projection",
+                "persp, ortho or persp,ortho",
+                text,
+            )),
+        })
+        .collect()
+}
+
+pub fn run(args: FitViewArgs) -> Result<()> {
+    let view = View::parse(&args.view)?;
+    if view.is_stand_in() {
+        return Err(Error::argument(
+            "--view",
+            "a, b or d: row (c)'s Delta Wing is a synthetic stand-in, so the paper's counts say \
+             nothing about its views",
+            &args.view,
+        ));
+    }
+    let space = SearchSpace {
+        azimuth: Steps::parse(&args.azimuth, "--azimuth")?,
+        elevation: Steps::parse(&args.elevation, "--elevation")?,
+        zooms: parse_list::<f64>(&args.zoom, "--zoom", "zoom factors > 0, comma-separated")
+            .and_then(|z| {
+                if z.iter().all(|&z| z > 0.0 && z.is_finite()) {
+                    Ok(z)
+                } else {
+                    Err(Error::argument("--zoom", "zoom factors > 0", &args.zoom))
+                }
+            })?,
+        projections: parse_projections(&args.projection)?,
+    };
+    let factors = parse_list::<f64>(
+        &args.opacity_scale,
+        "--opacity-scale",
+        "opacity factors ≥ 0, comma-separated",
+    )?;
+    if factors.iter().any(|&f| !(f >= 0.0 && f.is_finite())) {
+        return Err(Error::argument(
+            "--opacity-scale",
+            "opacity factors ≥ 0",
+            &args.opacity_scale,
+        ));
+    }
+    if args.size == 0 || args.size > 4096 {
+        return Err(Error::argument(
+            "--size",
+            "an image size 1…4096",
+            args.size.to_string(),
+        ));
+    }
+    let row = published::table1()?.row(view)?.clone();
+    let target = Target {
+        iterations: args.iterations.unwrap_or(row.iterations as usize),
+        rendered_cells: args.cells.unwrap_or(row.rendered_cells as usize),
+    };
+    let dataset: Dataset = view
+        .dataset_key()
+        .parse()
+        .expect("views (a), (b), (d) are data files");
+    let grid = datasets::load(dataset, &datasets::data_dir(args.data_dir.as_deref()))?;
+    let defaults = preset(PresetKind::from_dataset_name(view.dataset_key()), &grid);
+    let (transfer, tf_source) = match &args.tf {
+        Some(path) => (TransferFunction::load(path)?, path.display().to_string()),
+        None => (
+            defaults.transfer.clone(),
+            format!("reference/tf/{}.json", view.dataset_key()),
+        ),
+    };
+    let mesh = PeelingMesh::with_seams(&grid);
+    let scene = FitScene {
+        grid: &grid,
+        mesh: &mesh,
+        transfer: &transfer,
+        size: args.size,
+        sample_distance: defaults.sample_distance,
+    };
+    let plausibility = Plausibility::of_view(view.letter());
+
+    println!(
+        "fit-view ({}) {}: target {} iterations, {} rendered cells (±{:.0} %), {}², transfer \
+         function {tf_source}, sample distance {}",
+        view.letter(),
+        view.dataset_name(),
+        target.iterations,
+        target.rendered_cells,
+        100.0 * fit_view::CELLS_TOLERANCE,
+        args.size,
+        defaults.sample_distance
+    );
+    println!(
+        "space: azimuth {}, elevation {}, zoom {}, projection {}; {} refinement rounds around the \
+         {} closest\nplausible: {}\n",
+        args.azimuth,
+        args.elevation,
+        args.zoom,
+        args.projection,
+        args.refine,
+        args.refine_best,
+        plausibility.describe()
+    );
+    let bar = ProgressBar::new(space.views().len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos} views tried")
+            .expect("a fixed template"),
+    );
+    let report = fit_view::fit(
+        &scene,
+        &space,
+        target,
+        plausibility,
+        Refinement {
+            rounds: args.refine,
+            best: args.refine_best,
+        },
+        &|n| bar.set_position(n as u64),
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "{} views tried in {:.1} s ({:.2} s per view)\n",
+        report.tried.len(),
+        report.seconds,
+        report.seconds / report.tried.len().max(1) as f64
+    );
+    let matches = report.matches();
+    let plausible_matches: Vec<Tried> = matches.iter().filter(|t| t.plausible).copied().collect();
+    println!(
+        "views meeting both counts: {} ({} of them plausible)",
+        matches.len(),
+        plausible_matches.len()
+    );
+    print_table("matches", &matches, args.top, &target);
+    print_table(
+        "closest plausible views",
+        &report.closest(args.top, true),
+        args.top,
+        &target,
+    );
+    print_table(
+        "closest views (any)",
+        &report.closest(args.top, false),
+        args.top,
+        &target,
+    );
+
+    // How the result moves with the transfer function: the closest
+    // plausible and the closest view, opacity scaled.
+    let mut probes: Vec<ViewParams> = Vec::new();
+    for t in report
+        .closest(1, true)
+        .into_iter()
+        .chain(report.closest(1, false))
+    {
+        if !probes.contains(&t.view) {
+            probes.push(t.view);
+        }
+    }
+    println!("\ntransfer-function sensitivity (opacity × factor; 0 = transparent, no early termination)\n");
+    println!("| view | factor | iterations | rendered cells | cells vs paper | terminated rays |");
+    println!("|---|---|---|---|---|---|");
+    for v in &probes {
+        for &f in &factors {
+            let tf = fit_view::scale_opacity(&transfer, f);
+            let c = FitScene {
+                transfer: &tf,
+                ..scene
+            }
+            .evaluate(v)?;
+            println!(
+                "| {} | {f} | {} | {} | {:+.1} % | {} |",
+                v.label(),
+                c.iterations,
+                c.rendered_cells,
+                100.0 * target.cells_error(&c),
+                c.terminated_rays
+            );
+        }
+    }
+
+    if args.gl {
+        let mut views: Vec<ViewParams> = report.closest(1, true).iter().map(|t| t.view).collect();
+        for t in &matches {
+            if !views.contains(&t.view) && views.len() < args.top {
+                views.push(t.view);
+            }
+        }
+        let stats = fit_view::gl_counts(&scene, &views)?;
+        println!("\nGL loop against the oracle\n");
+        println!("| view | GL iterations | oracle | GL rendered cells | oracle |");
+        println!("|---|---|---|---|---|");
+        for (v, s) in views.iter().zip(&stats) {
+            let t = report
+                .tried
+                .iter()
+                .find(|t| t.view == *v)
+                .expect("a tried view");
+            println!(
+                "| {} | {} | {} | {} | {} |",
+                v.label(),
+                s.iterations,
+                t.counts.iterations,
+                s.rendered_cells,
+                t.counts.rendered_cells
+            );
+        }
+    }
+    if let Some(path) = &args.csv {
+        let mut text = String::from(
+            "azimuth,elevation,zoom,parallel,iterations,rendered_cells,distinct_cells,\
+             first_iteration_cells,crossings,longest_ray,terminated_rays,coverage,cropped,\
+             axis_angle,diagonal_angle,distance,meets,plausible\n",
+        );
+        for t in &report.tried {
+            let (v, c) = (&t.view, &t.counts);
+            text += &format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.2},{:.2},{:.4},{},{}\n",
+                v.azimuth,
+                v.elevation,
+                v.zoom,
+                v.parallel,
+                c.iterations,
+                c.rendered_cells,
+                c.distinct_cells,
+                c.first_iteration_cells,
+                c.crossings,
+                c.longest_ray,
+                c.terminated_rays,
+                c.coverage,
+                c.cropped,
+                v.axis_angle(),
+                v.diagonal_angle(),
+                t.distance,
+                t.meets,
+                t.plausible
+            );
+        }
+        std::fs::write(path, text).map_err(|e| Error::io(path, e))?;
+        println!("\nwrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_table(title: &str, rows: &[Tried], top: usize, target: &Target) {
+    println!("\n{title}\n");
+    if rows.is_empty() {
+        println!("(none)");
+        return;
+    }
+    println!(
+        "| view | iterations | rendered cells | Δ iterations | Δ cells | distance | distinct | \
+         coverage | axis ° | diagonal ° | plausible |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for t in rows.iter().take(top) {
+        let c = &t.counts;
+        println!(
+            "| {} | {} | {} | {:+} | {:+.1} % | {:.3} | {} | {:.0} %{} | {:.1} | {:.1} | {} |",
+            t.view.label(),
+            c.iterations,
+            c.rendered_cells,
+            c.iterations as i64 - target.iterations as i64,
+            100.0 * target.cells_error(c),
+            t.distance,
+            c.distinct_cells,
+            100.0 * c.coverage,
+            if c.cropped { " cropped" } else { "" },
+            t.view.axis_angle(),
+            t.view.diagonal_angle(),
+            if t.plausible { "yes" } else { "no" }
+        );
+    }
+}
