@@ -2,7 +2,8 @@
 //! iterations and rendered cells (`harness::fit_view` does the search).
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::harness::fit_view::{
-    self, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target, Tried, ViewParams,
+    self, CellReading, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target, Tried,
+    ViewParams,
 };
 use curvipeel::harness::published::{self, View};
 use curvipeel::preprocess::PeelingMesh;
@@ -200,42 +201,51 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         report.seconds,
         report.seconds / report.tried.len().max(1) as f64
     );
-    let matches = report.matches();
-    let plausible_matches: Vec<Tried> = matches.iter().filter(|t| t.plausible).copied().collect();
-    println!(
-        "views meeting both counts: {} ({} of them plausible)",
-        matches.len(),
-        plausible_matches.len()
-    );
-    print_table("matches", &matches, args.top, &target);
-    print_table(
-        "closest plausible views",
-        &report.closest(args.top, true),
-        args.top,
-        &target,
-    );
-    print_table(
-        "closest views (any)",
-        &report.closest(args.top, false),
-        args.top,
-        &target,
-    );
+    for r in CellReading::ALL {
+        let matches = report.matches(r);
+        let plausible = matches.iter().filter(|t| t.plausible).count();
+        println!(
+            "## rendered cells read as {}\n\nviews meeting both counts: {} ({plausible} of them \
+             plausible)",
+            r.describe(),
+            matches.len()
+        );
+        print_table("matches", &matches, args.top, &target, r);
+        print_table(
+            "closest plausible views",
+            &report.closest(args.top, true, r),
+            args.top,
+            &target,
+            r,
+        );
+        print_table(
+            "closest views (any)",
+            &report.closest(args.top, false, r),
+            args.top,
+            &target,
+            r,
+        );
+        println!();
+    }
 
     // How the result moves with the transfer function: the closest
     // plausible and the closest view, opacity scaled.
     let mut probes: Vec<ViewParams> = Vec::new();
-    for t in report
-        .closest(1, true)
-        .into_iter()
-        .chain(report.closest(1, false))
-    {
-        if !probes.contains(&t.view) {
-            probes.push(t.view);
+    for r in CellReading::ALL {
+        for plausible_only in [true, false] {
+            for t in report.closest(1, plausible_only, r) {
+                if !probes.contains(&t.view) {
+                    probes.push(t.view);
+                }
+            }
         }
     }
     println!("\ntransfer-function sensitivity (opacity × factor; 0 = transparent, no early termination)\n");
-    println!("| view | factor | iterations | rendered cells | cells vs paper | terminated rays |");
-    println!("|---|---|---|---|---|---|");
+    println!(
+        "| view | factor | iterations | rendered cells (loop) | vs paper | with entry passes | vs \
+         paper | terminated rays |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for v in &probes {
         for &f in &factors {
             let tf = fit_view::scale_opacity(&transfer, f);
@@ -245,21 +255,49 @@ pub fn run(args: FitViewArgs) -> Result<()> {
             }
             .evaluate(v)?;
             println!(
-                "| {} | {f} | {} | {} | {:+.1} % | {} |",
+                "| {} | {f} | {} | {} | {:+.1} % | {} | {:+.1} % | {} |",
                 v.label(),
                 c.iterations,
                 c.rendered_cells,
-                100.0 * target.cells_error(&c),
+                100.0 * target.cells_error(&c, CellReading::Loop),
+                CellReading::WithEntryPasses.cells(&c),
+                100.0 * target.cells_error(&c, CellReading::WithEntryPasses),
                 c.terminated_rays
             );
         }
     }
 
+    // What else "# Rendered cells" could count, on the same probes.
+    let outer = fit_view::outer_cells(&mesh);
+    println!(
+        "\nreadings of \"rendered cells\" at the factor-1 transfer function ({outer} outer cells; \
+         paper {})\n",
+        target.rendered_cells
+    );
+    println!("| view | count | cells | vs paper |");
+    println!("|---|---|---|---|");
+    for v in &probes {
+        let t = report
+            .tried
+            .iter()
+            .find(|t| t.view == *v)
+            .expect("a tried view");
+        for (what, n) in fit_view::count_readings(&t.counts) {
+            println!(
+                "| {} | {what} | {n} | {:+.1} % |",
+                v.label(),
+                100.0 * (n as f64 / target.rendered_cells as f64 - 1.0)
+            );
+        }
+    }
+
     if args.gl {
-        let mut views: Vec<ViewParams> = report.closest(1, true).iter().map(|t| t.view).collect();
-        for t in &matches {
-            if !views.contains(&t.view) && views.len() < args.top {
-                views.push(t.view);
+        let mut views: Vec<ViewParams> = probes.clone();
+        for r in CellReading::ALL {
+            for t in report.matches(r).iter().filter(|t| t.plausible) {
+                if !views.contains(&t.view) && views.len() < args.top + probes.len() {
+                    views.push(t.view);
+                }
             }
         }
         let stats = fit_view::gl_counts(&scene, &views)?;
@@ -286,12 +324,13 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         let mut text = String::from(
             "azimuth,elevation,zoom,parallel,iterations,rendered_cells,distinct_cells,\
              first_iteration_cells,crossings,longest_ray,terminated_rays,coverage,cropped,\
-             axis_angle,diagonal_angle,distance,meets,plausible\n",
+             axis_angle,diagonal_angle,outer_cells,distance_loop,meets_loop,\
+             distance_with_entry_passes,meets_with_entry_passes,plausible\n",
         );
         for t in &report.tried {
             let (v, c) = (&t.view, &t.counts);
             text += &format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.2},{:.2},{:.4},{},{}\n",
+                "{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.2},{:.2},{},{:.4},{},{:.4},{},{}\n",
                 v.azimuth,
                 v.elevation,
                 v.zoom,
@@ -307,8 +346,11 @@ pub fn run(args: FitViewArgs) -> Result<()> {
                 c.cropped,
                 v.axis_angle(),
                 v.diagonal_angle(),
-                t.distance,
-                t.meets,
+                c.outer_cells,
+                t.distance(CellReading::Loop),
+                t.meets(CellReading::Loop),
+                t.distance(CellReading::WithEntryPasses),
+                t.meets(CellReading::WithEntryPasses),
                 t.plausible
             );
         }
@@ -318,7 +360,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_table(title: &str, rows: &[Tried], top: usize, target: &Target) {
+fn print_table(title: &str, rows: &[Tried], top: usize, target: &Target, r: CellReading) {
     println!("\n{title}\n");
     if rows.is_empty() {
         println!("(none)");
@@ -335,10 +377,10 @@ fn print_table(title: &str, rows: &[Tried], top: usize, target: &Target) {
             "| {} | {} | {} | {:+} | {:+.1} % | {:.3} | {} | {:.0} %{} | {:.1} | {:.1} | {} |",
             t.view.label(),
             c.iterations,
-            c.rendered_cells,
+            r.cells(c),
             c.iterations as i64 - target.iterations as i64,
-            100.0 * target.cells_error(c),
-            t.distance,
+            100.0 * target.cells_error(c, r),
+            t.distance(r),
             c.distinct_cells,
             100.0 * c.coverage,
             if c.cropped { " cropped" } else { "" },

@@ -136,6 +136,40 @@ pub struct ViewCounts {
     /// Some ray on the image border crossed a cell: the grid is cut off.
     pub cropped: bool,
     pub deadlocked_rays: usize,
+    /// The grid's outer cells ([`outer_cells`]), for [`CellReading`].
+    pub outer_cells: usize,
+}
+
+/// Two readings of Table 1's "# Rendered cells", scored side by side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum CellReading {
+    /// Active cells summed over the loop's iterations, Figure 6 rows 12–18
+    /// (what `render` and `table1` report).
+    Loop,
+    /// The same plus the two render lists of the entry passes, the outer
+    /// cells drawn in Figure 6 row 3 and again in row 9: every render list
+    /// of the frame counted once.
+    WithEntryPasses,
+}
+
+impl CellReading {
+    pub const ALL: [CellReading; 2] = [CellReading::Loop, CellReading::WithEntryPasses];
+
+    pub fn cells(self, c: &ViewCounts) -> usize {
+        match self {
+            CellReading::Loop => c.rendered_cells,
+            CellReading::WithEntryPasses => c.rendered_cells + 2 * c.outer_cells,
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            CellReading::Loop => "the loop's active cells (Figure 6 rows 12–18)",
+            CellReading::WithEntryPasses => {
+                "the loop's active cells + 2 × the outer cells of the entry passes (rows 3 and 9)"
+            }
+        }
+    }
 }
 
 /// A dataset with everything a view needs besides its camera.
@@ -188,8 +222,39 @@ impl FitScene<'_> {
             coverage: hit as f64 / (n * n) as f64,
             cropped,
             deadlocked_rays: s.deadlocked_rays,
+            outer_cells: outer_cells(self.mesh),
         })
     }
+}
+
+/// Cells with a face on the index boundary: §3.1's *outer cells*, the
+/// render list of the entry passes (Figure 6 row 2, drawn in row 3 and
+/// again in row 9 for the re-entry).
+pub fn outer_cells(mesh: &PeelingMesh) -> usize {
+    (0..mesh.cell_count() as u32)
+        .filter(|&c| mesh.lattice.is_outer_cell(c))
+        .count()
+}
+
+/// The ways the paper's "# Rendered cells" could have been counted, each
+/// from the same oracle run: (what it counts, the number).
+pub fn count_readings(c: &ViewCounts) -> [(&'static str, usize); 5] {
+    [
+        (
+            "active cells summed over the loop's iterations (this project's count)",
+            c.rendered_cells,
+        ),
+        (
+            "the same plus the entry passes' render lists (outer cells, Figure 6 rows 3 and 9)",
+            CellReading::WithEntryPasses.cells(c),
+        ),
+        (
+            "the loop without its first iteration (the entry cells)",
+            c.rendered_cells - c.first_iteration_cells,
+        ),
+        ("distinct cells drawn", c.distinct_cells),
+        ("ray–cell crossings integrated", c.crossings),
+    ]
 }
 
 /// The published pair of one Table 1 row.
@@ -200,24 +265,24 @@ pub struct Target {
 }
 
 impl Target {
-    /// Iterations exact, rendered cells within [`CELLS_TOLERANCE`].
-    pub fn is_met_by(&self, c: &ViewCounts) -> bool {
-        c.iterations == self.iterations && self.cells_error(c).abs() <= CELLS_TOLERANCE
+    /// Iterations exact, rendered cells (read as `r`) within [`CELLS_TOLERANCE`].
+    pub fn is_met_by(&self, c: &ViewCounts, r: CellReading) -> bool {
+        c.iterations == self.iterations && self.cells_error(c, r).abs() <= CELLS_TOLERANCE
     }
     /// (measured − published) / published iterations.
     pub fn iterations_error(&self, c: &ViewCounts) -> f64 {
         (c.iterations as f64 - self.iterations as f64) / self.iterations as f64
     }
-    /// (measured − published) / published rendered cells.
-    pub fn cells_error(&self, c: &ViewCounts) -> f64 {
-        (c.rendered_cells as f64 - self.rendered_cells as f64) / self.rendered_cells as f64
+    /// (measured − published) / published rendered cells, read as `r`.
+    pub fn cells_error(&self, c: &ViewCounts, r: CellReading) -> f64 {
+        (r.cells(c) as f64 - self.rendered_cells as f64) / self.rendered_cells as f64
     }
     /// The larger relative error of the two counts (0 only for an exact
     /// pair): how far a view is from the published row.
-    pub fn distance(&self, c: &ViewCounts) -> f64 {
+    pub fn distance(&self, c: &ViewCounts, r: CellReading) -> f64 {
         self.iterations_error(c)
             .abs()
-            .max(self.cells_error(c).abs())
+            .max(self.cells_error(c, r).abs())
     }
 }
 
@@ -352,9 +417,19 @@ impl SearchSpace {
 pub struct Tried {
     pub view: ViewParams,
     pub counts: ViewCounts,
-    pub distance: f64,
-    pub meets: bool,
+    /// Per [`CellReading`] (index `reading as usize`).
+    pub distances: [f64; 2],
+    pub meets: [bool; 2],
     pub plausible: bool,
+}
+
+impl Tried {
+    pub fn distance(&self, r: CellReading) -> f64 {
+        self.distances[r as usize]
+    }
+    pub fn meets(&self, r: CellReading) -> bool {
+        self.meets[r as usize]
+    }
 }
 
 /// The outcome of a fit.
@@ -369,33 +444,35 @@ pub struct FitReport {
 }
 
 impl FitReport {
-    /// Views that meet the pair, closest first.
-    pub fn matches(&self) -> Vec<Tried> {
-        sorted(self.tried.iter().filter(|t| t.meets).copied().collect())
+    /// Views that meet the pair read as `r`, closest first.
+    pub fn matches(&self, r: CellReading) -> Vec<Tried> {
+        sorted(self.tried.iter().filter(|t| t.meets(r)).copied().collect(), r)
     }
-    /// The `k` closest views, among the plausible ones if `plausible_only`.
-    pub fn closest(&self, k: usize, plausible_only: bool) -> Vec<Tried> {
+    /// The `k` closest views under reading `r`, among the plausible ones if
+    /// `plausible_only`.
+    pub fn closest(&self, k: usize, plausible_only: bool, r: CellReading) -> Vec<Tried> {
         let mut v = sorted(
             self.tried
                 .iter()
                 .filter(|t| t.plausible || !plausible_only)
                 .copied()
                 .collect(),
+            r,
         );
         v.truncate(k);
         v
     }
 }
 
-fn sorted(mut v: Vec<Tried>) -> Vec<Tried> {
-    v.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+fn sorted(mut v: Vec<Tried>, r: CellReading) -> Vec<Tried> {
+    v.sort_by(|a, b| a.distance(r).total_cmp(&b.distance(r)));
     v
 }
 
 /// How the search proceeds: `refine_rounds` rounds, each trying a 5×5
 /// azimuth × elevation grid at half the previous step (±one previous
 /// step) and the zooms ×0.9, ×1, ×1.1 around the `refine_best` closest
-/// views so far (plausible ones, and all ones, each counted).
+/// views so far (plausible ones, and all ones, under each [`CellReading`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Refinement {
     pub rounds: usize,
@@ -429,8 +506,8 @@ pub fn fit(
             report.tried.push(Tried {
                 view,
                 counts,
-                distance: target.distance(&counts),
-                meets: target.is_met_by(&counts),
+                distances: CellReading::ALL.map(|r| target.distance(&counts, r)),
+                meets: CellReading::ALL.map(|r| target.is_met_by(&counts, r)),
                 plausible: plausibility.accepts(&view, &counts),
             });
             progress(report.tried.len());
@@ -440,13 +517,16 @@ pub fn fit(
     try_views(space.views(), &mut report)?;
     let (mut az_step, mut el_step) = (space.azimuth.step, space.elevation.step);
     for _ in 0..refinement.rounds {
-        let mut centres: Vec<ViewParams> = report
-            .closest(refinement.best, true)
-            .into_iter()
-            .chain(report.closest(refinement.best, false))
-            .map(|t| t.view)
-            .collect();
-        centres.dedup();
+        let mut centres: Vec<ViewParams> = Vec::new();
+        for r in CellReading::ALL {
+            for plausible_only in [true, false] {
+                for t in report.closest(refinement.best, plausible_only, r) {
+                    if !centres.contains(&t.view) {
+                        centres.push(t.view);
+                    }
+                }
+            }
+        }
         let (half_az, half_el) = (az_step / 2.0, el_step / 2.0);
         let mut views = Vec::new();
         for c in centres {
@@ -635,7 +715,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(report.tried.len(), 3);
-        let matches = report.matches();
+        let matches = report.matches(CellReading::Loop);
         assert_eq!(matches.len(), 1, "{:#?}", report.tried);
         assert_eq!(matches[0].view.elevation, 90.0);
         assert_eq!(
@@ -647,10 +727,18 @@ mod tests {
         );
         assert_eq!(matches[0].counts.distinct_cells, 96);
         assert!(matches[0].plausible, "{:?}", matches[0].counts);
+        // Outer cells: all but the 2·2·4 inner ones; read with the entry
+        // passes the same view counts 96 + 2·80 cells and no longer meets.
+        assert_eq!(matches[0].counts.outer_cells, 96 - 16);
+        assert_eq!(CellReading::WithEntryPasses.cells(&matches[0].counts), 256);
+        assert!(report.matches(CellReading::WithEntryPasses).is_empty());
         // The oblique views cross more layers per ray column: more
         // iterations, and a distance of at least one iteration in six.
         for t in report.tried.iter().filter(|t| t.view.elevation < 90.0) {
-            assert!(t.counts.iterations > 6 && t.distance >= 1.0 / 6.0, "{t:?}");
+            assert!(
+                t.counts.iterations > 6 && t.distance(CellReading::Loop) >= 1.0 / 6.0,
+                "{t:?}"
+            );
         }
     }
 
