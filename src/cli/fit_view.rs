@@ -32,11 +32,24 @@ pub struct FitViewArgs {
     /// Rendered cells to meet within 5 % (default: the row's published count).
     #[arg(long)]
     pub cells: Option<usize>,
+    /// Opacity factor of the transfer function searched with (1: as the file gives it; 0: transparent).
+    #[arg(long, default_value_t = 1.0)]
+    pub opacity: f64,
     /// Azimuth range in degrees, LO:HI:STEP (about +z, from +x toward +y).
-    #[arg(long, value_name = "LO:HI:STEP", default_value = "0:345:15")]
+    #[arg(
+        long,
+        value_name = "LO:HI:STEP",
+        default_value = "0:345:15",
+        allow_hyphen_values = true
+    )]
     pub azimuth: String,
     /// Elevation range in degrees, LO:HI:STEP (toward +z).
-    #[arg(long, value_name = "LO:HI:STEP", default_value = "-90:90:15")]
+    #[arg(
+        long,
+        value_name = "LO:HI:STEP",
+        default_value = "-90:90:15",
+        allow_hyphen_values = true
+    )]
     pub elevation: String,
     /// Zoom factors, comma-separated (1: the bounding sphere fills the 30° view).
     #[arg(long, value_name = "LIST", default_value = "1")]
@@ -139,13 +152,22 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         .expect("views (a), (b), (d) are data files");
     let grid = datasets::load(dataset, &datasets::data_dir(args.data_dir.as_deref()))?;
     let defaults = preset(PresetKind::from_dataset_name(view.dataset_key()), &grid);
-    let (transfer, tf_source) = match &args.tf {
+    let (file_transfer, tf_source) = match &args.tf {
         Some(path) => (TransferFunction::load(path)?, path.display().to_string()),
         None => (
             defaults.transfer.clone(),
             format!("reference/tf/{}.json", view.dataset_key()),
         ),
     };
+    if !(args.opacity >= 0.0 && args.opacity.is_finite()) {
+        return Err(Error::argument(
+            "--opacity",
+            "an opacity factor ≥ 0",
+            args.opacity.to_string(),
+        ));
+    }
+    let transfer = fit_view::scale_opacity(&file_transfer, args.opacity);
+    let tf_source = format!("{tf_source} with opacity × {}", args.opacity);
     let mesh = PeelingMesh::with_seams(&grid);
     let scene = FitScene {
         grid: &grid,
@@ -240,7 +262,10 @@ pub fn run(args: FitViewArgs) -> Result<()> {
             }
         }
     }
-    println!("\ntransfer-function sensitivity (opacity × factor; 0 = transparent, no early termination)\n");
+    println!(
+        "\ntransfer-function sensitivity (the file's opacity × factor; 0 = transparent, no early \
+         termination)\n"
+    );
     println!(
         "| view | factor | iterations | rendered cells (loop) | vs paper | with entry passes | vs \
          paper | terminated rays |"
@@ -248,7 +273,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
     println!("|---|---|---|---|---|---|---|---|");
     for v in &probes {
         for &f in &factors {
-            let tf = fit_view::scale_opacity(&transfer, f);
+            let tf = fit_view::scale_opacity(&file_transfer, f);
             let c = FitScene {
                 transfer: &tf,
                 ..scene
@@ -270,7 +295,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
     // What else "# Rendered cells" could count, on the same probes.
     let outer = fit_view::outer_cells(&mesh);
     println!(
-        "\nreadings of \"rendered cells\" at the factor-1 transfer function ({outer} outer cells; \
+        "\nreadings of \"rendered cells\" with the searched transfer function ({outer} outer cells; \
          paper {})\n",
         target.rendered_cells
     );

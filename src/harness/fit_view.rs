@@ -446,7 +446,10 @@ pub struct FitReport {
 impl FitReport {
     /// Views that meet the pair read as `r`, closest first.
     pub fn matches(&self, r: CellReading) -> Vec<Tried> {
-        sorted(self.tried.iter().filter(|t| t.meets(r)).copied().collect(), r)
+        sorted(
+            self.tried.iter().filter(|t| t.meets(r)).copied().collect(),
+            r,
+        )
     }
     /// The `k` closest views under reading `r`, among the plausible ones if
     /// `plausible_only`.
