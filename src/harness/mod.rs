@@ -5,7 +5,7 @@
 //!   in `reference/` (camera, transfer function) that reproduce it;
 //! - [`views`]: the four Table 1 / Figure 10 views, loaded and ready;
 //! - [`fit_view`]: which views give Table 1's published iterations and
-//!   rendered cells (`fit-view`);
+//!   rendered cells (`fit-view`); [`fitted`]: what it found, recorded;
 //! - [`table1`]: Table 1 measured beside the published values, with error
 //!   against the exact reference;
 //! - [`sweep`]: Figure 12, a 360° rotation (time and cells per frame);
@@ -20,6 +20,7 @@
 pub mod error_vs_time;
 pub mod figures;
 pub mod fit_view;
+pub mod fitted;
 pub mod index;
 pub mod plot;
 pub mod published;

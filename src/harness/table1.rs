@@ -142,6 +142,12 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
              its numbers say nothing about the paper's.",
         );
     }
+    // What fit-view found for the row's published pair (reference/views/fitted.json).
+    for m in rows {
+        for f in super::fitted::fitted_views(m.view)? {
+            t = t.with_note(format!("View ({}), fit-view: {}", m.view.letter(), f.note));
+        }
+    }
     Ok(t)
 }
 
