@@ -99,10 +99,16 @@ const CLI_PINS: &[Pin] = &[
         "ef2be6ea70c484be1cb1abb67168469bb76dc3fa126a2041733d0eb865c46a2c",
         [142, 181290, 62517, 63665, 83, 55, 0, 0, 0, 0, 0, 0],
     ),
+    // Re-pinned in issue 13: the default view (d) changed on purpose, from
+    // the perspective view 41°, 33°, zoom 1.1 (187 iterations, 955,774
+    // cells: hash a680cad1…, counts [187, 955774, 235589, 42801, 40, 28,
+    // 0…]) to the view `fit-view` found, parallel, 2.2° from the diagonal,
+    // which takes the paper's 184 (reference/views/README.md). The renderer
+    // did not change: Blunt Fin, LOX Post and the stress frames keep their pins.
     (
         "neghip",
-        "a680cad146f4e843ffdf57ecff80807a1b89c11277035102eecd635542f28e96",
-        [187, 955774, 235589, 42801, 40, 28, 0, 0, 0, 0, 0, 0],
+        "e06f247e7d9059b23ebd1ac253ff80a5e83c9bfb3e6cc0059a6b6f94d4a48643",
+        [184, 968993, 236593, 36956, 25, 7, 0, 0, 0, 0, 0, 0],
     ),
 ];
 

@@ -164,8 +164,10 @@ fn lox_post_renders_within_table_1_with_reentries() {
 
 /// Table 1 (d): 184 iterations for "an almost diagonal view" of the 63³
 /// cells. For a rectilinear grid §4.1 says the iterations equal the maximum
-/// Manhattan distance, at most 3·63 − 2 = 187 cells; the preset crops the
-/// grid's corners a little (zoom 1.3), so accept 90 % of 184 up to 187.
+/// Manhattan distance, at most 3·63 − 2 = 187 cells; the preset (the view
+/// fit-view found, 2.2° from the diagonal, reference/views/README.md) takes
+/// 184 through early ray termination. The range is unchanged: 90 % of 184
+/// up to 187.
 /// The hull is a box: the re-entry passes are left out.
 #[test]
 fn neghip_renders_within_table_1() {

@@ -601,10 +601,11 @@ mod tests {
     /// (parallel_scale × zoom).
     #[test]
     fn the_reconstructed_views_are_points_of_the_space() {
-        for (file, azimuth, elevation, zoom) in [
-            ("a_bluntfin.json", 0.0, 90.0, 1.0),
-            ("b_post.json", -90.0, 55.0, 2.0),
-            ("d_neghip.json", 41.0, 33.0, 1.1),
+        for (file, azimuth, elevation, zoom, parallel) in [
+            ("a_bluntfin.json", 0.0, 90.0, 1.0, false),
+            ("b_post.json", -90.0, 55.0, 2.0, false),
+            // The fitted view (d) of issue 13 (reference/views/README.md).
+            ("d_neghip.json", 45.0, 37.5, 0.99, true),
         ] {
             let path = Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("reference/views")
@@ -620,7 +621,7 @@ mod tests {
                 azimuth,
                 elevation,
                 zoom,
-                parallel: false,
+                parallel,
             }
             .camera(&bounds);
             for k in 0..3 {
@@ -630,6 +631,7 @@ mod tests {
             }
             assert_relative_eq!(c.parallel_scale, spec.parallel_scale, epsilon = 1e-3);
             assert_eq!(c.view_angle, spec.view_angle, "{file}");
+            assert_eq!(c.parallel_projection, spec.parallel_projection, "{file}");
         }
         let cube = |lo: [f64; 3], hi: [f64; 3]| Bounds {
             min: DVec3::from(lo),
