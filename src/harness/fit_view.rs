@@ -304,7 +304,7 @@ impl Plausibility {
     /// across a 256² image is not how any panel of Figure 10 looks (the
     /// zoomed-out Neghip view of reference/neghip_184.md covers 7 %). 15°:
     /// "almost" diagonal, about a quarter of the 54.7° between a body
-    /// diagonal and an axis; the reconstructed view (d) is 3° off.
+    /// diagonal and an axis; the old view (d) was 3.9° off, the fitted one is 2.2°.
     pub fn of_view(letter: &str) -> Plausibility {
         match letter {
             "d" => Plausibility::AlmostDiagonal {
