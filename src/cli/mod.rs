@@ -6,6 +6,7 @@ mod compare;
 mod error_vs_time;
 mod figures;
 mod fuzz;
+mod fit_view;
 mod info;
 mod pipeline;
 mod render;
@@ -63,6 +64,8 @@ enum Command {
     View(Box<view::ViewArgs>),
     /// Seeded mutation fuzzing of every input format: inputs, clean errors, panics, slow inputs, peak memory per kind.
     Fuzz(fuzz::FuzzArgs),
+    /// Which views give a Table 1 row's published iterations and rendered cells (schedule oracle).
+    FitView(fit_view::FitViewArgs),
 }
 
 pub fn run() -> curvipeel::Result<()> {
@@ -84,5 +87,6 @@ pub fn run() -> curvipeel::Result<()> {
         Command::Trace(a) => trace::run(*a),
         Command::View(a) => view::run(*a),
         Command::Fuzz(a) => fuzz::run(a),
+        Command::FitView(a) => fit_view::run(a),
     }
 }
