@@ -1,9 +1,9 @@
 //! `curvipeel fit-view`: which views give a Table 1 row's published
-//! iterations and rendered cells (`harness::fit_view` does the search).
+//! iterations and rendered cells (`harness::fit_view` does the search and
+//! composes the report; this parses the flags, shows progress and prints).
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::harness::fit_view::{
-    self, CellReading, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target, Tried,
-    ViewParams,
+    self, report, CellReading, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target,
 };
 use curvipeel::harness::published::{self, View};
 use curvipeel::preprocess::PeelingMesh;
@@ -205,7 +205,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos} views tried")
             .expect("a fixed template"),
     );
-    let report = fit_view::fit(
+    let result = fit_view::fit(
         &scene,
         &space,
         target,
@@ -219,199 +219,26 @@ pub fn run(args: FitViewArgs) -> Result<()> {
     bar.finish_and_clear();
     println!(
         "{} views tried in {:.1} s ({:.2} s per view)\n",
-        report.tried.len(),
-        report.seconds,
-        report.seconds / report.tried.len().max(1) as f64
+        result.tried.len(),
+        result.seconds,
+        result.seconds / result.tried.len().max(1) as f64
     );
     for r in CellReading::ALL {
-        let matches = report.matches(r);
-        let plausible = matches.iter().filter(|t| t.plausible).count();
-        println!(
-            "## rendered cells read as {}\n\nviews meeting both counts: {} ({plausible} of them \
-             plausible)",
-            r.describe(),
-            matches.len()
-        );
-        print_table("matches", &matches, args.top, &target, r);
-        print_table(
-            "closest plausible views",
-            &report.closest(args.top, true, r),
-            args.top,
-            &target,
-            r,
-        );
-        print_table(
-            "closest views (any)",
-            &report.closest(args.top, false, r),
-            args.top,
-            &target,
-            r,
-        );
-        println!();
+        print!("{}", report::reading_section(&result, r, args.top));
     }
-
-    // How the result moves with the transfer function: the closest
-    // plausible and the closest view, opacity scaled.
-    let mut probes: Vec<ViewParams> = Vec::new();
-    for r in CellReading::ALL {
-        for plausible_only in [true, false] {
-            for t in report.closest(1, plausible_only, r) {
-                if !probes.contains(&t.view) {
-                    probes.push(t.view);
-                }
-            }
-        }
-    }
-    println!(
-        "\ntransfer-function sensitivity (the file's opacity × factor; 0 = transparent, no early \
-         termination)\n"
-    );
-    println!(
-        "| view | factor | iterations | rendered cells (loop) | vs paper | with entry passes | vs \
-         paper | terminated rays |"
-    );
-    println!("|---|---|---|---|---|---|---|---|");
-    for v in &probes {
-        for &f in &factors {
-            let tf = fit_view::scale_opacity(&file_transfer, f);
-            let c = FitScene {
-                transfer: &tf,
-                ..scene
-            }
-            .evaluate(v)?;
-            println!(
-                "| {} | {f} | {} | {} | {:+.1} % | {} | {:+.1} % | {} |",
-                v.label(),
-                c.iterations,
-                c.rendered_cells,
-                100.0 * target.cells_error(&c, CellReading::Loop),
-                CellReading::WithEntryPasses.cells(&c),
-                100.0 * target.cells_error(&c, CellReading::WithEntryPasses),
-                c.terminated_rays
-            );
-        }
-    }
-
-    // What else "# Rendered cells" could count, on the same probes.
-    let outer = fit_view::outer_cells(&mesh);
-    println!(
-        "\nreadings of \"rendered cells\" with the searched transfer function ({outer} outer cells; \
-         paper {})\n",
-        target.rendered_cells
-    );
-    println!("| view | count | cells | vs paper |");
-    println!("|---|---|---|---|");
-    for v in &probes {
-        let t = report
-            .tried
-            .iter()
-            .find(|t| t.view == *v)
-            .expect("a tried view");
-        for (what, n) in fit_view::count_readings(&t.counts) {
-            println!(
-                "| {} | {what} | {n} | {:+.1} % |",
-                v.label(),
-                100.0 * (n as f64 / target.rendered_cells as f64 - 1.0)
-            );
-        }
-    }
-
+    let probes = report::probes(&result);
+    let sensitivity = report::sensitivity(&scene, &file_transfer, &probes, &factors)?;
+    print!("{}", report::sensitivity_table(&sensitivity, &target));
+    let readings = report::readings(&result, &probes);
+    print!("{}", report::readings_table(&readings, &scene, &target));
     if args.gl {
-        let mut views: Vec<ViewParams> = probes.clone();
-        for r in CellReading::ALL {
-            for t in report.matches(r).iter().filter(|t| t.plausible) {
-                if !views.contains(&t.view) && views.len() < args.top + probes.len() {
-                    views.push(t.view);
-                }
-            }
-        }
-        let stats = fit_view::gl_counts(&scene, &views)?;
-        println!("\nGL loop against the oracle\n");
-        println!("| view | GL iterations | oracle | GL rendered cells | oracle |");
-        println!("|---|---|---|---|---|");
-        for (v, s) in views.iter().zip(&stats) {
-            let t = report
-                .tried
-                .iter()
-                .find(|t| t.view == *v)
-                .expect("a tried view");
-            println!(
-                "| {} | {} | {} | {} | {} |",
-                v.label(),
-                s.iterations,
-                t.counts.iterations,
-                s.rendered_cells,
-                t.counts.rendered_cells
-            );
-        }
+        let views = report::gl_check_views(&result, &probes, args.top);
+        let rows = report::gl_check(&scene, &result, &views)?;
+        print!("{}", report::gl_check_table(&rows));
     }
     if let Some(path) = &args.csv {
-        let mut text = String::from(
-            "azimuth,elevation,zoom,parallel,iterations,rendered_cells,distinct_cells,\
-             first_iteration_cells,crossings,longest_ray,terminated_rays,coverage,cropped,\
-             axis_angle,diagonal_angle,outer_cells,distance_loop,meets_loop,\
-             distance_with_entry_passes,meets_with_entry_passes,plausible\n",
-        );
-        for t in &report.tried {
-            let (v, c) = (&t.view, &t.counts);
-            text += &format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.2},{:.2},{},{:.4},{},{:.4},{},{}\n",
-                v.azimuth,
-                v.elevation,
-                v.zoom,
-                v.parallel,
-                c.iterations,
-                c.rendered_cells,
-                c.distinct_cells,
-                c.first_iteration_cells,
-                c.crossings,
-                c.longest_ray,
-                c.terminated_rays,
-                c.coverage,
-                c.cropped,
-                v.axis_angle(),
-                v.diagonal_angle(),
-                c.outer_cells,
-                t.distance(CellReading::Loop),
-                t.meets(CellReading::Loop),
-                t.distance(CellReading::WithEntryPasses),
-                t.meets(CellReading::WithEntryPasses),
-                t.plausible
-            );
-        }
-        std::fs::write(path, text).map_err(|e| Error::io(path, e))?;
+        std::fs::write(path, report::tried_csv(&result)).map_err(|e| Error::io(path, e))?;
         println!("\nwrote {}", path.display());
     }
     Ok(())
-}
-
-fn print_table(title: &str, rows: &[Tried], top: usize, target: &Target, r: CellReading) {
-    println!("\n{title}\n");
-    if rows.is_empty() {
-        println!("(none)");
-        return;
-    }
-    println!(
-        "| view | iterations | rendered cells | Δ iterations | Δ cells | distance | distinct | \
-         coverage | axis ° | diagonal ° | plausible |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for t in rows.iter().take(top) {
-        let c = &t.counts;
-        println!(
-            "| {} | {} | {} | {:+} | {:+.1} % | {:.3} | {} | {:.0} %{} | {:.1} | {:.1} | {} |",
-            t.view.label(),
-            c.iterations,
-            r.cells(c),
-            c.iterations as i64 - target.iterations as i64,
-            100.0 * target.cells_error(c, r),
-            t.distance(r),
-            c.distinct_cells,
-            100.0 * c.coverage,
-            if c.cropped { " cropped" } else { "" },
-            t.view.axis_angle(),
-            t.view.diagonal_angle(),
-            if t.plausible { "yes" } else { "no" }
-        );
-    }
 }

@@ -23,9 +23,9 @@
 
 pub mod error_vs_time;
 pub mod figures;
-pub mod fuzz;
 pub mod fit_view;
 pub mod fitted;
+pub mod fuzz;
 pub mod index;
 pub mod plot;
 pub mod published;

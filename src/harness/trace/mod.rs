@@ -20,6 +20,7 @@
 //! scissor box.
 
 pub mod images;
+mod record;
 pub mod walkthrough;
 
 use crate::error::{Error, Result};
@@ -27,12 +28,12 @@ use crate::frame::{FrameConfig, LoopEnd};
 use crate::gl::NO_TRIANGLE;
 use crate::grid::CurvilinearGrid;
 use crate::peel::{
-    mesh_for_rendering, Cull, PassState, PeelingRenderer, RayState, RayStatus, RepairKind,
-    RepairSet, Step,
+    mesh_for_rendering, Cull, PassState, PeelingRenderer, RepairKind, RepairSet, Step,
 };
 use crate::preprocess::TRIANGLES_PER_CELL;
 use crate::scene::TransferFunction;
 use image::RgbImage;
+use record::{Observed, Recorder};
 use serde::Serialize;
 
 /// What one ray did in one iteration (iteration 0: the entry).
@@ -242,73 +243,6 @@ pub struct Trace {
     pub active_cells: Vec<Vec<u32>>,
 }
 
-/// What the observer keeps of one iteration.
-/// Only the events are kept for every ray (one byte each); full states,
-/// verdicts and repairs only for the chosen rays, so a long frame of many
-/// rays stays small.
-struct Observed {
-    iteration: usize,
-    active_cells: Vec<u32>,
-    counters: IterationCounters,
-    /// Per ray (in pixel order, as `Tracer::pixels`).
-    events: Vec<RayEvent>,
-    /// Per chosen ray: its state after the iteration, row 17's verdict
-    /// (None: advanced, or the entry) and the repair that moved it.
-    chosen: Vec<(RayState, Option<Step>, Option<RepairKind>)>,
-    image: RgbImage,
-}
-
-/// Row 17's verdict and the repairs, turned into one event per ray:
-/// `before` is the ray before the iteration, `after` after it.
-fn classify(
-    before: &RayState,
-    after: &RayState,
-    step: Option<Step>,
-    repair: Option<RepairKind>,
-    deadlocked: bool,
-) -> RayEvent {
-    if !before.is_active() {
-        return RayEvent::Finished;
-    }
-    if repair.is_some() {
-        // A repair changed it: moved it on, or found no exit and gave up.
-        return if after.status == RayStatus::Stuck {
-            RayEvent::GivenUp
-        } else {
-            RayEvent::Repaired
-        };
-    }
-    if let Some(step) = step {
-        if deadlocked && after.status == RayStatus::Stuck {
-            return RayEvent::Deadlocked;
-        }
-        return match step {
-            // A ray row 17 left waiting that moved anyway was moved by a
-            // repair (logged above); this one only waited.
-            Step::WaitsFor(_) => RayEvent::Waiting,
-            Step::Tie => RayEvent::WaitingTie,
-            Step::Blind => RayEvent::WaitingBlind,
-            Step::Backward => RayEvent::WaitingBackward,
-            Step::Behind => RayEvent::WaitingBehind,
-            Step::Advanced => RayEvent::Moving,
-        };
-    }
-    match after.status {
-        RayStatus::Opaque => RayEvent::TerminatedEarly,
-        RayStatus::Exited if after.cycled => RayEvent::Cycled,
-        RayStatus::Exited | RayStatus::Stuck => RayEvent::Done,
-        RayStatus::Active if before.reentry.is_some() && after.reentry.is_none() => {
-            RayEvent::Reentering
-        }
-        RayStatus::Active => RayEvent::Moving,
-    }
-}
-
-/// Pixel index (GL order, row 0 at the bottom) of image coordinates.
-fn gl_pixel(x: usize, y: usize, width: usize, height: usize) -> usize {
-    (height - 1 - y) * width + x
-}
-
 /// Traces one frame of `grid` as `config` and `tf` set it up, with
 /// `repairs` on top of the paper's rules, recording the rays of the chosen
 /// pixels `chosen` (image coordinates, x from the left, y from the top).
@@ -329,104 +263,12 @@ pub fn trace(
             ));
         }
     }
-    let mut r = PeelingRenderer::new(grid, mesh_for_rendering(grid))?;
-    r.set_repairs(repairs);
-    let mut observed: Vec<Observed> = Vec::new();
-    // Every ray's pixel (rays are in pixel order) and the chosen ones' indices.
-    let mut pixels: Vec<u32> = Vec::new();
-    let mut chosen_rays: Vec<Option<usize>> = Vec::new();
-    let mut prev: Vec<RayState> = Vec::new();
-    let mut step_of: Vec<Option<Step>> = Vec::new();
-    let mut repair_of: Vec<Option<RepairKind>> = Vec::new();
-    let mut deadlock_at: Option<Deadlock> = None;
-    let (_, stats) = r.render_traced(config, tf, &mut |v| {
-        let n = v.rays.len();
-        if v.iteration == 0 {
-            pixels = v.rays.iter().map(|r| r.pixel).collect();
-            chosen_rays = chosen
-                .iter()
-                .map(|&(x, y)| {
-                    pixels
-                        .binary_search(&(gl_pixel(x, y, width, height) as u32))
-                        .ok()
-                })
-                .collect();
-        }
-        let mut events = vec![RayEvent::Entering; n];
-        step_of.clear();
-        step_of.resize(n, None);
-        repair_of.clear();
-        repair_of.resize(n, None);
-        let deadlocked =
-            matches!(v.end, LoopEnd::NoProgress { iteration, .. } if iteration == v.iteration);
-        if v.iteration > 0 {
-            for &(ray, step) in v.steps {
-                step_of[ray as usize] = Some(step);
-            }
-            for &(ray, kind) in v.repaired {
-                // The last repair that moved it.
-                repair_of[ray as usize] = Some(kind);
-            }
-            for k in 0..n {
-                events[k] = classify(&prev[k], &v.rays[k], step_of[k], repair_of[k], deadlocked);
-            }
-        }
-        let mut c = IterationCounters {
-            iteration: v.iteration,
-            active_cells: v.active_cells.len(),
-            drawn_triangles: v.render_list.triangle_count(),
-            rays_before: if v.iteration == 0 {
-                n
-            } else {
-                prev.iter().filter(|r| r.is_active()).count()
-            },
-            rays_after: v.rays.iter().filter(|r| r.is_active()).count(),
-            ..Default::default()
-        };
-        for e in events.iter().filter(|&&e| e != RayEvent::Finished) {
-            *c.events.entry(e.name()).or_default() += 1;
-        }
-        for kind in repair_of.iter().flatten() {
-            *c.repaired_by.entry(kind.name()).or_default() += 1;
-        }
-        if let LoopEnd::NoProgress {
-            iteration,
-            unfinished_rays,
-        } = v.end
-        {
-            if deadlocked {
-                let mut waits = std::collections::BTreeMap::new();
-                let mut held = std::collections::BTreeMap::<u32, usize>::new();
-                for (k, e) in events.iter().enumerate() {
-                    if *e == RayEvent::Deadlocked {
-                        *waits.entry(deadlock_wait(step_of[k])).or_default() += 1;
-                        *held.entry(prev[k].cell).or_default() += 1;
-                    }
-                }
-                deadlock_at = Some(Deadlock {
-                    iteration,
-                    unfinished_rays,
-                    waits,
-                    held_cells: held.into_iter().collect(),
-                });
-            }
-        }
-        observed.push(Observed {
-            iteration: v.iteration,
-            active_cells: v.active_cells.to_vec(),
-            counters: c,
-            events,
-            chosen: chosen_rays
-                .iter()
-                .flatten()
-                .map(|&k| (v.rays[k], step_of[k], repair_of[k]))
-                .collect(),
-            image: v.image.to_rgb8(),
-        });
-        prev.clear();
-        prev.extend_from_slice(v.rays);
-    })?;
-    if let Some(k) = chosen_rays.iter().position(|r| r.is_none()) {
+    // The frame itself: the library's loop, watched after every iteration.
+    let mut renderer = PeelingRenderer::new(grid, mesh_for_rendering(grid))?;
+    renderer.set_repairs(repairs);
+    let mut recorder = Recorder::new(chosen, width, height);
+    let (_, stats) = renderer.render_traced(config, tf, &mut |v| recorder.observe(v))?;
+    if let Some(k) = recorder.chosen_rays.iter().position(|r| r.is_none()) {
         let (x, y) = chosen[k];
         return Err(Error::argument(
             "--ray",
@@ -435,23 +277,95 @@ pub fn trace(
         ));
     }
 
-    // The passes' pictures, drawn by the renderer's own passes.
-    let mut buffers = Vec::with_capacity(observed.len());
-    for o in &observed {
-        let (triangles, state) = if o.iteration == 0 {
-            (r.hull_triangles().to_vec(), PassState::ENTRY)
-        } else {
-            (
-                PeelingRenderer::cell_triangles(&o.active_cells),
-                PassState::EXIT,
+    // After the frame: each iteration's pictures and the chosen rays' records.
+    let buffers = pass_buffers(&mut renderer, config, &recorder.observed)?;
+    let depth_range = drawn_depth_range(&buffers);
+    let images = recorder
+        .observed
+        .iter()
+        .zip(&buffers)
+        .map(|(o, (ids, depth, lines))| {
+            images::iteration_images(
+                width,
+                height,
+                (ids, depth, lines),
+                depth_range,
+                (&recorder.pixels, &o.events, &o.image),
             )
-        };
-        let (ids, depth) = r.draw_triangle_ids(config, &triangles, state)?;
-        let all = PeelingRenderer::cell_triangles(&o.active_cells);
-        let lines = r.draw_triangle_lines(config, &all, Cull::None)?;
-        buffers.push((ids, depth, lines));
-    }
-    let (dmin, dmax) = buffers
+        })
+        .collect();
+    let rays = chosen
+        .iter()
+        .enumerate()
+        .map(|(i, &(x, y))| TracedRay {
+            x,
+            y,
+            records: ray_records(&recorder, &buffers, i),
+        })
+        .collect();
+    Ok(Trace {
+        grid: grid.name().to_string(),
+        width,
+        height,
+        repairs: repairs.describe(),
+        iterations: stats.iterations,
+        rendered_cells: stats.rendered_cells,
+        end: describe_end(&stats.loop_end),
+        deadlock: recorder.deadlock,
+        counters: recorder
+            .observed
+            .iter()
+            .map(|o| o.counters.clone())
+            .collect(),
+        rays,
+        legend: RayEvent::ALL
+            .iter()
+            .map(|e| (e.name(), e.color()))
+            .collect(),
+        images,
+        active_cells: recorder
+            .observed
+            .into_iter()
+            .map(|o| o.active_cells)
+            .collect(),
+    })
+}
+
+/// One iteration's pass pictures: ID buffer, depth buffer, wireframe.
+type PassBuffers = (Vec<u32>, Vec<f32>, Vec<u32>);
+
+/// Each iteration's passes drawn again by the renderer's own passes on that
+/// iteration's render list: the exit faces with front-face culling and
+/// GL_LESS (rows 12–14), the entry pass on the hull for iteration 0, and
+/// the render list's cells in line mode.
+fn pass_buffers(
+    renderer: &mut PeelingRenderer,
+    config: &FrameConfig,
+    observed: &[Observed],
+) -> Result<Vec<PassBuffers>> {
+    observed
+        .iter()
+        .map(|o| {
+            let (triangles, state) = if o.iteration == 0 {
+                (renderer.hull_triangles().to_vec(), PassState::ENTRY)
+            } else {
+                (
+                    PeelingRenderer::cell_triangles(&o.active_cells),
+                    PassState::EXIT,
+                )
+            };
+            let (ids, depth) = renderer.draw_triangle_ids(config, &triangles, state)?;
+            let all = PeelingRenderer::cell_triangles(&o.active_cells);
+            let lines = renderer.draw_triangle_lines(config, &all, Cull::None)?;
+            Ok((ids, depth, lines))
+        })
+        .collect()
+}
+
+/// The depth range of every drawn face of the frame, so that the depth
+/// pictures of all iterations share one scale.
+fn drawn_depth_range(buffers: &[PassBuffers]) -> (f32, f32) {
+    buffers
         .iter()
         .flat_map(|(ids, depth, _)| {
             ids.iter()
@@ -461,24 +375,24 @@ pub fn trace(
         })
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| {
             (a.min(d), b.max(d))
-        });
-
-    let mut images_out = Vec::new();
-    let mut traced: Vec<TracedRay> = chosen
-        .iter()
-        .map(|&(x, y)| TracedRay {
-            x,
-            y,
-            records: Vec::new(),
         })
-        .collect();
-    for (k, (o, (ids, depth, lines))) in observed.iter().zip(&buffers).enumerate() {
-        for (i, t) in traced.iter_mut().enumerate() {
+}
+
+/// The `i`-th chosen ray through every iteration: its event, the cells it
+/// held, what its pixel saw in the pass, what it waits for, which repair
+/// moved it, and where it stands.
+fn ray_records(recorder: &Recorder, buffers: &[PassBuffers], i: usize) -> Vec<RayRecord> {
+    let ray = recorder.chosen_rays[i].expect("checked by trace");
+    let observed = &recorder.observed;
+    observed
+        .iter()
+        .zip(buffers)
+        .enumerate()
+        .map(|(k, (o, (ids, _, _)))| {
             let (after, step, repair) = &o.chosen[i];
             let before = (k > 0).then(|| &observed[k - 1].chosen[i].0);
-            let ray = chosen_rays[i].expect("checked above");
             let seen = ids[after.pixel as usize];
-            t.records.push(RayRecord {
+            RayRecord {
                 iteration: o.iteration,
                 event: o.events[ray],
                 cell_before: before.filter(|b| b.is_active()).map(|b| b.cell),
@@ -492,48 +406,9 @@ pub fn trace(
                 distance: after.distance,
                 opacity: after.integral.opacity(),
                 segments: after.visits,
-            });
-        }
-        images_out.push(images::iteration_images(
-            width,
-            height,
-            (ids, depth, lines),
-            (dmin, dmax),
-            (&pixels, &o.events, &o.image),
-        ));
-    }
-    let counters = observed.iter().map(|o| o.counters.clone()).collect();
-    let deadlock = deadlock_at;
-    Ok(Trace {
-        grid: grid.name().to_string(),
-        width,
-        height,
-        repairs: repairs.describe(),
-        iterations: stats.iterations,
-        rendered_cells: stats.rendered_cells,
-        end: describe_end(&stats.loop_end),
-        deadlock,
-        counters,
-        rays: traced,
-        legend: RayEvent::ALL
-            .iter()
-            .map(|e| (e.name(), e.color()))
-            .collect(),
-        images: images_out,
-        active_cells: observed.into_iter().map(|o| o.active_cells).collect(),
-    })
-}
-
-/// How a deadlocked ray waited, by the event it would have had.
-fn deadlock_wait(step: Option<Step>) -> &'static str {
-    match step {
-        Some(Step::WaitsFor(_)) => RayEvent::Waiting.name(),
-        Some(Step::Tie) => RayEvent::WaitingTie.name(),
-        Some(Step::Blind) => RayEvent::WaitingBlind.name(),
-        Some(Step::Backward) => RayEvent::WaitingBackward.name(),
-        Some(Step::Behind) => RayEvent::WaitingBehind.name(),
-        Some(Step::Advanced) | None => RayEvent::Moving.name(),
-    }
+            }
+        })
+        .collect()
 }
 
 /// "finished" or how the loop stopped.
@@ -552,80 +427,5 @@ pub fn describe_end(end: &LoopEnd) -> String {
         } => format!(
             "stopped at the iteration bound ({iteration}), {unfinished_rays} rays never finished"
         ),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn ray(status: RayStatus) -> RayState {
-        let mut r = RayState::entering(0, 5, 1.0, 0.5, 0.0);
-        r.status = status;
-        r
-    }
-
-    #[test]
-    fn classify_follows_row_17_then_the_repairs() {
-        let active = ray(RayStatus::Active);
-        let mut moved = active;
-        moved.cell = 6;
-        assert_eq!(
-            classify(&active, &moved, None, None, false),
-            RayEvent::Moving
-        );
-        assert_eq!(
-            classify(&active, &active, Some(Step::WaitsFor(4)), None, false),
-            RayEvent::Waiting
-        );
-        assert_eq!(
-            classify(&active, &active, Some(Step::Tie), None, false),
-            RayEvent::WaitingTie
-        );
-        assert_eq!(
-            classify(
-                &active,
-                &moved,
-                Some(Step::Tie),
-                Some(RepairKind::EdgeTie),
-                false
-            ),
-            RayEvent::Repaired
-        );
-        let stuck = ray(RayStatus::Stuck);
-        assert_eq!(
-            classify(&active, &stuck, Some(Step::Blind), None, true),
-            RayEvent::Deadlocked
-        );
-        assert_eq!(
-            classify(&active, &ray(RayStatus::Opaque), None, None, false),
-            RayEvent::TerminatedEarly
-        );
-        assert_eq!(
-            classify(&active, &ray(RayStatus::Exited), None, None, false),
-            RayEvent::Done
-        );
-        let mut with_reentry = active;
-        with_reentry.reentry = Some(crate::peel::rays::Reentry {
-            triangle: 0,
-            distance: 2.0,
-            depth: 0.6,
-            value: 0.0,
-        });
-        assert_eq!(
-            classify(&with_reentry, &moved, None, None, false),
-            RayEvent::Reentering
-        );
-        assert_eq!(
-            classify(&stuck, &stuck, None, None, false),
-            RayEvent::Finished
-        );
-    }
-
-    #[test]
-    fn image_coordinates_map_to_gl_rows() {
-        // Row 0 of the GL is the bottom row of the picture.
-        assert_eq!(gl_pixel(0, 0, 4, 3), 8);
-        assert_eq!(gl_pixel(3, 2, 4, 3), 3);
     }
 }
