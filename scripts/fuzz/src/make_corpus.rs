@@ -1,0 +1,30 @@
+//! `make_corpus DIR`: writes each kind's seed files (the valid files
+//! `curvipeel fuzz` mutates) to DIR/KIND/seed-N, the corpus the cargo-fuzz
+//! targets start from.
+
+use curvipeel_fuzz::InputKind;
+use std::path::PathBuf;
+
+fn main() {
+    let Some(dir) = std::env::args_os().nth(1).map(PathBuf::from) else {
+        eprintln!("usage: make_corpus DIR (the corpus goes to DIR/KIND/)");
+        std::process::exit(2);
+    };
+    for kind in InputKind::ALL {
+        let sub = dir.join(kind.as_str());
+        let written = std::fs::create_dir_all(&sub).and_then(|()| {
+            let seeds = kind.seeds();
+            for (i, seed) in seeds.iter().enumerate() {
+                std::fs::write(sub.join(format!("seed-{i:02}")), seed)?;
+            }
+            Ok(seeds.len())
+        });
+        match written {
+            Ok(n) => println!("{}: {n} seeds in {}", kind.as_str(), sub.display()),
+            Err(e) => {
+                eprintln!("make_corpus: cannot write {}: {e}", sub.display());
+                std::process::exit(1);
+            }
+        }
+    }
+}
