@@ -59,6 +59,16 @@ fn render_without_arguments_is_blunt_fin_beside_table_1() {
     let (ours, paper) = compared(&out, "rendered cells");
     assert_eq!(ours, stats["rendered_cells"].to_string());
     assert_eq!(paper, row.rendered_cells.to_string());
+    // The second reading adds the entry passes' render lists (Figure 6 rows
+    // 3 and 9), each the outer cells: Blunt Fin's 40×32×32 nodes have
+    // 39×31×31 cells, of which 37×29×29 touch no boundary (closed form).
+    let outer = 39 * 31 * 31 - 37 * 29 * 29;
+    let (with_entry, paper) = compared(&out, "  + entry passes' cells");
+    assert_eq!(
+        with_entry,
+        (stats["rendered_cells"].as_u64().unwrap() + 2 * outer).to_string()
+    );
+    assert_eq!(paper, row.rendered_cells.to_string());
     assert_eq!(
         compared(&out, "sample distance").1,
         row.sample_distance.to_string()

@@ -22,6 +22,7 @@ use super::common::{load_scene, table1_view, InputArgs, ViewArgs};
 use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
+use curvipeel::harness::fit_view;
 use curvipeel::harness::published::{self, View};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
 use curvipeel::peel::{PeelingRenderer, RepairSet};
@@ -151,6 +152,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let preprocess_started = Instant::now();
     let mesh = PeelingMesh::with_seams(&scene.grid);
     let mut preprocess_s = preprocess_started.elapsed().as_secs_f64();
+    // §3.1's outer cells: the render list of the entry passes (Figure 6
+    // rows 2, 3 and 9), for the second reading of Table 1's rendered cells.
+    let outer_cells = fit_view::outer_cells(&mesh);
     let reference_mode = if args.reference_exact {
         Some(ReferenceMode::Exact)
     } else if args.reference {
@@ -223,7 +227,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
     if let Some((view, changed)) = row {
-        print_published(view, &changed, &stats)?;
+        print_published(view, &changed, &stats, outer_cells)?;
     }
     println!("image            {}", args.out.display());
     if let Some(path) = &args.diff {
@@ -292,8 +296,11 @@ fn flags_off_table1(args: &RenderArgs) -> Vec<&'static str> {
 }
 
 /// The published Table 1 row beside this frame's numbers; when flags
-/// changed the row's setup, only a line that says which.
-fn print_published(view: View, changed: &[&str], s: &FrameStats) -> Result<()> {
+/// changed the row's setup, only a line that says which. Rendered cells are
+/// given in both readings `fit-view` scores (reference/views/README.md): the
+/// loop's cells (rows 10–19), and those plus the two entry passes' render
+/// lists of `outer_cells` (rows 3 and 9).
+fn print_published(view: View, changed: &[&str], s: &FrameStats, outer_cells: usize) -> Result<()> {
     let table = published::table1()?;
     let p = table.row(view)?;
     let label = format!("Table 1 ({}) {}", view.letter(), view.dataset_name());
@@ -326,6 +333,11 @@ fn print_published(view: View, changed: &[&str], s: &FrameStats) -> Result<()> {
         p.rendered_cells.to_string(),
     );
     row(
+        "  + entry passes' cells",
+        (s.rendered_cells + 2 * outer_cells).to_string(),
+        p.rendered_cells.to_string(),
+    );
+    row(
         "time s",
         format!("{:.3}", s.total_s),
         format!("{:.2}", p.time_s),
@@ -347,7 +359,9 @@ fn print_published(view: View, changed: &[&str], s: &FrameStats) -> Result<()> {
     );
     println!(
         "(the paper's times are a GeForce4 4200 Go's of 2004; this run's are renderer {} \
-         on this machine)",
+         on this machine; rendered cells: the loop's, rows 10–19, and with the two entry \
+         passes' {outer_cells} outer cells each, rows 3 and 9: the paper does not say which it \
+         counts, see reference/views/README.md)",
         s.renderer
     );
     Ok(())
