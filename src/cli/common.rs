@@ -6,6 +6,7 @@ use curvipeel::grid::plot3d::{self, Plot3dOverrides};
 use curvipeel::grid::raw::{self, RawType};
 use curvipeel::grid::{deltawing, synthetic, CurvilinearGrid};
 use curvipeel::harness::published::View;
+use curvipeel::peel::RepairSet;
 use curvipeel::scene::presets::{self, PresetKind, ScenePreset};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -92,6 +93,16 @@ pub struct Scene {
 }
 
 /// Parses `W` or `WxH` (positive integers).
+/// The repairs of `--literal` / `--repairs LIST` (render, trace): none with
+/// --literal (Figure 6's rules alone), else the list, else the default set.
+pub fn repair_set(literal: bool, list: Option<&str>) -> Result<RepairSet> {
+    match (literal, list) {
+        (true, _) => Ok(RepairSet::NONE),
+        (false, Some(list)) => RepairSet::parse(list),
+        (false, None) => Ok(RepairSet::default()),
+    }
+}
+
 pub fn parse_size(s: &str) -> Result<(usize, usize)> {
     let bad = || {
         Error::argument(

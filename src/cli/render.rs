@@ -18,7 +18,7 @@
 //! re-entry rule of the GL run it stands for: §3.2's first and farthest
 //! entries (the GL's GL_LESS / GL_GREATER pair), every entry with the
 //! every-reentry repair, the first only with --no-reentry.
-use super::common::{load_scene, table1_view, InputArgs, ViewArgs};
+use super::common::{load_scene, repair_set, table1_view, InputArgs, ViewArgs};
 use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
@@ -124,14 +124,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let depth = depth_format(&args.depth)?;
     let values = value_format(&args.values)?;
     let (pipeline, method) = args.pipeline.resolve()?;
-    let repairs = if args.literal {
-        RepairSet::NONE
-    } else {
-        match &args.repairs {
-            Some(list) => RepairSet::parse(list)?,
-            None => RepairSet::default(),
-        }
-    };
+    let repairs = repair_set(args.literal, args.repairs.as_deref())?;
     if args.frames == 0 {
         return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
     }

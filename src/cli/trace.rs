@@ -1,10 +1,9 @@
 //! `curvipeel trace`: one frame, iteration by iteration (the library's
 //! `harness::trace`); only flags here.
 
-use super::common::{load_scene, parse_size, InputArgs, Scene, ViewArgs};
+use super::common::{load_scene, parse_size, repair_set, InputArgs, Scene, ViewArgs};
 use curvipeel::frame::FrameConfig;
 use curvipeel::harness::trace::{self, walkthrough};
-use curvipeel::peel::RepairSet;
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -152,14 +151,7 @@ pub fn run(args: TraceArgs) -> Result<()> {
         println!("{}: worked example regenerated", doc.display());
         return Ok(());
     }
-    let repairs = if args.literal {
-        RepairSet::NONE
-    } else {
-        match &args.repairs {
-            Some(list) => RepairSet::parse(list)?,
-            None => RepairSet::default(),
-        }
-    };
+    let repairs = repair_set(args.literal, args.repairs.as_deref())?;
     let chosen: Vec<(usize, usize)> = args
         .rays
         .iter()
