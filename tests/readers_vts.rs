@@ -6,7 +6,7 @@
 
 mod common;
 
-use curvipeel::grid::{synthetic, vts, CurvilinearGrid};
+use curvipeel::grid::{synthetic, vts, vts_samples, CurvilinearGrid};
 use std::path::{Path, PathBuf};
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray, DataSet, Extent, IOBuffer, Piece,
@@ -153,70 +153,24 @@ fn check_expected(g: &CurvilinearGrid) {
     assert_eq!(g.scalars(), &s[..]);
 }
 
+/// The VTKFile document of the 3×2×2 samples around a piece's `body`.
 fn header(body: &str, appended: &str) -> String {
-    format!(
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" \
-         byte_order=\"LittleEndian\" header_type=\"UInt32\">\n\
-         <StructuredGrid WholeExtent=\"0 2 0 1 0 1\">\n<Piece Extent=\"0 2 0 1 0 1\">\n\
-         {body}</Piece>\n</StructuredGrid>\n{appended}</VTKFile>\n"
-    )
+    vts_samples::document([3, 2, 2], body, appended)
 }
 
 #[test]
 fn hand_written_ascii_sample() {
     let dir = common::scratch_dir("vts_ascii");
     let (p, s) = expected_grid();
-    let pts: Vec<String> = p.iter().flatten().map(|v| v.to_string()).collect();
-    let vals: Vec<String> = s.iter().map(|v| v.to_string()).collect();
-    let body = format!(
-        "<PointData Scalars=\"T\">\n<DataArray type=\"Float32\" Name=\"T\" format=\"ascii\">{}</DataArray>\n</PointData>\n\
-         <Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>\n</Points>\n",
-        vals.join(" "),
-        pts.join(" ")
-    );
-    let path = write(&dir, "ascii.vts", header(&body, "").as_bytes());
+    let path = write(&dir, "ascii.vts", &vts_samples::ascii([3, 2, 2], &p, &s));
     check_expected(&vts::read_vts(&path, Some("T")).unwrap());
-}
-
-/// Inline binary: base64 of a UInt32 byte count followed by the values.
-fn base64_block(bytes: &[u8]) -> String {
-    let mut all = (bytes.len() as u32).to_le_bytes().to_vec();
-    all.extend_from_slice(bytes);
-    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in all.chunks(3) {
-        let n = c
-            .iter()
-            .enumerate()
-            .fold(0u32, |n, (i, &b)| n | (b as u32) << (16 - 8 * i));
-        for i in 0..4 {
-            out.push(if i <= c.len() {
-                A[(n >> (18 - 6 * i) & 63) as usize] as char
-            } else {
-                '='
-            });
-        }
-    }
-    out
 }
 
 #[test]
 fn hand_written_binary_sample() {
     let dir = common::scratch_dir("vts_binary");
     let (p, s) = expected_grid();
-    let pts: Vec<u8> = p
-        .iter()
-        .flatten()
-        .flat_map(|&v| (v as f32).to_le_bytes())
-        .collect();
-    let vals: Vec<u8> = s.iter().flat_map(|&v| (v as f64).to_le_bytes()).collect();
-    let body = format!(
-        "<PointData>\n<DataArray type=\"Float64\" Name=\"T\" format=\"binary\">{}</DataArray>\n</PointData>\n\
-         <Points>\n<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"binary\">{}</DataArray>\n</Points>\n",
-        base64_block(&vals),
-        base64_block(&pts)
-    );
-    let path = write(&dir, "binary.vts", header(&body, "").as_bytes());
+    let path = write(&dir, "binary.vts", &vts_samples::binary([3, 2, 2], &p, &s));
     check_expected(&vts::read_vts(&path, Some("T")).unwrap());
 }
 
@@ -224,28 +178,11 @@ fn hand_written_binary_sample() {
 fn hand_written_appended_raw_sample() {
     let dir = common::scratch_dir("vts_appended");
     let (p, s) = expected_grid();
-    let pts: Vec<u8> = p.iter().flatten().flat_map(|&v| v.to_le_bytes()).collect();
-    let vals: Vec<u8> = s.iter().flat_map(|&v| v.to_le_bytes()).collect();
-    let mut appended = Vec::new();
-    let mut offsets = Vec::new();
-    for block in [&vals, &pts] {
-        offsets.push(appended.len());
-        appended.extend_from_slice(&(block.len() as u32).to_le_bytes());
-        appended.extend_from_slice(block);
-    }
-    let body = format!(
-        "<PointData>\n<DataArray type=\"Float32\" Name=\"T\" format=\"appended\" offset=\"{}\"/>\n</PointData>\n\
-         <Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n</Points>\n",
-        offsets[0], offsets[1]
+    let path = write(
+        &dir,
+        "appended.vts",
+        &vts_samples::appended_raw([3, 2, 2], &p, &s),
     );
-    let text = header(&body, "@@APPENDED@@");
-    let (before, after) = text.split_once("@@APPENDED@@").unwrap();
-    let mut bytes = before.as_bytes().to_vec();
-    bytes.extend_from_slice(b"<AppendedData encoding=\"raw\">\n_");
-    bytes.extend_from_slice(&appended);
-    bytes.extend_from_slice(b"\n</AppendedData>\n");
-    bytes.extend_from_slice(after.as_bytes());
-    let path = write(&dir, "appended.vts", &bytes);
     check_expected(&vts::read_vts(&path, None).unwrap());
 }
 

@@ -15,6 +15,7 @@ pub mod raw;
 pub mod stiff;
 pub mod synthetic;
 pub mod vts;
+pub mod vts_samples;
 
 use crate::error::{Error, Result};
 use glam::DVec3;

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::grid::plot3d::write::{encode_q, encode_xyz, QBlockData, XyzBlockData};
 use crate::grid::plot3d::{self, Endian, Plot3dLayout, Plot3dOverrides, Precision};
 use crate::grid::raw::{self, slc, RawType};
-use crate::grid::{datasets, q_functions, vts, Bounds, CurvilinearGrid};
+use crate::grid::{datasets, q_functions, vts, vts_samples, Bounds, CurvilinearGrid};
 use crate::preprocess::PeelingMesh;
 use crate::scene::camera::{Camera, CameraSpec};
 use crate::scene::transfer::TransferFunction;
@@ -390,38 +390,8 @@ fn slc_seed(rle: bool) -> Vec<u8> {
     f
 }
 
-fn vts_header(body: &str, appended: &str) -> String {
-    format!(
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" \
-         byte_order=\"LittleEndian\" header_type=\"UInt32\">\n\
-         <StructuredGrid WholeExtent=\"0 2 0 1 0 1\">\n<Piece Extent=\"0 2 0 1 0 1\">\n\
-         {body}</Piece>\n</StructuredGrid>\n{appended}</VTKFile>\n"
-    )
-}
-
-/// Base64 of a UInt32 byte count followed by the bytes (VTK's inline binary).
-fn base64_block(bytes: &[u8]) -> String {
-    let mut all = (bytes.len() as u32).to_le_bytes().to_vec();
-    all.extend_from_slice(bytes);
-    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in all.chunks(3) {
-        let n = c
-            .iter()
-            .enumerate()
-            .fold(0u32, |n, (i, &b)| n | (b as u32) << (16 - 8 * i));
-        for i in 0..4 {
-            out.push(if i <= c.len() {
-                A[(n >> (18 - 6 * i) & 63) as usize] as char
-            } else {
-                '='
-            });
-        }
-    }
-    out
-}
-
-/// A 3×2×2 structured grid in the three encodings ParaView writes.
+/// A 3×2×2 structured grid in the three encodings ParaView writes
+/// (`grid::vts_samples`).
 fn vts_seeds() -> Vec<Vec<u8>> {
     let mut p = Vec::new();
     let mut s = Vec::new();
@@ -433,56 +403,12 @@ fn vts_seeds() -> Vec<Vec<u8>> {
             }
         }
     }
-    let pts: Vec<String> = p.iter().flatten().map(|v| v.to_string()).collect();
-    let vals: Vec<String> = s.iter().map(|v| v.to_string()).collect();
-    let ascii = vts_header(
-        &format!(
-            "<PointData Scalars=\"T\">\n<DataArray type=\"Float32\" Name=\"T\" format=\"ascii\">{}</DataArray>\n</PointData>\n\
-             <Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>\n</Points>\n",
-            vals.join(" "),
-            pts.join(" ")
-        ),
-        "",
-    );
-    let pts32: Vec<u8> = p
-        .iter()
-        .flatten()
-        .flat_map(|&v| (v as f32).to_le_bytes())
-        .collect();
-    let vals64: Vec<u8> = s.iter().flat_map(|&v| (v as f64).to_le_bytes()).collect();
-    let binary = vts_header(
-        &format!(
-            "<PointData>\n<DataArray type=\"Float64\" Name=\"T\" format=\"binary\">{}</DataArray>\n</PointData>\n\
-             <Points>\n<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"binary\">{}</DataArray>\n</Points>\n",
-            base64_block(&vals64),
-            base64_block(&pts32)
-        ),
-        "",
-    );
-    let pts64: Vec<u8> = p.iter().flatten().flat_map(|&v| v.to_le_bytes()).collect();
-    let vals32: Vec<u8> = s.iter().flat_map(|&v| v.to_le_bytes()).collect();
-    let mut appended = Vec::new();
-    let mut offsets = Vec::new();
-    for block in [&vals32, &pts64] {
-        offsets.push(appended.len());
-        appended.extend_from_slice(&(block.len() as u32).to_le_bytes());
-        appended.extend_from_slice(block);
-    }
-    let text = vts_header(
-        &format!(
-            "<PointData>\n<DataArray type=\"Float32\" Name=\"T\" format=\"appended\" offset=\"{}\"/>\n</PointData>\n\
-             <Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n</Points>\n",
-            offsets[0], offsets[1]
-        ),
-        "@@APPENDED@@",
-    );
-    let (before, after) = text.split_once("@@APPENDED@@").unwrap_or((&text, ""));
-    let mut raw = before.as_bytes().to_vec();
-    raw.extend_from_slice(b"<AppendedData encoding=\"raw\">\n_");
-    raw.extend_from_slice(&appended);
-    raw.extend_from_slice(b"\n</AppendedData>\n");
-    raw.extend_from_slice(after.as_bytes());
-    vec![ascii.into_bytes(), binary.into_bytes(), raw]
+    let dims = [3, 2, 2];
+    vec![
+        vts_samples::ascii(dims, &p, &s),
+        vts_samples::binary(dims, &p, &s),
+        vts_samples::appended_raw(dims, &p, &s),
+    ]
 }
 
 #[cfg(test)]
