@@ -22,7 +22,6 @@ use super::common::{load_scene, repair_set, table1_view, InputArgs, ViewArgs};
 use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
-use curvipeel::harness::fit_view;
 use curvipeel::harness::published::{self, View};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
 use curvipeel::peel::{PeelingRenderer, RepairSet};
@@ -145,9 +144,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let preprocess_started = Instant::now();
     let mesh = PeelingMesh::with_seams(&scene.grid);
     let mut preprocess_s = preprocess_started.elapsed().as_secs_f64();
-    // §3.1's outer cells: the render list of the entry passes (Figure 6
-    // rows 2, 3 and 9), for the second reading of Table 1's rendered cells.
-    let outer_cells = fit_view::outer_cells(&mesh);
+    // §3.1's outer cells (the entry passes' render list), for the second
+    // reading of Table 1's rendered cells; only a Table 1 row is compared.
+    let outer_cells = row.as_ref().map(|_| mesh.lattice.outer_cell_count());
     let reference_mode = if args.reference_exact {
         Some(ReferenceMode::Exact)
     } else if args.reference {
@@ -219,7 +218,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     stats.setup.preprocess_s = preprocess_s;
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
-    if let Some((view, changed)) = row {
+    if let (Some((view, changed)), Some(outer_cells)) = (row, outer_cells) {
         print_published(view, &changed, &stats, outer_cells)?;
     }
     println!("image            {}", args.out.display());

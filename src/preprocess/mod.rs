@@ -112,6 +112,14 @@ impl CellLattice {
         (0..3).any(|a| c[a] == 0 || c[a] + 1 == self.cells[a])
     }
 
+    /// How many cells are outer cells: the render list of the entry passes
+    /// (Figure 6 row 2, drawn in row 3 and again in row 9 for the re-entry).
+    pub fn outer_cell_count(&self) -> usize {
+        (0..self.cell_count() as u32)
+            .filter(|&c| self.is_outer_cell(c))
+            .count()
+    }
+
     /// Neighbour cell through relative triangle `rel` by the LUT, or `None`
     /// on the index boundary.
     pub fn lut_neighbor(&self, cell: u32, rel: u32) -> Option<u32> {

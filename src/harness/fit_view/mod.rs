@@ -31,7 +31,7 @@ pub mod scene;
 pub mod view;
 
 pub use report::count_readings;
-pub use scene::{gl_counts, outer_cells, scale_opacity, CellReading, FitScene, ViewCounts};
+pub use scene::{gl_counts, scale_opacity, CellReading, FitScene, ViewCounts};
 pub use view::{Plausibility, ViewParams};
 
 use crate::error::{Error, Result};

@@ -6,8 +6,7 @@
 //! on them; the GL loop against the oracle; and every view tried as CSV.
 
 use super::{
-    outer_cells, scale_opacity, CellReading, FitReport, FitScene, Target, Tried, ViewCounts,
-    ViewParams,
+    scale_opacity, CellReading, FitReport, FitScene, Target, Tried, ViewCounts, ViewParams,
 };
 use crate::error::Result;
 use crate::frame::FrameStats;
@@ -220,7 +219,7 @@ pub fn readings_table(rows: &[ReadingRow], scene: &FitScene, target: &Target) ->
     let mut text = format!(
         "\nreadings of \"rendered cells\" with the searched transfer function ({} outer cells; \
          paper {})\n\n",
-        outer_cells(scene.mesh),
+        scene.mesh.lattice.outer_cell_count(),
         target.rendered_cells
     );
     text += "| view | count | cells | vs paper |\n";

@@ -35,7 +35,7 @@ pub struct ViewCounts {
     /// Some ray on the image border crossed a cell: the grid is cut off.
     pub cropped: bool,
     pub deadlocked_rays: usize,
-    /// The grid's outer cells ([`outer_cells`]), for [`CellReading`].
+    /// The grid's outer cells (`CellLattice::outer_cell_count`), for [`CellReading`].
     pub outer_cells: usize,
 }
 
@@ -121,18 +121,9 @@ impl FitScene<'_> {
             coverage: hit as f64 / (n * n) as f64,
             cropped,
             deadlocked_rays: s.deadlocked_rays,
-            outer_cells: outer_cells(self.mesh),
+            outer_cells: self.mesh.lattice.outer_cell_count(),
         })
     }
-}
-
-/// Cells with a face on the index boundary: §3.1's *outer cells*, the
-/// render list of the entry passes (Figure 6 row 2, drawn in row 3 and
-/// again in row 9 for the re-entry).
-pub fn outer_cells(mesh: &PeelingMesh) -> usize {
-    (0..mesh.cell_count() as u32)
-        .filter(|&c| mesh.lattice.is_outer_cell(c))
-        .count()
 }
 
 /// The transfer function with its opacity scaled by `factor` (extinction
