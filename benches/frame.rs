@@ -16,7 +16,7 @@
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
 //! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
-//! `render --dataset` reads them, from reference/data by default).
+//! `render --dataset` reads them, through the data lookup: $CURVIPEEL_DATA_DIR or the user cache).
 
 use curvipeel::frame::{FrameConfig, FrameStats};
 use curvipeel::gl::Region;
@@ -61,7 +61,7 @@ fn frames(
 
 fn main() {
     let views = std::env::var_os("CURVIPEEL_BENCH_VIEWS").map(PathBuf::from);
-    let dir = datasets::data_dir(None);
+    let dir = datasets::DataLookup::from_flag(None);
     println!(
         "views: {}; {FRAMES} frames per configuration after one warm-up; times in ms",
         views

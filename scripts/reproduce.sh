@@ -5,7 +5,7 @@
 #   scripts/reproduce.sh [OUT_DIR]        (default: out/reproduce)
 #
 # Environment:
-#   CURVIPEEL_DATA_DIR  the data directory (default: reference/data/ of the crate, the committed copies)
+#   CURVIPEEL_DATA_DIR  the data folder (default: the user cache, filled on first use; see `curvipeel data path`)
 #   SWEEP_STEP          Figure 12's rotation step in degrees (default 10; the
 #                       paper's 2 takes about 35 minutes on 2 cores, see below)
 #   SIZES               Figure 12's image sizes (paper: "256 512")

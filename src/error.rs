@@ -41,6 +41,16 @@ pub enum Error {
         found: String,
     },
 
+    /// A data file of the paper is in no data folder and could not be
+    /// downloaded (no connection, an HTTP error, a timeout).
+    #[error("{0}")]
+    DataUnavailable(String),
+
+    /// A data file of the paper was found or arrived, but it is not the
+    /// registered one (size or sha256): it is never read.
+    #[error("{0}")]
+    DataIntegrity(String),
+
     /// EGL or the Mesa driver is missing or refused a request.
     #[error("{0}")]
     GlUnavailable(String),

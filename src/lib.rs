@@ -5,6 +5,7 @@
 //!
 //! | paper                         | module                         |
 //! |-------------------------------|--------------------------------|
+//! | the data files (registry, download) | [`data`]                 |
 //! | grid input (datasets, Table 2) | [`grid`]                      |
 //! | §3.1 pre-processing            | [`preprocess`]                |
 //! | §3.2 entry and re-entry        | [`peel::entry`]               |
@@ -17,6 +18,7 @@
 //! [`reference`]; the exact ray casting it shares with the GL renderer's CPU
 //! step is [`raycast`]; the CLI in `main.rs` only parses flags and calls these.
 
+pub mod data;
 pub mod error;
 pub mod frame;
 pub mod gl;

@@ -1,5 +1,5 @@
-//! What a new user meets first (issue 14): `render` with no argument
-//! renders Table 1's row (a), Blunt Fin, from the committed data and prints
+//! What a new user meets first: `render` with no argument renders Table 1's
+//! row (a), Blunt Fin, downloaded into an empty cache on first use, and prints
 //! its statistics beside the published ones; a wrong `--dataset` names every
 //! accepted name once; every `--data-dir` help says the same, true lookup
 //! order. Needs EGL + Mesa: fails loudly when missing.
@@ -12,13 +12,17 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_curvipeel");
 
-/// Runs the binary in `cwd` without `$CURVIPEEL_DATA_DIR`, as on a fresh
-/// clone: (success, stdout, stderr).
+/// Runs the binary in `cwd` as on a fresh clone: no `$CURVIPEEL_DATA_DIR`,
+/// an empty user cache in `cwd`, the data downloaded on first use from a
+/// loopback server (the network stays out of the tests): (success, stdout,
+/// stderr).
 fn curvipeel(cwd: &Path, args: &[&str]) -> (bool, String, String) {
     let out = Command::new(BIN)
         .args(args)
         .current_dir(cwd)
         .env_remove("CURVIPEEL_DATA_DIR")
+        .env("XDG_CACHE_HOME", cwd.join("xdg-cache"))
+        .env("CURVIPEEL_DATA_URL", common::data_server().url())
         .output()
         .expect("runs the binary");
     (
@@ -140,6 +144,7 @@ fn every_data_dir_help_is_the_one_true_text() {
         "error-vs-time",
         "trace",
         "view",
+        "data",
     ] {
         let (ok, out, err) = curvipeel(&dir, &[cmd, "--help"]);
         assert!(ok, "{cmd}: {err}");
@@ -155,19 +160,19 @@ fn every_data_dir_help_is_the_one_true_text() {
 #[test]
 fn the_shared_layout_with_one_folder_per_dataset_still_loads() {
     // The benchmark scripts pass a data directory laid out as bluntfin/,
-    // post/, neghip/: built here from the committed files.
+    // post/, neghip/: built here from the files the lookup found.
     use curvipeel::grid::datasets::{self, Dataset};
     let dir = common::scratch_dir("newcomer_nested");
     for d in Dataset::all() {
         for f in d.files() {
             let to = dir.join(f.nested);
             std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-            std::fs::copy(Path::new(datasets::DEFAULT_DATA_DIR).join(f.flat), &to).unwrap();
+            std::fs::copy(common::data_file(d, f.flat), &to).unwrap();
         }
     }
     for d in Dataset::all() {
-        let nested = datasets::load(d, &dir).unwrap();
-        let flat = datasets::load(d, Path::new(datasets::DEFAULT_DATA_DIR)).unwrap();
+        let nested = datasets::load(d, &datasets::DataLookup::folder(&dir)).unwrap();
+        let flat = datasets::load(d, &common::data()).unwrap();
         assert_eq!(nested.positions(), flat.positions(), "{d}");
         assert_eq!(nested.scalars(), flat.scalars(), "{d}");
     }

@@ -34,7 +34,7 @@ fn every_recorded_view_is_reproduced_by_the_oracle_and_the_gl_loop() {
     let table = published::table1().unwrap();
     for record in fitted::fitted().unwrap() {
         let view = View::parse(&record.view).unwrap();
-        let setup = ViewSetup::load(view, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+        let setup = ViewSetup::load(view, &common::data()).unwrap_or_else(|e| panic!("{e}"));
         let mesh = PeelingMesh::with_seams(&setup.grid);
         let transfer = fit_view::scale_opacity(&setup.transfer, record.opacity);
         let scene = FitScene {

@@ -3,7 +3,7 @@
 //! same small rotation rendered twice gives the same cells, iterations and
 //! rays per frame). Blunt Fin at small sizes to stay fast.
 //!
-//! Needs EGL + Mesa and the datasets (committed in reference/data/): fails
+//! Needs EGL + Mesa and the datasets (through the data lookup, tests/common): fails
 //! loudly when either is missing.
 
 mod common;
@@ -15,7 +15,7 @@ use curvipeel::harness::sweep;
 use curvipeel::harness::views::ViewSetup;
 
 fn blunt_fin() -> ViewSetup {
-    ViewSetup::load(View::A, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"))
+    ViewSetup::load(View::A, &common::data()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]

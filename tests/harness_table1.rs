@@ -5,7 +5,7 @@
 //! (`render --dataset bluntfin`, no other flag: the presets ARE the Table 1
 //! files) and with the reference files named explicitly.
 //!
-//! Needs EGL + Mesa and the datasets (committed in reference/data/): fails
+//! Needs EGL + Mesa and the datasets (through the data lookup, tests/common): fails
 //! loudly when either is missing.
 
 mod common;

@@ -27,7 +27,7 @@ use glam::DVec3;
 const SIZE: usize = 128;
 
 fn load(dataset: Dataset) -> CurvilinearGrid {
-    datasets::load(dataset, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"))
+    datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn config_of(p: &ScenePreset) -> FrameConfig {

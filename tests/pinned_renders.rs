@@ -18,7 +18,7 @@
 //!
 //! Two kinds of frame:
 //! * `curvipeel render --dataset X` with every default (Blunt Fin, LOX
-//!   Post, Neghip from reference/data, 256², the fast pipeline): the sha256
+//!   Post, Neghip through the data lookup, 256², the fast pipeline): the sha256
 //!   of the PNG the binary writes and the counts of its --stats JSON;
 //! * library renders of the stress cases (`harness::stress::cases(64)`,
 //!   which between them run every repair: edge ties, wait cycles, the CPU

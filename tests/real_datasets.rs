@@ -1,5 +1,5 @@
-//! The real Blunt Fin, LOX Post and Neghip files of the data directory (the
-//! committed reference/data/ unless $CURVIPEEL_DATA_DIR says otherwise),
+//! The real Blunt Fin, LOX Post and Neghip files, found by the data lookup
+//! ($CURVIPEEL_DATA_DIR, else the user cache, filled on first use),
 //! checked against the facts recorded in reference/data/PROVENANCE.md (dims,
 //! layout, padding, ranges, iblank planes, Neghip's inner 64³ of the SLC).
 //! Fails loudly when the data is missing (tests/common).
@@ -216,7 +216,7 @@ fn lox_post_iblank_planes_and_periodic_seam() {
 
 #[test]
 fn datasets_load_by_name_with_their_default_scalars() {
-    let dir = common::data_dir();
+    let dir = common::data();
     let fin = datasets::load(Dataset::BluntFin, &dir).unwrap();
     assert_eq!(fin.name(), "Blunt Fin");
     assert_eq!(
@@ -268,7 +268,7 @@ fn datasets_load_by_name_with_their_default_scalars() {
 
 #[test]
 fn neghip_is_the_inner_block_of_the_original_slc() {
-    let dir = common::data_dir();
+    let dir = common::data();
     let grid = datasets::load(Dataset::Neghip, &dir).unwrap();
     let s = grid.scalars();
     assert_eq!(grid.scalar_range(), (0.0, 255.0));
@@ -292,7 +292,20 @@ fn neghip_is_the_inner_block_of_the_original_slc() {
 }
 
 #[test]
-#[should_panic(expected = "committed in reference/data/")]
-fn missing_data_fails_loudly_saying_where_it_goes() {
-    common::require_data("/no/such/data/dir".into());
+fn missing_data_fails_loudly_naming_the_three_ways_to_provide_it() {
+    let failed = std::panic::catch_unwind(|| {
+        common::require_data(curvipeel::data::DataLookup::folder("/no/such/data/dir"))
+    })
+    .expect_err("a data folder without the files must fail the test");
+    let message = failed.downcast_ref::<String>().cloned().unwrap_or_default();
+    for part in [
+        "test data missing",
+        "/no/such/data/dir/bluntfinxyz.bin",
+        "--data-dir DIR",
+        "$CURVIPEEL_DATA_DIR",
+        "~/.cache/curvipeel/data",
+        "downloaded on first use",
+    ] {
+        assert!(message.contains(part), "{part:?} missing from: {message}");
+    }
 }

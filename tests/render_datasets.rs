@@ -23,7 +23,7 @@ const SIZE: usize = 256;
 /// Renders `dataset` twice with its preset; returns the image, the stats of
 /// the first frame, and the longest ray path in cells.
 fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
-    let dir = common::data_dir();
+    let dir = common::data();
     let grid = datasets::load(dataset, &dir).unwrap_or_else(|e| panic!("{e}"));
     let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
     let mesh = PeelingMesh::with_seams(&grid);

@@ -25,7 +25,7 @@ use curvipeel::scene::TransferFunction;
 const SIZE: usize = 128;
 
 fn setup(dataset: Dataset) -> (PeelingRenderer, FrameConfig, TransferFunction) {
-    let grid = datasets::load(dataset, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+    let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
     let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
     let renderer =
         PeelingRenderer::new(&grid, mesh_for_rendering(&grid)).unwrap_or_else(|e| panic!("{e}"));

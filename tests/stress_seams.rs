@@ -1,4 +1,4 @@
-//! Issue 6.2 and 6.7 on LOX Post (reference/data/) at 256²: the periodic
+//! Issue 6.2 and 6.7 on LOX Post (the data lookup) at 256²: the periodic
 //! seam j = 0 / 75 connected (`peel::mesh_for_rendering`) against the same
 //! frame without it, each measured against the exact reference (with the
 //! seam); and Post seen straight down its axis (every side wall grazing).
@@ -20,7 +20,7 @@ const SIZE: usize = 256;
 
 #[test]
 fn post_rays_cross_the_seam_and_straight_down_the_axis_none_is_given_up() {
-    let grid = datasets::load(Dataset::Post, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+    let grid = datasets::load(Dataset::Post, &common::data()).unwrap_or_else(|e| panic!("{e}"));
     let p = preset(PresetKind::from_dataset_name(Dataset::Post.key()), &grid);
     let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
     config.integration.sample_distance = p.sample_distance;

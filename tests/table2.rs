@@ -10,7 +10,7 @@ use std::process::Command;
 
 #[test]
 fn computed_cells_equal_the_published_ones() {
-    let rows = table2::table2(&common::data_dir()).unwrap();
+    let rows = table2::table2(&common::data()).unwrap();
     let by_name = |n: &str| {
         rows.iter()
             .find(|r| r.name == n)

@@ -30,7 +30,7 @@ const SIZE: usize = 256;
 const ONE_LEVEL: f64 = 1.0 / 255.0;
 
 fn check(dataset: Dataset) {
-    let grid = datasets::load(dataset, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+    let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
     let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
     let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
     config.integration.sample_distance = p.sample_distance;

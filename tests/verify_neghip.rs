@@ -23,8 +23,7 @@ const PAPER_ITERATIONS: usize = 184;
 
 #[test]
 fn the_recorded_view_takes_the_papers_184_iterations_on_the_gl() {
-    let grid =
-        datasets::load(Dataset::Neghip, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+    let grid = datasets::load(Dataset::Neghip, &common::data()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(grid.cell_dims(), [63, 63, 63]);
     let camera = CameraSpec::load(Path::new("reference/neghip_184.camera.json")).unwrap();
     let config = FrameConfig::new(256, 256, camera);

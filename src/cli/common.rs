@@ -164,7 +164,7 @@ fn load_named(name: &str, input: &InputArgs) -> Result<(CurvilinearGrid, PresetK
     let dataset: Dataset = name
         .parse()
         .map_err(|e: UnknownDataset| Error::argument("--dataset", DATASET_NAMES, e.to_string()))?;
-    let dir = datasets::data_dir(input.data_dir.as_deref());
+    let dir = datasets::DataLookup::from_flag(input.data_dir.as_deref());
     let grid = datasets::load_with_function(dataset, &dir, input.function)?;
     Ok((grid, PresetKind::from_dataset_name(dataset.key())))
 }
@@ -205,6 +205,41 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
         return Ok((grid, PresetKind::Generic));
     }
     load_named(DEFAULT_DATASET, input)
+}
+
+impl InputArgs {
+    /// True when a flag names the grid (otherwise `render` shows Table 1 (a)).
+    pub fn names_an_input(&self) -> bool {
+        self.dataset.is_some() || self.xyz.is_some() || self.raw.is_some() || self.vts.is_some()
+    }
+}
+
+/// `render` without an input flag renders Table 1 (a), Blunt Fin, from
+/// wherever the data lookup finds it. When the lookup is the user cache,
+/// Blunt Fin is not cached and cannot be downloaded, it renders the
+/// built-in Delta Wing stand-in instead (a frame the user can look at),
+/// and returns the notice to print as the output's first line. A file that
+/// arrived but is not the registered one, or a data folder named by the
+/// user that lacks it, stays an error.
+pub fn stand_in_when_data_unreachable(input: &mut InputArgs) -> Result<Option<String>> {
+    if input.names_an_input() {
+        return Ok(None);
+    }
+    let lookup = datasets::DataLookup::from_flag(input.data_dir.as_deref());
+    match Dataset::BluntFin.paths(&lookup) {
+        Err(Error::DataUnavailable(why)) if lookup.downloads() => {
+            input.dataset = Some(deltawing::KEY.to_string());
+            Ok(Some(format!(
+                "NOTICE: rendering the synthetic Delta Wing stand-in, not Table 1 (a): Blunt Fin \
+                 is not cached and could not be downloaded. To get the real data: connect and run \
+                 again, or `curvipeel data fetch bluntfin`, or --data-dir DIR / ${} naming a \
+                 folder with bluntfinxyz.bin and bluntfinq.bin.\n(why: {why})",
+                datasets::DATA_DIR_ENV
+            )))
+        }
+        Err(e) => Err(e),
+        Ok(_) => Ok(None),
+    }
 }
 
 /// The Table 1 row a scene renders, when it is one of the paper's views

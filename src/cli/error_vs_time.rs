@@ -40,7 +40,10 @@ pub fn run(args: ErrorVsTimeArgs) -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
     let view = view_of_dataset(&args.dataset, "--dataset")?;
-    let setup = ViewSetup::load(view, &datasets::data_dir(args.data_dir.as_deref()))?;
+    let setup = ViewSetup::load(
+        view,
+        &datasets::DataLookup::from_flag(args.data_dir.as_deref()),
+    )?;
     let label = setup.label();
     let points = error_vs_time::sweep(&setup, &sizes, &factors, &mut |p| {
         eprintln!(

@@ -38,7 +38,7 @@ pub struct StepsArgs {
 pub fn run_steps(args: StepsArgs) -> Result<()> {
     let at = parse_at(&args.at)?;
     let view = view_of_dataset(&args.dataset, "--dataset")?;
-    let dir = datasets::data_dir(args.common.data_dir.as_deref());
+    let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let setup = ViewSetup::load(view, &dir)?;
     let (steps, total) = steps::steps(&setup, args.common.size, &at)?;
     let mut index = Index::new(format!(
@@ -78,7 +78,7 @@ pub struct Figure4Args {
 pub const FIGURE4_CAMERA: &str = include_str!("../../reference/views/figure4_bluntfin.json");
 
 pub fn run_figure4(args: Figure4Args) -> Result<()> {
-    let dir = datasets::data_dir(args.common.data_dir.as_deref());
+    let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let mut setup = ViewSetup::load(View::A, &dir)?;
     setup.camera = match &args.camera {
         Some(p) => CameraSpec::load(p)?,
@@ -135,7 +135,7 @@ pub struct Figure3Args {
 pub const FIGURE3_CAMERA: &str = include_str!("../../reference/views/figure3_post.json");
 
 pub fn run_figure3(args: Figure3Args) -> Result<()> {
-    let dir = datasets::data_dir(args.common.data_dir.as_deref());
+    let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let setup = ViewSetup::load(View::B, &dir)?;
     let camera = match &args.camera {
         Some(p) => CameraSpec::load(p)?,
@@ -180,7 +180,7 @@ pub struct Figure10Args {
 }
 
 pub fn run_figure10(args: Figure10Args) -> Result<()> {
-    let dir = datasets::data_dir(args.common.data_dir.as_deref());
+    let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let out = &args.common.out;
     let mut index = Index::new("Figure 10: the four views");
     let mut images = Vec::new();

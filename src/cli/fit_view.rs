@@ -150,7 +150,10 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         .dataset_key()
         .parse()
         .expect("views (a), (b), (d) are data files");
-    let grid = datasets::load(dataset, &datasets::data_dir(args.data_dir.as_deref()))?;
+    let grid = datasets::load(
+        dataset,
+        &datasets::DataLookup::from_flag(args.data_dir.as_deref()),
+    )?;
     let defaults = preset(PresetKind::from_dataset_name(view.dataset_key()), &grid);
     let (file_transfer, tf_source) = match &args.tf {
         Some(path) => (TransferFunction::load(path)?, path.display().to_string()),

@@ -3,6 +3,7 @@
 
 mod common;
 mod compare;
+mod data;
 mod error_vs_time;
 mod figures;
 mod fit_view;
@@ -34,6 +35,8 @@ enum Command {
     /// Render a grid with the paper's parallel peeling (Table 1 row (a), Blunt Fin, without arguments).
     // Boxed: by far the largest set of flags.
     Render(Box<render::RenderArgs>),
+    /// The paper's data files: list, fetch ahead of time, verify, print the cache folder.
+    Data(data::DataArgs),
     /// Print GL_VENDOR, GL_RENDERER, GL_VERSION and the limits the renderer relies on.
     Info(info::InfoArgs),
     /// The paper's Table 2 (datasets, grid type, cells) from the files themselves.
@@ -72,6 +75,7 @@ pub fn run() -> curvipeel::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Render(a) => render::run(*a),
+        Command::Data(a) => data::run(a),
         Command::Info(a) => info::run(a),
         Command::Table2(a) => tables::run_table2(a),
         Command::Table1(a) => tables::run_table1(a),

@@ -1,6 +1,7 @@
 //! `curvipeel render`: one frame with the paper's parallel peeling. Without
-//! arguments it renders Table 1's row (a), Blunt Fin, from the committed
-//! data to curvipeel.png and prints the frame's statistics beside the
+//! arguments it renders Table 1's row (a), Blunt Fin (downloaded into the
+//! user cache on first use; the Delta Wing stand-in, with a notice, when it
+//! cannot be had) to curvipeel.png and prints the frame's statistics beside the
 //! published ones (any Table 1 row rendered as the row is set up gets them).
 //!
 //! `--literal` runs Figure 6's rules and nothing else (no repair, see
@@ -18,7 +19,9 @@
 //! re-entry rule of the GL run it stands for: §3.2's first and farthest
 //! entries (the GL's GL_LESS / GL_GREATER pair), every entry with the
 //! every-reentry repair, the first only with --no-reentry.
-use super::common::{load_scene, repair_set, table1_view, InputArgs, ViewArgs};
+use super::common::{
+    load_scene, repair_set, stand_in_when_data_unreachable, table1_view, InputArgs, ViewArgs,
+};
 use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
@@ -119,7 +122,10 @@ fn value_format(s: &str) -> Result<ValueFormat> {
     }
 }
 
-pub fn run(args: RenderArgs) -> Result<()> {
+pub fn run(mut args: RenderArgs) -> Result<()> {
+    if let Some(notice) = stand_in_when_data_unreachable(&mut args.input)? {
+        println!("{notice}");
+    }
     let depth = depth_format(&args.depth)?;
     let values = value_format(&args.values)?;
     let (pipeline, method) = args.pipeline.resolve()?;

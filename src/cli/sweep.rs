@@ -66,7 +66,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
     }
     let camera = args.camera.as_deref().map(CameraSpec::load).transpose()?;
     let tf = args.tf.as_deref().map(TransferFunction::load).transpose()?;
-    let dir = datasets::data_dir(args.data_dir.as_deref());
+    let dir = datasets::DataLookup::from_flag(args.data_dir.as_deref());
     let mut index = Index::new(format!(
         "Figure 12: 360° rotation in {}° steps at {}",
         args.step,

@@ -17,9 +17,9 @@ pub struct Table2Args {
 
 /// Prints the paper's Table 2 computed from the data files beside the published values.
 pub fn run_table2(args: Table2Args) -> Result<()> {
-    let dir = datasets::data_dir(args.data_dir.as_deref());
-    let rows = table2::table2(&dir)?;
-    println!("Table 2 (data directory {}):\n", dir.display());
+    let data = datasets::DataLookup::from_flag(args.data_dir.as_deref());
+    let rows = table2::table2(&data)?;
+    println!("Table 2 (data folder {}):\n", data.folder_path().display());
     print!("{}", table2::format_table2(&rows));
     if let Some(out) = &args.out {
         let t = Table::from_records("Table 2: datasets", &rows)?
@@ -64,10 +64,10 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
         .split(',')
         .map(View::parse)
         .collect::<Result<Vec<_>>>()?;
-    let dir = datasets::data_dir(args.data_dir.as_deref());
+    let data = datasets::DataLookup::from_flag(args.data_dir.as_deref());
     let mut rows = Vec::new();
     for v in views {
-        let setup = curvipeel::harness::views::ViewSetup::load(v, &dir)?;
+        let setup = curvipeel::harness::views::ViewSetup::load(v, &data)?;
         eprintln!("table1: measuring {} …", setup.label());
         rows.push(table1::measure(&setup, args.size)?);
     }

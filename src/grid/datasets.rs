@@ -1,15 +1,12 @@
-//! The real datasets of the paper's Table 2, found by name in a data
-//! directory. The files are public (NASA's Blunt Fin and LOX Post via VTK's
-//! test data, Neghip via VolVis) and ship with the crate in
-//! `reference/data/` (sources, checksums and pitfalls:
+//! The real datasets of the paper's Table 2, by name. The files are public
+//! (NASA's Blunt Fin and LOX Post via VTK's test data, Neghip via VolVis);
+//! none is kept in the repository: [`crate::data`] registers them (URL,
+//! size, sha256) and finds them in a data folder or the user cache,
+//! downloading them there on first use (sources, checksums and pitfalls:
 //! `reference/data/PROVENANCE.md`).
 //!
-//! A data directory may use either of two layouts, file by file: flat (the
-//! committed `reference/data/`) or one folder per dataset (the project's
-//! shared data directory). For each file the flat name is tried first:
-//!
 //! ```text
-//! flat                     one folder per dataset
+//! flat / cache             one folder per dataset
 //! bluntfinxyz.bin          bluntfin/bluntfinxyz.bin     PLOT3D, big-endian f32
 //! bluntfinq.bin            bluntfin/bluntfinq.bin
 //! postxyz.bin              post/postxyz.bin             PLOT3D with iblank
@@ -23,35 +20,21 @@ use super::plot3d::{self, Plot3dOverrides};
 use super::q_functions;
 use super::raw::{self, slc};
 use super::{CurvilinearGrid, GridKind};
+use crate::data::registry;
+pub use crate::data::{DataFile, DataLookup, DATA_DIR_ENV};
 use crate::error::{Error, Result};
-use std::ffi::OsString;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-/// Environment variable naming the data directory (after `--data-dir`).
-pub const DATA_DIR_ENV: &str = "CURVIPEEL_DATA_DIR";
-
-/// The committed datasets: `reference/data/` of the crate's source folder,
-/// fixed at compile time so that every test and every working directory
-/// finds it.
-pub const DEFAULT_DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference/data");
-
 /// The one help text of every `--data-dir` flag: the lookup order of
-/// [`data_dir`] and the two layouts [`locate`] accepts.
-pub const DATA_DIR_HELP: &str = "Directory with the paper's datasets: --data-dir DIR, else \
-$CURVIPEEL_DATA_DIR, else reference/data/ of the crate's source folder (the committed copies). \
-Files may sit flat in it (bluntfinxyz.bin, bluntfinq.bin, postxyz.bin, postq.bin, neghip.slc) \
-or one folder per dataset (bluntfin/, post/, neghip/); the flat name is tried first.";
-
-/// One file of a dataset, under its two names (see the module doc).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct DataFile {
-    /// The name in a flat data directory.
-    pub flat: &'static str,
-    /// The name in a data directory with one folder per dataset.
-    pub nested: &'static str,
-}
+/// [`DataLookup`] and the two layouts a folder may use.
+pub const DATA_DIR_HELP: &str = "Folder with the paper's data files: --data-dir DIR, else \
+$CURVIPEEL_DATA_DIR (only read; files flat in it — bluntfinxyz.bin, bluntfinq.bin, postxyz.bin, \
+postq.bin, neghip.slc — or one folder per dataset, bluntfin/, post/, neghip/, the flat name \
+tried first), else the user cache ($XDG_CACHE_HOME/curvipeel/data, else ~/.cache/curvipeel/data), \
+into which a missing file is downloaded on first use ($CURVIPEEL_DATA_URL replaces the source). \
+Every file is checked against its registered size and sha256.";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Dataset {
@@ -92,23 +75,20 @@ impl Dataset {
 
     /// Files of the dataset, each under its flat and its nested name.
     pub fn files(self) -> &'static [DataFile] {
-        const fn f(flat: &'static str, nested: &'static str) -> DataFile {
-            DataFile { flat, nested }
-        }
-        const BLUNT_FIN: [DataFile; 2] = [
-            f("bluntfinxyz.bin", "bluntfin/bluntfinxyz.bin"),
-            f("bluntfinq.bin", "bluntfin/bluntfinq.bin"),
-        ];
-        const POST: [DataFile; 2] = [
-            f("postxyz.bin", "post/postxyz.bin"),
-            f("postq.bin", "post/postq.bin"),
-        ];
-        const NEGHIP: [DataFile; 1] = [f("neghip.slc", "neghip/neghip.slc")];
         match self {
-            Dataset::BluntFin => &BLUNT_FIN,
-            Dataset::Post => &POST,
-            Dataset::Neghip => &NEGHIP,
+            Dataset::BluntFin => &registry::BLUNT_FIN,
+            Dataset::Post => &registry::POST,
+            Dataset::Neghip => &registry::NEGHIP,
         }
+    }
+
+    /// The paths of the dataset's files, each found or fetched and checked
+    /// by `lookup`.
+    pub fn paths(self, lookup: &DataLookup) -> Result<Vec<PathBuf>> {
+        self.files()
+            .iter()
+            .map(|f| lookup.path_of(self.name(), f))
+            .collect()
     }
 
     /// The PLOT3D function shown when none is asked for (`None`: not PLOT3D).
@@ -157,66 +137,19 @@ impl FromStr for Dataset {
 /// border of zeros that is dropped (PROVENANCE.md, "Neghip").
 const NEGHIP_SLC_DIMS: [usize; 3] = [66, 66, 66];
 
-/// The data directory: the `--data-dir` flag, else `$CURVIPEEL_DATA_DIR`
-/// (an empty value counts as unset), else [`DEFAULT_DATA_DIR`].
-pub fn data_dir(flag: Option<&Path>) -> PathBuf {
-    resolve_data_dir(flag, std::env::var_os(DATA_DIR_ENV))
-}
-
-/// [`data_dir`] with the environment explicit (testable without touching
-/// the process environment).
-pub fn resolve_data_dir(flag: Option<&Path>, env: Option<OsString>) -> PathBuf {
-    if let Some(f) = flag {
-        return f.to_path_buf();
-    }
-    if let Some(e) = env.filter(|e| !e.is_empty()) {
-        return PathBuf::from(e);
-    }
-    PathBuf::from(DEFAULT_DATA_DIR)
-}
-
-/// Where `file` of `dataset` is in `data_dir`: the flat name if it is a
-/// file, else the nested one; else an error naming both paths and the
-/// lookup order of the data directory.
-pub fn locate(dataset: Dataset, file: DataFile, data_dir: &Path) -> Result<PathBuf> {
-    let flat = data_dir.join(file.flat);
-    let nested = data_dir.join(file.nested);
-    for p in [&flat, &nested] {
-        if p.is_file() {
-            return Ok(p.clone());
-        }
-    }
-    Err(Error::format(
-        &flat,
-        format!(
-            "the public {} data file {} (flat, or {} in a data directory with one folder \
-             per dataset; the data directory is --data-dir DIR, else ${DATA_DIR_ENV}, \
-             else {DEFAULT_DATA_DIR}; sources in reference/data/PROVENANCE.md)",
-            dataset.name(),
-            file.flat,
-            file.nested
-        ),
-        format!("no such file, nor {}", nested.display()),
-    ))
-}
-
 /// Loads a dataset with its default scalar.
-pub fn load(dataset: Dataset, data_dir: &Path) -> Result<CurvilinearGrid> {
-    load_with_function(dataset, data_dir, None)
+pub fn load(dataset: Dataset, lookup: &DataLookup) -> Result<CurvilinearGrid> {
+    load_with_function(dataset, lookup, None)
 }
 
 /// Loads a dataset; `function` picks the PLOT3D function (Blunt Fin, Post).
 /// LOX Post keeps its iblank (−1 on the periodic planes j = 0, 74, 75).
 pub fn load_with_function(
     dataset: Dataset,
-    data_dir: &Path,
+    lookup: &DataLookup,
     function: Option<u32>,
 ) -> Result<CurvilinearGrid> {
-    let paths = dataset
-        .files()
-        .iter()
-        .map(|&f| locate(dataset, f, data_dir))
-        .collect::<Result<Vec<PathBuf>>>()?;
+    let paths = dataset.paths(lookup)?;
     match dataset {
         Dataset::BluntFin | Dataset::Post => plot3d::read_grid_named(
             dataset.name(),
@@ -289,58 +222,5 @@ mod tests {
             assert_eq!(d.name().parse::<Dataset>(), Ok(d));
         }
         assert!("deltawing".parse::<Dataset>().is_err());
-    }
-
-    #[test]
-    fn data_dir_precedence() {
-        // Flag beats everything.
-        let flag = Path::new("/flag/dir");
-        assert_eq!(resolve_data_dir(Some(flag), Some("/env".into())), flag);
-        // Then the environment variable (an empty one counts as unset).
-        assert_eq!(
-            resolve_data_dir(None, Some("/env".into())),
-            Path::new("/env")
-        );
-        // Else the committed copies, wherever the process runs.
-        let default = resolve_data_dir(None, Some("".into()));
-        assert_eq!(
-            default,
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/data")
-        );
-        assert_eq!(resolve_data_dir(None, None), default);
-    }
-
-    #[test]
-    fn both_layouts_are_found_flat_first() {
-        let tmp = std::env::temp_dir().join(format!("curvipeel-layout-{}", std::process::id()));
-        let file = Dataset::Neghip.files()[0];
-        std::fs::create_dir_all(tmp.join("neghip")).unwrap();
-        std::fs::write(tmp.join(file.nested), b"nested").unwrap();
-        assert_eq!(
-            locate(Dataset::Neghip, file, &tmp).unwrap(),
-            tmp.join(file.nested)
-        );
-        std::fs::write(tmp.join(file.flat), b"flat").unwrap();
-        assert_eq!(
-            locate(Dataset::Neghip, file, &tmp).unwrap(),
-            tmp.join(file.flat)
-        );
-        std::fs::remove_dir_all(&tmp).unwrap();
-    }
-
-    #[test]
-    fn missing_file_says_where_data_goes() {
-        let e = load(Dataset::BluntFin, Path::new("/no/such/dir"))
-            .unwrap_err()
-            .to_string();
-        for part in [
-            "/no/such/dir/bluntfinxyz.bin",
-            "nor /no/such/dir/bluntfin/bluntfinxyz.bin",
-            DATA_DIR_ENV,
-            DEFAULT_DATA_DIR,
-            "no such file",
-        ] {
-            assert!(e.contains(part), "{part:?} missing from: {e}");
-        }
     }
 }

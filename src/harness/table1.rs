@@ -10,13 +10,13 @@
 use super::published::{self, View};
 use super::report::Table;
 use super::views::ViewSetup;
+use crate::data::DataLookup;
 use crate::error::Result;
 use crate::frame::{FrameStats, Image};
 use crate::metrics;
 use crate::peel::PeelingRenderer;
 use crate::preprocess::PeelingMesh;
 use crate::reference::{self, ReferenceMode};
-use std::path::Path;
 use std::time::Instant;
 
 /// Table 1's image size.
@@ -151,10 +151,14 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
     Ok(t)
 }
 
-/// Measures every view of `views` at `size`² from `data_dir`.
-pub fn measure_all(views: &[View], data_dir: &Path, size: usize) -> Result<Vec<Table1Measurement>> {
+/// Measures every view of `views` at `size`², the data through `data`.
+pub fn measure_all(
+    views: &[View],
+    data: &DataLookup,
+    size: usize,
+) -> Result<Vec<Table1Measurement>> {
     views
         .iter()
-        .map(|&v| measure(&ViewSetup::load(v, data_dir)?, size))
+        .map(|&v| measure(&ViewSetup::load(v, data)?, size))
         .collect()
 }

@@ -3,11 +3,11 @@
 //! `reference/table2.json`. Delta Wing could not be obtained: its row says
 //! "not available" and never carries a computed number.
 
+use crate::data::DataLookup;
 use crate::error::{Error, Result};
 use crate::grid::datasets::{self, Dataset};
 use crate::grid::plot3d::dims_str;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// The published Table 2, as committed in `reference/table2.json`.
 pub const PUBLISHED_JSON: &str = include_str!("../../reference/table2.json");
@@ -56,8 +56,8 @@ pub struct Table2Row {
     pub note: String,
 }
 
-/// Builds Table 2 by loading every available dataset from `data_dir`.
-pub fn table2(data_dir: &Path) -> Result<Vec<Table2Row>> {
+/// Builds Table 2 by loading every available dataset through `data`.
+pub fn table2(data: &DataLookup) -> Result<Vec<Table2Row>> {
     published()?
         .into_iter()
         .map(|p| {
@@ -81,7 +81,7 @@ pub fn table2(data_dir: &Path) -> Result<Vec<Table2Row>> {
                     e.to_string(),
                 )
             })?;
-            let grid = datasets::load(dataset, data_dir)?;
+            let grid = datasets::load(dataset, data)?;
             let cells = grid.cell_count();
             let grid_type = grid.kind().as_str().to_string();
             let agrees = cells == p.cells && grid_type == p.grid_type;

@@ -5,13 +5,13 @@
 //! renders.
 
 use super::published::View;
+use crate::data::DataLookup;
 use crate::error::Result;
 use crate::frame::FrameConfig;
 use crate::grid::datasets::{self, Dataset};
 use crate::grid::{deltawing, CurvilinearGrid};
 use crate::scene::presets::{preset, PresetKind, ScenePreset};
 use crate::scene::{CameraSpec, TransferFunction};
-use std::path::Path;
 
 /// One view, loaded.
 pub struct ViewSetup {
@@ -23,14 +23,14 @@ pub struct ViewSetup {
 }
 
 impl ViewSetup {
-    /// Loads the dataset of `view` from `data_dir` (the stand-in for (c)).
-    pub fn load(view: View, data_dir: &Path) -> Result<ViewSetup> {
+    /// Loads the dataset of `view` through `data` (the stand-in for (c)).
+    pub fn load(view: View, data: &DataLookup) -> Result<ViewSetup> {
         let key = view.dataset_key();
         let grid = if view.is_stand_in() {
             deltawing::stand_in()
         } else {
             let dataset: Dataset = key.parse().expect("views (a), (b), (d) are data files");
-            datasets::load(dataset, data_dir)?
+            datasets::load(dataset, data)?
         };
         let ScenePreset {
             camera,

@@ -2,45 +2,71 @@
 //! copy, hence the `dead_code` allowance).
 #![allow(dead_code)]
 
-use curvipeel::grid::datasets::{self, Dataset};
-use std::path::PathBuf;
+pub mod http;
 
-/// The directory with the real datasets (`$CURVIPEEL_DATA_DIR`, else the
-/// committed `reference/data/`). Panics — the test fails loudly, never
-/// skips — with a message saying where the data goes when any dataset file
-/// is missing.
-pub fn data_dir() -> PathBuf {
-    require_data(datasets::data_dir(None))
+use curvipeel::data::DataLookup;
+use curvipeel::grid::datasets::Dataset;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The data lookup every command uses (`$CURVIPEEL_DATA_DIR`, else the user
+/// cache, into which a user's first `cargo test` downloads the files once),
+/// with every dataset file present and checked. Panics (the test fails
+/// loudly, never skips) naming the three ways to provide the data when a
+/// file cannot be had.
+pub fn data() -> DataLookup {
+    static CHECKED: OnceLock<DataLookup> = OnceLock::new();
+    CHECKED
+        .get_or_init(|| require_data(DataLookup::from_flag(None)))
+        .clone()
 }
 
-/// Returns `dir` if every dataset file is in it (either layout), else
-/// panics saying where the data goes.
-pub fn require_data(dir: PathBuf) -> PathBuf {
+/// The folder the data is read from (for `--data-dir` and
+/// `$CURVIPEEL_DATA_DIR` of a child process), every file present in it.
+pub fn data_dir() -> PathBuf {
+    data().folder_path().to_path_buf()
+}
+
+/// Returns `lookup` if every dataset file can be had through it (found or
+/// downloaded, and checked), else panics saying where the data goes.
+pub fn require_data(lookup: DataLookup) -> DataLookup {
     for d in Dataset::all() {
-        for &f in d.files() {
-            if let Err(e) = datasets::locate(d, f, &dir) {
-                panic!(
-                    "test data missing: {e}. The public Blunt Fin, LOX Post and Neghip files \
-                     are committed in reference/data/ (sources: reference/data/PROVENANCE.md); \
-                     ${} points elsewhere.",
-                    datasets::DATA_DIR_ENV
-                );
-            }
+        if let Err(e) = d.paths(&lookup) {
+            panic!("test data missing: {e}");
         }
     }
-    dir
+    lookup
 }
 
-/// The path of one dataset file in the data directory (either layout),
-/// panicking with where the data goes when it is missing.
+/// The checked path of one dataset file (its flat name), panicking with
+/// where the data goes when it cannot be had.
 pub fn data_file(dataset: Dataset, flat_name: &str) -> PathBuf {
-    let dir = data_dir();
-    let file = *dataset
+    let file = dataset
         .files()
         .iter()
         .find(|f| f.flat == flat_name)
         .unwrap_or_else(|| panic!("{flat_name} is not a file of {}", dataset.name()));
-    datasets::locate(dataset, file, &dir).unwrap_or_else(|e| panic!("{e}"))
+    data()
+        .path_of(dataset.name(), file)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A loopback server serving the five data files (from wherever the
+/// lookup found them), started once per test binary: what a newcomer's
+/// first run downloads, without the network.
+pub fn data_server() -> &'static http::TestServer {
+    static SERVER: OnceLock<http::TestServer> = OnceLock::new();
+    SERVER.get_or_init(|| {
+        let files: Vec<(&str, PathBuf)> = Dataset::all()
+            .into_iter()
+            .flat_map(|d| {
+                d.files()
+                    .iter()
+                    .map(move |f| (f.flat, data_file(d, f.flat)))
+            })
+            .collect();
+        http::TestServer::serving_files(files)
+    })
 }
 
 /// A fresh scratch directory for one test, under the system temp dir.

@@ -11,18 +11,20 @@ use glam::DVec3;
 /// irrelevant to these tests), panicking with where the data goes when it
 /// is missing.
 pub fn read_plot3d_xyz(flat_name: &str) -> CurvilinearGrid {
-    use curvipeel::grid::datasets::{self, Dataset};
-    let dir = datasets::data_dir(None);
+    use curvipeel::data::DataLookup;
+    use curvipeel::grid::datasets::Dataset;
     let (dataset, file) = Dataset::all()
         .into_iter()
         .find_map(|d| {
             d.files()
                 .iter()
                 .find(|f| f.flat == flat_name)
-                .map(|&f| (d, f))
+                .map(|f| (d, f))
         })
         .unwrap_or_else(|| panic!("{flat_name} is not a dataset file"));
-    let path = datasets::locate(dataset, file, &dir).unwrap_or_else(|e| panic!("{e}"));
+    let path = DataLookup::from_flag(None)
+        .path_of(dataset.name(), file)
+        .unwrap_or_else(|e| panic!("{e}"));
     read_grid(&path, None, None, &Plot3dOverrides::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
