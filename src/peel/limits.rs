@@ -17,7 +17,7 @@ use crate::gl::GlInfo;
 
 /// Resident memory a frame needs per pixel, measured: peak RSS grew by
 /// 128 B per pixel from 1024² to 2048² (`render --dataset shell`, release,
-/// 2-core VM, llvmpipe, issue 12): the rays' state, the accumulated image,
+/// 2-core VM, llvmpipe): the rays' state, the accumulated image,
 /// the readback buffers and llvmpipe's three renderbuffers (of which the
 /// algorithm's own structures, `memory_mb`, are 86 B). At 16384², the
 /// largest renderbuffer llvmpipe allows, that is 34 GiB.

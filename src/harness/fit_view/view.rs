@@ -156,7 +156,7 @@ mod tests {
         for (file, azimuth, elevation, zoom, parallel) in [
             ("a_bluntfin.json", 0.0, 90.0, 1.0, false),
             ("b_post.json", -90.0, 55.0, 2.0, false),
-            // The fitted view (d) of issue 13 (reference/views/README.md).
+            // The fitted view (d) (reference/views/README.md).
             ("d_neghip.json", 45.0, 37.5, 0.99, true),
         ] {
             let path = Path::new(env!("CARGO_MANIFEST_DIR"))
