@@ -14,6 +14,7 @@ use curvipeel::frame::{FrameStats, Image};
 use curvipeel::harness::published::View;
 use curvipeel::harness::report::Table;
 use curvipeel::harness::table1::{self, Table1Measurement, COLUMNS};
+use curvipeel::preprocess::seams::SeamMode;
 use std::path::Path;
 use std::process::Command;
 
@@ -132,6 +133,8 @@ fn table1_has_every_column_and_labels_the_stand_in() {
             error_rmse: 0.0,
             error_max: 0.0,
             reference_s: 0.0,
+            seams: SeamMode::On,
+            seam_rays: None,
         })
         .collect();
     let t = table1::table(&rows).unwrap();

@@ -7,6 +7,7 @@ use curvipeel::grid::raw::{self, RawType};
 use curvipeel::grid::{deltawing, synthetic, CurvilinearGrid};
 use curvipeel::harness::published::View;
 use curvipeel::peel::RepairSet;
+use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::scene::presets::{self, PresetKind, ScenePreset};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -79,6 +80,22 @@ pub struct ViewArgs {
     /// Image size W or WxH in pixels.
     #[arg(long, value_name = "W[xH]", default_value = "256")]
     pub size: String,
+}
+
+/// `--seams on|off`: whether a block's coincident boundary faces (LOX
+/// Post's periodic j = 0 / 75 seam) are joined. A model choice, not a
+/// repair: `--literal` and `--repairs` leave it as it is.
+#[derive(clap::Args, Clone, Debug)]
+pub struct SeamArgs {
+    /// The periodic seam: on (joined, rays cross it) or off (its faces are hull faces, as in the paper: rays end there and re-enter); interfaces between blocks stay joined either way.
+    #[arg(long, value_name = "on|off", default_value = "on")]
+    pub seams: String,
+}
+
+impl SeamArgs {
+    pub fn mode(&self) -> Result<SeamMode> {
+        SeamMode::parse(&self.seams, "--seams")
+    }
 }
 
 /// A grid and what to look at it with.

@@ -24,6 +24,8 @@ pub struct ErrorVsTimeArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "out/error_vs_time")]
     out: PathBuf,
+    #[command(flatten)]
+    seams: super::common::SeamArgs,
 }
 
 pub fn run(args: ErrorVsTimeArgs) -> Result<()> {
@@ -40,7 +42,8 @@ pub fn run(args: ErrorVsTimeArgs) -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
     let view = view_of_dataset(&args.dataset, "--dataset")?;
-    let setup = ViewSetup::load(view, &datasets::data_dir(args.data_dir.as_deref()))?;
+    let setup = ViewSetup::load(view, &datasets::data_dir(args.data_dir.as_deref()))?
+        .with_seams(args.seams.mode()?);
     let label = setup.label();
     let points = error_vs_time::sweep(&setup, &sizes, &factors, &mut |p| {
         eprintln!(

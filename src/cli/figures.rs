@@ -21,6 +21,8 @@ pub struct FigureArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub seams: super::common::SeamArgs,
 }
 
 #[derive(clap::Args)]
@@ -39,7 +41,7 @@ pub fn run_steps(args: StepsArgs) -> Result<()> {
     let at = parse_at(&args.at)?;
     let view = view_of_dataset(&args.dataset, "--dataset")?;
     let dir = datasets::data_dir(args.common.data_dir.as_deref());
-    let setup = ViewSetup::load(view, &dir)?;
+    let setup = ViewSetup::load(view, &dir)?.with_seams(args.common.seams.mode()?);
     let (steps, total) = steps::steps(&setup, args.common.size, &at)?;
     let mut index = Index::new(format!(
         "Figure 9: iterative peeling of {} ({total} iterations)",
@@ -79,7 +81,7 @@ pub const FIGURE4_CAMERA: &str = include_str!("../../reference/views/figure4_blu
 
 pub fn run_figure4(args: Figure4Args) -> Result<()> {
     let dir = datasets::data_dir(args.common.data_dir.as_deref());
-    let mut setup = ViewSetup::load(View::A, &dir)?;
+    let mut setup = ViewSetup::load(View::A, &dir)?.with_seams(args.common.seams.mode()?);
     setup.camera = match &args.camera {
         Some(p) => CameraSpec::load(p)?,
         None => CameraSpec::parse(
@@ -136,7 +138,7 @@ pub const FIGURE3_CAMERA: &str = include_str!("../../reference/views/figure3_pos
 
 pub fn run_figure3(args: Figure3Args) -> Result<()> {
     let dir = datasets::data_dir(args.common.data_dir.as_deref());
-    let setup = ViewSetup::load(View::B, &dir)?;
+    let setup = ViewSetup::load(View::B, &dir)?.with_seams(args.common.seams.mode()?);
     let camera = match &args.camera {
         Some(p) => CameraSpec::load(p)?,
         None => CameraSpec::parse(
@@ -185,9 +187,9 @@ pub fn run_figure10(args: Figure10Args) -> Result<()> {
     let mut index = Index::new("Figure 10: the four views");
     let mut images = Vec::new();
     for v in View::ALL {
-        let setup = ViewSetup::load(v, &dir)?;
+        let setup = ViewSetup::load(v, &dir)?.with_seams(args.common.seams.mode()?);
         let config = setup.config(args.common.size, args.common.size);
-        let mesh = curvipeel::preprocess::PeelingMesh::with_seams(&setup.grid);
+        let mesh = setup.mesh();
         let mut r = curvipeel::peel::PeelingRenderer::new(&setup.grid, mesh)?;
         let (image, s) = r.render(&config, &setup.transfer)?;
         let f = format!("{}_{}.png", v.letter(), v.dataset_key());

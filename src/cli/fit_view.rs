@@ -6,6 +6,7 @@ use curvipeel::harness::fit_view::{
     self, report, CellReading, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target,
 };
 use curvipeel::harness::published::{self, View};
+use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::scene::presets::{preset, PresetKind};
 use curvipeel::scene::TransferFunction;
@@ -72,9 +73,36 @@ pub struct FitViewArgs {
     /// Also render the closest plausible view and every match with the GL loop.
     #[arg(long)]
     pub gl: bool,
-    /// Write every view tried as CSV.
+    /// Write every view tried as CSV (with --seams both: FILE's stem + _seams_on / _seams_off).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// The periodic seam: on (joined), off (its faces on the hull, as in the paper) or both (the two searches side by side).
+    #[arg(long, value_name = "on|off|both", default_value = "on")]
+    pub seams: String,
+}
+
+/// `--seams on|off|both`.
+fn parse_seams(text: &str) -> Result<Vec<SeamMode>> {
+    match text.trim() {
+        "both" => Ok(SeamMode::ALL.to_vec()),
+        other => SeamMode::parse(other, "--seams")
+            .map(|m| vec![m])
+            .map_err(|_| Error::argument("--seams", "on, off or both", text)),
+    }
+}
+
+/// The CSV path of one search: `path` itself for one seam mode, else its
+/// stem + `_seams_on` / `_seams_off`.
+fn csv_path(path: &std::path::Path, mode: SeamMode, modes: usize) -> PathBuf {
+    if modes == 1 {
+        return path.to_path_buf();
+    }
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    path.with_file_name(format!("{stem}_seams_{mode}{ext}"))
 }
 
 fn parse_list<T: std::str::FromStr>(text: &str, flag: &str, expected: &str) -> Result<Vec<T>> {
@@ -141,6 +169,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
             args.size.to_string(),
         ));
     }
+    let modes = parse_seams(&args.seams)?;
     let row = published::table1()?.row(view)?.clone();
     let target = Target {
         iterations: args.iterations.unwrap_or(row.iterations as usize),
@@ -168,26 +197,18 @@ pub fn run(args: FitViewArgs) -> Result<()> {
     }
     let transfer = fit_view::scale_opacity(&file_transfer, args.opacity);
     let tf_source = format!("{tf_source} with opacity × {}", args.opacity);
-    let mesh = PeelingMesh::with_seams(&grid);
-    let scene = FitScene {
-        grid: &grid,
-        mesh: &mesh,
-        transfer: &transfer,
-        size: args.size,
-        sample_distance: defaults.sample_distance,
-    };
     let plausibility = Plausibility::of_view(view.letter());
-
     println!(
         "fit-view ({}) {}: target {} iterations, {} rendered cells (±{:.0} %), {}², transfer \
-         function {tf_source}, sample distance {}",
+         function {tf_source}, sample distance {}, seams {}",
         view.letter(),
         view.dataset_name(),
         target.iterations,
         target.rendered_cells,
         100.0 * fit_view::CELLS_TOLERANCE,
         args.size,
-        defaults.sample_distance
+        defaults.sample_distance,
+        args.seams
     );
     println!(
         "space: azimuth {}, elevation {}, zoom {}, projection {}; {} refinement rounds around the \
@@ -200,45 +221,64 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         args.refine_best,
         plausibility.describe()
     );
-    let bar = ProgressBar::new(space.views().len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos} views tried")
-            .expect("a fixed template"),
-    );
-    let result = fit_view::fit(
-        &scene,
-        &space,
-        target,
-        plausibility,
-        Refinement {
-            rounds: args.refine,
-            best: args.refine_best,
-        },
-        &|n| bar.set_position(n as u64),
-    )?;
-    bar.finish_and_clear();
-    println!(
-        "{} views tried in {:.1} s ({:.2} s per view)\n",
-        result.tried.len(),
-        result.seconds,
-        result.seconds / result.tried.len().max(1) as f64
-    );
-    for r in CellReading::ALL {
-        print!("{}", report::reading_section(&result, r, args.top));
+    let mut results = Vec::new();
+    for &mode in &modes {
+        let mesh = PeelingMesh::with_seam_mode(&grid, mode);
+        let scene = FitScene {
+            grid: &grid,
+            mesh: &mesh,
+            transfer: &transfer,
+            size: args.size,
+            sample_distance: defaults.sample_distance,
+        };
+        if modes.len() > 1 {
+            println!("# seams {mode}\n");
+        }
+        let bar = ProgressBar::new(space.views().len() as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos} views tried")
+                .expect("a fixed template"),
+        );
+        let result = fit_view::fit(
+            &scene,
+            &space,
+            target,
+            plausibility,
+            Refinement {
+                rounds: args.refine,
+                best: args.refine_best,
+            },
+            &|n| bar.set_position(n as u64),
+        )?;
+        bar.finish_and_clear();
+        println!(
+            "{} views tried in {:.1} s ({:.2} s per view), seams {mode}\n",
+            result.tried.len(),
+            result.seconds,
+            result.seconds / result.tried.len().max(1) as f64
+        );
+        for r in CellReading::ALL {
+            print!("{}", report::reading_section(&result, r, args.top));
+        }
+        let probes = report::probes(&result);
+        let sensitivity = report::sensitivity(&scene, &file_transfer, &probes, &factors)?;
+        print!("{}", report::sensitivity_table(&sensitivity, &target));
+        let readings = report::readings(&result, &probes);
+        print!("{}", report::readings_table(&readings, &scene, &target));
+        if args.gl {
+            let views = report::gl_check_views(&result, &probes, args.top);
+            let rows = report::gl_check(&scene, &result, &views)?;
+            print!("{}", report::gl_check_table(&rows));
+        }
+        if let Some(path) = &args.csv {
+            let path = csv_path(path, mode, modes.len());
+            std::fs::write(&path, report::tried_csv(&result)).map_err(|e| Error::io(&path, e))?;
+            println!("\nwrote {}", path.display());
+        }
+        results.push((mode, result));
     }
-    let probes = report::probes(&result);
-    let sensitivity = report::sensitivity(&scene, &file_transfer, &probes, &factors)?;
-    print!("{}", report::sensitivity_table(&sensitivity, &target));
-    let readings = report::readings(&result, &probes);
-    print!("{}", report::readings_table(&readings, &scene, &target));
-    if args.gl {
-        let views = report::gl_check_views(&result, &probes, args.top);
-        let rows = report::gl_check(&scene, &result, &views)?;
-        print!("{}", report::gl_check_table(&rows));
-    }
-    if let Some(path) = &args.csv {
-        std::fs::write(path, report::tried_csv(&result)).map_err(|e| Error::io(path, e))?;
-        println!("\nwrote {}", path.display());
+    if results.len() > 1 {
+        print!("{}", report::seams_side_by_side(&results));
     }
     Ok(())
 }

@@ -25,6 +25,7 @@ use curvipeel::grid::CurvilinearGrid;
 use curvipeel::harness::published::{self, View};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
 use curvipeel::peel::{PeelingRenderer, RepairSet};
+use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::TransferFunction;
@@ -40,6 +41,8 @@ pub struct RenderArgs {
     view: ViewArgs,
     #[command(flatten)]
     pipeline: PipelineArgs,
+    #[command(flatten)]
+    seams: super::common::SeamArgs,
     /// The paper's rules and nothing else (Figure 6, §3.3): no repair runs, the same as --repairs none. On real grids the waits then deadlock (rasteriser ties at shared edges): the loop stops at the first iteration in which no ray advances and reports how many rays never finished (exit status 0). Says nothing about drawing: add --pipeline paper for the paper's passes too.
     #[arg(long, conflicts_with = "repairs")]
     literal: bool,
@@ -94,7 +97,9 @@ pub struct RenderArgs {
     #[arg(long, conflicts_with = "error")]
     reference_exact: bool,
     /// Render with GL and with the exact CPU reference; print the error
-    /// (RMSE, max over RGBA) beside each run time.
+    /// (RMSE, max over RGBA) beside each run time. The reference joins the
+    /// periodic seam whatever --seams says (the data's grid is periodic):
+    /// with --seams off the error is what leaving it open costs.
     #[arg(long)]
     error: bool,
     /// With --error: write the difference image (grey, max |GL − reference|
@@ -142,7 +147,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
 
     refuse_eye_inside_multi_block(&scene.grid, &config)?;
     let preprocess_started = Instant::now();
-    let mesh = PeelingMesh::with_seams(&scene.grid);
+    let mesh = PeelingMesh::with_seam_mode(&scene.grid, args.seams.mode()?);
     let mut preprocess_s = preprocess_started.elapsed().as_secs_f64();
     // §3.1's outer cells (the entry passes' render list), for the second
     // reading of Table 1's rendered cells; only a Table 1 row is compared.
@@ -167,9 +172,18 @@ pub fn run(args: RenderArgs) -> Result<()> {
                     keep_paths: false,
                     ..ReferenceOptions::new(ReferenceMode::Exact).with_reentry(reentry)
                 };
+                // The truth joins the seam whatever --seams says: the data's
+                // grid is periodic, so --seams off is measured against it.
+                let joined;
+                let truth_mesh = if mesh.seam_mode() == SeamMode::On {
+                    &mesh
+                } else {
+                    joined = PeelingMesh::with_seams(&scene.grid);
+                    &joined
+                };
                 Some(reference::render_with(
                     &scene.grid,
-                    &mesh,
+                    truth_mesh,
                     &scene.transfer,
                     &config,
                     &options,

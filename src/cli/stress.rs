@@ -12,6 +12,8 @@ pub struct StressArgs {
     /// Only the cases of this section of reference/stability.md: 1 non-convex cells (§3.3, Figure 8), 2 seams, 3 more than one re-entry (§3.2), 4 tiny and degenerate cells (§4.2), 5 stuck rays and cycles, 6 far from the origin, 7 extreme views and sizes.
     #[arg(long)]
     item: Option<u8>,
+    #[command(flatten)]
+    seams: super::common::SeamArgs,
 }
 
 pub fn run(args: StressArgs) -> Result<()> {
@@ -31,7 +33,7 @@ pub fn run(args: StressArgs) -> Result<()> {
             ));
         }
     }
-    let rows: Vec<_> = stress::cases(args.size)
+    let rows: Vec<_> = stress::cases_with_seams(args.size, args.seams.mode()?)
         .iter()
         .filter(|c| args.item.is_none_or(|i| c.item == i))
         .map(stress::run_case)

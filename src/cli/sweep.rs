@@ -2,7 +2,7 @@
 //! rendered cells per frame) → sweep.csv, time.png, cells.png, index.md.
 use curvipeel::grid::datasets;
 use curvipeel::harness::report::Index;
-use curvipeel::harness::sweep;
+use curvipeel::harness::{seam_cost, sweep};
 use curvipeel::harness::views::{view_of_dataset, ViewSetup};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -31,6 +31,11 @@ pub struct SweepArgs {
     /// Output folder (one sub-folder per dataset when several are given).
     #[arg(long, value_name = "DIR", default_value = "out/sweep")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub seams: super::common::SeamArgs,
+    /// Instead of Figure 12's panels: what leaving the seam open costs, per frame at the first size (GL seams on and off, each against the exact reference with the seam; rays ending at the seam) → seam_cost.csv.
+    #[arg(long)]
+    pub seam_cost: bool,
 }
 
 pub fn parse_sizes(s: &str) -> Result<Vec<usize>> {
@@ -84,7 +89,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
         ));
     }
     for (key, view) in keys.iter().zip(views) {
-        let mut setup = ViewSetup::load(view, &dir)?;
+        let mut setup = ViewSetup::load(view, &dir)?.with_seams(args.seams.mode()?);
         if let Some(c) = camera {
             setup.camera = c;
         }
@@ -97,6 +102,19 @@ pub fn run(args: SweepArgs) -> Result<()> {
         } else {
             PathBuf::new()
         };
+        if args.seam_cost {
+            let size = sizes[0];
+            let bar = ProgressBar::new(angles.len() as u64);
+            let frames = seam_cost::seam_cost(&setup, size, &angles, &mut |_| bar.inc(1))?;
+            bar.finish_and_clear();
+            let t = seam_cost::table(&label, size, &frames)?;
+            let dir = args.out.join(&sub);
+            std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+            let path = dir.join("seam_cost.csv");
+            t.write_csv(&path)?;
+            println!("{label}: {}\nwrote {}", seam_cost::summary(&frames), path.display());
+            continue;
+        }
         let bar = ProgressBar::new((angles.len() * sizes.len()) as u64);
         bar.set_style(
             ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, eta {eta}")

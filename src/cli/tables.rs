@@ -54,6 +54,8 @@ pub struct Table1Args {
     /// Also write table1.csv, table1.md, the frames and index.md into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub seams: super::common::SeamArgs,
 }
 
 /// Measures Table 1 (GL frame and exact reference per row) and prints it
@@ -66,10 +68,21 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let dir = datasets::data_dir(args.data_dir.as_deref());
     let mut rows = Vec::new();
-    for v in views {
-        let setup = curvipeel::harness::views::ViewSetup::load(v, &dir)?;
+    for &v in &views {
+        let setup = curvipeel::harness::views::ViewSetup::load(v, &dir)?.with_seams(args.seams.mode()?);
         eprintln!("table1: measuring {} …", setup.label());
         rows.push(table1::measure(&setup, args.size)?);
+    }
+    // Under its row, each row whose fitted view needs the seam off (fitted.json).
+    if args.seams.mode()? == curvipeel::preprocess::seams::SeamMode::On {
+        let extra = table1::seams_off_rows(&views, &dir, args.size)?;
+        for m in extra {
+            let at = rows
+                .iter()
+                .rposition(|r| r.view == m.view)
+                .map_or(rows.len(), |i| i + 1);
+            rows.insert(at, m);
+        }
     }
     let t = table1::table(&rows)?;
     print!("{}", t.to_markdown());

@@ -41,6 +41,8 @@ pub struct SceneArgs {
     /// Image size W or WxH in pixels.
     #[arg(long, value_name = "W[xH]", default_value = "64")]
     size: String,
+    #[command(flatten)]
+    pub seams: super::common::SeamArgs,
 }
 
 #[derive(clap::Args)]
@@ -159,7 +161,8 @@ pub fn run(args: TraceArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     let (scene, config) = load(&args.scene)?;
     let started = std::time::Instant::now();
-    let t = trace::trace(&scene.grid, &config, &scene.transfer, repairs, &chosen)?;
+    let seams = args.scene.seams.mode()?;
+    let t = trace::trace_with_seams(&scene.grid, &config, &scene.transfer, repairs, &chosen, seams)?;
     let traced_s = started.elapsed().as_secs_f64();
     let files = trace::images::write_trace(&t, &args.out)?;
     println!(

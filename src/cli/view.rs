@@ -40,5 +40,6 @@ pub fn run(args: ViewArgs) -> Result<()> {
         transfer: scene.transfer,
         scale: args.scale,
         script,
+        seams: args.scene.seams.mode()?,
     })
 }

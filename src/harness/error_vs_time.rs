@@ -16,7 +16,6 @@ use crate::error::Result;
 use crate::frame::{DepthFormat, ValueFormat};
 use crate::metrics;
 use crate::peel::PeelingRenderer;
-use crate::preprocess::PeelingMesh;
 use crate::reference::{self, ReferenceMode};
 use std::path::Path;
 
@@ -60,8 +59,8 @@ pub fn sweep(
     distance_factors: &[f64],
     progress: &mut dyn FnMut(&ErrorPoint),
 ) -> Result<Vec<ErrorPoint>> {
-    let mut renderer = PeelingRenderer::new(&setup.grid, PeelingMesh::with_seams(&setup.grid))?;
-    let mesh = PeelingMesh::with_seams(&setup.grid);
+    let mut renderer = PeelingRenderer::new(&setup.grid, setup.mesh())?;
+    let mesh = setup.mesh();
     let mut out = Vec::new();
     for &size in sizes {
         let base = setup.config(size, size);

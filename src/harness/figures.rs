@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::frame::Image;
 use crate::gl::NO_TRIANGLE;
 use crate::peel::{Cull, PassState, PeelingRenderer};
-use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
+use crate::preprocess::TRIANGLES_PER_CELL;
 use image::{Rgb, RgbImage};
 use std::path::Path;
 
@@ -92,7 +92,7 @@ pub struct Figure4 {
 
 pub fn figure4(setup: &ViewSetup, size: usize) -> Result<Figure4> {
     let config = setup.config(size, size);
-    let mesh = PeelingMesh::with_seams(&setup.grid);
+    let mesh = setup.mesh();
     let mut r = PeelingRenderer::new(&setup.grid, mesh)?;
     let hull = r.hull_triangles().to_vec();
     // (a) glPolygonMode(GL_LINE), back faces culled: the hull's front edges.
@@ -148,7 +148,7 @@ pub struct Figure3 {
 }
 
 pub fn figure3(setup: &ViewSetup, config: &crate::frame::FrameConfig) -> Result<Figure3> {
-    let mesh = PeelingMesh::with_seams(&setup.grid);
+    let mesh = setup.mesh();
     let mut r = PeelingRenderer::new(&setup.grid, mesh)?;
     let mut off = config.clone();
     off.reentry = false;

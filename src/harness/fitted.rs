@@ -8,6 +8,7 @@
 use super::fit_view::{CellReading, ViewParams};
 use super::published::View;
 use crate::error::{Error, Result};
+use crate::preprocess::seams::SeamMode;
 use serde::Deserialize;
 
 /// `reference/views/fitted.json`, embedded.
@@ -40,6 +41,10 @@ pub struct FittedView {
     /// Factor on the opacity of the row's reference/tf file
     /// (`fit_view::scale_opacity`; 1: the file as it is).
     pub opacity: f64,
+    /// Whether the record's search joined the periodic seam (`fit-view
+    /// --seams`; "on" when absent).
+    #[serde(default)]
+    pub seams: SeamMode,
     /// What the oracle counted at this view when it was recorded.
     pub iterations: usize,
     pub rendered_cells_loop: usize,

@@ -30,6 +30,7 @@ pub mod index;
 pub mod plot;
 pub mod published;
 pub mod report;
+pub mod seam_cost;
 pub mod steps;
 pub mod stress;
 pub mod sweep;

@@ -9,7 +9,6 @@ use super::views::ViewSetup;
 use crate::error::{Error, Result};
 use crate::frame::Image;
 use crate::peel::{PassState, PeelingRenderer};
-use crate::preprocess::PeelingMesh;
 use image::RgbImage;
 
 /// Where to stop: an iteration number, a fraction of the frame's
@@ -67,7 +66,7 @@ pub struct Step {
 /// Renders the frame of `setup` at `size`² and the panels at `at`.
 pub fn steps(setup: &ViewSetup, size: usize, at: &[StepAt]) -> Result<(Vec<Step>, usize)> {
     let config = setup.config(size, size);
-    let mesh = PeelingMesh::with_seams(&setup.grid);
+    let mesh = setup.mesh();
     let mut r = PeelingRenderer::new(&setup.grid, mesh)?;
     // A first frame gives the iteration count that fractions refer to (the
     // renderer is deterministic: the second frame takes the same path).

@@ -177,6 +177,18 @@ fn axis_view(grid: &CurvilinearGrid, size: usize, phase: f64) -> CameraSpec {
 }
 
 /// Every case of the table at `size`² pixels.
+/// [`cases`] with every case's mesh built with the seams `seams` (GL and
+/// reference alike, so the comparison stays one model).
+pub fn cases_with_seams(size: usize, seams: crate::preprocess::seams::SeamMode) -> Vec<StressCase> {
+    let mut cases = cases(size);
+    if seams == crate::preprocess::seams::SeamMode::Off {
+        for c in &mut cases {
+            c.mesh = PeelingMesh::with_seam_mode(&c.grid, seams);
+        }
+    }
+    cases
+}
+
 pub fn cases(size: usize) -> Vec<StressCase> {
     let mut out = Vec::new();
 
@@ -510,7 +522,10 @@ pub fn run_case(case: &StressCase) -> StressRow {
 pub fn render_gl(
     case: &StressCase,
 ) -> crate::Result<(Image, PeelingRenderer, crate::frame::FrameStats)> {
-    let mut gl = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))?;
+    let mut gl = PeelingRenderer::new(
+        &case.grid,
+        PeelingMesh::with_seam_mode(&case.grid, case.mesh.seam_mode()),
+    )?;
     gl.set_all_reentries(case.all_reentries);
     let (image, stats) = gl.render(&case.config, &case.tf)?;
     Ok((image, gl, stats))

@@ -14,7 +14,6 @@ use super::report::Table;
 use super::views::ViewSetup;
 use crate::error::{Error, Result};
 use crate::peel::PeelingRenderer;
-use crate::preprocess::PeelingMesh;
 use std::path::Path;
 
 /// One frame of a sweep.
@@ -52,7 +51,7 @@ pub fn sweep(
     progress: &mut dyn FnMut(&SweepFrame),
 ) -> Result<Vec<SweepFrame>> {
     let angles = angles(step)?;
-    let mesh = PeelingMesh::with_seams(&setup.grid);
+    let mesh = setup.mesh();
     let mut renderer = PeelingRenderer::new(&setup.grid, mesh)?;
     let mut frames = Vec::with_capacity(sizes.len() * angles.len());
     for &size in sizes {

@@ -15,7 +15,9 @@ use crate::frame::{FrameStats, Image};
 use crate::metrics;
 use crate::peel::PeelingRenderer;
 use crate::preprocess::PeelingMesh;
-use crate::reference::{self, ReferenceMode};
+use crate::frame::FrameConfig;
+use crate::preprocess::seams::SeamMode;
+use crate::reference::{self, ReferenceMode, ReferenceOptions, Reentry};
 use std::path::Path;
 use std::time::Instant;
 
@@ -33,22 +35,34 @@ pub struct Table1Measurement {
     pub error_rmse: f64,
     pub error_max: f64,
     pub reference_s: f64,
+    /// The seam mode of the row (`table1` adds rows with the seam off under
+    /// the rows whose fitted view needs it, reference/views/fitted.json).
+    pub seams: SeamMode,
+    /// With the seam off: rays whose integrated run ends at the seam (the
+    /// exact reference traced on the same mesh).
+    pub seam_rays: Option<usize>,
 }
 
-/// Renders one row at `size`² (GL, then the exact reference).
+/// Renders one row at `size`² (GL, then the exact reference). The error is
+/// always against the reference with the seam joined (the data's grid is
+/// periodic): with the seam off it is the cost of leaving it open.
 pub fn measure(setup: &ViewSetup, size: usize) -> Result<Table1Measurement> {
     let config = setup.config(size, size);
-    let mesh = PeelingMesh::with_seams(&setup.grid);
+    let mesh = setup.mesh();
     // The exact reference first: the GL renderer takes the mesh over.
     let start = Instant::now();
     let exact = reference::render(
         &setup.grid,
-        &mesh,
+        &PeelingMesh::with_seams(&setup.grid),
         &setup.transfer,
         &config,
         ReferenceMode::Exact,
     )?;
     let reference_s = start.elapsed().as_secs_f64();
+    let seam_rays = match setup.seams {
+        SeamMode::On => None,
+        SeamMode::Off => Some(seam_ray_count(setup, &mesh, &config)?),
+    };
     let mut renderer = PeelingRenderer::new(&setup.grid, mesh)?;
     let (image, stats) = renderer.render(&config, &setup.transfer)?;
     let e = metrics::compare(&image, &exact.image)?;
@@ -60,7 +74,50 @@ pub fn measure(setup: &ViewSetup, size: usize) -> Result<Table1Measurement> {
         error_rmse: e.rgba.rmse,
         error_max: e.rgba.max_abs,
         reference_s,
+        seams: setup.seams,
+        seam_rays,
     })
+}
+
+/// Rays of `config` whose integrated run ends at an unjoined seam face of
+/// `mesh`, from the exact reference's paths with the GL's one re-entry.
+pub fn seam_ray_count(setup: &ViewSetup, mesh: &PeelingMesh, config: &FrameConfig) -> Result<usize> {
+    let options = ReferenceOptions::new(ReferenceMode::Exact).with_reentry(Reentry::GlSingle);
+    let frame = reference::render_with(&setup.grid, mesh, &setup.transfer, config, &options)?;
+    Ok(frame
+        .paths
+        .iter()
+        .flatten()
+        .filter(|p| reference::ends_at_open_seam(p, mesh))
+        .count())
+}
+
+/// The rows with the seam off that `fitted.json` records as meeting a
+/// published pair (`seams: off`, verdict fitted, the reference/tf opacity),
+/// for those of `views` measured: each on its recorded view.
+pub fn seams_off_rows(views: &[View], data_dir: &Path, size: usize) -> Result<Vec<Table1Measurement>> {
+    let mut rows = Vec::new();
+    for f in super::fitted::fitted()? {
+        let view = View::parse(&f.view)?;
+        if f.seams != SeamMode::Off
+            || f.verdict != super::fitted::Verdict::Fitted
+            || f.opacity != 1.0
+            || !views.contains(&view)
+        {
+            continue;
+        }
+        let mut setup = ViewSetup::load(view, data_dir)?.with_seams(SeamMode::Off);
+        setup.camera = f.params().camera(&setup.grid.bounds());
+        let mut m = measure(&setup, size)?;
+        m.label = format!(
+            "{}, seams off, fitted view {} ({} reading)",
+            m.label,
+            f.params().label(),
+            f.reading.replace('_', " ")
+        );
+        rows.push(m);
+    }
+    Ok(rows)
 }
 
 /// The columns of the table (CSV header), in order.
@@ -98,7 +155,10 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
         let p = paper.row(m.view)?;
         let s = &m.stats;
         t.push_row([
-            m.view.letter().to_string(),
+            match m.seams {
+                SeamMode::On => m.view.letter().to_string(),
+                SeamMode::Off => format!("{} (seams off)", m.view.letter()),
+            },
             m.label.clone(),
             format!("{:.3}", s.total_s),
             format!("{:.3}", s.gl_s),
@@ -142,8 +202,23 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
              its numbers say nothing about the paper's.",
         );
     }
-    // What fit-view found for the row's published pair (reference/views/fitted.json).
     for m in rows {
+        if let Some(n) = m.seam_rays {
+            t = t.with_note(format!(
+                "Row ({}) with the seams off (the periodic seam's faces on the hull, as the paper's \
+                 §3.1 hull has them): {n} rays end at the seam; error_* is against the exact \
+                 reference with the seam joined.",
+                m.view.letter()
+            ));
+        }
+    }
+    // What fit-view found for the row's published pair (reference/views/fitted.json).
+    let mut noted: Vec<View> = Vec::new();
+    for m in rows {
+        if noted.contains(&m.view) {
+            continue;
+        }
+        noted.push(m.view);
         for f in super::fitted::fitted_views(m.view)? {
             t = t.with_note(format!("View ({}), fit-view: {}", m.view.letter(), f.note));
         }

@@ -9,6 +9,8 @@ use crate::error::Result;
 use crate::frame::FrameConfig;
 use crate::grid::datasets::{self, Dataset};
 use crate::grid::{deltawing, CurvilinearGrid};
+use crate::preprocess::seams::SeamMode;
+use crate::preprocess::PeelingMesh;
 use crate::scene::presets::{preset, PresetKind, ScenePreset};
 use crate::scene::{CameraSpec, TransferFunction};
 use std::path::Path;
@@ -20,6 +22,8 @@ pub struct ViewSetup {
     pub camera: CameraSpec,
     pub transfer: TransferFunction,
     pub sample_distance: f64,
+    /// Whether the periodic seam is joined (`render --seams`; on by default).
+    pub seams: SeamMode,
 }
 
 impl ViewSetup {
@@ -43,7 +47,18 @@ impl ViewSetup {
             camera,
             transfer,
             sample_distance,
+            seams: SeamMode::On,
         })
+    }
+
+    /// The same setup with the seams `seams`.
+    pub fn with_seams(self, seams: SeamMode) -> ViewSetup {
+        ViewSetup { seams, ..self }
+    }
+
+    /// §3.1's mesh of this view's grid, with its seams as `seams` says.
+    pub fn mesh(&self) -> PeelingMesh {
+        PeelingMesh::with_seam_mode(&self.grid, self.seams)
     }
 
     /// The frame of this view at `width`×`height`, everything else default

@@ -207,9 +207,16 @@ pub fn finish_segment(
             ray.seeking_entry = true;
         }
         // Out through the hull: the re-entry (§3.2), if one is left and lies
-        // beyond this exit, else the ray is done.
+        // beyond this exit, else the ray is done. With the seams off a ray
+        // leaving through a seam face re-enters through the face that
+        // coincides with it, at the same distance (the depths of the two
+        // faces agree up to rounding, so "beyond" cannot decide it).
         None => match ray.reentry.take() {
-            Some(re) if re.distance > exit_distance => {
+            Some(re)
+                if re.distance > exit_distance
+                    || input.mesh.open_seams.partner_cell(seen)
+                        == Some(re.triangle / TRIANGLES_PER_CELL) =>
+            {
                 ray.cell = re.triangle / TRIANGLES_PER_CELL;
                 ray.entered_through = re.triangle;
                 ray.distance = re.distance;

@@ -188,6 +188,10 @@ pub struct PeelingMesh {
     /// Boundary faces that coincide with another boundary face (periodic
     /// seams, multi-block interfaces): triangle → triangle on the other side.
     pub seams: seams::SeamTable,
+    /// With the seams off ([`seams::SeamMode::Off`]): the coincident faces
+    /// of one block, left on the hull; kept to count the rays that end there.
+    pub open_seams: seams::SeamTable,
+    seam_mode: seams::SeamMode,
     node_dims: [usize; 3],
     /// Per cell, whether it belongs to no block of a multi-block grid
     /// (`grid::multiblock`); `None` for a single-block grid.
@@ -205,6 +209,8 @@ impl PeelingMesh {
             lattice,
             cell_orientation: Vec::new(),
             seams: seams::SeamTable::default(),
+            open_seams: seams::SeamTable::default(),
+            seam_mode: seams::SeamMode::On,
             node_dims,
             void: None,
         };
@@ -245,6 +251,34 @@ impl PeelingMesh {
         let mut mesh = PeelingMesh::new(grid);
         mesh.seams = seams::SeamTable::detect(grid, &mesh);
         mesh
+    }
+
+    /// `with_seams` for [`seams::SeamMode::On`]; for `Off`, the faces a block
+    /// shares with itself (a periodic seam) stay on the hull, and only the
+    /// interfaces between different blocks are joined.
+    pub fn with_seam_mode(grid: &CurvilinearGrid, mode: seams::SeamMode) -> Self {
+        let mut mesh = PeelingMesh::with_seams(grid);
+        if mode == seams::SeamMode::Off {
+            let lattice = mesh.lattice;
+            let block_of = |cell: u32| {
+                let c = lattice.cell_coords(cell);
+                grid.blocks().iter().position(|b| b.holds_cell(c))
+            };
+            mesh.open_seams = mesh.seams.split_off_open(|a, b| block_of(a) == block_of(b));
+            mesh.seam_mode = mode;
+        }
+        mesh
+    }
+
+    /// Whether the seams of this mesh's blocks are joined.
+    pub fn seam_mode(&self) -> seams::SeamMode {
+        self.seam_mode
+    }
+
+    /// Whether `triangle` is a face of an unjoined seam (seams off): a hull
+    /// triangle that the seams-on mesh would cross.
+    pub fn is_open_seam_triangle(&self, triangle: u32) -> bool {
+        self.open_seams.partner_cell(triangle).is_some()
     }
 
     pub fn cell_count(&self) -> usize {

@@ -41,12 +41,64 @@
 //! `SeamTable::detect_blocks` also takes separate grids, each with the
 //! global number of its first cell; triangle IDs in the table are then
 //! global (12·(first_cell + local cell) + rel).
+//!
+//! **Seams off** ([`SeamMode::Off`]). The paper says nothing about seams: its
+//! §3.1 hull is the boundary of the index space, so a 2004 implementation
+//! most likely rendered a periodic seam as two hull faces, where a ray
+//! leaves the grid and, with §3.2's one re-entry, comes back in. With the
+//! seams off the faces a block shares *with itself* stay hull faces (kept
+//! aside in `PeelingMesh::open_seams`, so that the rays ending there can be
+//! counted); faces shared by two different blocks stay joined (a multi-block
+//! grid is one grid, not several). A model choice, not a repair.
 
 use crate::grid::CurvilinearGrid;
 use glam::DVec3;
 use std::collections::HashMap;
 
 use super::{PeelingMesh, TRIANGLES_PER_CELL};
+
+/// Whether a block's coincident boundary faces (a periodic seam) are
+/// joined (`On`, the default: right for the data) or left as hull faces
+/// (`Off`, the paper's index-space hull). Interfaces between two blocks are
+/// joined either way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeamMode {
+    #[default]
+    On,
+    Off,
+}
+
+impl SeamMode {
+    pub const ALL: [SeamMode; 2] = [SeamMode::On, SeamMode::Off];
+
+    /// Parses `on` / `off` for `flag`.
+    pub fn parse(text: &str, flag: &str) -> crate::error::Result<SeamMode> {
+        match text.trim() {
+            "on" => Ok(SeamMode::On),
+            "off" => Ok(SeamMode::Off),
+            _ => Err(crate::error::Error::argument(
+                flag,
+                "on (a block's coincident boundary faces joined) or off (left as hull faces)",
+                text,
+            )),
+        }
+    }
+
+    /// "on" / "off".
+    pub fn label(self) -> &'static str {
+        match self {
+            SeamMode::On => "on",
+            SeamMode::Off => "off",
+        }
+    }
+}
+
+impl std::fmt::Display for SeamMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
 
 /// How close two corners must be to count as the same node.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,6 +132,9 @@ pub struct SeamReport {
     pub same_side_pairs: usize,
     /// Faces that coincide with more than one other face: skipped.
     pub ambiguous_faces: usize,
+    /// Coincident face pairs of one block left unjoined ([`SeamMode::Off`]):
+    /// not counted in the two pair counts above.
+    pub open_face_pairs: usize,
 }
 
 impl SeamReport {
@@ -149,6 +204,45 @@ impl SeamTable {
             .collect();
         v.sort_unstable();
         v
+    }
+
+    /// Moves the pairs whose two cells `same_block` puts in one block out of
+    /// this table into the returned one ([`SeamMode::Off`]): those faces are
+    /// hull faces again; this table keeps the interfaces between blocks.
+    pub fn split_off_open(&mut self, same_block: impl Fn(u32, u32) -> bool) -> SeamTable {
+        let cell = |t: u32| t / TRIANGLES_PER_CELL;
+        let mut open = SeamTable::default();
+        let moved: Vec<(u32, u32)> = self
+            .partner
+            .iter()
+            .filter(|(&a, &b)| same_block(cell(a), cell(b)))
+            .map(|(&a, &b)| (a, b))
+            .collect();
+        for (a, b) in &moved {
+            self.partner.remove(a);
+            open.partner.insert(*a, *b);
+        }
+        let moved_mismatched: Vec<(u32, u32)> = self
+            .mismatched
+            .iter()
+            .filter(|(&t, &c)| same_block(cell(t), c))
+            .map(|(&t, &c)| (t, c))
+            .collect();
+        for (t, c) in &moved_mismatched {
+            self.mismatched.remove(t);
+            open.mismatched.insert(*t, *c);
+        }
+        // Per face pair: 4 directed triangle entries either way.
+        let (matched, mismatched) = (moved.len() / 4, moved_mismatched.len() / 4);
+        self.report.matched_face_pairs -= matched;
+        self.report.mismatched_diagonal_pairs -= mismatched;
+        self.report.open_face_pairs += matched + mismatched;
+        open.report = SeamReport {
+            matched_face_pairs: matched,
+            mismatched_diagonal_pairs: mismatched,
+            ..SeamReport::default()
+        };
+        open
     }
 
     /// Finds the boundary faces of one grid that coincide with another of its

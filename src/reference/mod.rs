@@ -59,6 +59,7 @@ pub use render::{frame_camera, render, render_with};
 pub use traverse::{Reentry, Segment, Tracer};
 
 use crate::frame::{FrameStats, Image};
+use crate::preprocess::PeelingMesh;
 use crate::scene::Camera;
 use serde::Serialize;
 
@@ -133,6 +134,47 @@ impl RayPath {
     pub fn followed_cells(&self) -> impl Iterator<Item = u32> + '_ {
         self.crossings.iter().filter(|c| c.followed).map(|c| c.cell)
     }
+
+    /// The integrated crossings whose run ends at an unjoined seam face of
+    /// `mesh` (`PeelingMesh::open_seams`, seams off), with the crossing after
+    /// each, if any. The last crossing of a terminated ray ended inside its
+    /// cell, not at its exit face, and is not one of them.
+    fn open_seam_exits<'a>(
+        &'a self,
+        mesh: &'a PeelingMesh,
+    ) -> impl Iterator<Item = (&'a Crossing, Option<&'a Crossing>)> + 'a {
+        let last = self.crossings.len().saturating_sub(1);
+        self.crossings
+            .iter()
+            .enumerate()
+            .filter(move |&(i, c)| {
+                c.followed
+                    && !(self.terminated && i == last)
+                    && mesh.is_open_seam_triangle(c.exit_triangle)
+            })
+            .map(|(i, c)| (c, self.crossings.get(i + 1)))
+    }
+}
+
+/// Whether `path` leaves the grid at an unjoined seam face of `mesh` (seams
+/// off): where the seams-on mesh would have crossed into the next cell.
+pub fn ends_at_open_seam(path: &RayPath, mesh: &PeelingMesh) -> bool {
+    path.open_seam_exits(mesh).next().is_some()
+}
+
+/// Whether `path` leaves at an unjoined seam face and its next integrated
+/// run begins on the other side of that same face (§3.2's re-entry at the
+/// seam): the cell the seams-on mesh would have crossed into, at the exit's
+/// distance.
+pub fn reenters_at_open_seam(path: &RayPath, mesh: &PeelingMesh) -> bool {
+    path.open_seam_exits(mesh).any(|(exit, next)| {
+        next.is_some_and(|n| {
+            n.followed
+                && n.entry != exit.entry
+                && Some(n.cell) == mesh.open_seams.partner_cell(exit.exit_triangle)
+                && (n.t_in - exit.t_out).abs() <= 1e-9 * exit.t_out.abs().max(1.0)
+        })
+    })
 }
 
 /// What the reference counted over a frame, beyond `FrameStats`.

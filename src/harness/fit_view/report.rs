@@ -10,6 +10,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::frame::FrameStats;
+use crate::preprocess::seams::SeamMode;
 use crate::scene::TransferFunction;
 
 /// The section of one reading: how many views meet both counts, then the
@@ -291,6 +292,46 @@ pub fn gl_check_table(rows: &[GlCheckRow]) -> String {
             row.gl.rendered_cells,
             row.oracle.rendered_cells
         );
+    }
+    text
+}
+
+/// The searches of each seam mode side by side (`fit-view --seams both`):
+/// per reading, how many views meet the pair and the closest plausible view,
+/// with the rays that end at the unjoined seam there.
+pub fn seams_side_by_side(results: &[(SeamMode, FitReport)]) -> String {
+    let mut text = String::from("\n## seams on and off side by side\n\n");
+    text += "| reading | seams | views meeting (plausible) | closest plausible view | iterations | \
+             rendered cells | Δ cells | distance | rays ending at the seam |\n";
+    text += "|---|---|---|---|---|---|---|---|---|\n";
+    for r in CellReading::ALL {
+        for (mode, report) in results {
+            let matches = report.matches(r);
+            let plausible = matches.iter().filter(|t| t.plausible).count();
+            let closest = report.closest(1, true, r);
+            let (label, cells) = match closest.first() {
+                Some(t) => (
+                    t.view.label(),
+                    format!(
+                        "{} | {} | {:+.1} % | {:.3} | {}",
+                        t.counts.iterations,
+                        r.cells(&t.counts),
+                        100.0 * report.target.cells_error(&t.counts, r),
+                        t.distance(r),
+                        t.counts.seam_rays
+                    ),
+                ),
+                None => ("(no plausible view)".to_string(), "— | — | — | — | —".to_string()),
+            };
+            text += &format!(
+                "| {} | {mode} | {} ({plausible}) | {label} | {cells} |\n",
+                match r {
+                    CellReading::Loop => "loop",
+                    CellReading::WithEntryPasses => "with entry passes",
+                },
+                matches.len()
+            );
+        }
     }
     text
 }

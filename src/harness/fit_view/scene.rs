@@ -37,6 +37,9 @@ pub struct ViewCounts {
     pub deadlocked_rays: usize,
     /// The grid's outer cells (`CellLattice::outer_cell_count`), for [`CellReading`].
     pub outer_cells: usize,
+    /// Rays whose integrated run ends at an unjoined seam face (seams off;
+    /// always 0 with the seams on).
+    pub seam_rays: usize,
 }
 
 /// Two readings of Table 1's "# Rendered cells", scored side by side.
@@ -102,9 +105,11 @@ impl FitScene<'_> {
         let mut cropped = false;
         let mut crossings = 0;
         let mut terminated = 0;
+        let mut seam_rays = 0;
         for (index, path) in frame.paths.iter().enumerate() {
             let Some(p) = path else { continue };
             hit += 1;
+            seam_rays += usize::from(crate::reference::ends_at_open_seam(p, self.mesh));
             crossings += p.followed_cells().count();
             terminated += usize::from(p.terminated);
             let (x, y) = (index % n, index / n);
@@ -122,6 +127,7 @@ impl FitScene<'_> {
             cropped,
             deadlocked_rays: s.deadlocked_rays,
             outer_cells: self.mesh.lattice.outer_cell_count(),
+            seam_rays,
         })
     }
 }
@@ -143,10 +149,11 @@ pub fn scale_opacity(tf: &TransferFunction, factor: f64) -> TransferFunction {
     }
 }
 
-/// The GL loop's own counts on `views` (one renderer, the mesh built
-/// with seams as `render` builds it), to set beside the oracle's.
+/// The GL loop's own counts on `views` (one renderer, the mesh built as
+/// `render` builds it, with the scene mesh's seam mode), to set beside the
+/// oracle's.
 pub fn gl_counts(scene: &FitScene, views: &[ViewParams]) -> Result<Vec<crate::frame::FrameStats>> {
-    let mesh = PeelingMesh::with_seams(scene.grid);
+    let mesh = PeelingMesh::with_seam_mode(scene.grid, scene.mesh.seam_mode());
     let mut renderer = crate::peel::PeelingRenderer::new(scene.grid, mesh)?;
     views
         .iter()

@@ -28,9 +28,10 @@ use crate::frame::{FrameConfig, LoopEnd};
 use crate::gl::NO_TRIANGLE;
 use crate::grid::CurvilinearGrid;
 use crate::peel::{
-    mesh_for_rendering, Cull, PassState, PeelingRenderer, RepairKind, RepairSet, Step,
+    Cull, PassState, PeelingRenderer, RepairKind, RepairSet, Step,
 };
-use crate::preprocess::TRIANGLES_PER_CELL;
+use crate::preprocess::seams::SeamMode;
+use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::TransferFunction;
 use image::RgbImage;
 use record::{Observed, Recorder};
@@ -253,6 +254,18 @@ pub fn trace(
     repairs: RepairSet,
     chosen: &[(usize, usize)],
 ) -> Result<Trace> {
+    trace_with_seams(grid, config, tf, repairs, chosen, SeamMode::On)
+}
+
+/// [`trace`] with the periodic seam joined or not (`--seams`).
+pub fn trace_with_seams(
+    grid: &CurvilinearGrid,
+    config: &FrameConfig,
+    tf: &TransferFunction,
+    repairs: RepairSet,
+    chosen: &[(usize, usize)],
+    seams: SeamMode,
+) -> Result<Trace> {
     let (width, height) = (config.width, config.height);
     for &(x, y) in chosen {
         if x >= width || y >= height {
@@ -264,7 +277,7 @@ pub fn trace(
         }
     }
     // The frame itself: the library's loop, watched after every iteration.
-    let mut renderer = PeelingRenderer::new(grid, mesh_for_rendering(grid))?;
+    let mut renderer = PeelingRenderer::new(grid, PeelingMesh::with_seam_mode(grid, seams))?;
     renderer.set_repairs(repairs);
     let mut recorder = Recorder::new(chosen, width, height);
     let (_, stats) = renderer.render_traced(config, tf, &mut |v| recorder.observe(v))?;

@@ -226,6 +226,8 @@ pub struct ViewOptions {
     /// Window pixels per image pixel (whole numbers keep texels exact).
     pub scale: u32,
     pub script: Option<Vec<Action>>,
+    /// Whether the periodic seam is joined (`--seams`).
+    pub seams: crate::preprocess::seams::SeamMode,
 }
 
 /// Opens the window and runs until quit. Without an X display (no

@@ -41,6 +41,7 @@ fn spawn_worker(
     grid: CurvilinearGrid,
     config: FrameConfig,
     tf: TransferFunction,
+    seams: crate::preprocess::seams::SeamMode,
     proxy: EventLoopProxy<Traced>,
 ) -> mpsc::Sender<Request> {
     let (send, recv) = mpsc::channel::<Request>();
@@ -53,7 +54,7 @@ fn spawn_worker(
             let mut c = config.clone();
             c.camera = request.camera;
             let started = Instant::now();
-            let result = trace::trace(&grid, &c, &tf, request.repairs, &[])
+            let result = trace::trace_with_seams(&grid, &c, &tf, request.repairs, &[], seams)
                 .map(Box::new)
                 .map_err(|e| e.to_string());
             let traced = Traced {
@@ -343,6 +344,7 @@ pub fn run(options: ViewOptions) -> Result<()> {
         options.grid.clone(),
         options.config.clone(),
         options.transfer.clone(),
+        options.seams,
         event_loop.create_proxy(),
     );
     let (_, local_positions) = options.grid.gl_positions();
