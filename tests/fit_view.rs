@@ -35,7 +35,8 @@ fn every_recorded_view_is_reproduced_by_the_oracle_and_the_gl_loop() {
     for record in fitted::fitted().unwrap() {
         let view = View::parse(&record.view).unwrap();
         let setup = ViewSetup::load(view, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
-        let mesh = PeelingMesh::with_seams(&setup.grid);
+        // The record's seam mode (fit-view --seams; on unless recorded off).
+        let mesh = PeelingMesh::with_seam_mode(&setup.grid, record.seams);
         let transfer = fit_view::scale_opacity(&setup.transfer, record.opacity);
         let scene = FitScene {
             grid: &setup.grid,
@@ -47,10 +48,11 @@ fn every_recorded_view_is_reproduced_by_the_oracle_and_the_gl_loop() {
         let params = record.params();
         let c = scene.evaluate(&params).unwrap();
         let label = format!(
-            "({}) {}, opacity × {}",
+            "({}) {}, opacity × {}, seams {}",
             record.view,
             params.label(),
-            record.opacity
+            record.opacity,
+            record.seams
         );
         assert_eq!(
             (
@@ -163,6 +165,38 @@ fn fit_view_command_on_one_view() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success());
     assert!(err.contains("--view") && err.contains("stand-in"), "{err}");
+}
+
+/// `--seams both` on one LOX Post view: both searches, then the side-by-side
+/// table with a row per reading and seam mode; a bad value names the flag.
+#[test]
+fn fit_view_puts_the_two_seam_modes_side_by_side() {
+    let out = Command::new(BIN)
+        .args([
+            "fit-view", "--view", "b", "--seams", "both", "--azimuth", "0:0:1", "--elevation",
+            "0:0:1", "--projection", "persp", "--refine", "0", "--opacity-scale", "1",
+        ])
+        .env("CURVIPEEL_DATA_DIR", common::data_dir())
+        .output()
+        .expect("run curvipeel");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("# seams on") && text.contains("# seams off"), "{text}");
+    let table = text
+        .split("## seams on and off side by side")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no side-by-side table: {text}"));
+    for row in ["| loop | on |", "| loop | off |", "| with entry passes | on |", "| with entry passes | off |"] {
+        assert!(table.contains(row), "{row}: {table}");
+    }
+    let bad = Command::new(BIN)
+        .args(["fit-view", "--view", "b", "--seams", "maybe"])
+        .env("CURVIPEEL_DATA_DIR", common::data_dir())
+        .output()
+        .expect("run curvipeel");
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success());
+    assert!(err.contains("--seams") && err.contains("maybe"), "{err}");
 }
 
 /// The "64³ cells" of §4.1 against Table 2's 250,047 = 63³: on a grid of

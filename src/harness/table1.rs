@@ -92,25 +92,26 @@ pub fn seam_ray_count(setup: &ViewSetup, mesh: &PeelingMesh, config: &FrameConfi
         .count())
 }
 
-/// The rows with the seam off that `fitted.json` records as meeting a
-/// published pair (`seams: off`, verdict fitted, the reference/tf opacity),
-/// for those of `views` measured: each on its recorded view.
+/// The rows with the seam off that `fitted.json` records (`seams: off`,
+/// the reference/tf opacity), for those of `views` measured: each on its
+/// recorded view, the view that meets the published pair where one does,
+/// else the closest plausible one (its label says which).
 pub fn seams_off_rows(views: &[View], data_dir: &Path, size: usize) -> Result<Vec<Table1Measurement>> {
     let mut rows = Vec::new();
     for f in super::fitted::fitted()? {
         let view = View::parse(&f.view)?;
-        if f.seams != SeamMode::Off
-            || f.verdict != super::fitted::Verdict::Fitted
-            || f.opacity != 1.0
-            || !views.contains(&view)
-        {
+        if f.seams != SeamMode::Off || f.opacity != 1.0 || !views.contains(&view) {
             continue;
         }
         let mut setup = ViewSetup::load(view, data_dir)?.with_seams(SeamMode::Off);
         setup.camera = f.params().camera(&setup.grid.bounds());
         let mut m = measure(&setup, size)?;
+        let verdict = match f.verdict {
+            super::fitted::Verdict::Fitted => "fitted",
+            super::fitted::Verdict::Closest => "closest",
+        };
         m.label = format!(
-            "{}, seams off, fitted view {} ({} reading)",
+            "{}, seams off, {verdict} view {} ({} reading)",
             m.label,
             f.params().label(),
             f.reading.replace('_', " ")
