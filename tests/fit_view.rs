@@ -173,20 +173,45 @@ fn fit_view_command_on_one_view() {
 fn fit_view_puts_the_two_seam_modes_side_by_side() {
     let out = Command::new(BIN)
         .args([
-            "fit-view", "--view", "b", "--seams", "both", "--azimuth", "0:0:1", "--elevation",
-            "0:0:1", "--projection", "persp", "--refine", "0", "--opacity-scale", "1",
+            "fit-view",
+            "--view",
+            "b",
+            "--seams",
+            "both",
+            "--azimuth",
+            "0:0:1",
+            "--elevation",
+            "0:0:1",
+            "--projection",
+            "persp",
+            "--refine",
+            "0",
+            "--opacity-scale",
+            "1",
         ])
         .env("CURVIPEEL_DATA_DIR", common::data_dir())
         .output()
         .expect("run curvipeel");
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(text.contains("# seams on") && text.contains("# seams off"), "{text}");
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("# seams on") && text.contains("# seams off"),
+        "{text}"
+    );
     let table = text
         .split("## seams on and off side by side")
         .nth(1)
         .unwrap_or_else(|| panic!("no side-by-side table: {text}"));
-    for row in ["| loop | on |", "| loop | off |", "| with entry passes | on |", "| with entry passes | off |"] {
+    for row in [
+        "| loop | on |",
+        "| loop | off |",
+        "| with entry passes | on |",
+        "| with entry passes | off |",
+    ] {
         assert!(table.contains(row), "{row}: {table}");
     }
     let bad = Command::new(BIN)

@@ -84,8 +84,11 @@ fn reference_counts(grid: &CurvilinearGrid, mesh: &PeelingMesh) -> (usize, usize
         ended += usize::from(reference::ends_at_open_seam(p, mesh));
         reentered += usize::from(reference::reenters_at_open_seam(p, mesh));
         crossed += usize::from(p.crossings.windows(2).any(|w| {
-            w[0].followed && w[1].followed && w[0].entry == w[1].entry
-                && j(w[0].cell) == 0 && j(w[1].cell) == CELLS[1] - 1
+            w[0].followed
+                && w[1].followed
+                && w[0].entry == w[1].entry
+                && j(w[0].cell) == 0
+                && j(w[1].cell) == CELLS[1] - 1
         }));
     }
     (ended, reentered, crossed)
@@ -100,10 +103,16 @@ fn the_annulus_has_the_closed_form_count_of_seam_rays() {
     let joined = PeelingMesh::with_seam_mode(&grid, SeamMode::On);
     let open = PeelingMesh::with_seam_mode(&grid, SeamMode::Off);
     // The seam: 2 × 1 face pairs, joined in one mesh, on the hull in the other.
-    assert_eq!(joined.seams.report().matched_face_pairs, CELLS[0] * CELLS[2]);
+    assert_eq!(
+        joined.seams.report().matched_face_pairs,
+        CELLS[0] * CELLS[2]
+    );
     assert!(joined.open_seams.is_empty());
     assert!(open.seams.is_empty(), "{:?}", open.seams.report());
-    assert_eq!(open.open_seams.report().matched_face_pairs, CELLS[0] * CELLS[2]);
+    assert_eq!(
+        open.open_seams.report().matched_face_pairs,
+        CELLS[0] * CELLS[2]
+    );
     assert_eq!(open.seams.report().open_face_pairs, CELLS[0] * CELLS[2]);
     assert_eq!(
         open.hull_triangles().len(),
@@ -156,7 +165,9 @@ fn block_interfaces_stay_joined_with_the_seams_off() {
     let blocks = multiblock::split_at_planes(&whole, 0, &[1]).unwrap();
     let parts = multiblock::assemble(whole.name(), whole.kind(), blocks, whole.scalar_name())
         .unwrap_or_else(|e| panic!("{e}"));
-    let on = PeelingMesh::with_seam_mode(&parts, SeamMode::On).seams.report();
+    let on = PeelingMesh::with_seam_mode(&parts, SeamMode::On)
+        .seams
+        .report();
     let off = PeelingMesh::with_seam_mode(&parts, SeamMode::Off);
     assert_eq!(on.matched_face_pairs, CELLS[1] * CELLS[2] + 2);
     assert_eq!(off.seams.report().matched_face_pairs, CELLS[1] * CELLS[2]);

@@ -2,8 +2,8 @@
 //! rendered cells per frame) → sweep.csv, time.png, cells.png, index.md.
 use curvipeel::grid::datasets;
 use curvipeel::harness::report::Index;
-use curvipeel::harness::{seam_cost, sweep};
 use curvipeel::harness::views::{view_of_dataset, ViewSetup};
+use curvipeel::harness::{seam_cost, sweep};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -112,7 +112,11 @@ pub fn run(args: SweepArgs) -> Result<()> {
             std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
             let path = dir.join("seam_cost.csv");
             t.write_csv(&path)?;
-            println!("{label}: {}\nwrote {}", seam_cost::summary(&frames), path.display());
+            println!(
+                "{label}: {}\nwrote {}",
+                seam_cost::summary(&frames),
+                path.display()
+            );
             continue;
         }
         let bar = ProgressBar::new((angles.len() * sizes.len()) as u64);

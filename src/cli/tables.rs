@@ -69,7 +69,8 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
     let dir = datasets::data_dir(args.data_dir.as_deref());
     let mut rows = Vec::new();
     for &v in &views {
-        let setup = curvipeel::harness::views::ViewSetup::load(v, &dir)?.with_seams(args.seams.mode()?);
+        let setup =
+            curvipeel::harness::views::ViewSetup::load(v, &dir)?.with_seams(args.seams.mode()?);
         eprintln!("table1: measuring {} …", setup.label());
         rows.push(table1::measure(&setup, args.size)?);
     }

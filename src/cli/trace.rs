@@ -162,7 +162,14 @@ pub fn run(args: TraceArgs) -> Result<()> {
     let (scene, config) = load(&args.scene)?;
     let started = std::time::Instant::now();
     let seams = args.scene.seams.mode()?;
-    let t = trace::trace_with_seams(&scene.grid, &config, &scene.transfer, repairs, &chosen, seams)?;
+    let t = trace::trace_with_seams(
+        &scene.grid,
+        &config,
+        &scene.transfer,
+        repairs,
+        &chosen,
+        seams,
+    )?;
     let traced_s = started.elapsed().as_secs_f64();
     let files = trace::images::write_trace(&t, &args.out)?;
     println!(

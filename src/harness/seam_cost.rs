@@ -13,7 +13,7 @@ use crate::metrics;
 use crate::peel::PeelingRenderer;
 use crate::preprocess::seams::SeamMode;
 use crate::preprocess::PeelingMesh;
-use crate::reference::{self, ReferenceMode, ReferenceOptions, Reentry};
+use crate::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 
 /// One frame, both seam modes.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,8 +44,14 @@ pub fn seam_cost(
     let joined = PeelingMesh::with_seam_mode(&setup.grid, SeamMode::On);
     let open = PeelingMesh::with_seam_mode(&setup.grid, SeamMode::Off);
     let mut gl = [
-        PeelingRenderer::new(&setup.grid, PeelingMesh::with_seam_mode(&setup.grid, SeamMode::On))?,
-        PeelingRenderer::new(&setup.grid, PeelingMesh::with_seam_mode(&setup.grid, SeamMode::Off))?,
+        PeelingRenderer::new(
+            &setup.grid,
+            PeelingMesh::with_seam_mode(&setup.grid, SeamMode::On),
+        )?,
+        PeelingRenderer::new(
+            &setup.grid,
+            PeelingMesh::with_seam_mode(&setup.grid, SeamMode::Off),
+        )?,
     ];
     let exact = ReferenceOptions {
         keep_paths: false,
@@ -133,9 +139,7 @@ pub fn table(label: &str, size: usize, frames: &[SeamCostFrame]) -> Result<Table
 pub fn summary(frames: &[SeamCostFrame]) -> String {
     let n = frames.len().max(1) as f64;
     let mean = |g: &dyn Fn(&SeamCostFrame) -> f64| frames.iter().map(g).sum::<f64>() / n;
-    let worst = frames
-        .iter()
-        .max_by(|a, b| a.rmse[1].total_cmp(&b.rmse[1]));
+    let worst = frames.iter().max_by(|a, b| a.rmse[1].total_cmp(&b.rmse[1]));
     format!(
         "{} frames; mean RMSE against the exact reference with the seam: {:.3e} seams on, {:.3e} \
          seams off; mean rays ending at the seam {:.0} of {:.0} ({:.0} re-entering there); mean \

@@ -11,13 +11,13 @@ use super::published::{self, View};
 use super::report::Table;
 use super::views::ViewSetup;
 use crate::error::Result;
+use crate::frame::FrameConfig;
 use crate::frame::{FrameStats, Image};
 use crate::metrics;
 use crate::peel::PeelingRenderer;
-use crate::preprocess::PeelingMesh;
-use crate::frame::FrameConfig;
 use crate::preprocess::seams::SeamMode;
-use crate::reference::{self, ReferenceMode, ReferenceOptions, Reentry};
+use crate::preprocess::PeelingMesh;
+use crate::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 use std::path::Path;
 use std::time::Instant;
 
@@ -81,7 +81,11 @@ pub fn measure(setup: &ViewSetup, size: usize) -> Result<Table1Measurement> {
 
 /// Rays of `config` whose integrated run ends at an unjoined seam face of
 /// `mesh`, from the exact reference's paths with the GL's one re-entry.
-pub fn seam_ray_count(setup: &ViewSetup, mesh: &PeelingMesh, config: &FrameConfig) -> Result<usize> {
+pub fn seam_ray_count(
+    setup: &ViewSetup,
+    mesh: &PeelingMesh,
+    config: &FrameConfig,
+) -> Result<usize> {
     let options = ReferenceOptions::new(ReferenceMode::Exact).with_reentry(Reentry::GlSingle);
     let frame = reference::render_with(&setup.grid, mesh, &setup.transfer, config, &options)?;
     Ok(frame
@@ -96,7 +100,11 @@ pub fn seam_ray_count(setup: &ViewSetup, mesh: &PeelingMesh, config: &FrameConfi
 /// the reference/tf opacity), for those of `views` measured: each on its
 /// recorded view, the view that meets the published pair where one does,
 /// else the closest plausible one (its label says which).
-pub fn seams_off_rows(views: &[View], data_dir: &Path, size: usize) -> Result<Vec<Table1Measurement>> {
+pub fn seams_off_rows(
+    views: &[View],
+    data_dir: &Path,
+    size: usize,
+) -> Result<Vec<Table1Measurement>> {
     let mut rows = Vec::new();
     for f in super::fitted::fitted()? {
         let view = View::parse(&f.view)?;

@@ -61,7 +61,9 @@ use super::{PeelingMesh, TRIANGLES_PER_CELL};
 /// joined (`On`, the default: right for the data) or left as hull faces
 /// (`Off`, the paper's index-space hull). Interfaces between two blocks are
 /// joined either way.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum SeamMode {
     #[default]

@@ -301,7 +301,8 @@ pub fn gl_check_table(rows: &[GlCheckRow]) -> String {
 /// with the rays that end at the unjoined seam there.
 pub fn seams_side_by_side(results: &[(SeamMode, FitReport)]) -> String {
     let mut text = String::from("\n## seams on and off side by side\n\n");
-    text += "| reading | seams | views meeting (plausible) | closest plausible view | iterations | \
+    text +=
+        "| reading | seams | views meeting (plausible) | closest plausible view | iterations | \
              rendered cells | Δ cells | distance | rays ending at the seam |\n";
     text += "|---|---|---|---|---|---|---|---|---|\n";
     for r in CellReading::ALL {
@@ -321,7 +322,10 @@ pub fn seams_side_by_side(results: &[(SeamMode, FitReport)]) -> String {
                         t.counts.seam_rays
                     ),
                 ),
-                None => ("(no plausible view)".to_string(), "— | — | — | — | —".to_string()),
+                None => (
+                    "(no plausible view)".to_string(),
+                    "— | — | — | — | —".to_string(),
+                ),
             };
             text += &format!(
                 "| {} | {mode} | {} ({plausible}) | {label} | {cells} |\n",

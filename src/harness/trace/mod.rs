@@ -27,9 +27,7 @@ use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, LoopEnd};
 use crate::gl::NO_TRIANGLE;
 use crate::grid::CurvilinearGrid;
-use crate::peel::{
-    Cull, PassState, PeelingRenderer, RepairKind, RepairSet, Step,
-};
+use crate::peel::{Cull, PassState, PeelingRenderer, RepairKind, RepairSet, Step};
 use crate::preprocess::seams::SeamMode;
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::TransferFunction;
