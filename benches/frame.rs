@@ -13,6 +13,12 @@
 //!   once in its region with glFinish, no readback, no CPU work: what the
 //!   GL costs for the same triangles with nothing else.
 //!
+//! Under each row, the median fast frame's CPU seconds per thread kind
+//! with its exit passes in bands (the default) and in one pass
+//! (`Pipeline::bands` = 1, the frame before bands), and the latter's time
+//! (`thread_cpu`): the drawing thread's GL calls, llvmpipe's raster
+//! threads, the ray stepping, and the cores it kept busy.
+//!
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
 //! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
@@ -51,11 +57,14 @@ fn frames(
     let stats: Vec<FrameStats> = (0..FRAMES)
         .map(|_| r.render(config, tf).unwrap_or_else(|e| fail("frame", e)).1)
         .collect();
+    // The median frame's own statistics (its per-thread CPU seconds).
+    let mut order: Vec<usize> = (0..stats.len()).collect();
+    order.sort_by(|&a, &b| stats[a].total_s.total_cmp(&stats[b].total_s));
     (
         median(stats.iter().map(|s| s.total_s).collect()),
         median(stats.iter().map(|s| s.gl_s).collect()),
         median(stats.iter().map(|s| s.cpu_s).collect()),
-        stats[0].clone(),
+        stats[order[order.len() / 2]].clone(),
     )
 }
 
@@ -103,6 +112,11 @@ fn main() {
 
             renderer.set_pipeline(Pipeline::LITERAL);
             let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
+            renderer.set_pipeline(Pipeline {
+                bands: 1,
+                ..Pipeline::default()
+            });
+            let (one_pass, _, _, one_pass_stats) = frames(&mut renderer, &config, &tf);
             renderer.set_pipeline(Pipeline::default());
             let (fast, fast_gl, fast_cpu, stats) = frames(&mut renderer, &config, &tf);
 
@@ -140,6 +154,18 @@ fn main() {
                 fast_gl / floor,
                 fast / floor,
                 stats.iterations
+            );
+            println!(
+                "{:<16} | fast, {} bands: {}",
+                "",
+                Pipeline::default().bands,
+                stats.thread_cpu.describe()
+            );
+            println!(
+                "{:<16} | fast, 1 pass:  {:.1} ms; {}",
+                "",
+                1e3 * one_pass,
+                one_pass_stats.thread_cpu.describe()
             );
         }
     }

@@ -282,6 +282,9 @@ pub struct FrameStats {
     /// GL renderer: pixels cleared, drawn and read over all peeling
     /// iterations (the scissor box of the live rays, or the whole image).
     pub pass_pixels: usize,
+    /// GL renderer: exit passes drawn as bands of rows, each band's rays
+    /// stepped while the next is drawn (0: one pass per iteration).
+    pub band_passes: usize,
     /// How this frame was computed: passes per iteration, integration,
     /// CPU cull, scissor (see `render --help`).
     pub pipeline: String,
@@ -295,11 +298,18 @@ pub struct FrameStats {
     pub setup: SetupTimes,
     pub gl_percent: f64,
     pub cpu_percent: f64,
+    /// CPU seconds of the frame per thread over its wall seconds (see
+    /// `thread_cpu`): how many cores it kept busy.
+    pub cores_used: f64,
+    /// The frame's CPU seconds per part: the drawing thread's GL calls,
+    /// llvmpipe's raster threads, the ray stepping, other threads.
+    pub thread_cpu: crate::thread_cpu::ThreadCpu,
     /// The algorithm's own data structures (Table 1 "Memory [MB]").
     pub memory_mb: f64,
     pub peak_rss_mb: f64,
-    /// Threads that stepped the rays (rayon: `RAYON_NUM_THREADS`, else one
-    /// per core, or `PeelingRenderer::set_threads`), and llvmpipe's raster
+    /// Threads that stepped the rays (`render --threads`, else
+    /// `RAYON_NUM_THREADS`, else `thread_pools`' default for the cores, or
+    /// `PeelingRenderer::set_threads`), and llvmpipe's raster
     /// threads (`LP_NUM_THREADS`, counted in /proc/self/task; 0 where that
     /// cannot be read or for the CPU reference). The image does not depend
     /// on either (tests/determinism_threads.rs).

@@ -29,5 +29,7 @@ pub mod preprocess;
 pub mod raycast;
 pub mod reference;
 pub mod scene;
+pub mod thread_cpu;
+pub mod thread_pools;
 
 pub use error::{Error, Result};

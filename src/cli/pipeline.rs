@@ -23,6 +23,9 @@ pub struct PipelineArgs {
     /// Clear, draw and read only the bounding box of the live rays: on or off.
     #[arg(long, value_name = "on|off")]
     pub scissor: Option<String>,
+    /// Split each iteration's exit pass into at most N bands of rows, the rays of one band stepped while the next is drawn (1: one pass; needs the CPU cull and one draw per pass). Never changes the image.
+    #[arg(long, value_name = "N")]
+    pub bands: Option<usize>,
 }
 
 fn on_off(flag: &str, value: &str) -> Result<bool> {
@@ -66,6 +69,11 @@ impl PipelineArgs {
         }
         if let Some(s) = &self.scissor {
             pipeline.scissor = on_off("--scissor", s)?;
+        }
+        match self.bands {
+            Some(0) => return Err(Error::argument("--bands", "a band count ≥ 1", "0")),
+            Some(n) => pipeline.bands = n,
+            None => {}
         }
         Ok((pipeline, method))
     }

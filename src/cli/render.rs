@@ -28,6 +28,8 @@ use curvipeel::peel::{PeelingRenderer, RepairSet};
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::TransferFunction;
+use curvipeel::thread_cpu::ThreadCpu;
+use curvipeel::thread_pools::PoolSizes;
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -49,6 +51,12 @@ pub struct RenderArgs {
     /// Render this many frames in one process, each turned by --azimuth-step from the last; the statistics report the first frame and the median of the others (the image is the first frame's).
     #[arg(long, value_name = "N", default_value_t = 1)]
     frames: usize,
+    /// Threads for both pools of a frame: llvmpipe's raster threads (LP_NUM_THREADS) and the threads that step the rays (default: LP_NUM_THREADS and RAYON_NUM_THREADS where set, else sized for the machine's cores). The image does not depend on it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Print where each frame's CPU time went, per thread: the drawing thread's GL calls (vertex processing, setup, binning), llvmpipe's raster threads, the ray stepping, and the cores used (also in --stats as cores_used and thread_cpu).
+    #[arg(long)]
+    profile: bool,
     /// Azimuth step between the frames of --frames (degrees, vtkCamera::Azimuth).
     #[arg(
         long,
@@ -127,6 +135,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if args.frames == 0 {
         return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
     }
+    // Before any GL context: Mesa reads LP_NUM_THREADS once, at the display.
+    match args.threads {
+        Some(0) => return Err(Error::argument("--threads", "a thread count ≥ 1", "0")),
+        Some(n) => PoolSizes::for_threads(n).apply()?,
+        None => {}
+    }
     let read_started = Instant::now();
     let scene = load_scene(&args.input, &args.view)?;
     let read_s = read_started.elapsed().as_secs_f64();
@@ -190,6 +204,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
             // The warm-up ran in the first frame's prepare.
             stats.setup.warmup_s = renderer.gl_setup().warmup_s;
+            let mut profiles = vec![stats.thread_cpu];
             if args.frames > 1 {
                 let mut later = Vec::with_capacity(args.frames - 1);
                 let mut camera = config.camera;
@@ -197,9 +212,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
                     camera = camera.azimuth(args.azimuth_step);
                     let mut turned = config.clone();
                     turned.camera = camera;
-                    later.push(renderer.render(&turned, &scene.transfer)?.1.total_s);
+                    let frame = renderer.render(&turned, &scene.transfer)?.1;
+                    later.push(frame.total_s);
+                    profiles.push(frame.thread_cpu);
                 }
                 stats.frames = Some(curvipeel::frame::FrameSeries::new(stats.total_s, later));
+            }
+            if args.profile {
+                print_profile(&profiles);
             }
             if let Some(truth) = truth {
                 let e = metrics::compare(&image, &truth.image)?;
@@ -411,6 +431,17 @@ fn render_reference(
     Ok((frame.image, stats))
 }
 
+/// `--profile`: each frame's CPU seconds per thread kind, and their sum.
+fn print_profile(frames: &[ThreadCpu]) {
+    for (i, p) in frames.iter().enumerate() {
+        println!("profile frame {i:<3} {}", p.describe());
+    }
+    if frames.len() > 1 {
+        let sum = frames[1..].iter().fold(frames[0], |a, b| a.add(b));
+        println!("profile all {:<4} {}", frames.len(), sum.describe());
+    }
+}
+
 fn print_stats(name: &str, s: &FrameStats) {
     let reference = s.renderer == "cpu-reference";
     // Whose each count is: the GL loop's own, or, for --reference, the
@@ -459,6 +490,12 @@ fn print_stats(name: &str, s: &FrameStats) {
     }
     if !s.pipeline.is_empty() {
         println!("pipeline         {}", s.pipeline);
+    }
+    if !reference {
+        println!(
+            "threads          {} ray threads, {} llvmpipe raster threads; {:.2} cores used",
+            s.cpu_threads, s.gl_threads, s.cores_used
+        );
     }
     println!("repairs          {}", s.repairs);
     if !reference {

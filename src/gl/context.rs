@@ -59,6 +59,12 @@ unsafe impl Sync for Display {}
 
 static DISPLAY: OnceLock<std::result::Result<Display, String>> = OnceLock::new();
 
+/// Whether this process has opened its EGL display (after which Mesa's
+/// environment variables, `LP_NUM_THREADS` among them, are read).
+pub fn display_is_open() -> bool {
+    DISPLAY.get().is_some()
+}
+
 fn display() -> Result<&'static Display> {
     DISPLAY
         .get_or_init(open_display)

@@ -155,8 +155,20 @@ impl OffscreenTarget {
     /// `out` (the whole target, y·width + x; pixels outside keep their value).
     pub fn read_ids(&self, gl: &glow::Context, region: Region, out: &mut Vec<u32>) -> Result<()> {
         out.resize(self.pixel_count(), 0);
-        // SAFETY: `out` holds width·height u32 = 4 bytes per BGRA pixel;
-        // PACK_ALIGNMENT 4 adds no row padding for 4-byte pixels.
+        self.read_ids_rows(gl, region, out, 0)
+    }
+
+    /// As `read_ids`, into `out` holding the rows from `first_row` on
+    /// (index (y − first_row)·width + x): one band of the image.
+    pub fn read_ids_rows(
+        &self,
+        gl: &glow::Context,
+        region: Region,
+        out: &mut [u32],
+        first_row: usize,
+    ) -> Result<()> {
+        // SAFETY: `out` holds u32 = 4 bytes per BGRA pixel;
+        // PACK_ALIGNMENT 1 and ROW_LENGTH = width add no row padding.
         let bytes =
             unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4) };
         self.read_region(
@@ -167,6 +179,7 @@ impl OffscreenTarget {
             glow::UNSIGNED_BYTE,
             4,
             bytes,
+            first_row,
         );
         // BGRA bytes in memory are B,G,R,A = ID bytes 0,1,2,3: on a
         // big-endian host the u32 must be byte-swapped.
@@ -181,7 +194,18 @@ impl OffscreenTarget {
     /// Window depth in [0, 1] of the last pass inside `region`, as float.
     pub fn read_depth(&self, gl: &glow::Context, region: Region, out: &mut Vec<f32>) -> Result<()> {
         out.resize(self.pixel_count(), 0.0);
-        // SAFETY: `out` holds width·height f32.
+        self.read_depth_rows(gl, region, out, 0)
+    }
+
+    /// As `read_depth`, into the rows from `first_row` on.
+    pub fn read_depth_rows(
+        &self,
+        gl: &glow::Context,
+        region: Region,
+        out: &mut [f32],
+        first_row: usize,
+    ) -> Result<()> {
+        // SAFETY: `out` holds f32, 4 bytes each.
         let bytes =
             unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, out.len() * 4) };
         self.read_region(
@@ -192,6 +216,7 @@ impl OffscreenTarget {
             glow::FLOAT,
             4,
             bytes,
+            first_row,
         );
         check_gl(gl, "glReadPixels(GL_DEPTH_COMPONENT, GL_FLOAT)")
     }
@@ -207,11 +232,24 @@ impl OffscreenTarget {
         bytes_scratch: &mut Vec<u8>,
         out: &mut Vec<f32>,
     ) -> Result<()> {
-        let n = self.pixel_count();
-        out.resize(n, 0.0);
+        out.resize(self.pixel_count(), 0.0);
+        self.read_values_rows(gl, region, range, bytes_scratch, out, 0)
+    }
+
+    /// As `read_values`, into the rows from `first_row` on.
+    pub fn read_values_rows(
+        &self,
+        gl: &glow::Context,
+        region: Region,
+        range: (f32, f32),
+        bytes_scratch: &mut Vec<u8>,
+        out: &mut [f32],
+        first_row: usize,
+    ) -> Result<()> {
+        let n = out.len();
         match self.value_format {
             ValueFormat::R32F => {
-                // SAFETY: `out` holds width·height f32 = 4 bytes per R32F pixel.
+                // SAFETY: `out` holds f32 = 4 bytes per R32F pixel.
                 let bytes =
                     unsafe { std::slice::from_raw_parts_mut(out.as_mut_ptr() as *mut u8, n * 4) };
                 self.read_region(
@@ -222,6 +260,7 @@ impl OffscreenTarget {
                     glow::FLOAT,
                     4,
                     bytes,
+                    first_row,
                 );
             }
             ValueFormat::Unorm8 => {
@@ -235,9 +274,10 @@ impl OffscreenTarget {
                     glow::UNSIGNED_BYTE,
                     1,
                     bytes_scratch,
+                    first_row,
                 );
                 let (lo, hi) = range;
-                for row in region.y..region.y + region.height {
+                for row in region.y - first_row..region.y + region.height - first_row {
                     let span =
                         row * self.width + region.x..row * self.width + region.x + region.width;
                     for (v, &b) in out[span.clone()].iter_mut().zip(&bytes_scratch[span]) {
@@ -250,9 +290,10 @@ impl OffscreenTarget {
     }
 
     /// glReadPixels of `region` from colour attachment `buffer` (`NONE`
-    /// for depth) into `bytes`, which holds the whole target in (`format`,
-    /// `ty`) with `pixel_bytes` per pixel: rows land at their place in the
-    /// whole image (GL_PACK_ROW_LENGTH = width), so nothing is copied twice.
+    /// for depth) into `bytes`, which holds the target's rows from
+    /// `first_row` on in (`format`, `ty`) with `pixel_bytes` per pixel: rows
+    /// land at their place in the image (GL_PACK_ROW_LENGTH = width), so
+    /// nothing is copied twice.
     #[allow(clippy::too_many_arguments)]
     fn read_region(
         &self,
@@ -263,22 +304,25 @@ impl OffscreenTarget {
         ty: u32,
         pixel_bytes: usize,
         bytes: &mut [u8],
+        first_row: usize,
     ) {
         assert!(
             region.x + region.width <= self.width
+                && region.y >= first_row
                 && region.y + region.height <= self.height
-                && bytes.len() >= self.pixel_count() * pixel_bytes,
-            "readback region {region:?} outside the {}x{} target",
+                && bytes.len() >= (region.y + region.height - first_row) * self.width * pixel_bytes,
+            "readback region {region:?} outside the {}x{} target's rows from {first_row}",
             self.width,
             self.height
         );
         if region.pixel_count() == 0 {
             return;
         }
-        let first = (region.y * self.width + region.x) * pixel_bytes;
-        // SAFETY: `bytes` holds the whole target (asserted above), and the
-        // region's last row ends at or before its end; PACK_ALIGNMENT 1
-        // and ROW_LENGTH = width make row r land at first + r·width·pixel_bytes.
+        let first = ((region.y - first_row) * self.width + region.x) * pixel_bytes;
+        // SAFETY: `bytes` holds every row from `first_row` to the region's
+        // last (asserted above), and the region's last row ends at or before
+        // its end; PACK_ALIGNMENT 1 and ROW_LENGTH = width make row r land
+        // at first + r·width·pixel_bytes.
         unsafe {
             if buffer != glow::NONE {
                 gl.read_buffer(buffer);

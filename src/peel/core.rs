@@ -11,6 +11,7 @@
 //!   17. With `RepairSet::NONE` (`render --literal`) they do nothing and
 //!   this is the paper's method literally.
 
+use super::bands;
 use super::entry::{self, EntryLists, EntrySummary};
 use super::geometry::{ExitFaceCuller, ALL_TRIANGLES};
 use super::pass_state::PassState;
@@ -26,6 +27,7 @@ use super::state::{
 use crate::error::{Error, Result};
 use crate::gl::Region;
 use crate::preprocess::TRIANGLES_PER_CELL;
+use std::time::Instant;
 
 /// What the loop works on: the GL passes, the rays and their RLE, and the
 /// buffers reused from frame to frame.
@@ -129,13 +131,36 @@ pub fn figure6(
         // cells' triangles less those the CPU cull knows no ray can see,
         // and the live rays' box (the scissor).
         let region = timed(&mut work.cpu_time, || {
-            build_render_list(input, rle, buffers, culler, &mut summary, width)
+            build_render_list(input, rle, buffers, culler, &mut summary, width, height)
         });
         summary.pass_pixels += if input.pipeline.scissor {
             region.pixel_count()
         } else {
             width * height
         };
+        // Rows 12–17 in bands of rows (`bands`): each band drawn and read
+        // while the rays of the one before it are stepped; the same bits.
+        let advanced = if buffers.bands.len() > 1 {
+            summary.band_passes += buffers.bands.len();
+            let started = Instant::now();
+            let gl_before = work.gl_time.wall;
+            let advanced = bands::draw_and_step(
+                passes,
+                bands::BandedPass {
+                    input,
+                    view: &work.view,
+                    rle,
+                    bands: &buffers.bands,
+                    lists: &buffers.band_lists,
+                },
+                rays,
+                &mut work.gl_time,
+                &mut buffers.steps,
+            )?;
+            // The wall time not spent drawing: the last band's rays.
+            work.cpu_time.wall += started.elapsed().saturating_sub(work.gl_time.wall - gl_before);
+            advanced
+        } else {
         // Rows 12–16, front-face culling since row 08: render the list
         // shaded with cell IDs and with data values; retrieve IDs, depth
         // and values (one draw into two targets, or the paper's two passes).
@@ -153,12 +178,13 @@ pub fn figure6(
         // Row 17: perform volume integration: every ray of the RLE that sees
         // its own cell's exit integrates up to it and moves on; the others
         // wait (`rule`).
-        let advanced = timed(&mut work.cpu_time, || {
+        timed(&mut work.cpu_time, || {
             let readback = passes.readback();
             in_pool(input.pool, || {
                 rule::step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
             })
-        });
+        })
+        };
         // Not in the paper: the repairs, for the rays the rule leaves
         // waiting for ever (none with `RepairSet::NONE`).
         let repaired = repairs.after_step(
@@ -222,6 +248,7 @@ fn build_render_list(
     culler: &mut ExitFaceCuller,
     summary: &mut PeelSummary,
     width: usize,
+    height: usize,
 ) -> Region {
     if input.pipeline.cpu_cull {
         in_pool(input.pool, || {
@@ -241,6 +268,28 @@ fn build_render_list(
     summary.drawn_triangles += buffers.list.triangle_count();
     summary.culled_triangles +=
         TRIANGLES_PER_CELL as usize * buffers.active_cells.len() - buffers.list.triangle_count();
-    rle.bounding_region(width)
-        .expect("the render list is not empty, so some ray is active")
+    let region = rle
+        .bounding_region(width)
+        .expect("the render list is not empty, so some ray is active");
+    // The same list in bands of the pass's rows (each band's triangles:
+    // those that may touch its rows), when the pipeline draws in bands.
+    buffers.bands.clear();
+    if input.pipeline.banded() {
+        let rows = if input.pipeline.scissor {
+            region
+        } else {
+            Region::whole(width, height)
+        };
+        bands::band_regions(rows, input.pipeline.bands, &mut buffers.bands);
+        if buffers.bands.len() > 1 {
+            bands::build_band_lists(
+                input.geometry,
+                culler,
+                &buffers.active_cells,
+                &buffers.bands,
+                &mut buffers.band_lists,
+            );
+        }
+    }
+    region
 }

@@ -294,6 +294,10 @@ pub struct ExitFaceCuller {
     /// Per cell: the frame stamp its mask was computed for.
     stamp: Vec<u32>,
     masks: Vec<u16>,
+    /// Per cell: the window y range of its corners (−∞..∞ for a cell with
+    /// a corner at or behind the eye plane), which bands of rows it may
+    /// touch.
+    rows: Vec<[f32; 2]>,
     epoch: u32,
     scratch: Vec<u32>,
 }
@@ -336,6 +340,7 @@ impl ExitFaceCuller {
         if self.stamp.len() != cells {
             self.stamp = vec![0; cells];
             self.masks = vec![ALL_TRIANGLES; cells];
+            self.rows = vec![[f32::NEG_INFINITY, f32::INFINITY]; cells];
             self.epoch = 0;
         }
         if self.epoch == u32::MAX {
@@ -357,14 +362,15 @@ impl ExitFaceCuller {
                 .copied()
                 .filter(|&c| self.stamp[c as usize] != epoch),
         );
-        let fresh: Vec<u16> = self
+        let fresh: Vec<(u16, [f32; 2])> = self
             .scratch
             .par_iter()
             .map(|&c| self.exit_mask(geometry, c))
             .collect();
-        for (&c, m) in self.scratch.iter().zip(fresh) {
+        for (&c, (m, rows)) in self.scratch.iter().zip(fresh) {
             self.stamp[c as usize] = epoch;
             self.masks[c as usize] = m;
+            self.rows[c as usize] = rows;
         }
     }
 
@@ -375,21 +381,47 @@ impl ExitFaceCuller {
         self.masks[cell as usize]
     }
 
-    /// Bit r set: triangle r of `cell` may be an exit face (kept).
-    fn exit_mask(&self, geometry: &StaticGeometry, cell: u32) -> u16 {
+    /// Whether `cell` (after `prepare`) may cover a pixel centre of the
+    /// rows `first..end`: its corners' window y range, grown by
+    /// [`PIXEL_CENTRE_MARGIN`], reaches a centre y + ½ of one of them. A
+    /// cell that does not covers none of their pixels, whatever the
+    /// snapping, so a band of those rows can be drawn without it.
+    #[inline]
+    pub fn touches_rows(&self, cell: u32, first: usize, end: usize) -> bool {
+        debug_assert_eq!(self.stamp[cell as usize], self.epoch);
+        let [lo, hi] = self.rows[cell as usize];
+        let margin = PIXEL_CENTRE_MARGIN as f32;
+        lo - margin <= end as f32 - 0.5 && hi + margin >= first as f32 + 0.5
+    }
+
+    /// Bit r set: triangle r of `cell` may be an exit face (kept); and the
+    /// window y range of its corners.
+    fn exit_mask(&self, geometry: &StaticGeometry, cell: u32) -> (u16, [f32; 2]) {
         let hand = geometry.handedness[cell as usize] as usize;
         let mut window = [[0.0f64; 2]; 8];
+        let everywhere = (ALL_TRIANGLES, [f32::NEG_INFINITY, f32::INFINITY]);
         for (corner, w) in window.iter_mut().enumerate() {
             let n = geometry.nodes[geometry.corner_node(cell, corner as u8)];
             let clip = self.window * DVec4::new(n[0] as f64, n[1] as f64, n[2] as f64, 1.0);
             if clip.w <= 0.0 || !clip.w.is_finite() {
-                return ALL_TRIANGLES;
+                return everywhere;
             }
             *w = [
                 (clip.x / clip.w + 1.0) * 0.5 * self.width,
                 (clip.y / clip.w + 1.0) * 0.5 * self.height,
             ];
         }
+        let (lo, hi) = window
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), w| {
+                (lo.min(w[1]), hi.max(w[1]))
+            });
+        if !(lo.is_finite() && hi.is_finite()) {
+            return everywhere;
+        }
+        // To f32, widened by 1/1000 px: far more than the rounding
+        // (≤ 3e-5 px at 512 rows).
+        let rows = [lo as f32 - 1e-3, hi as f32 + 1e-3];
         let mut mask = ALL_TRIANGLES;
         for (rel, tri) in geometry.corners[hand].iter().enumerate() {
             let [a, b, c] = tri.map(|k| window[k as usize]);
@@ -403,11 +435,14 @@ impl ExitFaceCuller {
                 mask &= !(1 << rel);
             }
         }
-        mask
+        (mask, rows)
     }
 
     pub fn bytes(&self) -> usize {
-        4 * self.stamp.capacity() + 2 * self.masks.capacity() + 4 * self.scratch.capacity()
+        4 * self.stamp.capacity()
+            + 2 * self.masks.capacity()
+            + 8 * self.rows.capacity()
+            + 4 * self.scratch.capacity()
     }
 }
 

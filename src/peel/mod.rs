@@ -37,6 +37,7 @@
 //! when it is fully transparent, and the all-cells entry passes when the eye
 //! is outside the grid's bounds.
 
+pub mod bands;
 pub mod core;
 pub mod entry;
 pub mod geometry;
@@ -149,7 +150,10 @@ impl PeelingRenderer {
             geometry,
             culler: ExitFaceCuller::default(),
             pipeline: Pipeline::default(),
-            pool: None,
+            // The ray threads, named so the frame's profile finds them.
+            pool: Some(crate::thread_pools::ray_pool(
+                crate::thread_pools::PoolSizes::from_environment().rays,
+            )?),
             hull,
             hull_list,
             hull_allows_reentry,
@@ -201,18 +205,11 @@ impl PeelingRenderer {
         self.pipeline
     }
     /// Run the CPU work over rays on `threads` threads of its own (`None`:
-    /// rayon's global pool, one thread per core). The image does not
-    /// depend on it.
+    /// `RAYON_NUM_THREADS`, else the default of `thread_pools`). The image
+    /// does not depend on it.
     pub fn set_threads(&mut self, threads: Option<usize>) -> Result<()> {
-        self.pool = match threads {
-            None => None,
-            Some(n) => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| Error::Other(format!("a pool of {n} threads: {e}")))?,
-            ),
-        };
+        let n = threads.unwrap_or(crate::thread_pools::PoolSizes::from_environment().rays);
+        self.pool = Some(crate::thread_pools::ray_pool(n)?);
         Ok(())
     }
     /// GL set-up times (context, compilation, static upload, warm-up).
@@ -359,6 +356,7 @@ impl PeelingRenderer {
         // every shader variant (only when the size or formats changed).
         self.prepare_passes(config)?;
         let started = Instant::now();
+        let threads_before = crate::thread_cpu::Snapshot::now();
         let camera = self.camera(config);
         let inside = camera.eye_inside(&self.bounds);
         let s = self.shortcuts;
@@ -424,8 +422,8 @@ impl PeelingRenderer {
                 integrate,
                 depth_tolerance: 8.0 * f32::EPSILON,
             },
-            gl_time: Duration::ZERO,
-            cpu_time: Duration::ZERO,
+            gl_time: state::Clock::default(),
+            cpu_time: state::Clock::default(),
         };
 
         // Rows 01–19: `core::figure6`.
@@ -519,6 +517,7 @@ impl PeelingRenderer {
             drawn_triangles: peel.drawn_triangles,
             culled_triangles: peel.culled_triangles,
             pass_pixels: peel.pass_pixels,
+            band_passes: peel.band_passes,
             pipeline: self.pipeline.describe(&config.integration),
             setup: crate::frame::SetupTimes {
                 context_s: gl_setup.context_s,
@@ -527,8 +526,8 @@ impl PeelingRenderer {
                 warmup_s: gl_setup.warmup_s,
                 ..Default::default()
             },
-            gl_s: work.gl_time.as_secs_f64(),
-            cpu_s: work.cpu_time.as_secs_f64(),
+            gl_s: work.gl_time.wall.as_secs_f64(),
+            cpu_s: work.cpu_time.wall.as_secs_f64(),
             total_s: started.elapsed().as_secs_f64(),
             memory_mb: memory_bytes as f64 / (1024.0 * 1024.0),
             sample_distance: config.integration.sample_distance,
@@ -537,6 +536,14 @@ impl PeelingRenderer {
             skipped,
             ..Default::default()
         };
+        // Where the CPU time went, per thread (after the image: the frame's
+        // clock stopped at total_s).
+        stats.thread_cpu = crate::thread_cpu::Snapshot::now().since(
+            &threads_before,
+            work.gl_time.thread_cpu,
+            Duration::from_secs_f64(stats.total_s),
+        );
+        stats.cores_used = stats.thread_cpu.cores_used;
         stats.finish_percentages();
         stats.cpu_threads = state::in_pool(self.pool.as_ref(), rayon::current_num_threads);
         stats.gl_threads = crate::frame::llvmpipe_threads();

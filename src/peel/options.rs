@@ -59,6 +59,12 @@ pub struct Pipeline {
     pub cpu_cull: bool,
     /// Clear, draw and read only the bounding box of the live rays.
     pub scissor: bool,
+    /// Bands of image rows an iteration's exit pass is split into (1: one
+    /// pass): each band is drawn with the triangles that may touch its rows
+    /// (the CPU cull's bounds; needs `cpu_cull` and one draw per pass) and
+    /// its rays are stepped while the next band is drawn (`peel::bands`).
+    /// The bits never depend on it.
+    pub bands: usize,
 }
 
 impl Default for Pipeline {
@@ -67,9 +73,14 @@ impl Default for Pipeline {
             passes: PassCount::One,
             cpu_cull: true,
             scissor: true,
+            bands: DEFAULT_BANDS,
         }
     }
 }
+
+/// The fast pipeline's bands per iteration (docs/performance.md: measured
+/// on and off on the three datasets).
+pub const DEFAULT_BANDS: usize = 4;
 
 impl Pipeline {
     /// The paper's drawing: two passes per iteration, every triangle of
@@ -78,12 +89,23 @@ impl Pipeline {
         passes: PassCount::Two,
         cpu_cull: false,
         scissor: false,
+        bands: 1,
     };
+
+    /// Whether the exit passes are drawn in bands (see `bands`).
+    pub fn banded(&self) -> bool {
+        self.bands > 1 && self.cpu_cull && self.passes == PassCount::One
+    }
 
     /// In words, for the statistics.
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
+        let bands = if self.banded() {
+            format!(", {} bands (rays of one stepped while the next is drawn)", self.bands)
+        } else {
+            String::new()
+        };
         format!(
-            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}",
+            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}{bands}",
             match self.passes {
                 PassCount::One => "1 draw (IDs + values)",
                 PassCount::Two => "2 passes (IDs, then values)",

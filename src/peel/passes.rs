@@ -75,12 +75,43 @@ fn as_bytes<T: Copy>(v: &[T]) -> &[u8] {
 }
 
 /// The last readbacks, borrowed apart from the GL objects (which cannot be
-/// shared between threads) so rays can read them in parallel.
+/// shared between threads) so rays can read them in parallel: the whole
+/// image, or one band of its rows (element 0 is pixel `first`).
 #[derive(Clone, Copy)]
 pub struct Readback<'a> {
     pub ids: &'a [u32],
     pub depth: &'a [f32],
     pub values: &'a [f32],
+    /// The pixel index (y·width + x) of element 0.
+    pub first: usize,
+}
+
+impl Readback<'_> {
+    /// The triangle ID seen at `pixel` (an index into the whole image).
+    #[inline]
+    pub fn id(&self, pixel: usize) -> u32 {
+        self.ids[pixel - self.first]
+    }
+    /// The window depth read at `pixel`.
+    #[inline]
+    pub fn depth(&self, pixel: usize) -> f32 {
+        self.depth[pixel - self.first]
+    }
+    /// The data value read at `pixel` (only where values were read).
+    #[inline]
+    pub fn value(&self, pixel: usize) -> f32 {
+        self.values[pixel - self.first]
+    }
+}
+
+/// Where a pass of one band of rows reads back to: the rows from
+/// `first_row` on of the ID, depth and value images (y·width + x less
+/// first_row·width).
+pub struct BandReadback<'a> {
+    pub ids: &'a mut [u32],
+    pub depth: &'a mut [f32],
+    pub values: &'a mut [f32],
+    pub first_row: usize,
 }
 
 /// A linked program and the uniforms the passes set.
@@ -346,6 +377,7 @@ impl GridPasses {
             ids: &self.ids,
             depth: &self.depth,
             values: &self.values,
+            first: 0,
         }
     }
 
@@ -711,6 +743,52 @@ impl GridPasses {
                 self.scalar_range,
                 &mut self.byte_scratch,
                 &mut self.values,
+            )?;
+        }
+        // SAFETY: glFinish has no preconditions; the GL clock stops after it.
+        unsafe { gl.finish() };
+        Ok(())
+    }
+
+    /// The one-draw pass (IDs and depth, and values when `values`) of the
+    /// uploaded list inside `region`, read into `out`, which holds the rows
+    /// of the band `region` lies in: the same draw and read as `pass` with
+    /// one draw per pass, into buffers other threads may read while the
+    /// next band is drawn.
+    pub fn pass_band(
+        &mut self,
+        vp: &Mat4,
+        state: PassState,
+        values: bool,
+        region: Region,
+        out: BandReadback<'_>,
+    ) -> Result<()> {
+        let normalise = self.target()?.value_format == ValueFormat::Unorm8;
+        let attachment = if values {
+            Attachment::Both
+        } else {
+            Attachment::Ids
+        };
+        let program = match attachment {
+            Attachment::Both => &self.id_value_program,
+            _ => &self.id_program,
+        };
+        let program = &program[usize::from(self.cell_filter)];
+        self.use_program(program, vp, normalise);
+        self.region = Some(region);
+        self.draw(attachment, state)?;
+        let gl = self.context.gl();
+        let target = self.target.as_ref().expect("drawn above");
+        target.read_ids_rows(gl, region, out.ids, out.first_row)?;
+        target.read_depth_rows(gl, region, out.depth, out.first_row)?;
+        if values {
+            target.read_values_rows(
+                gl,
+                region,
+                self.scalar_range,
+                &mut self.byte_scratch,
+                out.values,
+                out.first_row,
             )?;
         }
         // SAFETY: glFinish has no preconditions; the GL clock stops after it.

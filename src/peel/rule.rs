@@ -17,7 +17,7 @@
 //! step); with `RepairSet::NONE` both advance as the paper says.
 
 use super::passes::Readback;
-use super::rays::{RayMut, RayState, RayStatus, Rays};
+use super::rays::{RayMut, RayState, RayStatus, Rays, RunPiece};
 use super::rle::ImageRle;
 pub use super::state::Step;
 use super::state::{FrameView, PeelInputs};
@@ -38,10 +38,22 @@ pub fn step_all_rays(
     rle: &ImageRle,
     steps: &mut Vec<(u32, Step)>,
 ) -> usize {
-    let pieces = rays.split_runs(rle.runs());
+    let (advanced, others) = step_pieces(readback, view, input, rays.split_runs(rle.runs()));
+    *steps = others;
+    advanced
+}
+
+/// Row 17 for the rays of `pieces` (runs of rays, in ray order), in
+/// parallel: how many advanced, and the steps of the others in ray order.
+pub fn step_pieces(
+    readback: &Readback<'_>,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    pieces: Vec<RunPiece<'_>>,
+) -> (usize, Vec<(u32, Step)>) {
     // Contiguous runs folded per thread, then joined left to right: the
     // order of the rays is kept whatever the split.
-    let (advanced, others) = pieces
+    pieces
         .into_par_iter()
         .fold(
             || (0usize, Vec::new()),
@@ -63,9 +75,7 @@ pub fn step_all_rays(
                 left.extend(right);
                 (a + b, left)
             },
-        );
-    *steps = others;
-    advanced
+        )
 }
 
 /// Row 17 for one ray from the last readbacks (`ids/depth/values`): if it
@@ -79,7 +89,7 @@ pub fn step_ray(
 ) -> Step {
     let ray: &RayState = target.state;
     let pixel = ray.pixel as usize;
-    let seen = passes.ids[pixel];
+    let seen = passes.id(pixel);
     if seen == NO_TRIANGLE {
         return Step::Blind;
     }
@@ -87,13 +97,13 @@ pub fn step_ray(
         // A cell this ray already passed lies at or in front of its
         // position: wait for the rays behind (Figure 5). Beyond it, nothing
         // of another cell can be seen in a grid of non-overlapping cells.
-        return if passes.depth[pixel] > ray.depth + view.depth_tolerance {
+        return if passes.depth(pixel) > ray.depth + view.depth_tolerance {
             Step::Tie
         } else {
             Step::WaitsFor(seen / TRIANGLES_PER_CELL)
         };
     }
-    let depth = passes.depth[pixel];
+    let depth = passes.depth(pixel);
     let returns = input.repairs.edge_ties && ray.entered_through != NO_TRIANGLE && {
         let back = input.mesh.neighbor_cell(ray.entered_through);
         back.is_some() && input.mesh.neighbor_cell(seen) == back

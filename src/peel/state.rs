@@ -15,6 +15,7 @@ use crate::grid::CurvilinearGrid;
 use crate::integrate::IntegrationSettings;
 use crate::preprocess::PeelingMesh;
 use crate::scene::{Camera, TransferFunction};
+use crate::thread_cpu::calling_thread_cpu;
 use glam::Mat4;
 use std::time::{Duration, Instant};
 
@@ -86,7 +87,7 @@ impl FrameView<'_> {
     #[inline]
     pub fn value_at(&self, readback: &Readback<'_>, pixel: usize) -> f32 {
         if self.need_values {
-            readback.values[pixel]
+            readback.value(pixel)
         } else {
             0.0
         }
@@ -97,17 +98,29 @@ impl FrameView<'_> {
 pub struct FrameWork<'a> {
     pub view: FrameView<'a>,
     /// Draw, upload and readback time (each pass ends with glFinish).
-    pub gl_time: Duration,
+    pub gl_time: Clock,
     /// Integration, list building and RLE time.
-    pub cpu_time: Duration,
+    pub cpu_time: Clock,
 }
 
-/// Runs `f` and adds its wall time to `clock`.
+/// The wall time of a part of the frame, and the calling thread's CPU time
+/// in it (the GL part's is the drawing thread's vertex work and binning,
+/// `thread_cpu`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Clock {
+    pub wall: Duration,
+    pub thread_cpu: Duration,
+}
+
+/// Runs `f` and adds its wall time and the calling thread's CPU time to
+/// `clock`.
 #[inline]
-pub fn timed<T>(clock: &mut Duration, f: impl FnOnce() -> T) -> T {
+pub fn timed<T>(clock: &mut Clock, f: impl FnOnce() -> T) -> T {
     let start = Instant::now();
+    let cpu = calling_thread_cpu();
     let out = f();
-    *clock += start.elapsed();
+    clock.thread_cpu += calling_thread_cpu().saturating_sub(cpu);
+    clock.wall += start.elapsed();
     out
 }
 
@@ -206,6 +219,10 @@ pub struct LoopBuffers {
     /// (ray, what it did) of this iteration's rays that did not simply
     /// advance, in ray order (row 17).
     pub steps: Vec<(u32, Step)>,
+    /// The exit pass's bands of rows and each band's triangles (empty or
+    /// one band: the pass is not split; `peel::bands`).
+    pub bands: Vec<Region>,
+    pub band_lists: Vec<TriangleList>,
 }
 
 impl LoopBuffers {
@@ -215,6 +232,7 @@ impl LoopBuffers {
             + self.drawn.capacity()
             + self.list.bytes()
             + std::mem::size_of::<(u32, Step)>() * self.steps.capacity()
+            + self.band_lists.iter().map(|l| l.bytes()).sum::<usize>()
     }
 
     pub fn start_frame(&mut self, cells: usize) {
@@ -288,6 +306,9 @@ pub struct PeelSummary {
     pub culled_triangles: usize,
     /// Pixels the exit passes cleared, drew and read (`Pipeline::scissor`).
     pub pass_pixels: usize,
+    /// Exit passes drawn as bands of rows (`Pipeline::bands`; 0 when every
+    /// iteration drew one pass).
+    pub band_passes: usize,
 }
 
 /// The stated bound on iterations (stability.md §5): every iteration

@@ -1,0 +1,113 @@
+//! The exit passes drawn in bands of rows, each band's rays stepped while
+//! the next band is drawn (`peel::bands`), give the very same image bits
+//! and counts as the one pass over the region: on Blunt Fin, LOX Post and
+//! Neghip with and without re-entry, and on every stress case (which
+//! between them run every repair), on 1 and 2 ray threads. Each banded
+//! frame must really have drawn in bands (`band_passes`), so a pipeline
+//! that ignored the setting would fail here.
+//!
+//! Needs EGL + Mesa and the datasets: fails loudly when either is missing.
+
+mod common;
+
+use curvipeel::frame::{FrameConfig, FrameStats, Image};
+use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
+use curvipeel::scene::presets::{preset, PresetKind};
+
+/// 96² keeps a frame of each dataset well under a second in the test
+/// profile and still gives the three bands of 32 rows below thousands of rays.
+const SIZE: usize = 96;
+
+fn differing_pixels(a: &Image, b: &Image) -> usize {
+    a.rgba
+        .iter()
+        .zip(&b.rgba)
+        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+        .count()
+}
+
+fn counts(s: &FrameStats) -> [usize; 11] {
+    [
+        s.iterations,
+        s.rendered_cells,
+        s.distinct_cells,
+        s.rays,
+        s.edge_tie_rays,
+        s.edge_tie_passes,
+        s.deadlocked_rays,
+        s.cpu_steps,
+        s.watchdog_steps,
+        s.stuck_rays,
+        s.cycled_rays,
+    ]
+}
+
+/// One pass per iteration, then 2, 3 and 7 bands, on 1 and 2 ray threads:
+/// every frame equal to the first, bit for bit.
+fn check_bands(name: &str, renderer: &mut PeelingRenderer, config: &FrameConfig, tf: &curvipeel::scene::TransferFunction) -> usize {
+    renderer.set_threads(Some(1)).unwrap();
+    renderer.set_pipeline(Pipeline {
+        bands: 1,
+        ..Pipeline::default()
+    });
+    let (plain, plain_stats) = renderer.render(config, tf).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_eq!(plain_stats.band_passes, 0, "{name}: one pass drew bands");
+    let mut banded_passes = 0;
+    for threads in [1, 2] {
+        renderer.set_threads(Some(threads)).unwrap();
+        for bands in [2, 3, 7] {
+            renderer.set_pipeline(Pipeline {
+                bands,
+                ..Pipeline::default()
+            });
+            let (image, stats) = renderer.render(config, tf).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let what = format!("{name}, {bands} bands, {threads} ray threads");
+            assert_eq!(differing_pixels(&plain, &image), 0, "{what}: pixels differ");
+            assert_eq!(counts(&plain_stats), counts(&stats), "{what}: counts");
+            banded_passes += stats.band_passes;
+        }
+    }
+    banded_passes
+}
+
+#[test]
+fn bands_give_the_bits_of_one_pass_on_the_datasets() {
+    for dataset in [Dataset::BluntFin, Dataset::Post, Dataset::Neghip] {
+        let grid = datasets::load(dataset, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+        let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
+        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
+            .unwrap_or_else(|e| panic!("{e}"));
+        for reentry in [true, false] {
+            let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
+            config.integration.sample_distance = p.sample_distance;
+            config.reentry = reentry;
+            let name = format!("{dataset}, re-entry {reentry}");
+            let passes = check_bands(&name, &mut renderer, &config, &p.transfer);
+            // Every dataset's live rays span more than 2 bands of 16 rows
+            // in most iterations at 96², so the banded frames drew bands.
+            assert!(passes > 0, "{name}: no iteration was drawn in bands");
+        }
+    }
+}
+
+#[test]
+fn bands_give_the_bits_of_one_pass_on_the_stress_cases() {
+    let mut banded = 0;
+    let cases = curvipeel::harness::stress::cases(64);
+    for case in &cases {
+        let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
+            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        renderer.set_all_reentries(case.all_reentries);
+        if check_bands(&case.name, &mut renderer, &case.config, &case.tf) > 0 {
+            banded += 1;
+        }
+    }
+    // Most cases fill more than 32 of the 64 rows; a handful (the single
+    // cell, the long thin grid) may not, and draw one pass.
+    assert!(
+        banded * 2 > cases.len(),
+        "only {banded} of {} stress cases were drawn in bands",
+        cases.len()
+    );
+}
