@@ -14,10 +14,10 @@
 //!   GL costs for the same triangles with nothing else.
 //!
 //! Under each row, the median fast frame's CPU seconds per thread kind
-//! with its exit passes in bands (the default) and in one pass
-//! (`Pipeline::bands` = 1, the frame before bands), and the latter's time
-//! (`thread_cpu`): the drawing thread's GL calls, llvmpipe's raster
-//! threads, the ray stepping, and the cores it kept busy.
+//! (`thread_cpu`: the drawing thread's GL calls, llvmpipe's raster
+//! threads, the ray stepping, and the cores it kept busy), and the same
+//! frame with its exit passes in `BANDS` bands of rows (`peel::bands`, off
+//! by default), with its time: the overlap on and off.
 //!
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
@@ -35,6 +35,8 @@ use curvipeel::scene::{CameraSpec, TransferFunction};
 use std::path::PathBuf;
 
 const FRAMES: usize = 3;
+/// Bands of the banded fast frame.
+const BANDS: usize = 4;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -113,10 +115,10 @@ fn main() {
             renderer.set_pipeline(Pipeline::LITERAL);
             let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
             renderer.set_pipeline(Pipeline {
-                bands: 1,
+                bands: BANDS,
                 ..Pipeline::default()
             });
-            let (one_pass, _, _, one_pass_stats) = frames(&mut renderer, &config, &tf);
+            let (banded, _, _, banded_stats) = frames(&mut renderer, &config, &tf);
             renderer.set_pipeline(Pipeline::default());
             let (fast, fast_gl, fast_cpu, stats) = frames(&mut renderer, &config, &tf);
 
@@ -155,17 +157,12 @@ fn main() {
                 fast / floor,
                 stats.iterations
             );
+            println!("{:<16} | fast:          {}", "", stats.thread_cpu.describe());
             println!(
-                "{:<16} | fast, {} bands: {}",
+                "{:<16} | fast, {BANDS} bands: {:.1} ms; {}",
                 "",
-                Pipeline::default().bands,
-                stats.thread_cpu.describe()
-            );
-            println!(
-                "{:<16} | fast, 1 pass:  {:.1} ms; {}",
-                "",
-                1e3 * one_pass,
-                one_pass_stats.thread_cpu.describe()
+                1e3 * banded,
+                banded_stats.thread_cpu.describe()
             );
         }
     }

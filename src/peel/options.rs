@@ -78,9 +78,11 @@ impl Default for Pipeline {
     }
 }
 
-/// The fast pipeline's bands per iteration (docs/performance.md: measured
-/// on and off on the three datasets).
-pub const DEFAULT_BANDS: usize = 4;
+/// The fast pipeline's bands per iteration: 1, one pass. Measured on and
+/// off on the three datasets (docs/performance.md), bands cost 3–10 % more
+/// CPU (per-band passes, tiles cut by band boundaries) and gained no wall
+/// time on the shared 2-core machine; `render --bands N` turns them on.
+pub const DEFAULT_BANDS: usize = 1;
 
 impl Pipeline {
     /// The paper's drawing: two passes per iteration, every triangle of
