@@ -157,7 +157,11 @@ fn main() {
                 fast / floor,
                 stats.iterations
             );
-            println!("{:<16} | fast:          {}", "", stats.thread_cpu.describe());
+            println!(
+                "{:<16} | fast:          {}",
+                "",
+                stats.thread_cpu.describe()
+            );
             println!(
                 "{:<16} | fast, {BANDS} bands: {:.1} ms; {}",
                 "",

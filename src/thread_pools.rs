@@ -38,10 +38,7 @@ impl PoolSizes {
     /// so a pool sized to the cores leaves them idle while another part runs.
     pub fn for_threads(threads: usize) -> PoolSizes {
         let n = threads.max(1);
-        PoolSizes {
-            raster: n,
-            rays: n,
-        }
+        PoolSizes { raster: n, rays: n }
     }
 
     /// `LP_NUM_THREADS` and `RAYON_NUM_THREADS` where set (as Mesa and

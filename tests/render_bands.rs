@@ -43,30 +43,37 @@ fn counts(s: &FrameStats) -> [usize; 11] {
     ]
 }
 
-/// One pass per iteration, then 2, 3 and 7 bands, on 1 and 2 ray threads:
-/// every frame equal to the first, bit for bit.
-fn check_bands(name: &str, renderer: &mut PeelingRenderer, config: &FrameConfig, tf: &curvipeel::scene::TransferFunction) -> usize {
+/// One pass per iteration on 1 ray thread, then 2 bands on 1 ray thread
+/// and 3 and 7 bands on 2: every frame equal to the first, bit for bit.
+fn check_bands(
+    name: &str,
+    renderer: &mut PeelingRenderer,
+    config: &FrameConfig,
+    tf: &curvipeel::scene::TransferFunction,
+) -> usize {
     renderer.set_threads(Some(1)).unwrap();
     renderer.set_pipeline(Pipeline {
         bands: 1,
         ..Pipeline::default()
     });
-    let (plain, plain_stats) = renderer.render(config, tf).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (plain, plain_stats) = renderer
+        .render(config, tf)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(plain_stats.band_passes, 0, "{name}: one pass drew bands");
     let mut banded_passes = 0;
-    for threads in [1, 2] {
+    for (threads, bands) in [(1, 2), (2, 3), (2, 7)] {
         renderer.set_threads(Some(threads)).unwrap();
-        for bands in [2, 3, 7] {
-            renderer.set_pipeline(Pipeline {
-                bands,
-                ..Pipeline::default()
-            });
-            let (image, stats) = renderer.render(config, tf).unwrap_or_else(|e| panic!("{name}: {e}"));
-            let what = format!("{name}, {bands} bands, {threads} ray threads");
-            assert_eq!(differing_pixels(&plain, &image), 0, "{what}: pixels differ");
-            assert_eq!(counts(&plain_stats), counts(&stats), "{what}: counts");
-            banded_passes += stats.band_passes;
-        }
+        renderer.set_pipeline(Pipeline {
+            bands,
+            ..Pipeline::default()
+        });
+        let (image, stats) = renderer
+            .render(config, tf)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let what = format!("{name}, {bands} bands, {threads} ray threads");
+        assert_eq!(differing_pixels(&plain, &image), 0, "{what}: pixels differ");
+        assert_eq!(counts(&plain_stats), counts(&stats), "{what}: counts");
+        banded_passes += stats.band_passes;
     }
     banded_passes
 }

@@ -21,7 +21,7 @@
 use super::geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
 use super::pass_state::PassState;
 use super::passes::{BandReadback, GridPasses, Readback};
-use super::rays::{RunPiece, Rays};
+use super::rays::{Rays, RunPiece};
 use super::rle::{ImageRle, Run};
 use super::rule;
 use super::state::{timed, Clock, FrameView, PeelInputs, Step};
@@ -186,50 +186,50 @@ pub fn draw_and_step(
         &mut []
     };
     let drawn = in_place_scope(input.pool, |s| -> Result<()> {
-            let work = bands
-                .iter()
-                .zip(lists)
-                .zip(pieces_of.into_iter().zip(results.iter_mut()));
-            for ((band, list), (pieces, result)) in work {
-                let n = band.height * width;
-                let (band_ids, rest) = std::mem::take(&mut ids_rest).split_at_mut(n);
-                ids_rest = rest;
-                let (band_depth, rest) = std::mem::take(&mut depth_rest).split_at_mut(n);
-                depth_rest = rest;
-                let band_values = if need_values {
-                    let (v, rest) = std::mem::take(&mut values_rest).split_at_mut(n);
-                    values_rest = rest;
-                    v
-                } else {
-                    &mut []
-                };
-                // Rows 12–16 for this band's rows.
-                timed(gl_time, || -> Result<()> {
-                    passes.upload(list)?;
-                    passes.pass_band(
-                        &view.view_projection,
-                        PassState::EXIT,
-                        need_values,
-                        *band,
-                        BandReadback {
-                            ids: &mut *band_ids,
-                            depth: &mut *band_depth,
-                            values: &mut *band_values,
-                            first_row: band.y,
-                        },
-                    )
-                })?;
-                let readback = Readback {
-                    ids: band_ids,
-                    depth: band_depth,
-                    values: band_values,
-                    first: band.y * width,
-                };
-                // Row 17 for this band's rays, on the ray threads, while
-                // this thread goes on to the next band.
-                s.spawn(move |_| *result = rule::step_pieces(&readback, view, input, pieces));
-            }
-            Ok(())
+        let work = bands
+            .iter()
+            .zip(lists)
+            .zip(pieces_of.into_iter().zip(results.iter_mut()));
+        for ((band, list), (pieces, result)) in work {
+            let n = band.height * width;
+            let (band_ids, rest) = std::mem::take(&mut ids_rest).split_at_mut(n);
+            ids_rest = rest;
+            let (band_depth, rest) = std::mem::take(&mut depth_rest).split_at_mut(n);
+            depth_rest = rest;
+            let band_values = if need_values {
+                let (v, rest) = std::mem::take(&mut values_rest).split_at_mut(n);
+                values_rest = rest;
+                v
+            } else {
+                &mut []
+            };
+            // Rows 12–16 for this band's rows.
+            timed(gl_time, || -> Result<()> {
+                passes.upload(list)?;
+                passes.pass_band(
+                    &view.view_projection,
+                    PassState::EXIT,
+                    need_values,
+                    *band,
+                    BandReadback {
+                        ids: &mut *band_ids,
+                        depth: &mut *band_depth,
+                        values: &mut *band_values,
+                        first_row: band.y,
+                    },
+                )
+            })?;
+            let readback = Readback {
+                ids: band_ids,
+                depth: band_depth,
+                values: band_values,
+                first: band.y * width,
+            };
+            // Row 17 for this band's rays, on the ray threads, while
+            // this thread goes on to the next band.
+            s.spawn(move |_| *result = rule::step_pieces(&readback, view, input, pieces));
+        }
+        Ok(())
     });
     passes.set_region(None);
     passes.ids = ids;
@@ -268,10 +268,20 @@ mod tests {
         assert_eq!(last.y + last.height, 111);
         assert!(bands.iter().all(|b| b.x == 3 && b.width == 40));
         // A low region is one band: 31 rows < 2 · MIN_BAND_ROWS.
-        band_regions(Region { height: 31, ..region }, 4, &mut bands);
+        band_regions(
+            Region {
+                height: 31,
+                ..region
+            },
+            4,
+            &mut bands,
+        );
         assert_eq!(bands.len(), 1);
         // Bands a tile tall or more end on tile rows (but the last).
-        let tall = Region { height: 300, ..region };
+        let tall = Region {
+            height: 300,
+            ..region
+        };
         band_regions(tall, 3, &mut bands);
         assert_eq!(bands.len(), 3, "{bands:?}");
         assert_eq!(bands[0].y, 10);
@@ -286,18 +296,51 @@ mod tests {
     fn runs_are_cut_where_bands_begin() {
         let width = 10;
         let bands = [
-            Region { x: 0, y: 1, width, height: 2 },
-            Region { x: 0, y: 3, width, height: 2 },
+            Region {
+                x: 0,
+                y: 1,
+                width,
+                height: 2,
+            },
+            Region {
+                x: 0,
+                y: 3,
+                width,
+                height: 2,
+            },
         ];
         // Pixels 15..35 (rows 1–3) are rays 0..20: cut at pixel 30.
-        let runs = [Run { pixel: 15, ray: 0, len: 20 }, Run { pixel: 40, ray: 20, len: 3 }];
+        let runs = [
+            Run {
+                pixel: 15,
+                ray: 0,
+                len: 20,
+            },
+            Run {
+                pixel: 40,
+                ray: 20,
+                len: 3,
+            },
+        ];
         let (cut, band_of) = runs_by_band(&runs, &bands, width);
         assert_eq!(
             cut,
             vec![
-                Run { pixel: 15, ray: 0, len: 15 },
-                Run { pixel: 30, ray: 15, len: 5 },
-                Run { pixel: 40, ray: 20, len: 3 },
+                Run {
+                    pixel: 15,
+                    ray: 0,
+                    len: 15
+                },
+                Run {
+                    pixel: 30,
+                    ray: 15,
+                    len: 5
+                },
+                Run {
+                    pixel: 40,
+                    ray: 20,
+                    len: 3
+                },
             ]
         );
         assert_eq!(band_of, vec![0, 1, 1]);

@@ -158,32 +158,34 @@ pub fn figure6(
                 &mut buffers.steps,
             )?;
             // The wall time not spent drawing: the last band's rays.
-            work.cpu_time.wall += started.elapsed().saturating_sub(work.gl_time.wall - gl_before);
+            work.cpu_time.wall += started
+                .elapsed()
+                .saturating_sub(work.gl_time.wall - gl_before);
             advanced
         } else {
-        // Rows 12–16, front-face culling since row 08: render the list
-        // shaded with cell IDs and with data values; retrieve IDs, depth
-        // and values (one draw into two targets, or the paper's two passes).
-        timed(&mut work.gl_time, || -> Result<()> {
-            passes.set_region(input.pipeline.scissor.then_some(region));
-            passes.upload(&buffers.list)?;
-            let drawn = passes.pass(
-                &work.view.view_projection,
-                PassState::EXIT,
-                work.view.need_values,
-            );
-            passes.set_region(None);
-            drawn
-        })?;
-        // Row 17: perform volume integration: every ray of the RLE that sees
-        // its own cell's exit integrates up to it and moves on; the others
-        // wait (`rule`).
-        timed(&mut work.cpu_time, || {
-            let readback = passes.readback();
-            in_pool(input.pool, || {
-                rule::step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
+            // Rows 12–16, front-face culling since row 08: render the list
+            // shaded with cell IDs and with data values; retrieve IDs, depth
+            // and values (one draw into two targets, or the paper's two passes).
+            timed(&mut work.gl_time, || -> Result<()> {
+                passes.set_region(input.pipeline.scissor.then_some(region));
+                passes.upload(&buffers.list)?;
+                let drawn = passes.pass(
+                    &work.view.view_projection,
+                    PassState::EXIT,
+                    work.view.need_values,
+                );
+                passes.set_region(None);
+                drawn
+            })?;
+            // Row 17: perform volume integration: every ray of the RLE that sees
+            // its own cell's exit integrates up to it and moves on; the others
+            // wait (`rule`).
+            timed(&mut work.cpu_time, || {
+                let readback = passes.readback();
+                in_pool(input.pool, || {
+                    rule::step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
+                })
             })
-        })
         };
         // Not in the paper: the repairs, for the rays the rule leaves
         // waiting for ever (none with `RepairSet::NONE`).

@@ -102,7 +102,10 @@ impl Pipeline {
     /// In words, for the statistics.
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
         let bands = if self.banded() {
-            format!(", {} bands (rays of one stepped while the next is drawn)", self.bands)
+            format!(
+                ", {} bands (rays of one stepped while the next is drawn)",
+                self.bands
+            )
         } else {
             String::new()
         };
