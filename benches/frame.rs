@@ -13,6 +13,12 @@
 //!   once in its region with glFinish, no readback, no CPU work: what the
 //!   GL costs for the same triangles with nothing else.
 //!
+//! Under each row, the median fast frame's CPU seconds per thread kind
+//! (`thread_cpu`: the drawing thread's GL calls, llvmpipe's raster
+//! threads, the ray stepping, and the cores it kept busy), and the same
+//! frame with its exit passes in `BANDS` bands of rows (`peel::bands`, off
+//! by default), with its time: the overlap on and off.
+//!
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
 //! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
@@ -29,6 +35,8 @@ use curvipeel::scene::{CameraSpec, TransferFunction};
 use std::path::PathBuf;
 
 const FRAMES: usize = 3;
+/// Bands of the banded fast frame.
+const BANDS: usize = 4;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -51,11 +59,14 @@ fn frames(
     let stats: Vec<FrameStats> = (0..FRAMES)
         .map(|_| r.render(config, tf).unwrap_or_else(|e| fail("frame", e)).1)
         .collect();
+    // The median frame's own statistics (its per-thread CPU seconds).
+    let mut order: Vec<usize> = (0..stats.len()).collect();
+    order.sort_by(|&a, &b| stats[a].total_s.total_cmp(&stats[b].total_s));
     (
         median(stats.iter().map(|s| s.total_s).collect()),
         median(stats.iter().map(|s| s.gl_s).collect()),
         median(stats.iter().map(|s| s.cpu_s).collect()),
-        stats[0].clone(),
+        stats[order[order.len() / 2]].clone(),
     )
 }
 
@@ -103,6 +114,11 @@ fn main() {
 
             renderer.set_pipeline(Pipeline::LITERAL);
             let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
+            renderer.set_pipeline(Pipeline {
+                bands: BANDS,
+                ..Pipeline::default()
+            });
+            let (banded, _, _, banded_stats) = frames(&mut renderer, &config, &tf);
             renderer.set_pipeline(Pipeline::default());
             let (fast, fast_gl, fast_cpu, stats) = frames(&mut renderer, &config, &tf);
 
@@ -140,6 +156,17 @@ fn main() {
                 fast_gl / floor,
                 fast / floor,
                 stats.iterations
+            );
+            println!(
+                "{:<16} | fast:          {}",
+                "",
+                stats.thread_cpu.describe()
+            );
+            println!(
+                "{:<16} | fast, {BANDS} bands: {:.1} ms; {}",
+                "",
+                1e3 * banded,
+                banded_stats.thread_cpu.describe()
             );
         }
     }

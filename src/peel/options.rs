@@ -59,6 +59,12 @@ pub struct Pipeline {
     pub cpu_cull: bool,
     /// Clear, draw and read only the bounding box of the live rays.
     pub scissor: bool,
+    /// Bands of image rows an iteration's exit pass is split into (1: one
+    /// pass): each band is drawn with the triangles that may touch its rows
+    /// (the CPU cull's bounds; needs `cpu_cull` and one draw per pass) and
+    /// its rays are stepped while the next band is drawn (`peel::bands`).
+    /// The bits never depend on it.
+    pub bands: usize,
 }
 
 impl Default for Pipeline {
@@ -67,9 +73,16 @@ impl Default for Pipeline {
             passes: PassCount::One,
             cpu_cull: true,
             scissor: true,
+            bands: DEFAULT_BANDS,
         }
     }
 }
+
+/// The fast pipeline's bands per iteration: 1, one pass. Measured on and
+/// off on the three datasets (docs/performance.md), bands cost 3–10 % more
+/// CPU (per-band passes, tiles cut by band boundaries) and gained no wall
+/// time on the shared 2-core machine; `render --bands N` turns them on.
+pub const DEFAULT_BANDS: usize = 1;
 
 impl Pipeline {
     /// The paper's drawing: two passes per iteration, every triangle of
@@ -78,12 +91,26 @@ impl Pipeline {
         passes: PassCount::Two,
         cpu_cull: false,
         scissor: false,
+        bands: 1,
     };
+
+    /// Whether the exit passes are drawn in bands (see `bands`).
+    pub fn banded(&self) -> bool {
+        self.bands > 1 && self.cpu_cull && self.passes == PassCount::One
+    }
 
     /// In words, for the statistics.
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
+        let bands = if self.banded() {
+            format!(
+                ", {} bands (rays of one stepped while the next is drawn)",
+                self.bands
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}",
+            "{} per iteration, {} integration, CPU exit-face cull {}, scissor {}{bands}",
             match self.passes {
                 PassCount::One => "1 draw (IDs + values)",
                 PassCount::Two => "2 passes (IDs, then values)",
