@@ -81,7 +81,7 @@ fn check_bands(
 #[test]
 fn bands_give_the_bits_of_one_pass_on_the_datasets() {
     for dataset in [Dataset::BluntFin, Dataset::Post, Dataset::Neghip] {
-        let grid = datasets::load(dataset, &common::data_dir()).unwrap_or_else(|e| panic!("{e}"));
+        let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
         let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
         let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
             .unwrap_or_else(|e| panic!("{e}"));
