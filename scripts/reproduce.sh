@@ -9,6 +9,12 @@
 #   SWEEP_STEP          Figure 12's rotation step in degrees (default 10; the
 #                       paper's 2 takes about 35 minutes on 2 cores, see below)
 #   SIZES               Figure 12's image sizes (paper: "256 512")
+#   VTK_PYTHON          a Python with vtk and numpy (python3 -m venv ENV &&
+#                       ENV/bin/pip install vtk numpy): error-vs-time then puts
+#                       VTK's Bunyk ray caster and projected tetrahedra on the
+#                       same axes, with the reference of VTK's model
+#   EVT_FACTORS, EVT_FRAMES  error-vs-time's Δs factors (default 4,1,0.25) and
+#                       frames per configuration (default 3)
 #
 # Budget: the whole script is meant to finish in under 15 minutes on 2 cores
 # (llvmpipe). Figure 12 dominates: one angle at 256² and 512² costs about
@@ -55,7 +61,13 @@ step figure4       figure4       --out "$OUT/figure4"
 step figure9       steps         --out "$OUT/figure9"
 step figure12      sweep         --dataset bluntfin,post,deltawing --step "$SWEEP_STEP" \
                                  --sizes "${SIZES// /,}" --out "$OUT/figure12"
-step error_vs_time error-vs-time --dataset bluntfin --out "$OUT/error_vs_time"
+# Error against run time on the three real datasets at 256² (the size of the
+# VTK-model reference), three Δs factors, 3 frames per configuration.
+EVT_VTK=()
+if [ -n "${VTK_PYTHON:-}" ]; then EVT_VTK=(--vtk-python "$VTK_PYTHON"); fi
+step error_vs_time error-vs-time --dataset bluntfin,post,neghip --sizes 256 \
+                                 --factors "${EVT_FACTORS:-4,1,0.25}" --frames "${EVT_FRAMES:-3}" \
+                                 "${EVT_VTK[@]}" --out "$OUT/error_vs_time"
 elapsed=$(( $(date +%s) - start ))
 "$BIN" index "$OUT" --note "Figure 12 rotates in ${SWEEP_STEP}° steps (the paper: 2°) at ${SIZES// /² and }². This run took ${elapsed} s †."
 

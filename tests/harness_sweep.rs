@@ -41,20 +41,51 @@ fn sweep_is_deterministic_apart_from_timings() {
 }
 
 #[test]
-fn error_vs_time_has_one_row_per_point_and_finite_errors() {
+fn error_vs_time_has_one_row_per_configuration_and_finite_errors() {
     let setup = blunt_fin();
-    let points = error_vs_time::sweep(&setup, &[32], &[2.0, 1.0], &mut |_| {})
-        .unwrap_or_else(|e| panic!("{e}"));
+    let study = error_vs_time::Study {
+        sizes: vec![32],
+        factors: vec![2.0, 0.5],
+        frames: 2,
+    };
+    let points = error_vs_time::sweep(&setup, &study, None, &mut |_| {})
+        .unwrap_or_else(|e| panic!("{e}"))
+        .points;
     let dir = common::scratch_dir("error_vs_time");
     error_vs_time::write(&dir, "bf", &points).unwrap();
     let csv = Table::read_csv(&dir.join("error_vs_time.csv"), "csv").unwrap();
     assert_eq!(csv.header, error_vs_time::COLUMNS.to_vec());
-    // 1 size × 2 sample distances × 3 formats.
-    assert_eq!(csv.rows.len(), 2 * error_vs_time::FORMATS.len());
-    assert!(dir.join("error_vs_time.png").is_file());
+    // 1 size: 2 sample distances × 3 formats sampled, 3 closed form, 2 of
+    // the paper's pipeline, 3 time-only knobs.
+    assert_eq!(csv.rows.len(), 2 * 3 + 3 + 2 + 3);
+    assert!(dir.join("error_vs_time_32.png").is_file());
     for p in &points {
         // Errors against the exact reference are finite and below 0.1 RMSE
         // (an empty frame against the Blunt Fin's shock is far above).
         assert!(p.rmse.is_finite() && p.rmse < 0.1, "{p:?}");
+        assert!(p.time_min_s <= p.time_median_s && p.time_median_s <= p.time_max_s);
     }
+    // The time-only knobs give the default frame's image: their errors are
+    // the closed form's to the bit (else the sweep relabels them "error").
+    let closed = points
+        .iter()
+        .find(|p| p.curve == "closed form" && p.label == "CF D24 R32F")
+        .unwrap();
+    let time_only: Vec<_> = points.iter().filter(|p| p.curve.starts_with("time only")).collect();
+    assert_eq!(time_only.len(), 3);
+    for p in time_only {
+        assert_eq!(p.changes, error_vs_time::Changes::TimeOnly, "{p:?}");
+        assert_eq!(p.rmse, closed.rmse);
+    }
+    // Sampling changes the error: Δs × 2 is further from the truth than
+    // the closed form (the point of the study).
+    let coarse = points
+        .iter()
+        .find(|p| p.curve == "sampled" && p.label == "×2 D24 R32F")
+        .unwrap();
+    assert!(coarse.rmse > closed.rmse, "{coarse:?} vs {closed:?}");
+    // One sentence per size names what is dominated.
+    let f = error_vs_time::findings("bf", &points);
+    assert_eq!(f.len(), 1);
+    assert!(f[0].contains("configurations are dominated"), "{}", f[0]);
 }

@@ -86,6 +86,13 @@ pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
     pub mark: Mark,
+    /// Horizontal bars (x from, x to), one per point, or none (empty): the
+    /// min–max of repeated timings.
+    pub x_bars: Vec<(f64, f64)>,
+    /// A text beside each point, or none (empty).
+    pub point_labels: Vec<String>,
+    /// A fixed colour instead of the palette's (the Pareto front's black).
+    pub color: Option<RGBColor>,
 }
 
 impl Series {
@@ -94,7 +101,27 @@ impl Series {
             label: label.into(),
             points,
             mark,
+            x_bars: Vec::new(),
+            point_labels: Vec::new(),
+            color: None,
         }
+    }
+
+    /// Horizontal bars, one per point.
+    pub fn with_x_bars(mut self, bars: Vec<(f64, f64)>) -> Series {
+        self.x_bars = bars;
+        self
+    }
+
+    /// A label beside each point.
+    pub fn with_point_labels(mut self, labels: Vec<String>) -> Series {
+        self.point_labels = labels;
+        self
+    }
+
+    pub fn with_color(mut self, color: RGBColor) -> Series {
+        self.color = Some(color);
+        self
     }
 }
 
@@ -208,6 +235,30 @@ impl Plot {
             }
         }
         for s in &self.series {
+            let bars_ok = s.x_bars.is_empty() || s.x_bars.len() == s.points.len();
+            let labels_ok = s.point_labels.is_empty() || s.point_labels.len() == s.points.len();
+            if !bars_ok || !labels_ok {
+                return what(
+                    "one bar and one label per point (or none)",
+                    format!(
+                        "series \"{}\": {} points, {} bars, {} labels",
+                        s.label,
+                        s.points.len(),
+                        s.x_bars.len(),
+                        s.point_labels.len()
+                    ),
+                );
+            }
+            let bar_bad = s.x_bars.iter().any(|&(a, b)| {
+                !(a.is_finite() && b.is_finite() && a <= b)
+                    || (self.x_scale == Scale::Log && a <= 0.0)
+            });
+            if bar_bad {
+                return what(
+                    "finite bars lo ≤ hi (> 0 on a log axis)",
+                    format!("series \"{}\": {:?}", s.label, s.x_bars),
+                );
+            }
             if s.points.is_empty() {
                 return what(
                     "points in every series",
@@ -239,9 +290,15 @@ impl Plot {
     /// span of zero is widened so that the data sit in the middle.
     fn range(&self, axis: usize, scale: Scale) -> (f64, f64) {
         let values = self.series.iter().flat_map(|s| {
+            let bars = s
+                .x_bars
+                .iter()
+                .filter(move |_| axis == 0)
+                .flat_map(|b| [b.0, b.1]);
             s.points
                 .iter()
                 .map(move |p| if axis == 0 { p.0 } else { p.1 })
+                .chain(bars)
         });
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
@@ -339,8 +396,29 @@ impl Plot {
             .draw()
             .map_err(|e| err(&e))?;
         for (n, s) in self.series.iter().enumerate() {
-            let color = Plot::color(n);
+            let color = s.color.unwrap_or_else(|| Plot::color(n));
             let style = ShapeStyle::from(&color).stroke_width(2);
+            for (&(_, y), &(lo, hi)) in s.points.iter().zip(&s.x_bars) {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(lo, y), (hi, y)],
+                        color.stroke_width(1),
+                    )))
+                    .map_err(|e| err(&e))?;
+            }
+            for (&p, text) in s.points.iter().zip(&s.point_labels) {
+                chart
+                    // Beside the point, up and to the right (pixels).
+                    .draw_series(std::iter::once(
+                        EmptyElement::at(p)
+                            + Text::new(
+                                text.clone(),
+                                (5, -13),
+                                (FAMILY, 11).into_font().color(&color),
+                            ),
+                    ))
+                    .map_err(|e| err(&e))?;
+            }
             if s.mark == Mark::LinePoints {
                 // Points first, without a legend entry: the line below carries it.
                 chart
