@@ -136,3 +136,37 @@ fn data_that_cannot_be_drawn_is_an_error_naming_the_plot() {
     assert!(Plot::new("none", "t", "e").save_png(&path).is_err());
     assert!(!path.exists(), "a failed plot must not leave a file");
 }
+
+#[test]
+fn time_bars_labels_and_a_fixed_colour_are_drawn_and_checked() {
+    let path = out("bars.png");
+    let pts = vec![(0.2, 1e-2), (0.5, 1e-3)];
+    let plot = |bars: Vec<(f64, f64)>| {
+        Plot::new("bars", "t", "e")
+            .log_log()
+            .with_series(
+                Series::new("s", pts.clone(), Mark::Points)
+                    .with_x_bars(bars)
+                    .with_point_labels(vec!["×4 D24".into(), "CF".into()]),
+            )
+            .with_series(
+                Series::new("front", pts.clone(), Mark::Line)
+                    .with_color(plotters::style::RGBColor(200, 0, 200)),
+            )
+    };
+    plot(vec![(0.1, 0.3), (0.4, 0.9)]).save_png(&path).unwrap();
+    // The fixed colour of the front is drawn (it is not in the palette),
+    // beyond its legend line.
+    assert!(inspect(&path, [200, 0, 200]).3 > LEGEND_PIXELS);
+    // One bar per point, or the plot is refused and says so.
+    let e = plot(vec![(0.1, 0.3)])
+        .save_png(&out("bars_bad.png"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("one bar and one label per point"), "{e}");
+    let e = plot(vec![(0.3, 0.1), (0.4, 0.9)])
+        .save_png(&out("bars_bad.png"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("lo ≤ hi"), "{e}");
+}
