@@ -112,9 +112,16 @@ fn run_one(
         println!("{f}");
         index.text(f.clone());
     }
-    for (file, _, size) in error_vs_time::output::plot_files(&points) {
+    for (file, panel, size) in error_vs_time::output::plot_files(&points) {
+        let against = match panel {
+            error_vs_time::output::Panel::Exact => "the exact reference",
+            error_vs_time::output::Panel::VtkModel => "the reference of VTK's model",
+        };
         index.image(
-            format!("{label}: RGB RMSE against time per frame at {size}² (log–log), with the Pareto front"),
+            format!(
+                "{label}: RGB RMSE against {against} over time per frame at {size}² (log–log), \
+                 with the Pareto front"
+            ),
             &format!("{prefix}{file}"),
         );
     }
