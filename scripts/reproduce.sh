@@ -22,7 +22,10 @@
 # 36 angles, 2026-12-15, commit 8ed3f62), so the paper's 180 angles take
 # ~35 min. This script therefore rotates in 10° steps by default (the whole
 # script: 7.4 min) and index.md says so; SWEEP_STEP=2 gives the paper's
-# sweep.
+# sweep. error-vs-time on the three real datasets at 256² adds about 14 min
+# with VTK (Blunt Fin 1.1 min, LOX Post 5.8 min, Neghip ~7 min on the shared
+# 2-core VM, 2026-12-19, commit a63d8dd); EVT_FRAMES=2 or EVT_FACTORS=4,1
+# shorten it.
 #
 # Output is deterministic apart from timing columns (marked † in index.md).
 # View (c) is rendered on a synthetic stand-in of the Delta Wing, which could
