@@ -71,7 +71,10 @@ fn error_vs_time_has_one_row_per_configuration_and_finite_errors() {
         .iter()
         .find(|p| p.curve == "closed form" && p.label == "CF D24 R32F")
         .unwrap();
-    let time_only: Vec<_> = points.iter().filter(|p| p.curve.starts_with("time only")).collect();
+    let time_only: Vec<_> = points
+        .iter()
+        .filter(|p| p.curve.starts_with("time only"))
+        .collect();
     assert_eq!(time_only.len(), 3);
     for p in time_only {
         assert_eq!(p.changes, error_vs_time::Changes::TimeOnly, "{p:?}");

@@ -82,14 +82,17 @@ fn run_one(
     index: &mut Index,
 ) -> Result<()> {
     let label = setup.label();
-    let vtk = args.vtk_python.as_ref().map(|python| error_vs_time::VtkSetup {
-        python: python.clone(),
-        script: args
-            .vtk_script
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(error_vs_time::vtk::SCRIPT)),
-        work: dir.join("vtk"),
-    });
+    let vtk = args
+        .vtk_python
+        .as_ref()
+        .map(|python| error_vs_time::VtkSetup {
+            python: python.clone(),
+            script: args
+                .vtk_script
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(error_vs_time::vtk::SCRIPT)),
+            work: dir.join("vtk"),
+        });
     let outcome = error_vs_time::sweep(setup, study, vtk.as_ref(), &mut |p| {
         eprintln!(
             "{label} {}² {} {} {}: {:.3} s ({:.3}–{:.3}), rgb rmse {:.3e}",

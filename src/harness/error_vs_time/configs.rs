@@ -177,7 +177,10 @@ mod tests {
         let s = settings(&[64, 128], &[2.0, 1.0]);
         // Per size: 2 factors × 3 formats sampled, 3 closed form, 2 paper, 3 time-only.
         assert_eq!(s.len(), 2 * (6 + 3 + 2 + 3));
-        let time_only: Vec<_> = s.iter().filter(|s| s.changes == Changes::TimeOnly).collect();
+        let time_only: Vec<_> = s
+            .iter()
+            .filter(|s| s.changes == Changes::TimeOnly)
+            .collect();
         assert_eq!(time_only.len(), 6);
         // The time-only knobs differ from the default frame in the pipeline only.
         for t in time_only {

@@ -192,9 +192,9 @@ pub fn plot(label: &str, points: &[Point], size: usize, panel: Panel) -> Option<
     .with_size(1200, 800);
     // Room for the legend above the data: the y axis runs to 300 times the
     // largest error.
-    let (lo, hi) = tes
-        .iter()
-        .fold((f64::MAX, 0.0f64), |(lo, hi), p| (lo.min(p.error), hi.max(p.error)));
+    let (lo, hi) = tes.iter().fold((f64::MAX, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.error), hi.max(p.error))
+    });
     plot = plot.with_y_range(lo / 2.0, hi * 300.0);
     let mut keys: Vec<(String, String, &str)> = Vec::new();
     for &i in &idx {
@@ -211,7 +211,10 @@ pub fn plot(label: &str, points: &[Point], size: usize, panel: Panel) -> Option<
                 p.renderer == renderer && p.curve == curve && format_of(p) == format
             })
             .collect();
-        let pts = members.iter().map(|&k| (tes[k].time, tes[k].error)).collect();
+        let pts = members
+            .iter()
+            .map(|&k| (tes[k].time, tes[k].error))
+            .collect();
         let bars = members
             .iter()
             .map(|&k| {
@@ -219,8 +222,15 @@ pub fn plot(label: &str, points: &[Point], size: usize, panel: Panel) -> Option<
                 (p.time_min_s.max(1e-6), p.time_max_s.max(1e-6))
             })
             .collect();
-        let labels = members.iter().map(|&k| points[idx[k]].label.clone()).collect();
-        let mark = if members.len() > 1 { Mark::LinePoints } else { Mark::Points };
+        let labels = members
+            .iter()
+            .map(|&k| points[idx[k]].label.clone())
+            .collect();
+        let mark = if members.len() > 1 {
+            Mark::LinePoints
+        } else {
+            Mark::Points
+        };
         let name = if renderer == CURVIPEEL {
             format!("{curve} {format}")
         } else {
@@ -233,10 +243,12 @@ pub fn plot(label: &str, points: &[Point], size: usize, panel: Panel) -> Option<
         );
     }
     let front: Vec<TimeError> = pareto::front(&tes).into_iter().map(|k| tes[k]).collect();
-    Some(plot.with_series(
-        Series::new("Pareto front (all)", staircase(&front), Mark::Line)
-            .with_color(RGBColor(0, 0, 0)),
-    ))
+    Some(
+        plot.with_series(
+            Series::new("Pareto front (all)", staircase(&front), Mark::Line)
+                .with_color(RGBColor(0, 0, 0)),
+        ),
+    )
 }
 
 /// The format part of a curvipeel label ("D24 R32F"), empty for VTK.
@@ -259,7 +271,9 @@ pub fn findings(label: &str, points: &[Point]) -> Vec<String> {
         for (k, &i) in idx.iter().enumerate() {
             let p = &points[i];
             let key = if p.renderer == CURVIPEEL {
-                format!("{} {}", p.curve, format_of(p)).trim_end().to_string()
+                format!("{} {}", p.curve, format_of(p))
+                    .trim_end()
+                    .to_string()
             } else {
                 p.renderer.clone()
             };
@@ -293,7 +307,11 @@ pub fn findings(label: &str, points: &[Point]) -> Vec<String> {
             "{label}, {size}²: {dominated} of {} configurations are dominated: {}; the front \
              (fastest first): {}.",
             idx.len(),
-            if parts.is_empty() { "none".to_string() } else { parts.join("; ") },
+            if parts.is_empty() {
+                "none".to_string()
+            } else {
+                parts.join("; ")
+            },
             front.join(", ")
         ));
         for panel in [Panel::Exact, Panel::VtkModel] {
@@ -343,7 +361,10 @@ fn against_vtk(label: &str, points: &[Point], size: usize, panel: Panel) -> Opti
                 || "curvipeel is never as fast".to_string(),
                 |r| format!("at its time curvipeel's error is {r:.2}×"),
             );
-            format!("{} ({at_error}; {at_time})", describe(&points[vidx[s.theirs]]))
+            format!(
+                "{} ({at_error}; {at_time})",
+                describe(&points[vidx[s.theirs]])
+            )
         })
         .collect();
     Some(format!(

@@ -14,9 +14,7 @@ pub struct TimeError {
 
 impl TimeError {
     pub fn dominates(&self, o: &TimeError) -> bool {
-        self.time <= o.time
-            && self.error <= o.error
-            && (self.time < o.time || self.error < o.error)
+        self.time <= o.time && self.error <= o.error && (self.time < o.time || self.error < o.error)
     }
 }
 
@@ -102,7 +100,13 @@ mod tests {
     fn the_front_keeps_only_undominated_points() {
         // 1 and 3 are on the front; 0 is slower and worse than 1; 2 is
         // slower than 1 at the same error; 4 equals 3.
-        let pts = [p(2.0, 2.0), p(1.0, 1.0), p(3.0, 1.0), p(4.0, 0.1), p(4.0, 0.1)];
+        let pts = [
+            p(2.0, 2.0),
+            p(1.0, 1.0),
+            p(3.0, 1.0),
+            p(4.0, 0.1),
+            p(4.0, 0.1),
+        ];
         assert_eq!(front(&pts), vec![1, 3]);
         assert_eq!(
             dominated_by(&pts),

@@ -142,12 +142,24 @@ pub fn run(
     if !output.status.success() {
         return Err(Error::argument(
             "--vtk-python",
-            format!("a Python that runs {} (needs vtk and numpy)", script.display()),
-            format!("{} ({}): {}", output.status, python.display(), tail(&stderr)),
+            format!(
+                "a Python that runs {} (needs vtk and numpy)",
+                script.display()
+            ),
+            format!(
+                "{} ({}): {}",
+                output.status,
+                python.display(),
+                tail(&stderr)
+            ),
         ));
     }
     let out: ScriptOut = serde_json::from_slice(&output.stdout).map_err(|e| {
-        Error::format(script, "one JSON object on stdout", format!("{e}: {}", tail(&stderr)))
+        Error::format(
+            script,
+            "one JSON object on stdout",
+            format!("{e}: {}", tail(&stderr)),
+        )
     })?;
     let mut points = Vec::new();
     for r in &out.runs {
@@ -164,11 +176,22 @@ pub fn run(
             height: size,
             rgba: bytes
                 .chunks_exact(3)
-                .map(|c| [c[0] as f32 / 255.0, c[1] as f32 / 255.0, c[2] as f32 / 255.0, 0.0])
+                .map(|c| {
+                    [
+                        c[0] as f32 / 255.0,
+                        c[1] as f32 / 255.0,
+                        c[2] as f32 / 255.0,
+                        0.0,
+                    ]
+                })
                 .collect(),
         };
         let (renderer, label, isd) = match r.name.strip_prefix("bunyk_isd") {
-            Some(isd) => ("VTK Bunyk", format!("ISD {isd} px"), isd.parse::<f64>().ok()),
+            Some(isd) => (
+                "VTK Bunyk",
+                format!("ISD {isd} px"),
+                isd.parse::<f64>().ok(),
+            ),
             None => ("VTK PT", "PT".to_string(), None),
         };
         let later = r.frames_s.len().saturating_sub(1);
@@ -229,7 +252,11 @@ pub fn run(
 }
 
 /// The errors of VTK's points against `truth` and, if given, `vtk_model`.
-pub fn score(runs: Vec<(Point, Image)>, truth: &Image, vtk_model: Option<&Image>) -> Result<Vec<Point>> {
+pub fn score(
+    runs: Vec<(Point, Image)>,
+    truth: &Image,
+    vtk_model: Option<&Image>,
+) -> Result<Vec<Point>> {
     runs.into_iter()
         .map(|(mut p, image)| {
             (p.rmse, p.max_abs) = rgb_error(&image, truth)?;

@@ -110,8 +110,12 @@ fn lerp<T: Copy>(points: &[(f64, T)], x: f64, mix: impl Fn(T, T, f64) -> T) -> T
 /// i + j + k of parity `parity`: first the central one (the nodes of even
 /// i + j + k), then one per node of odd i + j + k with its edge neighbours.
 pub fn vtk_tets(parity: usize) -> [[usize; 4]; 5] {
-    let even: Vec<usize> = (0..8usize).filter(|&n| (n.count_ones() as usize + parity) % 2 == 0).collect();
-    let odd: Vec<usize> = (0..8usize).filter(|&n| (n.count_ones() as usize + parity) % 2 == 1).collect();
+    let even: Vec<usize> = (0..8usize)
+        .filter(|&n| (n.count_ones() as usize + parity) % 2 == 0)
+        .collect();
+    let odd: Vec<usize> = (0..8usize)
+        .filter(|&n| (n.count_ones() as usize + parity) % 2 == 1)
+        .collect();
     let corner = |n: usize| [n, n ^ 1, n ^ 2, n ^ 4];
     [
         [even[0], even[1], even[2], even[3]],
@@ -130,7 +134,13 @@ struct CellTets {
 
 impl CellTets {
     /// `flip`: the other parity's split (the check's contrast).
-    fn new(grid: &CurvilinearGrid, mesh: &PeelingMesh, cell: u32, origin: DVec3, flip: bool) -> CellTets {
+    fn new(
+        grid: &CurvilinearGrid,
+        mesh: &PeelingMesh,
+        cell: u32,
+        origin: DVec3,
+        flip: bool,
+    ) -> CellTets {
         let nodes = mesh.cell_nodes(cell);
         let [i, j, k] = mesh.lattice.cell_coords(cell);
         let pos = grid.positions();
@@ -180,8 +190,13 @@ fn sample_value(
     t: f64,
 ) -> Option<ProbePoint> {
     let path = frame.paths[pixel].as_ref()?;
-    let c = path.crossings.iter().find(|c| c.t_in <= t && t <= c.t_out)?;
-    let (o, d) = frame.camera.pixel_ray(pixel % frame.image.width, pixel / frame.image.width);
+    let c = path
+        .crossings
+        .iter()
+        .find(|c| c.t_in <= t && t <= c.t_out)?;
+    let (o, d) = frame
+        .camera
+        .pixel_ray(pixel % frame.image.width, pixel / frame.image.width);
     let p = o + d * t;
     let value = |flip| CellTets::new(grid, mesh, c.cell, frame.camera.origin, flip).value(p);
     Some((p + frame.camera.origin, value(false), value(true)))
@@ -199,12 +214,22 @@ pub fn render(
     let rgba: Vec<[f32; 4]> = (0..w * h)
         .into_par_iter()
         .map(|pixel| {
-            let Some(path) = frame.paths[pixel].as_ref().filter(|p| !p.crossings.is_empty())
+            let Some(path) = frame.paths[pixel]
+                .as_ref()
+                .filter(|p| !p.crossings.is_empty())
             else {
                 return [0.0; 4];
             };
-            let t0 = path.crossings.iter().map(|c| c.t_in).fold(f64::INFINITY, f64::min);
-            let t1 = path.crossings.iter().map(|c| c.t_out).fold(f64::NEG_INFINITY, f64::max);
+            let t0 = path
+                .crossings
+                .iter()
+                .map(|c| c.t_in)
+                .fold(f64::INFINITY, f64::min);
+            let t1 = path
+                .crossings
+                .iter()
+                .map(|c| c.t_out)
+                .fold(f64::NEG_INFINITY, f64::max);
             let step = (t1 - t0) / STEPS as f64;
             let (o, d) = frame.camera.pixel_ray(pixel % w, pixel / w);
             let mut crossings: Vec<_> = path.crossings.clone();
@@ -225,7 +250,10 @@ pub fn render(
                 }
                 let id = crossings[c].cell;
                 if cell.as_ref().is_none_or(|(cid, _)| *cid != id) {
-                    cell = Some((id, CellTets::new(grid, mesh, id, frame.camera.origin, false)));
+                    cell = Some((
+                        id,
+                        CellTets::new(grid, mesh, id, frame.camera.origin, false),
+                    ));
                 }
                 let s = cell.as_ref().expect("set above").1.value(o + d * t);
                 let alpha = 1.0 - (-tf.tau(s) * step).exp();
@@ -235,10 +263,19 @@ pub fn render(
                 }
                 transparency *= 1.0 - alpha;
             }
-            [color[0] as f32, color[1] as f32, color[2] as f32, (1.0 - transparency) as f32]
+            [
+                color[0] as f32,
+                color[1] as f32,
+                color[2] as f32,
+                (1.0 - transparency) as f32,
+            ]
         })
         .collect();
-    Image { width: w, height: h, rgba }
+    Image {
+        width: w,
+        height: h,
+        rgba,
+    }
 }
 
 /// Points for the check against VTK's probe: `per_ray` points spread along
@@ -256,12 +293,22 @@ pub fn probe_points(
     for a in 0..n {
         for b in 0..n {
             let pixel = ((2 * b + 1) * h / (2 * n)) * w + (2 * a + 1) * w / (2 * n);
-            let Some(path) = frame.paths[pixel].as_ref().filter(|p| !p.crossings.is_empty())
+            let Some(path) = frame.paths[pixel]
+                .as_ref()
+                .filter(|p| !p.crossings.is_empty())
             else {
                 continue;
             };
-            let t0 = path.crossings.iter().map(|c| c.t_in).fold(f64::INFINITY, f64::min);
-            let t1 = path.crossings.iter().map(|c| c.t_out).fold(f64::NEG_INFINITY, f64::max);
+            let t0 = path
+                .crossings
+                .iter()
+                .map(|c| c.t_in)
+                .fold(f64::INFINITY, f64::min);
+            let t1 = path
+                .crossings
+                .iter()
+                .map(|c| c.t_out)
+                .fold(f64::NEG_INFINITY, f64::max);
             for k in 0..per_ray {
                 let t = t0 + (t1 - t0) * (k as f64 + 0.5) / per_ray as f64;
                 out.extend(sample_value(grid, mesh, frame, pixel, t));
@@ -293,14 +340,24 @@ pub fn check_probe(ours: &[ProbePoint], vtk: &[(f64, bool)], tolerance: f64) -> 
         .map(|(p, v)| (p, v.0))
         .collect();
     let share = |pick: &dyn Fn(&ProbePoint) -> f64| {
-        let within = inside.iter().filter(|(p, v)| (pick(p) - v).abs() <= tolerance).count();
-        if inside.is_empty() { 0.0 } else { within as f64 / inside.len() as f64 }
+        let within = inside
+            .iter()
+            .filter(|(p, v)| (pick(p) - v).abs() <= tolerance)
+            .count();
+        if inside.is_empty() {
+            0.0
+        } else {
+            within as f64 / inside.len() as f64
+        }
     };
     ProbeCheck {
         inside: inside.len(),
         share: share(&|p| p.1),
         share_flipped: share(&|p| p.2),
-        max: inside.iter().map(|(p, v)| (p.1 - v).abs()).fold(0.0, f64::max),
+        max: inside
+            .iter()
+            .map(|(p, v)| (p.1 - v).abs())
+            .fold(0.0, f64::max),
     }
 }
 
@@ -313,7 +370,8 @@ mod tests {
         for parity in 0..2 {
             let tets = vtk_tets(parity);
             // Unit cube volumes: the central tet 1/3, each corner 1/6.
-            let corner = |n: usize| DVec3::new((n & 1) as f64, ((n >> 1) & 1) as f64, (n >> 2) as f64);
+            let corner =
+                |n: usize| DVec3::new((n & 1) as f64, ((n >> 1) & 1) as f64, (n >> 2) as f64);
             let vol: f64 = tets
                 .iter()
                 .map(|t| {
