@@ -32,11 +32,8 @@ fn ten_thousand_mutations_per_kind_give_no_panic_and_no_garbage() {
         // The goal of issue 12: no panic escapes a reader, nothing accepted is unusable.
         assert_eq!(s.panics, 0, "{:?} panicked:\n{table}", s.kind);
         assert_eq!(s.garbage, 0, "{:?} accepted garbage:\n{table}", s.kind);
-        // Only vtkio (a dependency) may panic inside a reader, and then the
-        // reader refuses the file; ours never do.
-        if s.kind != InputKind::Vts {
-            assert_eq!(s.contained_panics, 0, "{table}");
-        }
+        // No reader contains a panic any more (the .vts reader is our own).
+        assert_eq!(s.contained_panics, 0, "{table}");
         // The mutations must exercise both paths. In the 10⁶-input run the
         // smallest accepted share was 1.8 % (camera JSON: most mutations
         // break the syntax) and the smallest refused share 81 % (Q): 0.5 %
@@ -107,19 +104,19 @@ fn seeds_are_accepted_and_an_empty_file_is_a_clean_error() {
 }
 
 #[test]
-fn vtkio_panics_found_by_the_fuzzer_are_clean_errors() {
+fn vts_files_on_which_vtkio_panicked_are_clean_errors() {
     for name in ["vts-appended-past-end.vts", "vts-appended-offset-10000.vts"] {
         let path = regression(name);
         let e = curvipeel::grid::vts::read_vts(&path, None)
             .err()
             .unwrap_or_else(|| panic!("{name} was accepted"))
             .to_string();
-        assert!(e.contains(name) && e.contains("vtkio fails on"), "{e}");
-        // Through the driver: a clean error (the panic is contained), counted as such.
+        assert!(e.contains(name) && e.contains("expected") && e.contains("found"), "{e}");
+        // Through the driver: a clean error, no panic raised on the way.
         let bytes = std::fs::read(&path).unwrap();
         let (outcome, contained) = fuzz::run_one(InputKind::Vts, &bytes);
         assert_eq!(outcome, Outcome::CleanError);
-        assert!(contained.is_none_or(|m| m.contains("vtkio")));
+        assert_eq!(contained, None);
     }
 }
 

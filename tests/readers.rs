@@ -7,7 +7,7 @@ use curvipeel::grid::plot3d::layout::MAX_TRAILING_PADDING;
 use curvipeel::grid::plot3d::write::{encode_q, encode_xyz, QBlockData, XyzBlockData};
 use curvipeel::grid::plot3d::{self, Endian, Plot3dLayout, Plot3dOverrides, Precision};
 use curvipeel::grid::raw::{read_raw, RawType};
-use curvipeel::grid::{GridKind, MAX_NODES};
+use curvipeel::grid::{geometric, GridKind, MAX_NODES};
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
@@ -523,8 +523,18 @@ fn grid_without_q_has_a_named_zero_scalar_and_refuses_functions() {
     let g = plot3d::read_grid(&xyz, None, None, &Plot3dOverrides::default()).unwrap();
     assert_eq!(g.kind(), GridKind::Curvilinear);
     assert_eq!(g.cell_count(), 4 * 5 * 6);
-    assert!(g.scalars().iter().all(|&s| s == 0.0));
+    // The geometric scalar: each node's distance along the longest axis.
+    // block_positions spans about 4 in x, 6.5 in y (1.3 per node) and 2 in
+    // z for 5×6×7 nodes, so the axis is y and the scalar y − min y.
+    let (_, pos) = plain_xyz([5, 6, 7]);
+    assert_eq!(geometric::longest_axis(&g), 1);
+    let min = pos.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let want: Vec<f32> = pos.iter().map(|p| (p.y - min) as f32).collect();
+    assert_eq!(g.scalars(), &want[..]);
+    let (lo, hi) = g.scalar_range();
+    assert!(lo == 0.0 && hi > 0.0, "a visible range, found {lo}..{hi}");
     assert!(g.scalar_name().contains("no Q file"), "{}", g.scalar_name());
+    assert!(g.scalar_name().contains("no solution given"), "{}", g.scalar_name());
     let e = plot3d::read_grid(&xyz, None, Some(110), &Plot3dOverrides::default())
         .unwrap_err()
         .to_string();
@@ -653,4 +663,137 @@ fn multi_block_grid_reads_every_block() {
         let stored: Vec<_> = pos[b].iter().map(|p| p.as_vec3().as_dvec3()).collect();
         assert_eq!(back.positions, stored, "block {b}");
     }
+}
+
+// --- OVERFLOW Q, function files, .p3d ------------------------------------
+
+/// Fortran records (big-endian markers and values) written by hand, apart
+/// from the reader: each payload between two length words.
+fn fortran(records: &[Vec<u8>]) -> Vec<u8> {
+    let mut out = Vec::new();
+    for r in records {
+        out.extend((r.len() as i32).to_be_bytes());
+        out.extend(r);
+        out.extend((r.len() as i32).to_be_bytes());
+    }
+    out
+}
+
+fn be_ints(v: &[i32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_be_bytes()).collect()
+}
+
+fn be_reals(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| (*x as f32).to_be_bytes()).collect()
+}
+
+/// A two-block XYZ file with Fortran records (big-endian f32, block count).
+fn two_block_xyz(dir: &Path) -> (PathBuf, [[usize; 3]; 2]) {
+    let dims = [[4, 3, 3], [3, 3, 4]];
+    let layout = Plot3dLayout {
+        record_markers: true,
+        multi_block: true,
+        ..plain_layout()
+    };
+    let p0 = block_positions(dims[0], 0.5);
+    let p1: Vec<DVec3> = block_positions(dims[1], 0.5).into_iter().map(|p| p + DVec3::new(10.0, 0.0, 0.0)).collect();
+    let bytes = encode_xyz(
+        layout,
+        &[
+            XyzBlockData { dims: dims[0], positions: &p0, iblank: None },
+            XyzBlockData { dims: dims[1], positions: &p1, iblank: None },
+        ],
+    );
+    (write(dir, "two.xyz", &bytes), dims)
+}
+
+/// OVERFLOW's Q layout: dims record with nq and nqc, a free-stream record
+/// of 7 reals + igam + more reals, then nq arrays (here nq 7: γ and one
+/// species after the five). Density is read as function 100.
+#[test]
+fn overflow_q_files_are_read() {
+    let dir = common::scratch_dir("overflow_q");
+    let (xyz, dims) = two_block_xyz(&dir);
+    let (nq, nqc) = (7, 1);
+    let mut records = vec![be_ints(&[2]), be_ints(&[4, 3, 3, 3, 3, 4, nq, nqc])];
+    let mut want = Vec::new();
+    for (b, d) in dims.iter().enumerate() {
+        let n = d.iter().product::<usize>();
+        let mut props = be_reals(&[0.8, 2.0, 1e6, 0.5, 1.4, 0.0, 300.0]);
+        props.extend(be_ints(&[1]));
+        props.extend(be_reals(&[1.0, 2.0, 3.0]));
+        records.push(props);
+        let arrays: Vec<f64> = (0..nq as usize)
+            .flat_map(|q| (0..n).map(move |v| 1.0 + q as f64 + 0.01 * v as f64 + b as f64))
+            .collect();
+        want.extend(arrays[..n].iter().map(|&v| v as f32));
+        records.push(be_reals(&arrays));
+    }
+    let q = write(&dir, "over.q", &fortran(&records));
+    let g = plot3d::read_grid(&xyz, Some(&q), Some(100), &Plot3dOverrides::default()).unwrap();
+    assert_eq!(g.blocks().len(), 2);
+    // The density of each block, in the lattice order of the stacked blocks.
+    let mut got = Vec::new();
+    for b in g.blocks() {
+        for k in 0..b.node_dims[2] {
+            for j in 0..b.node_dims[1] {
+                for i in 0..b.node_dims[0] {
+                    let n = g.node_index(b.node_offset[0] + i, b.node_offset[1] + j, b.node_offset[2] + k);
+                    got.push(g.scalars()[n]);
+                }
+            }
+        }
+    }
+    assert_eq!(got, want);
+    // A dims record that does not match the XYZ file: named.
+    let mut bad = records.clone();
+    bad[1] = be_ints(&[4, 3, 9, 3, 3, 4, nq, nqc]);
+    let qb = write(&dir, "bad.q", &fortran(&bad));
+    let e = plot3d::read_grid(&xyz, Some(&qb), None, &Plot3dOverrides::default()).unwrap_err().to_string();
+    assert_mentions(&e, &["bad.q", "OVERFLOW", "XYZ dims 4×3×3 of block 0", "found 4 3 9"]);
+}
+
+/// A function file: dims + nf per block, then nf arrays; --variable N
+/// picks the N-th (from 1); one past nf is refused naming the flag.
+#[test]
+fn function_files_give_the_chosen_variable() {
+    let dir = common::scratch_dir("function_file");
+    let (xyz, dims) = two_block_xyz(&dir);
+    let mut records = vec![be_ints(&[2]), be_ints(&[4, 3, 3, 2, 3, 3, 4, 2])];
+    for d in &dims {
+        let n = d.iter().product::<usize>();
+        let arrays: Vec<f64> = (0..2).flat_map(|f| (0..n).map(move |v| (10 * f + v) as f64)).collect();
+        records.push(be_reals(&arrays));
+    }
+    let f = write(&dir, "g.f", &fortran(&records));
+    let ov = Plot3dOverrides::default();
+    let g = plot3d::read_grid_function_file("g", &xyz, &f, 2, &[], &ov).unwrap();
+    let b0 = g.blocks()[0];
+    assert_eq!(g.scalars()[g.node_index(0, 0, b0.node_offset[2])], 10.0);
+    assert_eq!(g.scalars()[g.node_index(3, 2, b0.node_offset[2] + 2)], 10.0 + 35.0);
+    assert!(g.scalar_name().contains("variable 2"), "{}", g.scalar_name());
+    let e = plot3d::read_grid_function_file("g", &xyz, &f, 3, &[], &ov).unwrap_err().to_string();
+    assert_mentions(&e, &["--variable", "1 to 2", "g.f", "found 3"]);
+
+    // The same set through a .p3d (auto-detected layout), with names.
+    let p3d = write(
+        &dir,
+        "set.p3d",
+        br#"{"auto-detect-format": true, "filenames": [{"time": 0, "xyz": "two.xyz", "function": "g.f"}],
+             "function-names": ["first", "second"]}"#,
+    );
+    let s = plot3d::p3d::read_p3d(&p3d).unwrap();
+    let g2 = plot3d::read_grid_function_file("g", &s.xyz, s.function.as_ref().unwrap(), 2, &s.function_names, &s.overrides).unwrap();
+    assert_eq!(g2.scalars(), g.scalars());
+    assert!(g2.scalar_name().starts_with("second"), "{}", g2.scalar_name());
+    // The layout pinned as VTK's keys say (big-endian, 32-bit, Fortran, multi-grid).
+    let pinned = write(
+        &dir,
+        "pinned.p3d",
+        br#"{"byte-order": "big", "precision": 32, "language": "fortran", "multi-grid": true,
+             "filenames": [{"xyz": "two.xyz", "function": "g.f"}]}"#,
+    );
+    let s = plot3d::p3d::read_p3d(&pinned).unwrap();
+    let g3 = plot3d::read_grid_function_file("g", &s.xyz, s.function.as_ref().unwrap(), 2, &[], &s.overrides).unwrap();
+    assert_eq!(g3.scalars(), g.scalars());
 }

@@ -36,6 +36,15 @@ pub struct InputArgs {
     /// PLOT3D function number of the scalar (VTK's numbering, e.g. 100 density).
     #[arg(long, value_name = "N")]
     pub function: Option<u32>,
+    /// A PLOT3D function file (.f) of --xyz: its variable --variable N (default 1) is the scalar.
+    #[arg(long, value_name = "FILE", requires = "xyz", conflicts_with_all = ["q", "function"])]
+    pub function_file: Option<PathBuf>,
+    /// Which variable of --function-file (or of a .p3d's function file): 1 is the first.
+    #[arg(long, value_name = "N")]
+    pub variable: Option<usize>,
+    /// VTK's .p3d JSON naming a PLOT3D set: its xyz, q and function files and their layout.
+    #[arg(long, value_name = "F.p3d", conflicts_with_all = ["dataset", "xyz", "raw", "vts", "vtk", "pvts"])]
+    pub p3d: Option<PathBuf>,
     /// A raw rectilinear volume.
     #[arg(
         long,
@@ -50,11 +59,17 @@ pub struct InputArgs {
     /// Voxel type of --raw: u8 | u16 | f32.
     #[arg(long = "type", value_name = "TYPE", requires = "raw")]
     pub raw_type: Option<String>,
-    /// A VTK XML structured grid (.vts: ASCII, binary or appended data; float32 or float64 points).
-    #[arg(long, value_name = "F.vts", conflicts_with_all = ["dataset", "xyz", "raw"])]
+    /// A VTK XML structured grid (.vts: every encoding VTK writes: ASCII, binary, appended raw or base64, uncompressed, zlib, LZ4 or LZMA).
+    #[arg(long, value_name = "F.vts", conflicts_with_all = ["dataset", "xyz", "raw", "vtk", "pvts"])]
     pub vts: Option<PathBuf>,
-    /// The point-data scalar array of --vts (default: its only one-component point-data array).
-    #[arg(long, value_name = "NAME", requires = "vts")]
+    /// A VTK legacy structured grid (.vtk: DATASET STRUCTURED_GRID, ASCII or binary, versions up to 5.1).
+    #[arg(long, value_name = "F.vtk", conflicts_with_all = ["dataset", "xyz", "raw", "pvts"])]
+    pub vtk: Option<PathBuf>,
+    /// A ParaView parallel structured grid (.pvts): its .vts pieces rendered as one scene.
+    #[arg(long, value_name = "F.pvts", conflicts_with_all = ["dataset", "xyz", "raw"])]
+    pub pvts: Option<PathBuf>,
+    /// The point-data scalar array of --vts, --vtk or --pvts (default: the only one-component point-data array).
+    #[arg(long, value_name = "NAME")]
     pub array: Option<String>,
 }
 
@@ -169,10 +184,53 @@ fn load_named(name: &str, input: &InputArgs) -> Result<(CurvilinearGrid, PresetK
     Ok((grid, PresetKind::from_dataset_name(dataset.key())))
 }
 
+/// The PLOT3D set a `.p3d` names: with --variable its function file, else
+/// its Q file (--function), else its function file's first variable, else
+/// the grid alone (a geometric scalar).
+fn load_p3d(path: &std::path::Path, input: &InputArgs) -> Result<CurvilinearGrid> {
+    let set = plot3d::p3d::read_p3d(path)?;
+    let name = path.display().to_string();
+    let from_function_file = match (&set.q, &set.function, input.variable) {
+        (_, Some(f), Some(v)) => Some((f, v)),
+        (None, Some(f), None) => Some((f, 1)),
+        _ => None,
+    };
+    if let Some((f, v)) = from_function_file {
+        if input.function.is_some() {
+            return Err(Error::argument("--function", "a Q file in the .p3d", "its function file only"));
+        }
+        return plot3d::read_grid_function_file(&name, &set.xyz, f, v, &set.function_names, &set.overrides);
+    }
+    if input.variable.is_some() {
+        return Err(Error::argument(
+            "--variable",
+            format!("a function file in {}", path.display()),
+            "none",
+        ));
+    }
+    plot3d::read_grid_named(&name, &set.xyz, set.q.as_deref(), input.function, &set.overrides)
+}
+
 /// Reads the grid the input flags name, and which preset fits it.
 pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
     if let Some(name) = &input.dataset {
         return load_named(name, input);
+    }
+    if let Some(p3d) = &input.p3d {
+        return Ok((load_p3d(p3d, input)?, PresetKind::Generic));
+    }
+    if let (Some(xyz), Some(f)) = (&input.xyz, &input.function_file) {
+        let name = xyz.display().to_string();
+        let variable = input.variable.unwrap_or(1);
+        let grid = plot3d::read_grid_function_file(&name, xyz, f, variable, &[], &Plot3dOverrides::default())?;
+        return Ok((grid, PresetKind::Generic));
+    }
+    if input.variable.is_some() {
+        return Err(Error::argument(
+            "--variable",
+            "a function file to pick it from (--function-file, or a .p3d that names one)",
+            "none",
+        ));
     }
     if let Some(xyz) = &input.xyz {
         let grid = plot3d::read_grid(
@@ -183,12 +241,27 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
         )?;
         return Ok((grid, PresetKind::Generic));
     }
-    if let Some(path) = &input.vts {
+    let array = input.array.as_deref();
+    let vtk_input = [("--vts", &input.vts), ("--vtk", &input.vtk), ("--pvts", &input.pvts)]
+        .into_iter()
+        .find_map(|(flag, p)| p.as_ref().map(|p| (flag, p)));
+    if let Some((flag, path)) = vtk_input {
         if input.function.is_some() {
-            return Err(no_function_for("a VTK structured grid (--vts)"));
+            return Err(no_function_for(&format!("a VTK structured grid ({flag})")));
         }
-        let grid = curvipeel::grid::vts::read_vts(path, input.array.as_deref())?;
+        let grid = match flag {
+            "--vts" => curvipeel::grid::vts::read_vts(path, array)?,
+            "--vtk" => curvipeel::grid::vtk_legacy::read_vtk(path, array)?,
+            _ => curvipeel::grid::pvts::read_pvts(path, array)?,
+        };
         return Ok((grid, PresetKind::Generic));
+    }
+    if array.is_some() {
+        return Err(Error::argument(
+            "--array",
+            "an input with named point-data arrays (--vts, --vtk or --pvts)",
+            "none of them",
+        ));
     }
     if let Some(path) = &input.raw {
         let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
@@ -211,7 +284,13 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
 /// (its preset, unchanged: no --camera, --tf, --azimuth, --elevation,
 /// --zoom, --size or --sample-distance of its own).
 pub fn table1_view(input: &InputArgs) -> Option<View> {
-    if input.xyz.is_some() || input.raw.is_some() || input.vts.is_some() {
+    if input.xyz.is_some()
+        || input.raw.is_some()
+        || input.vts.is_some()
+        || input.vtk.is_some()
+        || input.pvts.is_some()
+        || input.p3d.is_some()
+    {
         return None;
     }
     let name = input.dataset.as_deref().unwrap_or(DEFAULT_DATASET);

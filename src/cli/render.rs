@@ -218,6 +218,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     stats.setup.preprocess_s = preprocess_s;
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
+    print_scalar(&scene.grid);
     if let (Some((view, changed)), Some(outer_cells)) = (row, outer_cells) {
         print_published(view, &changed, &stats, outer_cells)?;
     }
@@ -409,6 +410,19 @@ fn render_reference(
         );
     }
     Ok((frame.image, stats))
+}
+
+/// The scalar the frame shows; for a grid without a solution, the line
+/// that says so and which geometric scalar stands in.
+fn print_scalar(grid: &curvipeel::grid::CurvilinearGrid) {
+    let (lo, hi) = grid.scalar_range();
+    println!("scalar           {} (range {lo} to {hi})", grid.scalar_name());
+    if curvipeel::grid::geometric::is_geometric(grid) {
+        println!(
+            "no solution      no solution was given for this grid: the image shows a geometric \
+             scalar, not data"
+        );
+    }
 }
 
 fn print_stats(name: &str, s: &FrameStats) {

@@ -133,7 +133,13 @@ pub fn load(args: &SceneArgs) -> Result<(Scene, FrameConfig)> {
         size: args.size.clone(),
     };
     let i = &args.input;
-    let no_input = i.dataset.is_none() && i.xyz.is_none() && i.raw.is_none() && i.vts.is_none();
+    let no_input = i.dataset.is_none()
+        && i.xyz.is_none()
+        && i.raw.is_none()
+        && i.vts.is_none()
+        && i.vtk.is_none()
+        && i.pvts.is_none()
+        && i.p3d.is_none();
     let scene = if no_input {
         synthetic_scene(args)?
     } else {

@@ -8,6 +8,7 @@
 
 pub mod datasets;
 pub mod deltawing;
+pub mod geometric;
 pub mod multiblock;
 pub mod plot3d;
 pub mod q_functions;
@@ -16,6 +17,9 @@ pub mod stiff;
 pub mod synthetic;
 pub mod vts;
 pub mod vts_samples;
+pub mod vtk_xml;
+pub mod vtk_legacy;
+pub mod pvts;
 
 use crate::error::{Error, Result};
 use glam::DVec3;

@@ -17,6 +17,8 @@
 //! array; nothing is read twice.
 
 pub mod layout;
+pub mod p3d;
+pub mod solution_files;
 pub mod write;
 
 use super::multiblock::{self, BlockData};
@@ -265,8 +267,9 @@ pub fn detect_layout(
 
 /// Reads a grid and, when given, its solution, and picks one scalar per node:
 /// the VTK function `function` of [`q_functions`] (default 100, density).
-/// Without a Q file the scalar is 0 everywhere, named so, and only function 0
-/// (or none) is accepted. The grid is named after the XYZ file.
+/// Without a Q file the scalar is geometric ([`super::geometric`]: each
+/// node's distance along the grid's longest axis), named so, and only
+/// function 0 (or none) is accepted. The grid is named after the XYZ file.
 pub fn read_grid(
     xyz: &Path,
     q: Option<&Path>,
@@ -292,10 +295,87 @@ pub fn read_grid_named(
 ) -> Result<CurvilinearGrid> {
     let grids = read_xyz_blocks(xyz, ov)?;
     let solutions = match q {
-        Some(q_path) => Some((q_path, read_q_blocks(q_path, ov)?)),
+        Some(q_path) => Some((q_path, q_for_grid_from_bytes(q_path, &read_file(q_path)?, &grids, ov)?)),
         None => None,
     };
     grid_from_blocks(name, xyz, grids, solutions, function)
+}
+
+/// The Q blocks of a solution file for `grids`: an OVERFLOW Q file (its
+/// dims record holds nq and nqc too, [`solution_files`]) in the layout of
+/// the XYZ file, else a standard Q file, detected on its own.
+pub fn q_for_grid_from_bytes(
+    path: &Path,
+    bytes: &[u8],
+    grids: &[Plot3dGrid],
+    ov: &Plot3dOverrides,
+) -> Result<Vec<Plot3dSolution>> {
+    if let Some(first) = grids.first() {
+        if solution_files::is_overflow_q(bytes, first.layout, grids.len()) {
+            let dims: Vec<[usize; 3]> = grids.iter().map(|g| g.dims).collect();
+            return solution_files::read_overflow_q(path, bytes, first.layout, &dims);
+        }
+    }
+    q_blocks_from_bytes(path, bytes, ov)
+}
+
+/// A grid whose scalar is variable `variable` (1 = the first) of a PLOT3D
+/// function file, read in the XYZ file's layout; `names` are the
+/// variables' names where known (a `.p3d`'s `function-names`).
+pub fn read_grid_function_file(
+    name: &str,
+    xyz: &Path,
+    function_file: &Path,
+    variable: usize,
+    names: &[String],
+    ov: &Plot3dOverrides,
+) -> Result<CurvilinearGrid> {
+    let grids = read_xyz_blocks(xyz, ov)?;
+    let bytes = read_file(function_file)?;
+    grid_with_function_file(name, xyz, grids, (function_file, &bytes), variable, names)
+}
+
+/// [`read_grid_function_file`] after the XYZ blocks are decoded.
+pub fn grid_with_function_file(
+    name: &str,
+    xyz: &Path,
+    grids: Vec<Plot3dGrid>,
+    function_file: (&Path, &[u8]),
+    variable: usize,
+    names: &[String],
+) -> Result<CurvilinearGrid> {
+    let (fpath, fbytes) = function_file;
+    let layout = grids.first().map(|g| g.layout).ok_or_else(|| Error::format(xyz, "at least one block", "none"))?;
+    let dims: Vec<[usize; 3]> = grids.iter().map(|g| g.dims).collect();
+    let functions = solution_files::read_function_file(fpath, fbytes, layout, &dims)?;
+    let label = names
+        .get(variable.wrapping_sub(1))
+        .filter(|n| !n.is_empty())
+        .map(|n| format!("{n} (variable {variable} of the function file)"))
+        .unwrap_or_else(|| format!("variable {variable} of the function file {}", fpath.display()));
+    let mut blocks = Vec::with_capacity(grids.len());
+    for ((b, grid), mut f) in grids.into_iter().enumerate().zip(functions) {
+        if variable == 0 || variable > f.len() {
+            return Err(Error::argument(
+                "--variable",
+                format!("a variable from 1 to {} (the functions of block {b} of {})", f.len(), fpath.display()),
+                format!("{variable}"),
+            ));
+        }
+        let values = f.swap_remove(variable - 1);
+        check_finite(fpath, &format!("function {variable}"), b, grid.dims, &values)?;
+        blocks.push(BlockData {
+            node_dims: grid.dims,
+            positions: grid.positions,
+            scalars: values.into_iter().map(|v| v as f32).collect(),
+            iblank: grid.iblank,
+        });
+    }
+    let name = match blocks.len() {
+        1 => name.to_string(),
+        n => format!("{name} ({n} blocks)"),
+    };
+    multiblock::assemble(&name, GridKind::Curvilinear, blocks, &label)
 }
 
 /// [`read_grid_named`] for files already in memory: the XYZ bytes and, when
@@ -309,7 +389,7 @@ pub fn grid_from_bytes(
 ) -> Result<CurvilinearGrid> {
     let grids = xyz_blocks_from_bytes(xyz.0, xyz.1, ov)?;
     let solutions = match q {
-        Some((q_path, q_bytes)) => Some((q_path, q_blocks_from_bytes(q_path, q_bytes, ov)?)),
+        Some((q_path, q_bytes)) => Some((q_path, q_for_grid_from_bytes(q_path, q_bytes, &grids, ov)?)),
         None => None,
     };
     grid_from_blocks(name, xyz.0, grids, solutions, function)
@@ -355,10 +435,16 @@ fn grid_from_blocks(
         1 => name.to_string(),
         n => format!("{name} ({n} blocks)"),
     };
-    multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name)
+    let grid = multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name)?;
+    if q.is_none() {
+        // No solution: a scalar the user can see, over the whole scene.
+        return super::geometric::with_distance_along_longest_axis(grid, "no Q file");
+    }
+    Ok(grid)
 }
 
-/// One block's scalar: `function` of its solution, or 0 without a Q file.
+/// One block's scalar: `function` of its solution, or 0 without a Q file
+/// (replaced by the geometric scalar once the blocks are assembled).
 fn block_scalars(
     xyz: &Path,
     q: Option<&Path>,
@@ -387,7 +473,7 @@ fn block_scalars(
         _ => match function {
             None | Some(NO_FUNCTION) => Ok((
                 vec![0.0; grid.positions.len()],
-                "none (no Q file: scalar 0 everywhere)".to_string(),
+                "none".to_string(),
             )),
             Some(f) => Err(Error::argument(
                 "--function",
@@ -407,7 +493,7 @@ pub(crate) fn dims_str(d: [usize; 3]) -> String {
 // --- decoding -------------------------------------------------------------
 
 /// Decodes `bytes` (a whole number of reals) into f64, appending to `out`.
-fn decode_reals(bytes: &[u8], precision: Precision, endian: Endian, out: &mut Vec<f64>) {
+pub(crate) fn decode_reals(bytes: &[u8], precision: Precision, endian: Endian, out: &mut Vec<f64>) {
     out.reserve(bytes.len() / precision.bytes());
     match (precision, endian) {
         (Precision::F32, Endian::Big) => out.extend(

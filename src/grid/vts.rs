@@ -1,20 +1,35 @@
-//! VTK XML structured grids (`.vts`: what ParaView, VTK and pyvista write),
-//! read through the `vtkio` crate: ASCII, binary (base64) and appended
-//! (raw or base64) data, float32 or float64 points, and one point-data
-//! scalar array chosen by name. A structured grid is the same model as a
-//! PLOT3D block: node dims from the extent, points i fastest.
+//! VTK XML structured grids (`.vts`: what ParaView, VTK and pyvista write)
+//! in every encoding VTK's `vtkXMLStructuredGridWriter` writes ([`super::vtk_xml`]):
+//! ASCII, inline binary, appended raw or base64, each uncompressed or with
+//! zlib, LZ4 or LZMA; UInt32 or UInt64 headers; either byte order; any
+//! numeric points and one point-data scalar array chosen by name. A
+//! structured grid is the same model as a PLOT3D block: node dims from the
+//! extent, points i fastest. A file of several pieces is read as the blocks
+//! of one scene ([`super::multiblock`]), as `.pvts` pieces are.
 //!
+//! Without point data the scalar is geometric ([`super::geometric`]).
 //! Every failure is an error naming the file, what was expected and what
 //! was found; nothing panics on bad input.
 
-use super::{checked_node_count, CurvilinearGrid, GridKind};
+use super::multiblock::{self, BlockData};
+use super::vtk_xml::XmlFile;
+use super::{checked_node_count, geometric, CurvilinearGrid, GridKind};
 use crate::error::{Error, Result};
 use glam::DVec3;
 use std::path::Path;
-use vtkio::model::{Attribute, DataSet, IOBuffer, Piece};
 
 /// The file kind every message names.
 const WHAT: &str = "a VTK XML StructuredGrid file (.vts)";
+
+/// One `<Piece>`: its extent, positions and the chosen point scalar (None:
+/// the piece has no point data).
+#[derive(Clone, Debug)]
+pub struct PieceData {
+    pub extent: [[i64; 2]; 3],
+    pub dims: [usize; 3],
+    pub positions: Vec<DVec3>,
+    pub scalar: Option<(String, Vec<f32>)>,
+}
 
 /// Reads `path` and its point-data array `array` (when `None`: the file's
 /// only one-component point-data array). The grid is named after the file.
@@ -24,278 +39,206 @@ pub fn read_vts(path: &Path, array: Option<&str>) -> Result<CurvilinearGrid> {
 }
 
 /// [`read_vts`] for a file already in memory (`path` names it in errors),
-/// what `harness::fuzz` mutates. vtkio parses; a panic inside vtkio on a
-/// malformed file becomes an error naming the file, like any other refusal.
+/// what `harness::fuzz` mutates.
 pub fn vts_from_bytes(path: &Path, bytes: &[u8], array: Option<&str>) -> Result<CurvilinearGrid> {
-    check_points_elements(path, bytes)?;
-    let parsed = contain_panic(|| -> std::result::Result<vtkio::Vtk, String> {
-        let mut vtk =
-            vtkio::Vtk::parse_xml(bytes).map_err(|e| format!("a file vtkio cannot read: {e}"))?;
-        vtk.load_all_pieces()
-            .map_err(|e| format!("loadable pieces: {e}"))?;
-        Ok(vtk)
-    });
-    let vtk = match parsed {
-        Ok(Ok(vtk)) => vtk,
-        Ok(Err(found)) => return Err(Error::format(path, WHAT, found)),
-        Err(panic) => {
-            return Err(Error::format(
-                path,
-                WHAT,
-                format!("a file vtkio fails on ({})", panic_message(&panic)),
-            ))
-        }
-    };
-    let pieces = match vtk.data {
-        DataSet::StructuredGrid { pieces, .. } => pieces,
+    let pieces = pieces_from_bytes(path, bytes, array)?;
+    grid_from_pieces(&path.display().to_string(), path, pieces)
+}
+
+/// The pieces of a `.vts` file, each with its chosen scalar.
+pub fn pieces_from_bytes(path: &Path, bytes: &[u8], array: Option<&str>) -> Result<Vec<PieceData>> {
+    let file = XmlFile::split(path, bytes, WHAT)?;
+    let doc = file.document(WHAT)?;
+    let root = doc.root_element();
+    match root.attribute("type") {
+        Some("StructuredGrid") => {}
         other => {
-            return Err(Error::format(
-                path,
+            return Err(file.error(
                 format!("{WHAT}: a StructuredGrid data set"),
-                format!("data set type {}", data_set_kind(&other)),
+                format!("data set type {}", other.unwrap_or("(none)")),
             ))
         }
-    };
-    let piece = match <[_; 1]>::try_from(pieces) {
-        Ok([Piece::Inline(p)]) => *p,
-        Ok(_) => {
-            return Err(Error::format(
-                path,
-                format!("{WHAT} with its piece inline"),
-                "a piece stored elsewhere that could not be loaded",
-            ))
-        }
-        Err(v) => {
-            return Err(Error::format(
-                path,
-                format!("{WHAT} with one piece"),
-                format!("{} pieces", v.len()),
-            ))
-        }
-    };
-    let dims = piece.extent.into_dims().map(|d| d as usize);
-    let name = path.display().to_string();
-    let nodes = checked_node_count(&name, dims).map_err(|e| match e {
-        Error::Grid {
-            expected, found, ..
-        } => Error::format(path, expected, format!("{found} (the piece's extent)")),
-        other => other,
-    })?;
-    let coords: Vec<f64> = match piece.points {
-        IOBuffer::F32(v) => v.into_iter().map(f64::from).collect(),
-        IOBuffer::F64(v) => v,
-        other => {
-            return Err(Error::format(
-                path,
-                "points as Float32 or Float64",
-                format!("points of type {:?}", other.scalar_type()),
-            ))
-        }
-    };
-    if coords.len() != 3 * nodes {
-        return Err(Error::format(
-            path,
-            format!(
-                "{} point coordinates (3 per node of the extent {}×{}×{})",
-                3 * nodes,
-                dims[0],
-                dims[1],
-                dims[2]
-            ),
-            format!("{}", coords.len()),
+    }
+    let grid = root
+        .children()
+        .find(|n| n.has_tag_name("StructuredGrid"))
+        .ok_or_else(|| file.error(format!("{WHAT}: a <StructuredGrid> element"), "none"))?;
+    let pieces: Vec<_> = grid.children().filter(|n| n.has_tag_name("Piece")).collect();
+    if pieces.is_empty() {
+        return Err(file.error(format!("{WHAT}: at least one <Piece>"), "none"));
+    }
+    let with_points = pieces
+        .iter()
+        .filter(|p| p.children().any(|n| n.has_tag_name("Points")))
+        .count();
+    if with_points < pieces.len() {
+        return Err(file.error(
+            format!("{WHAT}: a <Points> element in every <Piece>"),
+            format!("{} <Piece> and {with_points} <Points> elements", pieces.len()),
         ));
     }
-    let positions: Vec<DVec3> = coords
-        .chunks_exact(3)
-        .map(|c| DVec3::new(c[0], c[1], c[2]))
-        .collect();
-    let (array_name, scalars) = point_scalars(path, piece.data, array, nodes)?;
-    CurvilinearGrid::new(
-        name,
-        GridKind::Curvilinear,
+    pieces.into_iter().map(|p| read_piece(&file, p, array)).collect()
+}
+
+/// "x0 x1 y0 y1 z0 z1".
+pub fn parse_extent(file: &XmlFile, text: Option<&str>, what: &str) -> Result<[[i64; 2]; 3]> {
+    let v: Vec<i64> = text
+        .unwrap_or("")
+        .split_ascii_whitespace()
+        .map(str::parse)
+        .collect::<std::result::Result<_, _>>()
+        .unwrap_or_default();
+    match v[..] {
+        [a, b, c, d, e, f] if a <= b && c <= d && e <= f => Ok([[a, b], [c, d], [e, f]]),
+        _ => Err(file.error(
+            format!("{what}: six integers x0 x1 y0 y1 z0 z1 with x0 ≤ x1, y0 ≤ y1, z0 ≤ z1"),
+            format!("{text:?}"),
+        )),
+    }
+}
+
+fn read_piece(file: &XmlFile, piece: roxmltree::Node, array: Option<&str>) -> Result<PieceData> {
+    let extent = parse_extent(file, piece.attribute("Extent"), "the <Piece>'s Extent")?;
+    let dims = extent.map(|[a, b]| usize::try_from(b - a).ok().and_then(|d| d.checked_add(1)).unwrap_or(0));
+    let nodes = checked_node_count(&file.path.display().to_string(), dims).map_err(|e| match e {
+        Error::Grid { expected, found, .. } => {
+            file.error(expected, format!("{found} (the piece's extent)"))
+        }
+        other => other,
+    })?;
+    let points = piece
+        .children()
+        .find(|n| n.has_tag_name("Points"))
+        .and_then(|p| p.children().find(|n| n.has_tag_name("DataArray")))
+        .ok_or_else(|| file.error("a <DataArray> in <Points>", "none"))?;
+    let info = file.info(points)?;
+    if info.components != 3 {
+        return Err(file.error("points with 3 components", format!("{}", info.components)));
+    }
+    let coords = file.values(points, 3 * nodes)?;
+    if let Some(bad) = coords.iter().position(|c| !c.is_finite()) {
+        return Err(file.error(
+            "finite point coordinates",
+            format!("{} at node {}", coords[bad], bad / 3),
+        ));
+    }
+    let positions = coords.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect();
+    let scalar = point_scalar(file, piece, array, nodes)?;
+    Ok(PieceData {
+        extent,
         dims,
         positions,
-        scalars,
-        format!("{array_name} (point data)"),
-        None,
-    )
-    .map_err(|e| match e {
-        Error::Grid {
-            expected, found, ..
-        } => Error::format(path, expected, found),
-        other => other,
+        scalar,
     })
 }
 
-/// The chosen one-component point-data array, as f32 per node.
-fn point_scalars(
-    path: &Path,
-    data: vtkio::model::Attributes,
+/// The chosen one-component point-data array, as f32 per node; None when
+/// no array is asked for and the piece has no point data.
+fn point_scalar(
+    file: &XmlFile,
+    piece: roxmltree::Node,
     array: Option<&str>,
     nodes: usize,
-) -> Result<(String, Vec<f32>)> {
-    let arrays: Vec<vtkio::model::DataArray> = data
-        .point
-        .into_iter()
-        .filter_map(|a| match a {
-            Attribute::DataArray(d) => Some(d),
-            Attribute::Field { .. } => None,
-        })
-        .collect();
-    let list = |v: &[vtkio::model::DataArray]| {
-        if v.is_empty() {
+) -> Result<Option<(String, Vec<f32>)>> {
+    let arrays_of = |tag: &str| -> Vec<roxmltree::Node> {
+        piece
+            .children()
+            .filter(|n| n.has_tag_name(tag))
+            .flat_map(|d| d.children().filter(|n| n.has_tag_name("DataArray")))
+            .collect()
+    };
+    let arrays = arrays_of("PointData");
+    let infos = arrays.iter().map(|a| file.info(*a)).collect::<Result<Vec<_>>>()?;
+    let list = || {
+        if infos.is_empty() {
             "no point-data array".to_string()
         } else {
-            let names: Vec<String> = v
+            let names: Vec<String> = infos
                 .iter()
-                .map(|a| format!("{:?} ({} components)", a.name, a.elem.num_comp()))
+                .map(|a| format!("{:?} ({} components)", a.name, a.components))
                 .collect();
             format!("the point-data arrays {}", names.join(", "))
         }
     };
-    let chosen =
-        match array {
-            Some(name) => arrays.iter().position(|a| a.name == name).ok_or_else(|| {
-                let in_cells = data
-                    .cell
-                    .iter()
-                    .any(|a| matches!(a, Attribute::DataArray(d) if d.name == name));
-                Error::format(
-                    path,
-                    format!("a point-data array named {name:?} (--array)"),
-                    if in_cells {
-                        format!("{name:?} only as cell data; {}", list(&arrays))
-                    } else {
-                        list(&arrays)
-                    },
-                )
-            })?,
-            None => {
-                let scalar: Vec<usize> = (0..arrays.len())
-                    .filter(|&i| arrays[i].elem.num_comp() == 1)
-                    .collect();
-                match scalar[..] {
-                    [one] => one,
-                    _ => return Err(Error::format(
-                        path,
+    let chosen = match array {
+        Some(name) => infos.iter().position(|a| a.name == name).ok_or_else(|| {
+            let in_cells = arrays_of("CellData")
+                .iter()
+                .any(|a| a.attribute("Name") == Some(name));
+            file.error(
+                format!("a point-data array named {name:?} (--array)"),
+                if in_cells {
+                    format!("{name:?} only as cell data; {}", list())
+                } else {
+                    list()
+                },
+            )
+        })?,
+        None if infos.is_empty() => return Ok(None),
+        None => {
+            let scalar: Vec<usize> = (0..infos.len()).filter(|&i| infos[i].components == 1).collect();
+            match scalar[..] {
+                [one] => one,
+                _ => {
+                    return Err(file.error(
                         "--array NAME to pick the point-data scalar, or a file with exactly one \
                          one-component point-data array",
-                        list(&arrays),
-                    )),
+                        list(),
+                    ))
                 }
             }
-        };
-    let a = arrays
+        }
+    };
+    let info = &infos[chosen];
+    if info.components != 1 {
+        return Err(file.error(
+            format!("a one-component (scalar) point-data array {:?}", info.name),
+            format!("{} components", info.components),
+        ));
+    }
+    let values = file.values(arrays[chosen], nodes)?;
+    Ok(Some((info.name.clone(), values.into_iter().map(|v| v as f32).collect())))
+}
+
+/// The pieces as one grid: one piece is a single-block grid, several the
+/// blocks of one scene. Every piece has the scalar or none has (then the
+/// scalar is geometric).
+pub fn grid_from_pieces(name: &str, path: &Path, pieces: Vec<PieceData>) -> Result<CurvilinearGrid> {
+    let with = pieces.iter().filter(|p| p.scalar.is_some()).count();
+    if with != 0 && with != pieces.len() {
+        return Err(Error::format(
+            path,
+            "the point scalar in every piece or in none",
+            format!("it in {with} of {} pieces", pieces.len()),
+        ));
+    }
+    let scalar_name = pieces
+        .iter()
+        .find_map(|p| p.scalar.as_ref().map(|(n, _)| format!("{n} (point data)")))
+        .unwrap_or_else(|| "none".into());
+    let n = pieces.len();
+    let blocks: Vec<BlockData> = pieces
         .into_iter()
-        .nth(chosen)
-        .expect("index from the same list");
-    if a.elem.num_comp() != 1 {
-        return Err(Error::format(
-            path,
-            format!("a one-component (scalar) point-data array {:?}", a.name),
-            format!("{} components", a.elem.num_comp()),
-        ));
-    }
-    let values: Vec<f64> = a.data.cast_into().ok_or_else(|| {
-        Error::format(
-            path,
-            format!("numeric values in {:?}", a.name),
-            "another type",
-        )
-    })?;
-    if values.len() != nodes {
-        return Err(Error::format(
-            path,
-            format!("{nodes} values in {:?} (one per node)", a.name),
-            format!("{}", values.len()),
-        ));
-    }
-    Ok((a.name, values.into_iter().map(|v| v as f32).collect()))
-}
-
-/// vtkio 0.6 panics on a StructuredGrid `<Piece>` without `<Points>`
-/// (`points.unwrap()` in its XML conversion): refuse such a file first. The
-/// XML part of the file (before any appended data) must hold a `<Points`
-/// for every `<Piece`.
-fn check_points_elements(path: &Path, bytes: &[u8]) -> Result<()> {
-    let xml = match find(bytes, b"<AppendedData") {
-        Some(at) => &bytes[..at],
-        None => bytes,
-    };
-    let count = |tag: &[u8]| {
-        xml.windows(tag.len() + 1)
-            .filter(|w| {
-                w.starts_with(tag)
-                    && matches!(w[tag.len()], b' ' | b'>' | b'\n' | b'\t' | b'\r' | b'/')
-            })
-            .count()
-    };
-    let (pieces, points) = (count(b"<Piece"), count(b"<Points"));
-    // Other data sets (ImageData, …) have no <Points>: vtkio reads them and
-    // read_vts refuses them by their type.
-    if find(xml, b"<StructuredGrid").is_some() && points < pieces {
-        return Err(Error::format(
-            path,
-            format!("{WHAT}: a <Points> element in every <Piece>"),
-            format!("{pieces} <Piece> and {points} <Points> elements"),
-        ));
-    }
-    Ok(())
-}
-
-thread_local! {
-    /// Set while [`contain_panic`] runs vtkio on this thread.
-    static CONTAINING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Runs `f` (vtkio) and turns a panic into `Err`. vtkio 0.6 indexes past the
-/// end of appended data whose offsets or sizes are corrupt (xml.rs:2246,
-/// found by `curvipeel fuzz`); such a file is refused like any other. A
-/// panic hook installed once keeps the contained panic from being printed
-/// and passes every other panic to the hook that was there before.
-fn contain_panic<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
-    install_quiet_hook();
-    CONTAINING.with(|c| c.set(true));
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-    CONTAINING.with(|c| c.set(false));
-    result
-}
-
-/// Installs (once per process) the hook of [`contain_panic`]. `harness::fuzz`
-/// calls it before it sets a hook of its own on top, so that it still
-/// counts the panics vtkio raises.
-pub(crate) fn install_quiet_hook() {
-    static HOOK: std::sync::Once = std::sync::Once::new();
-    HOOK.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !CONTAINING.with(|c| c.get()) {
-                previous(info)
+        .map(|p| {
+            let count = p.positions.len();
+            BlockData {
+                node_dims: p.dims,
+                positions: p.positions,
+                scalars: p.scalar.map(|(_, s)| s).unwrap_or_else(|| vec![0.0; count]),
+                iblank: None,
             }
-        }));
-    });
-}
-
-/// The message of a caught panic (a `&str` or `String` payload).
-fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
-    panic
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| panic.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "a panic without a message".to_string())
-}
-
-fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
-    hay.windows(needle.len()).position(|w| w == needle)
-}
-
-fn data_set_kind(d: &DataSet) -> &'static str {
-    match d {
-        DataSet::ImageData { .. } => "ImageData",
-        DataSet::StructuredGrid { .. } => "StructuredGrid",
-        DataSet::RectilinearGrid { .. } => "RectilinearGrid",
-        DataSet::UnstructuredGrid { .. } => "UnstructuredGrid",
-        DataSet::PolyData { .. } => "PolyData",
-        DataSet::Field { .. } => "Field",
+        })
+        .collect();
+    let name = match n {
+        1 => name.to_string(),
+        n => format!("{name} ({n} pieces)"),
+    };
+    let grid = multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name).map_err(|e| match e {
+        Error::Grid { expected, found, .. } => Error::format(path, expected, found),
+        other => other,
+    })?;
+    if with == 0 {
+        return geometric::with_distance_along_longest_axis(grid, "no point data");
     }
+    Ok(grid)
 }

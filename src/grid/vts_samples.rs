@@ -2,7 +2,7 @@
 //! encodings ParaView writes: ASCII, inline binary (base64 of a UInt32 byte
 //! count and the values) and appended raw data. They are the `.vts` seeds of
 //! the fuzzer (`harness::fuzz`) and the hand-written samples of
-//! tests/readers_vts.rs. `grid::vts` reads them through vtkio, so this
+//! tests/readers_vts.rs. `grid::vts` reads them with its own parser, so this
 //! writer shares no code with the reader it feeds.
 //!
 //! Each encoding uses other value types on purpose (Float32 scalars and

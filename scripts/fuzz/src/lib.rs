@@ -4,8 +4,7 @@
 //! derives first). A clean refusal and an accepted file are both fine; a
 //! panic reaches libFuzzer (a crash, minimised and saved by it), and an
 //! accepted but unusable result is turned into a panic so libFuzzer saves it
-//! too. A panic that `grid::vts` contains (vtkio's) stays quiet: its hook
-//! sits on top of libFuzzer's and hands it only the others.
+//! too.
 
 pub use curvipeel::harness::fuzz::InputKind;
 use curvipeel::harness::fuzz::targets::GARBAGE;

@@ -10,7 +10,7 @@
 //!
 //! Panics are caught with `catch_unwind` so that one is counted and reported
 //! with its input instead of ending the run. A panic that a reader itself
-//! contains (vtkio's, turned into an error by `grid::vts`) is counted apart.
+//! contains (catches and turns into an error) is counted apart.
 
 pub mod memory;
 pub mod mutate;
@@ -57,7 +57,7 @@ pub struct KindStats {
     pub accepted: u64,
     pub clean_errors: u64,
     pub panics: u64,
-    /// Panics raised and caught inside a reader (e.g. in vtkio): the input
+    /// Panics raised and caught inside a reader : the input
     /// was refused cleanly, but the dependency's bug is counted.
     pub contained_panics: u64,
     pub garbage: u64,
@@ -140,7 +140,6 @@ pub fn run(
     config: &FuzzConfig,
     mut progress: impl FnMut(&KindStats),
 ) -> std::io::Result<Vec<KindStats>> {
-    crate::grid::vts::install_quiet_hook();
     let previous: std::sync::Arc<dyn Fn(&panic::PanicHookInfo<'_>) + Send + Sync> =
         panic::take_hook().into();
     let others = previous.clone();

@@ -5,10 +5,12 @@
 
 use super::mutate::Flavor;
 use crate::error::{Error, Result};
-use crate::grid::plot3d::write::{encode_q, encode_xyz, QBlockData, XyzBlockData};
+use crate::grid::plot3d::write::{
+    encode_function_file, encode_overflow_q, encode_q, encode_xyz, QBlockData, XyzBlockData,
+};
 use crate::grid::plot3d::{self, Endian, Plot3dLayout, Plot3dOverrides, Precision};
 use crate::grid::raw::{self, slc, RawType};
-use crate::grid::{datasets, q_functions, vts, vts_samples, Bounds, CurvilinearGrid};
+use crate::grid::{datasets, pvts, q_functions, vtk_legacy, vts, vts_samples, Bounds, CurvilinearGrid};
 use crate::preprocess::PeelingMesh;
 use crate::scene::camera::{Camera, CameraSpec};
 use crate::scene::transfer::TransferFunction;
@@ -31,6 +33,22 @@ pub enum InputKind {
     Slc,
     /// VTK XML structured grid: ASCII, inline binary, appended raw.
     Vts,
+    /// `.vts` files VTK itself wrote (tests/data/vts/): compressed (zlib,
+    /// LZ4, LZMA) inline, appended raw and base64 blocks, both header
+    /// types and byte orders.
+    VtsVtk,
+    /// VTK legacy structured grids (tests/data/vtk/): ASCII and binary,
+    /// versions 4.2 and 5.1.
+    Vtk,
+    /// A `.pvts` naming three `.vts` pieces (tests/data/pvts/; the pieces
+    /// are read unchanged from memory, the summary is mutated).
+    Pvts,
+    /// OVERFLOW Q files of a fixed two-block XYZ file (Fortran records).
+    OverflowQ,
+    /// PLOT3D function files of the same XYZ file.
+    Function,
+    /// VTK's `.p3d` JSON.
+    P3d,
     /// Camera JSON (`--camera`).
     Camera,
     /// Transfer-function JSON (`--tf`, ParaView preset).
@@ -38,12 +56,18 @@ pub enum InputKind {
 }
 
 impl InputKind {
-    pub const ALL: [InputKind; 7] = [
+    pub const ALL: [InputKind; 13] = [
         InputKind::Xyz,
         InputKind::Q,
         InputKind::Raw,
         InputKind::Slc,
         InputKind::Vts,
+        InputKind::VtsVtk,
+        InputKind::Vtk,
+        InputKind::Pvts,
+        InputKind::OverflowQ,
+        InputKind::Function,
+        InputKind::P3d,
         InputKind::Camera,
         InputKind::Tf,
     ];
@@ -54,6 +78,12 @@ impl InputKind {
             InputKind::Raw => "raw",
             InputKind::Slc => "slc",
             InputKind::Vts => "vts",
+            InputKind::VtsVtk => "vts_vtk",
+            InputKind::Vtk => "vtk",
+            InputKind::Pvts => "pvts",
+            InputKind::OverflowQ => "overflow_q",
+            InputKind::Function => "function",
+            InputKind::P3d => "p3d",
             InputKind::Camera => "camera",
             InputKind::Tf => "tf",
         }
@@ -63,7 +93,12 @@ impl InputKind {
     }
     pub fn flavor(self) -> Flavor {
         match self {
-            InputKind::Xyz | InputKind::Q | InputKind::Raw => Flavor::Binary,
+            InputKind::Xyz
+            | InputKind::Q
+            | InputKind::Raw
+            | InputKind::VtsVtk
+            | InputKind::OverflowQ
+            | InputKind::Function => Flavor::Binary,
             _ => Flavor::Text,
         }
     }
@@ -75,6 +110,12 @@ impl InputKind {
             InputKind::Raw => "fuzz.raw",
             InputKind::Slc => "fuzz.slc",
             InputKind::Vts => "fuzz.vts",
+            InputKind::VtsVtk => "fuzz-vtk.vts",
+            InputKind::Vtk => "fuzz.vtk",
+            InputKind::Pvts => "fuzz.pvts",
+            InputKind::OverflowQ => "fuzz-overflow.q",
+            InputKind::Function => "fuzz.f",
+            InputKind::P3d => "fuzz.p3d",
             InputKind::Camera => "fuzz.camera.json",
             InputKind::Tf => "fuzz.tf.json",
         }
@@ -92,6 +133,26 @@ impl InputKind {
                 .collect(),
             InputKind::Slc => vec![slc_seed(true), slc_seed(false)],
             InputKind::Vts => vts_seeds(),
+            InputKind::VtsVtk => VTK_WRITTEN_VTS.iter().map(|(_, b)| b.to_vec()).collect(),
+            InputKind::Vtk => VTK_LEGACY.iter().map(|b| b.to_vec()).collect(),
+            InputKind::Pvts => vec![PVTS.to_vec()],
+            InputKind::OverflowQ => vec![
+                encode_overflow_q(EXTRA_LAYOUT, &extra_arrays(7), 1, 3),
+                encode_overflow_q(EXTRA_LAYOUT, &extra_arrays(5), 0, 0),
+            ],
+            InputKind::Function => vec![
+                encode_function_file(EXTRA_LAYOUT, &extra_arrays(2)),
+                encode_function_file(EXTRA_LAYOUT, &extra_arrays(1)),
+            ],
+            InputKind::P3d => [
+                r#"{"auto-detect-format": true, "filenames": [{"time": 0, "xyz": "g.xyz", "q": "g.q"}]}"#,
+                r#"{"byte-order": "little", "precision": 64, "multi-grid": true, "language": "fortran",
+                    "blanking": true, "filenames": [{"xyz": "g.xyz", "function": "g.f"}],
+                    "function-names": ["a", "b"]}"#,
+            ]
+            .iter()
+            .map(|s| s.as_bytes().to_vec())
+            .collect(),
             InputKind::Camera => [
                 include_str!("../../../reference/views/a_bluntfin.json"),
                 include_str!("../../../reference/views/b_post.json"),
@@ -180,6 +241,33 @@ impl InputKind {
                 check_grid(&datasets::slc_grid("fuzz", &vol, 1)?)
             }
             InputKind::Vts => check_grid(&vts::vts_from_bytes(path, bytes, None)?),
+            InputKind::VtsVtk => check_grid(&vts::vts_from_bytes(path, bytes, None)?),
+            InputKind::Vtk => check_grid(&vtk_legacy::vtk_from_bytes(path, bytes, None)?),
+            InputKind::OverflowQ => {
+                let xyz = xyz_seed(EXTRA_LAYOUT);
+                let grid = plot3d::grid_from_bytes(
+                    "fuzz",
+                    (Path::new("fuzz.xyz"), &xyz),
+                    Some((path, bytes)),
+                    Some(q_functions::DENSITY),
+                    &Plot3dOverrides::default(),
+                )?;
+                check_grid(&grid)
+            }
+            InputKind::Function => {
+                let xyz = xyz_seed(EXTRA_LAYOUT);
+                let xyz_path = Path::new("fuzz.xyz");
+                let grids = plot3d::xyz_blocks_from_bytes(xyz_path, &xyz, &Plot3dOverrides::default())?;
+                check_grid(&plot3d::grid_with_function_file("fuzz", xyz_path, grids, (path, bytes), 1, &[])?)
+            }
+            InputKind::P3d => plot3d::p3d::p3d_from_bytes(path, bytes).map(|_| ()),
+            InputKind::Pvts => check_grid(&pvts::pvts_from_bytes(path, bytes, None, |source| {
+                PVTS_PIECES
+                    .iter()
+                    .find(|(name, _)| *name == source)
+                    .map(|(name, b)| (Path::new(name).to_path_buf(), b.to_vec()))
+                    .ok_or_else(|| Error::io(source, std::io::ErrorKind::NotFound.into()))
+            })?),
             InputKind::Camera => {
                 let spec = CameraSpec::from_bytes(bytes, path)?;
                 let bounds = Bounds {
@@ -392,6 +480,56 @@ fn slc_seed(rle: bool) -> Vec<u8> {
 
 /// A 3×2×2 structured grid in the three encodings ParaView writes
 /// (`grid::vts_samples`).
+/// Seeds written by VTK 9.7 (scripts/write_vts_samples.py): every codec in
+/// every block placement, both header types and byte orders.
+const VTK_WRITTEN_VTS: [(&str, &[u8]); 8] = [
+    ("raw_zlib_u64_le.vts", include_bytes!("../../../tests/data/vts/raw_zlib_u64_le.vts")),
+    ("raw_lz4_u64_be.vts", include_bytes!("../../../tests/data/vts/raw_lz4_u64_be.vts")),
+    ("raw_lzma_u64_le.vts", include_bytes!("../../../tests/data/vts/raw_lzma_u64_le.vts")),
+    ("raw_none_u64_be.vts", include_bytes!("../../../tests/data/vts/raw_none_u64_be.vts")),
+    ("binary_zlib_u32_be_f32.vts", include_bytes!("../../../tests/data/vts/binary_zlib_u32_be_f32.vts")),
+    ("binary_lzma_u64_be.vts", include_bytes!("../../../tests/data/vts/binary_lzma_u64_be.vts")),
+    ("b64_lz4_u64_le.vts", include_bytes!("../../../tests/data/vts/b64_lz4_u64_le.vts")),
+    ("b64_lzma_u32_le.vts", include_bytes!("../../../tests/data/vts/b64_lzma_u32_le.vts")),
+];
+
+const VTK_LEGACY: [&[u8]; 4] = [
+    include_bytes!("../../../tests/data/vtk/ascii_42.vtk"),
+    include_bytes!("../../../tests/data/vtk/binary_51.vtk"),
+    include_bytes!("../../../tests/data/vtk/ascii_42_scalars.vtk"),
+    include_bytes!("../../../tests/data/vtk/binary_51_scalars.vtk"),
+];
+
+const PVTS: &[u8] = include_bytes!("../../../tests/data/pvts/pieces.pvts");
+const PVTS_PIECES: [(&str, &[u8]); 3] = [
+    ("pieces_0.vts", include_bytes!("../../../tests/data/pvts/pieces_0.vts")),
+    ("pieces_1.vts", include_bytes!("../../../tests/data/pvts/pieces_1.vts")),
+    ("pieces_2.vts", include_bytes!("../../../tests/data/pvts/pieces_2.vts")),
+];
+
+/// The layout of the XYZ file (`xyz_seed`: two blocks) that the OVERFLOW Q
+/// and function-file inputs belong to: OVERFLOW files are Fortran records.
+const EXTRA_LAYOUT: Plot3dLayout = Plot3dLayout {
+    endian: Endian::Big,
+    precision: Precision::F32,
+    record_markers: true,
+    multi_block: true,
+    iblank: false,
+};
+
+/// `count` arrays per block of the two-block seed grid.
+fn extra_arrays(count: usize) -> Vec<([usize; 3], Vec<Vec<f64>>)> {
+    let n: usize = SEED_DIMS.iter().product();
+    (0..2)
+        .map(|b| {
+            let arrays = (0..count)
+                .map(|a| (0..n).map(|i| 1.0 + a as f64 + 0.01 * i as f64 + b as f64).collect())
+                .collect();
+            (SEED_DIMS, arrays)
+        })
+        .collect()
+}
+
 fn vts_seeds() -> Vec<Vec<u8>> {
     let mut p = Vec::new();
     let mut s = Vec::new();
