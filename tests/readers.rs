@@ -528,8 +528,10 @@ fn grid_without_q_has_a_named_zero_scalar_and_refuses_functions() {
     // z for 5×6×7 nodes, so the axis is y and the scalar y − min y.
     let (_, pos) = plain_xyz([5, 6, 7]);
     assert_eq!(geometric::longest_axis(&g), 1);
-    let min = pos.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
-    let want: Vec<f32> = pos.iter().map(|p| (p.y - min) as f32).collect();
+    // The file holds f32 (plain_layout): the positions as stored.
+    let y: Vec<f64> = pos.iter().map(|p| stored(p.y, Precision::F32)).collect();
+    let min = y.iter().copied().fold(f64::INFINITY, f64::min);
+    let want: Vec<f32> = y.iter().map(|y| (y - min) as f32).collect();
     assert_eq!(g.scalars(), &want[..]);
     let (lo, hi) = g.scalar_range();
     assert!(lo == 0.0 && hi > 0.0, "a visible range, found {lo}..{hi}");

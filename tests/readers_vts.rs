@@ -1,5 +1,5 @@
-//! `render --vts F --array NAME`: VTK XML structured grids through vtkio.
-//! Files written by vtkio itself (float64 and float32 points), hand-written
+//! `render --vts F --array NAME`: VTK XML structured grids (our reader).
+//! Files written by vtkio (an independent writer) (float64 and float32 points), hand-written
 //! samples in the three encodings of the format (ASCII, inline base64
 //! binary, appended raw), and bad input: every error names the file, what
 //! was expected and what was found. The CLI test needs EGL + Mesa.
@@ -222,14 +222,14 @@ fn bad_files_name_the_file_the_expectation_and_the_finding() {
         ],
     );
 
-    // Too few points for the extent: vtkio's own size check, passed on.
+    // Too few points for the extent.
     let body = "<PointData><DataArray type=\"Float32\" Name=\"T\" format=\"ascii\">0 1 2</DataArray></PointData>\n\
                 <Points><DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0 1 0 0</DataArray></Points>\n";
     let short = write(&dir, "short.vts", header(body, "").as_bytes());
     let e = vts::read_vts(&short, Some("T")).unwrap_err().to_string();
-    assert_mentions(&e, &["short.vts", "expected: 36", "actual: 6"]);
+    assert_mentions(&e, &["short.vts", "expected 36 values in the points", "found 6"]);
 
-    // A piece without points (vtkio 0.6 would panic on it).
+    // A piece without points (vtkio 0.6 panicked on it).
     let no_points = write(&dir, "no_points.vts", header("", "").as_bytes());
     let e = vts::read_vts(&no_points, None).unwrap_err().to_string();
     assert_mentions(
