@@ -39,6 +39,15 @@ pub fn with_distance_along_longest_axis(grid: CurvilinearGrid, given: &str) -> R
         .iter()
         .map(|p| (p[axis] - min) as f32)
         .collect();
+    // Distances beyond f32 (a grid spanning 1e39 or more) cannot be drawn.
+    if let Some(n) = scalars.iter().position(|v| !v.is_finite()) {
+        return Err(crate::error::Error::grid(
+            grid.name(),
+            "node distances along the longest axis that fit in f32 (the geometric scalar of a grid \
+             without a solution)",
+            format!("{} at node {n}", grid.positions()[n][axis] - min),
+        ));
+    }
     let name = format!(
         "{NO_SOLUTION} ({given}): the geometric scalar distance along {}, the grid's longest axis",
         ["x", "y", "z"][axis]
