@@ -111,7 +111,10 @@ fn vts_files_on_which_vtkio_panicked_are_clean_errors() {
             .err()
             .unwrap_or_else(|| panic!("{name} was accepted"))
             .to_string();
-        assert!(e.contains(name) && e.contains("expected") && e.contains("found"), "{e}");
+        assert!(
+            e.contains(name) && e.contains("expected") && e.contains("found"),
+            "{e}"
+        );
         // Through the driver: a clean error, no panic raised on the way.
         let bytes = std::fs::read(&path).unwrap();
         let (outcome, contained) = fuzz::run_one(InputKind::Vts, &bytes);

@@ -32,7 +32,9 @@ pub fn render(dir: &Path, args: &[&str]) -> (String, Vec<u8>) {
 
 /// Pixels whose colour is not black: what a user sees.
 pub fn lit_pixels(rgba: &[u8]) -> usize {
-    rgba.chunks_exact(4).filter(|p| p[..3].iter().any(|&c| c > 0)).count()
+    rgba.chunks_exact(4)
+        .filter(|p| p[..3].iter().any(|&c| c > 0))
+        .count()
 }
 
 #[test]
@@ -70,7 +72,12 @@ fn plot3d_without_q_renders_a_named_geometric_scalar() {
 fn vts_without_point_data_renders_a_named_geometric_scalar() {
     let dir = common::scratch_dir("no_solution_vts");
     let g = synthetic::warped(6, 5, 4, 0.15);
-    let coords: Vec<String> = g.positions().iter().flat_map(|p| p.to_array()).map(|v| v.to_string()).collect();
+    let coords: Vec<String> = g
+        .positions()
+        .iter()
+        .flat_map(|p| p.to_array())
+        .map(|v| v.to_string())
+        .collect();
     let body = format!(
         "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>\n</Points>\n",
         coords.join(" ")
@@ -82,11 +89,22 @@ fn vts_without_point_data_renders_a_named_geometric_scalar() {
     // Each node's distance along the longest axis, exactly (from the
     // positions written, which read back exactly: shortest round-trip text).
     let axis = curvipeel::grid::geometric::longest_axis(&g);
-    let min = g.positions().iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
-    let want: Vec<f32> = g.positions().iter().map(|p| (p[axis] - min) as f32).collect();
+    let min = g
+        .positions()
+        .iter()
+        .map(|p| p[axis])
+        .fold(f64::INFINITY, f64::min);
+    let want: Vec<f32> = g
+        .positions()
+        .iter()
+        .map(|p| (p[axis] - min) as f32)
+        .collect();
     assert_eq!(read.scalars(), &want[..]);
     let (out, rgba) = render(&dir, &["--vts", path.to_str().unwrap()]);
-    assert!(out.contains("no solution was given") && out.contains("no point data"), "{out}");
+    assert!(
+        out.contains("no solution was given") && out.contains("no point data"),
+        "{out}"
+    );
     let lit = lit_pixels(&rgba);
     assert!(lit * 10 >= 48 * 48, "only {lit} of {} pixels lit", 48 * 48);
 }

@@ -536,7 +536,11 @@ fn grid_without_q_has_a_named_zero_scalar_and_refuses_functions() {
     let (lo, hi) = g.scalar_range();
     assert!(lo == 0.0 && hi > 0.0, "a visible range, found {lo}..{hi}");
     assert!(g.scalar_name().contains("no Q file"), "{}", g.scalar_name());
-    assert!(g.scalar_name().contains("no solution given"), "{}", g.scalar_name());
+    assert!(
+        g.scalar_name().contains("no solution given"),
+        "{}",
+        g.scalar_name()
+    );
     let e = plot3d::read_grid(&xyz, None, Some(110), &Plot3dOverrides::default())
         .unwrap_err()
         .to_string();
@@ -698,12 +702,23 @@ fn two_block_xyz(dir: &Path) -> (PathBuf, [[usize; 3]; 2]) {
         ..plain_layout()
     };
     let p0 = block_positions(dims[0], 0.5);
-    let p1: Vec<DVec3> = block_positions(dims[1], 0.5).into_iter().map(|p| p + DVec3::new(10.0, 0.0, 0.0)).collect();
+    let p1: Vec<DVec3> = block_positions(dims[1], 0.5)
+        .into_iter()
+        .map(|p| p + DVec3::new(10.0, 0.0, 0.0))
+        .collect();
     let bytes = encode_xyz(
         layout,
         &[
-            XyzBlockData { dims: dims[0], positions: &p0, iblank: None },
-            XyzBlockData { dims: dims[1], positions: &p1, iblank: None },
+            XyzBlockData {
+                dims: dims[0],
+                positions: &p0,
+                iblank: None,
+            },
+            XyzBlockData {
+                dims: dims[1],
+                positions: &p1,
+                iblank: None,
+            },
         ],
     );
     (write(dir, "two.xyz", &bytes), dims)
@@ -740,7 +755,11 @@ fn overflow_q_files_are_read() {
         for k in 0..b.node_dims[2] {
             for j in 0..b.node_dims[1] {
                 for i in 0..b.node_dims[0] {
-                    let n = g.node_index(b.node_offset[0] + i, b.node_offset[1] + j, b.node_offset[2] + k);
+                    let n = g.node_index(
+                        b.node_offset[0] + i,
+                        b.node_offset[1] + j,
+                        b.node_offset[2] + k,
+                    );
                     got.push(g.scalars()[n]);
                 }
             }
@@ -751,8 +770,18 @@ fn overflow_q_files_are_read() {
     let mut bad = records.clone();
     bad[1] = be_ints(&[4, 3, 9, 3, 3, 4, nq, nqc]);
     let qb = write(&dir, "bad.q", &fortran(&bad));
-    let e = plot3d::read_grid(&xyz, Some(&qb), None, &Plot3dOverrides::default()).unwrap_err().to_string();
-    assert_mentions(&e, &["bad.q", "OVERFLOW", "XYZ dims 4×3×3 of block 0", "found 4 3 9"]);
+    let e = plot3d::read_grid(&xyz, Some(&qb), None, &Plot3dOverrides::default())
+        .unwrap_err()
+        .to_string();
+    assert_mentions(
+        &e,
+        &[
+            "bad.q",
+            "OVERFLOW",
+            "XYZ dims 4×3×3 of block 0",
+            "found 4 3 9",
+        ],
+    );
 }
 
 /// A function file: dims + nf per block, then nf arrays; --variable N
@@ -764,7 +793,9 @@ fn function_files_give_the_chosen_variable() {
     let mut records = vec![be_ints(&[2]), be_ints(&[4, 3, 3, 2, 3, 3, 4, 2])];
     for d in &dims {
         let n = d.iter().product::<usize>();
-        let arrays: Vec<f64> = (0..2).flat_map(|f| (0..n).map(move |v| (10 * f + v) as f64)).collect();
+        let arrays: Vec<f64> = (0..2)
+            .flat_map(|f| (0..n).map(move |v| (10 * f + v) as f64))
+            .collect();
         records.push(be_reals(&arrays));
     }
     let f = write(&dir, "g.f", &fortran(&records));
@@ -772,9 +803,18 @@ fn function_files_give_the_chosen_variable() {
     let g = plot3d::read_grid_function_file("g", &xyz, &f, 2, &[], &ov).unwrap();
     let b0 = g.blocks()[0];
     assert_eq!(g.scalars()[g.node_index(0, 0, b0.node_offset[2])], 10.0);
-    assert_eq!(g.scalars()[g.node_index(3, 2, b0.node_offset[2] + 2)], 10.0 + 35.0);
-    assert!(g.scalar_name().contains("variable 2"), "{}", g.scalar_name());
-    let e = plot3d::read_grid_function_file("g", &xyz, &f, 3, &[], &ov).unwrap_err().to_string();
+    assert_eq!(
+        g.scalars()[g.node_index(3, 2, b0.node_offset[2] + 2)],
+        10.0 + 35.0
+    );
+    assert!(
+        g.scalar_name().contains("variable 2"),
+        "{}",
+        g.scalar_name()
+    );
+    let e = plot3d::read_grid_function_file("g", &xyz, &f, 3, &[], &ov)
+        .unwrap_err()
+        .to_string();
     assert_mentions(&e, &["--variable", "1 to 2", "g.f", "found 3"]);
 
     // The same set through a .p3d (auto-detected layout), with names.
@@ -785,9 +825,21 @@ fn function_files_give_the_chosen_variable() {
              "function-names": ["first", "second"]}"#,
     );
     let s = plot3d::p3d::read_p3d(&p3d).unwrap();
-    let g2 = plot3d::read_grid_function_file("g", &s.xyz, s.function.as_ref().unwrap(), 2, &s.function_names, &s.overrides).unwrap();
+    let g2 = plot3d::read_grid_function_file(
+        "g",
+        &s.xyz,
+        s.function.as_ref().unwrap(),
+        2,
+        &s.function_names,
+        &s.overrides,
+    )
+    .unwrap();
     assert_eq!(g2.scalars(), g.scalars());
-    assert!(g2.scalar_name().starts_with("second"), "{}", g2.scalar_name());
+    assert!(
+        g2.scalar_name().starts_with("second"),
+        "{}",
+        g2.scalar_name()
+    );
     // The layout pinned as VTK's keys say (big-endian, 32-bit, Fortran, multi-grid).
     let pinned = write(
         &dir,
@@ -796,6 +848,14 @@ fn function_files_give_the_chosen_variable() {
              "filenames": [{"xyz": "two.xyz", "function": "g.f"}]}"#,
     );
     let s = plot3d::p3d::read_p3d(&pinned).unwrap();
-    let g3 = plot3d::read_grid_function_file("g", &s.xyz, s.function.as_ref().unwrap(), 2, &[], &s.overrides).unwrap();
+    let g3 = plot3d::read_grid_function_file(
+        "g",
+        &s.xyz,
+        s.function.as_ref().unwrap(),
+        2,
+        &[],
+        &s.overrides,
+    )
+    .unwrap();
     assert_eq!(g3.scalars(), g.scalars());
 }

@@ -42,7 +42,10 @@ fn every_encoding_reads_the_same_grid() {
     assert_eq!(names.len(), 32, "{names:?}");
     let first = read(&names[0]);
     assert_eq!(first.node_dims(), [8, 7, 5]);
-    for (n, &(i, j, k)) in [(0usize, 0usize, 0usize), (7, 6, 4), (3, 2, 1)].iter().enumerate() {
+    for (n, &(i, j, k)) in [(0usize, 0usize, 0usize), (7, 6, 4), (3, 2, 1)]
+        .iter()
+        .enumerate()
+    {
         let (x, y, z) = (i as f64, j as f64, k as f64);
         let want = [
             (x + 0.2 * (0.7 * y + 0.3 * z).sin()) as f32,
@@ -74,15 +77,24 @@ fn every_encoding_renders_bit_for_bit_the_same() {
     let mut config = FrameConfig::new(48, 48, p.camera);
     config.integration.sample_distance = p.sample_distance;
     let frame = |g: &CurvilinearGrid| {
-        let mut r = PeelingRenderer::new(g, PeelingMesh::with_seams(g)).unwrap_or_else(|e| panic!("{e}"));
-        r.render(&config, &p.transfer).unwrap_or_else(|e| panic!("{e}"))
+        let mut r =
+            PeelingRenderer::new(g, PeelingMesh::with_seams(g)).unwrap_or_else(|e| panic!("{e}"));
+        r.render(&config, &p.transfer)
+            .unwrap_or_else(|e| panic!("{e}"))
     };
     let (image, stats) = frame(&first);
     let lit = image.rgba.iter().filter(|c| c[3] > 0.0).count();
-    assert!(lit > 48 * 48 / 10, "the grid covers the frame: {lit} pixels");
+    assert!(
+        lit > 48 * 48 / 10,
+        "the grid covers the frame: {lit} pixels"
+    );
     for name in &names[1..] {
         let (im, s) = frame(&read(name));
-        let same = im.rgba.iter().zip(&image.rgba).all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits));
+        let same = im
+            .rgba
+            .iter()
+            .zip(&image.rgba)
+            .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits));
         assert!(same, "{name}: image differs");
         assert_eq!(
             (s.iterations, s.rendered_cells, s.rays),
@@ -97,9 +109,18 @@ fn every_encoding_renders_bit_for_bit_the_same() {
 #[test]
 fn corrupted_compressed_headers_are_refused() {
     let dir = common::scratch_dir("vts_corrupt");
-    for name in ["raw_zlib_u64_le.vts", "raw_lz4_u64_le.vts", "raw_lzma_u64_le.vts", "raw_zlib_u32_be_f32.vts"] {
+    for name in [
+        "raw_zlib_u64_le.vts",
+        "raw_lz4_u64_le.vts",
+        "raw_lzma_u64_le.vts",
+        "raw_zlib_u32_be_f32.vts",
+    ] {
         let bytes = std::fs::read(data().join(name)).unwrap();
-        let at = bytes.windows(2).position(|w| w == b"\n_" || w == b" _").unwrap() + 2;
+        let at = bytes
+            .windows(2)
+            .position(|w| w == b"\n_" || w == b" _")
+            .unwrap()
+            + 2;
         let wide = if name.contains("u32") { 4 } else { 8 };
         // Word 0 block count, 1 block size, 2 last size, 3 first compressed size.
         for word in 0..4 {
@@ -108,7 +129,11 @@ fn corrupted_compressed_headers_are_refused() {
                 let w = &mut b[at + word * wide..at + (word + 1) * wide];
                 if wide == 4 {
                     let v = value as u32;
-                    w.copy_from_slice(&if name.contains("be") { v.to_be_bytes() } else { v.to_le_bytes() });
+                    w.copy_from_slice(&if name.contains("be") {
+                        v.to_be_bytes()
+                    } else {
+                        v.to_le_bytes()
+                    });
                 } else {
                     w.copy_from_slice(&value.to_le_bytes());
                 }
@@ -117,7 +142,10 @@ fn corrupted_compressed_headers_are_refused() {
                 match vts::read_vts(&path, Some("T")) {
                     Err(e) => {
                         let e = e.to_string();
-                        assert!(e.contains(path.file_name().unwrap().to_str().unwrap()), "{e}");
+                        assert!(
+                            e.contains(path.file_name().unwrap().to_str().unwrap()),
+                            "{e}"
+                        );
                         assert!(e.contains("expected"), "{e}");
                     }
                     // A value that happens to equal the true one reads as before.
@@ -147,16 +175,33 @@ fn corrupted_compressed_headers_are_refused() {
 fn legacy_vtk_files_read_the_same_grid() {
     let whole = read(&files()[0]);
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/vtk");
-    let names = ["ascii_42.vtk", "ascii_51.vtk", "binary_42.vtk", "binary_51.vtk", "ascii_42_scalars.vtk", "binary_51_scalars.vtk"];
+    let names = [
+        "ascii_42.vtk",
+        "ascii_51.vtk",
+        "binary_42.vtk",
+        "binary_51.vtk",
+        "ascii_42_scalars.vtk",
+        "binary_51_scalars.vtk",
+    ];
     for name in names {
-        let g = curvipeel::grid::vtk_legacy::read_vtk(&dir.join(name), None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let g = curvipeel::grid::vtk_legacy::read_vtk(&dir.join(name), None)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(g.node_dims(), whole.node_dims(), "{name}");
         assert_eq!(g.scalars(), whole.scalars(), "{name}: scalars");
-        assert!(g.scalar_name().starts_with("T "), "{name}: {}", g.scalar_name());
+        assert!(
+            g.scalar_name().starts_with("T "),
+            "{name}: {}",
+            g.scalar_name()
+        );
         if name.starts_with("binary") {
             assert_eq!(g.positions(), whole.positions(), "{name}: positions");
         } else {
-            let f32s = |g: &CurvilinearGrid| -> Vec<[f32; 3]> { g.positions().iter().map(|p| p.as_vec3().to_array()).collect() };
+            let f32s = |g: &CurvilinearGrid| -> Vec<[f32; 3]> {
+                g.positions()
+                    .iter()
+                    .map(|p| p.as_vec3().to_array())
+                    .collect()
+            };
             assert_eq!(f32s(&g), f32s(&whole), "{name}: positions to f32");
         }
     }
@@ -165,12 +210,20 @@ fn legacy_vtk_files_read_the_same_grid() {
     let mut config = FrameConfig::new(48, 48, p.camera);
     config.integration.sample_distance = p.sample_distance;
     let frame = |g: &CurvilinearGrid| {
-        let mut r = PeelingRenderer::new(g, PeelingMesh::with_seams(g)).unwrap_or_else(|e| panic!("{e}"));
-        r.render(&config, &p.transfer).unwrap_or_else(|e| panic!("{e}"))
+        let mut r =
+            PeelingRenderer::new(g, PeelingMesh::with_seams(g)).unwrap_or_else(|e| panic!("{e}"));
+        r.render(&config, &p.transfer)
+            .unwrap_or_else(|e| panic!("{e}"))
     };
     let (a, _) = frame(&whole);
-    let (b, _) = frame(&curvipeel::grid::vtk_legacy::read_vtk(&dir.join("binary_51.vtk"), Some("T")).unwrap());
-    assert!(a.rgba.iter().zip(&b.rgba).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
+    let (b, _) = frame(
+        &curvipeel::grid::vtk_legacy::read_vtk(&dir.join("binary_51.vtk"), Some("T")).unwrap(),
+    );
+    assert!(a
+        .rgba
+        .iter()
+        .zip(&b.rgba)
+        .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
 }
 
 /// The .pvts of three pieces VTK's vtkXMLPStructuredGridWriter split the
@@ -182,23 +235,43 @@ fn legacy_vtk_files_read_the_same_grid() {
 fn pvts_pieces_render_as_the_whole_grid() {
     let whole = read(&files()[0]);
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/pvts/pieces.pvts");
-    let parts = curvipeel::grid::pvts::read_pvts(&path, Some("T")).unwrap_or_else(|e| panic!("{e}"));
+    let parts =
+        curvipeel::grid::pvts::read_pvts(&path, Some("T")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(parts.blocks().len(), 3);
     assert_eq!(parts.block_cell_count(), whole.cell_count());
     assert_eq!(parts.bounds(), whole.bounds());
     let seams = PeelingMesh::with_seams(&parts).seams.report();
     // Interface faces: i = 2 plane (6 × 4 cells in j × k) and the j = 3
     // plane of the two others (5 × 4 cells in i × k).
-    assert_eq!(seams.matched_face_pairs - PeelingMesh::with_seams(&whole).seams.report().matched_face_pairs, 6 * 4 + 5 * 4, "{seams:?}");
+    assert_eq!(
+        seams.matched_face_pairs
+            - PeelingMesh::with_seams(&whole)
+                .seams
+                .report()
+                .matched_face_pairs,
+        6 * 4 + 5 * 4,
+        "{seams:?}"
+    );
     let p = preset(PresetKind::Generic, &whole);
     let mut config = FrameConfig::new(48, 48, p.camera);
     config.integration.sample_distance = p.sample_distance;
     let frame = |g: &CurvilinearGrid| {
-        let mut r = PeelingRenderer::new(g, PeelingMesh::with_seams(g)).unwrap_or_else(|e| panic!("{e}"));
-        r.render(&config, &p.transfer).unwrap_or_else(|e| panic!("{e}"))
+        let mut r =
+            PeelingRenderer::new(g, PeelingMesh::with_seams(g)).unwrap_or_else(|e| panic!("{e}"));
+        r.render(&config, &p.transfer)
+            .unwrap_or_else(|e| panic!("{e}"))
     };
     let (a, sa) = frame(&whole);
     let (b, sb) = frame(&parts);
-    assert_eq!((sb.iterations, sb.rendered_cells, sb.rays), (sa.iterations, sa.rendered_cells, sa.rays));
-    assert!(a.rgba.iter().zip(&b.rgba).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)), "pvts image differs");
+    assert_eq!(
+        (sb.iterations, sb.rendered_cells, sb.rays),
+        (sa.iterations, sa.rendered_cells, sa.rays)
+    );
+    assert!(
+        a.rgba
+            .iter()
+            .zip(&b.rgba)
+            .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)),
+        "pvts image differs"
+    );
 }

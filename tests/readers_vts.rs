@@ -227,7 +227,10 @@ fn bad_files_name_the_file_the_expectation_and_the_finding() {
                 <Points><DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0 1 0 0</DataArray></Points>\n";
     let short = write(&dir, "short.vts", header(body, "").as_bytes());
     let e = vts::read_vts(&short, Some("T")).unwrap_err().to_string();
-    assert_mentions(&e, &["short.vts", "expected 36 values in the points", "found 6"]);
+    assert_mentions(
+        &e,
+        &["short.vts", "expected 36 values in the points", "found 6"],
+    );
 
     // A piece without points (vtkio 0.6 panicked on it).
     let no_points = write(&dir, "no_points.vts", header("", "").as_bytes());

@@ -197,9 +197,20 @@ fn load_p3d(path: &std::path::Path, input: &InputArgs) -> Result<CurvilinearGrid
     };
     if let Some((f, v)) = from_function_file {
         if input.function.is_some() {
-            return Err(Error::argument("--function", "a Q file in the .p3d", "its function file only"));
+            return Err(Error::argument(
+                "--function",
+                "a Q file in the .p3d",
+                "its function file only",
+            ));
         }
-        return plot3d::read_grid_function_file(&name, &set.xyz, f, v, &set.function_names, &set.overrides);
+        return plot3d::read_grid_function_file(
+            &name,
+            &set.xyz,
+            f,
+            v,
+            &set.function_names,
+            &set.overrides,
+        );
     }
     if input.variable.is_some() {
         return Err(Error::argument(
@@ -208,7 +219,13 @@ fn load_p3d(path: &std::path::Path, input: &InputArgs) -> Result<CurvilinearGrid
             "none",
         ));
     }
-    plot3d::read_grid_named(&name, &set.xyz, set.q.as_deref(), input.function, &set.overrides)
+    plot3d::read_grid_named(
+        &name,
+        &set.xyz,
+        set.q.as_deref(),
+        input.function,
+        &set.overrides,
+    )
 }
 
 /// Reads the grid the input flags name, and which preset fits it.
@@ -222,7 +239,14 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
     if let (Some(xyz), Some(f)) = (&input.xyz, &input.function_file) {
         let name = xyz.display().to_string();
         let variable = input.variable.unwrap_or(1);
-        let grid = plot3d::read_grid_function_file(&name, xyz, f, variable, &[], &Plot3dOverrides::default())?;
+        let grid = plot3d::read_grid_function_file(
+            &name,
+            xyz,
+            f,
+            variable,
+            &[],
+            &Plot3dOverrides::default(),
+        )?;
         return Ok((grid, PresetKind::Generic));
     }
     if input.variable.is_some() {
@@ -242,9 +266,13 @@ pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
         return Ok((grid, PresetKind::Generic));
     }
     let array = input.array.as_deref();
-    let vtk_input = [("--vts", &input.vts), ("--vtk", &input.vtk), ("--pvts", &input.pvts)]
-        .into_iter()
-        .find_map(|(flag, p)| p.as_ref().map(|p| (flag, p)));
+    let vtk_input = [
+        ("--vts", &input.vts),
+        ("--vtk", &input.vtk),
+        ("--pvts", &input.pvts),
+    ]
+    .into_iter()
+    .find_map(|(flag, p)| p.as_ref().map(|p| (flag, p)));
     if let Some((flag, path)) = vtk_input {
         if input.function.is_some() {
             return Err(no_function_for(&format!("a VTK structured grid ({flag})")));

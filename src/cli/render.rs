@@ -416,7 +416,10 @@ fn render_reference(
 /// that says so and which geometric scalar stands in.
 fn print_scalar(grid: &curvipeel::grid::CurvilinearGrid) {
     let (lo, hi) = grid.scalar_range();
-    println!("scalar           {} (range {lo} to {hi})", grid.scalar_name());
+    println!(
+        "scalar           {} (range {lo} to {hi})",
+        grid.scalar_name()
+    );
     if curvipeel::grid::geometric::is_geometric(grid) {
         println!(
             "no solution      no solution was given for this grid: the image shows a geometric \

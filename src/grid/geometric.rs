@@ -31,7 +31,10 @@ pub fn longest_axis(grid: &CurvilinearGrid) -> usize {
 
 /// `grid` with its scalar replaced by each node's distance along its
 /// longest axis, named "no solution given: distance along x (…)".
-pub fn with_distance_along_longest_axis(grid: CurvilinearGrid, given: &str) -> Result<CurvilinearGrid> {
+pub fn with_distance_along_longest_axis(
+    grid: CurvilinearGrid,
+    given: &str,
+) -> Result<CurvilinearGrid> {
     let axis = longest_axis(&grid);
     let min = grid.bounds().min[axis];
     let scalars: Vec<f32> = grid
@@ -77,14 +80,28 @@ mod tests {
                 }
             }
         }
-        let g = CurvilinearGrid::new("b", GridKind::Curvilinear, [3, 2, 2], p, vec![0.0; 12], "zero", None)
-            .unwrap();
+        let g = CurvilinearGrid::new(
+            "b",
+            GridKind::Curvilinear,
+            [3, 2, 2],
+            p,
+            vec![0.0; 12],
+            "zero",
+            None,
+        )
+        .unwrap();
         assert_eq!(longest_axis(&g), 1);
         let g = with_distance_along_longest_axis(g, "no Q file").unwrap();
-        let want: Vec<f32> = (0..12).map(|n| if (n / 3) % 2 == 1 { 4.0 } else { 0.0 }).collect();
+        let want: Vec<f32> = (0..12)
+            .map(|n| if (n / 3) % 2 == 1 { 4.0 } else { 0.0 })
+            .collect();
         assert_eq!(g.scalars(), &want[..]);
         assert!(is_geometric(&g));
-        assert!(g.scalar_name().contains("distance along y"), "{}", g.scalar_name());
+        assert!(
+            g.scalar_name().contains("distance along y"),
+            "{}",
+            g.scalar_name()
+        );
         assert!(g.scalar_name().contains("no Q file"), "{}", g.scalar_name());
     }
 }

@@ -11,15 +11,15 @@ pub mod deltawing;
 pub mod geometric;
 pub mod multiblock;
 pub mod plot3d;
+pub mod pvts;
 pub mod q_functions;
 pub mod raw;
 pub mod stiff;
 pub mod synthetic;
+pub mod vtk_legacy;
+pub mod vtk_xml;
 pub mod vts;
 pub mod vts_samples;
-pub mod vtk_xml;
-pub mod vtk_legacy;
-pub mod pvts;
 
 use crate::error::{Error, Result};
 use glam::DVec3;

@@ -295,7 +295,10 @@ pub fn read_grid_named(
 ) -> Result<CurvilinearGrid> {
     let grids = read_xyz_blocks(xyz, ov)?;
     let solutions = match q {
-        Some(q_path) => Some((q_path, q_for_grid_from_bytes(q_path, &read_file(q_path)?, &grids, ov)?)),
+        Some(q_path) => Some((
+            q_path,
+            q_for_grid_from_bytes(q_path, &read_file(q_path)?, &grids, ov)?,
+        )),
         None => None,
     };
     grid_from_blocks(name, xyz, grids, solutions, function)
@@ -345,25 +348,43 @@ pub fn grid_with_function_file(
     names: &[String],
 ) -> Result<CurvilinearGrid> {
     let (fpath, fbytes) = function_file;
-    let layout = grids.first().map(|g| g.layout).ok_or_else(|| Error::format(xyz, "at least one block", "none"))?;
+    let layout = grids
+        .first()
+        .map(|g| g.layout)
+        .ok_or_else(|| Error::format(xyz, "at least one block", "none"))?;
     let dims: Vec<[usize; 3]> = grids.iter().map(|g| g.dims).collect();
     let functions = solution_files::read_function_file(fpath, fbytes, layout, &dims)?;
     let label = names
         .get(variable.wrapping_sub(1))
         .filter(|n| !n.is_empty())
         .map(|n| format!("{n} (variable {variable} of the function file)"))
-        .unwrap_or_else(|| format!("variable {variable} of the function file {}", fpath.display()));
+        .unwrap_or_else(|| {
+            format!(
+                "variable {variable} of the function file {}",
+                fpath.display()
+            )
+        });
     let mut blocks = Vec::with_capacity(grids.len());
     for ((b, grid), mut f) in grids.into_iter().enumerate().zip(functions) {
         if variable == 0 || variable > f.len() {
             return Err(Error::argument(
                 "--variable",
-                format!("a variable from 1 to {} (the functions of block {b} of {})", f.len(), fpath.display()),
+                format!(
+                    "a variable from 1 to {} (the functions of block {b} of {})",
+                    f.len(),
+                    fpath.display()
+                ),
                 format!("{variable}"),
             ));
         }
         let values = f.swap_remove(variable - 1);
-        check_finite(fpath, &format!("function {variable}"), b, grid.dims, &values)?;
+        check_finite(
+            fpath,
+            &format!("function {variable}"),
+            b,
+            grid.dims,
+            &values,
+        )?;
         blocks.push(BlockData {
             node_dims: grid.dims,
             positions: grid.positions,
@@ -389,7 +410,9 @@ pub fn grid_from_bytes(
 ) -> Result<CurvilinearGrid> {
     let grids = xyz_blocks_from_bytes(xyz.0, xyz.1, ov)?;
     let solutions = match q {
-        Some((q_path, q_bytes)) => Some((q_path, q_for_grid_from_bytes(q_path, q_bytes, &grids, ov)?)),
+        Some((q_path, q_bytes)) => {
+            Some((q_path, q_for_grid_from_bytes(q_path, q_bytes, &grids, ov)?))
+        }
         None => None,
     };
     grid_from_blocks(name, xyz.0, grids, solutions, function)
@@ -471,10 +494,7 @@ fn block_scalars(
             Ok((values, format!("{fname} (PLOT3D function {f})")))
         }
         _ => match function {
-            None | Some(NO_FUNCTION) => Ok((
-                vec![0.0; grid.positions.len()],
-                "none".to_string(),
-            )),
+            None | Some(NO_FUNCTION) => Ok((vec![0.0; grid.positions.len()], "none".to_string())),
             Some(f) => Err(Error::argument(
                 "--function",
                 format!(

@@ -44,7 +44,10 @@ pub fn pvts_from_bytes(
     if root.attribute("type") != Some("PStructuredGrid") {
         return Err(file.error(
             format!("{WHAT}: a PStructuredGrid data set"),
-            format!("data set type {}", root.attribute("type").unwrap_or("(none)")),
+            format!(
+                "data set type {}",
+                root.attribute("type").unwrap_or("(none)")
+            ),
         ));
     }
     let grid = root
@@ -52,7 +55,10 @@ pub fn pvts_from_bytes(
         .find(|n| n.has_tag_name("PStructuredGrid"))
         .ok_or_else(|| file.error(format!("{WHAT}: a <PStructuredGrid> element"), "none"))?;
     let whole = parse_extent(&file, grid.attribute("WholeExtent"), "WholeExtent")?;
-    let listed: Vec<_> = grid.children().filter(|n| n.has_tag_name("Piece")).collect();
+    let listed: Vec<_> = grid
+        .children()
+        .filter(|n| n.has_tag_name("Piece"))
+        .collect();
     if listed.is_empty() || listed.len() > MAX_PIECES {
         return Err(file.error(
             format!("1 to {MAX_PIECES} <Piece> elements"),
@@ -61,7 +67,11 @@ pub fn pvts_from_bytes(
     }
     let mut pieces = Vec::with_capacity(listed.len());
     for (n, piece) in listed.iter().enumerate() {
-        let extent = parse_extent(&file, piece.attribute("Extent"), &format!("piece {n}'s Extent"))?;
+        let extent = parse_extent(
+            &file,
+            piece.attribute("Extent"),
+            &format!("piece {n}'s Extent"),
+        )?;
         let inside = (0..3).all(|a| extent[a][0] >= whole[a][0] && extent[a][1] <= whole[a][1]);
         if !inside {
             return Err(file.error(
@@ -79,7 +89,10 @@ pub fn pvts_from_bytes(
             if p.extent != extent {
                 return Err(Error::format(
                     &piece_path,
-                    format!("the extent {extent:?} that {} gives piece {n}", path.display()),
+                    format!(
+                        "the extent {extent:?} that {} gives piece {n}",
+                        path.display()
+                    ),
                     format!("{:?}", p.extent),
                 ));
             }

@@ -28,7 +28,13 @@ pub fn read_vtk(path: &Path, array: Option<&str>) -> Result<CurvilinearGrid> {
 
 /// [`read_vtk`] for bytes in memory (what `harness::fuzz` mutates).
 pub fn vtk_from_bytes(path: &Path, bytes: &[u8], array: Option<&str>) -> Result<CurvilinearGrid> {
-    let piece = Reader { path, bytes, at: 0, binary: false }.read(array)?;
+    let piece = Reader {
+        path,
+        bytes,
+        at: 0,
+        binary: false,
+    }
+    .read(array)?;
     grid_from_pieces(&path.display().to_string(), path, vec![piece])
 }
 
@@ -48,7 +54,11 @@ struct Array {
 
 impl Reader<'_> {
     fn error(&self, expected: impl Into<String>, found: impl Into<String>) -> Error {
-        Error::format(self.path, format!("{WHAT}: {}", expected.into()), found.into())
+        Error::format(
+            self.path,
+            format!("{WHAT}: {}", expected.into()),
+            found.into(),
+        )
     }
 
     /// The rest of the current line (without its '\n').
@@ -56,7 +66,9 @@ impl Reader<'_> {
         let rest = &self.bytes[self.at..];
         let end = rest.iter().position(|&c| c == b'\n').unwrap_or(rest.len());
         self.at += (end + 1).min(rest.len());
-        String::from_utf8_lossy(&rest[..end]).trim_end_matches('\r').to_string()
+        String::from_utf8_lossy(&rest[..end])
+            .trim_end_matches('\r')
+            .to_string()
     }
 
     /// The next whitespace-separated word; None at the end of the file.
@@ -72,18 +84,23 @@ impl Reader<'_> {
     }
 
     fn need_word(&mut self, what: &str) -> Result<String> {
-        self.word().ok_or_else(|| self.error(what.to_string(), "the end of the file"))
+        self.word()
+            .ok_or_else(|| self.error(what.to_string(), "the end of the file"))
     }
 
     fn number(&mut self, what: &str) -> Result<usize> {
         let w = self.need_word(what)?;
-        w.parse().map_err(|_| self.error(what.to_string(), format!("{w:?}")))
+        w.parse()
+            .map_err(|_| self.error(what.to_string(), format!("{w:?}")))
     }
 
     fn read(mut self, array: Option<&str>) -> Result<PieceData> {
         let magic = self.line();
         if !magic.starts_with("# vtk DataFile Version") {
-            return Err(self.error("a first line \"# vtk DataFile Version x.y\"", format!("{magic:?}")));
+            return Err(self.error(
+                "a first line \"# vtk DataFile Version x.y\"",
+                format!("{magic:?}"),
+            ));
         }
         let _title = self.line();
         self.binary = match self.line().trim().to_ascii_uppercase().as_str() {
@@ -91,7 +108,10 @@ impl Reader<'_> {
             "BINARY" => true,
             other => return Err(self.error("ASCII or BINARY on line 3", format!("{other:?}"))),
         };
-        let (kw, kind) = (self.need_word("DATASET")?, self.need_word("a data set type")?);
+        let (kw, kind) = (
+            self.need_word("DATASET")?,
+            self.need_word("a data set type")?,
+        );
         if kw != "DATASET" || kind != "STRUCTURED_GRID" {
             return Err(self.error("DATASET STRUCTURED_GRID", format!("{kw} {kind}")));
         }
@@ -105,7 +125,11 @@ impl Reader<'_> {
         while let Some(kw) = self.word() {
             match kw.as_str() {
                 "DIMENSIONS" => {
-                    let d = [self.number("DIMENSIONS nx")?, self.number("ny")?, self.number("nz")?];
+                    let d = [
+                        self.number("DIMENSIONS nx")?,
+                        self.number("ny")?,
+                        self.number("nz")?,
+                    ];
                     n_points = checked_node_count(&self.path.display().to_string(), d)
                         .map_err(|e| self.error("DIMENSIONS of a grid", e.to_string()))?;
                     dims = Some(d);
@@ -116,14 +140,28 @@ impl Reader<'_> {
                     if dims.is_none() || n != n_points {
                         return Err(self.error(
                             format!("POINTS {n_points} after DIMENSIONS (one per node)"),
-                            format!("POINTS {n}{}", if dims.is_none() { " before DIMENSIONS" } else { "" }),
+                            format!(
+                                "POINTS {n}{}",
+                                if dims.is_none() {
+                                    " before DIMENSIONS"
+                                } else {
+                                    ""
+                                }
+                            ),
                         ));
                     }
                     let c = self.values(3 * n, &ty, "POINTS")?;
                     if let Some(bad) = c.iter().position(|v| !v.is_finite()) {
-                        return Err(self.error("finite point coordinates", format!("{} at node {}", c[bad], bad / 3)));
+                        return Err(self.error(
+                            "finite point coordinates",
+                            format!("{} at node {}", c[bad], bad / 3),
+                        ));
                     }
-                    positions = Some(c.chunks_exact(3).map(|p| DVec3::new(p[0], p[1], p[2])).collect::<Vec<_>>());
+                    positions = Some(
+                        c.chunks_exact(3)
+                            .map(|p| DVec3::new(p[0], p[1], p[2]))
+                            .collect::<Vec<_>>(),
+                    );
                 }
                 "METADATA" => self.skip_metadata(),
                 "POINT_DATA" | "CELL_DATA" => {
@@ -131,7 +169,9 @@ impl Reader<'_> {
                     section_points = kw == "POINT_DATA";
                     tuples_here = n;
                     if section_points && n != n_points {
-                        return Err(self.error(format!("POINT_DATA {n_points}"), format!("POINT_DATA {n}")));
+                        return Err(
+                            self.error(format!("POINT_DATA {n_points}"), format!("POINT_DATA {n}"))
+                        );
                     }
                 }
                 "FIELD" => {
@@ -145,11 +185,17 @@ impl Reader<'_> {
                         let comps = self.number("the array's components")?;
                         let tuples = self.number("the array's tuples")?;
                         let ty = self.need_word("the array's type")?;
-                        let n = comps.checked_mul(tuples).ok_or_else(|| self.error("a FIELD array size", "an overflow"))?;
+                        let n = comps
+                            .checked_mul(tuples)
+                            .ok_or_else(|| self.error("a FIELD array size", "an overflow"))?;
                         let values = self.values(n, &ty, &name)?;
                         self.maybe_metadata();
                         if section_points && tuples == n_points {
-                            point_arrays.push(Array { name, components: comps, values });
+                            point_arrays.push(Array {
+                                name,
+                                components: comps,
+                                values,
+                            });
                         }
                     }
                 }
@@ -158,18 +204,34 @@ impl Reader<'_> {
                     let w: Vec<&str> = line.split_whitespace().collect();
                     let (name, ty) = match w[..] {
                         [n, t, ..] => (n.to_string(), t.to_string()),
-                        _ => return Err(self.error("SCALARS name type [components]", format!("{line:?}"))),
+                        _ => {
+                            return Err(
+                                self.error("SCALARS name type [components]", format!("{line:?}"))
+                            )
+                        }
                     };
-                    let comps: usize = w.get(2).and_then(|c| c.parse().ok()).filter(|&c| (1..=4).contains(&c)).unwrap_or(1);
+                    let comps: usize = w
+                        .get(2)
+                        .and_then(|c| c.parse().ok())
+                        .filter(|&c| (1..=4).contains(&c))
+                        .unwrap_or(1);
                     let lt = self.need_word("LOOKUP_TABLE after SCALARS")?;
                     if lt != "LOOKUP_TABLE" {
                         return Err(self.error("LOOKUP_TABLE after SCALARS", lt));
                     }
                     let _table = self.line();
-                    let values = self.values(comps.checked_mul(tuples_here).unwrap_or(usize::MAX), &ty, &name)?;
+                    let values = self.values(
+                        comps.checked_mul(tuples_here).unwrap_or(usize::MAX),
+                        &ty,
+                        &name,
+                    )?;
                     self.maybe_metadata();
                     if section_points {
-                        point_arrays.push(Array { name, components: comps, values });
+                        point_arrays.push(Array {
+                            name,
+                            components: comps,
+                            values,
+                        });
                     }
                 }
                 "VECTORS" | "NORMALS" | "TENSORS" | "TEXTURE_COORDINATES" => {
@@ -180,18 +242,24 @@ impl Reader<'_> {
                         _ => 3,
                     };
                     let ty = self.need_word("the array type")?;
-                    let values = self.values(comps.checked_mul(tuples_here).unwrap_or(usize::MAX), &ty, &name)?;
+                    let values = self.values(
+                        comps.checked_mul(tuples_here).unwrap_or(usize::MAX),
+                        &ty,
+                        &name,
+                    )?;
                     self.maybe_metadata();
                     if section_points {
-                        point_arrays.push(Array { name, components: comps, values });
+                        point_arrays.push(Array {
+                            name,
+                            components: comps,
+                            values,
+                        });
                     }
                 }
-                other => {
-                    return Err(self.error(
-                        "a section keyword (POINTS, POINT_DATA, CELL_DATA, FIELD, SCALARS, VECTORS, …)",
-                        format!("{other:?} at byte {}", self.at),
-                    ))
-                }
+                other => return Err(self.error(
+                    "a section keyword (POINTS, POINT_DATA, CELL_DATA, FIELD, SCALARS, VECTORS, …)",
+                    format!("{other:?} at byte {}", self.at),
+                )),
             }
         }
         let dims = dims.ok_or_else(|| self.error("DIMENSIONS", "none"))?;
@@ -230,20 +298,33 @@ impl Reader<'_> {
             "unsigned_char" | "char" => 1,
             "unsigned_short" | "short" => 2,
             "unsigned_int" | "int" | "float" => 4,
-            "unsigned_long" | "long" | "double" | "vtktypeint64" | "vtktypeuint64" | "vtkIdType" => 8,
-            other => return Err(self.error(format!("a numeric type for {what}"), format!("{other:?}"))),
+            "unsigned_long" | "long" | "double" | "vtktypeint64" | "vtktypeuint64"
+            | "vtkIdType" => 8,
+            other => {
+                return Err(self.error(format!("a numeric type for {what}"), format!("{other:?}")))
+            }
         };
         let left = self.bytes.len() - self.at;
         // ASCII needs at least two bytes a value (a digit and a separator).
-        let need = if self.binary { n.checked_mul(size) } else { n.checked_mul(2).map(|b| b.saturating_sub(1)) };
+        let need = if self.binary {
+            n.checked_mul(size)
+        } else {
+            n.checked_mul(2).map(|b| b.saturating_sub(1))
+        };
         if need.is_none_or(|b| b > left) {
-            return Err(self.error(format!("{n} values of {what}"), format!("{left} bytes left in the file")));
+            return Err(self.error(
+                format!("{n} values of {what}"),
+                format!("{left} bytes left in the file"),
+            ));
         }
         if !self.binary {
             let mut out = Vec::with_capacity(n);
             for _ in 0..n {
                 let w = self.need_word(&format!("{n} values of {what}"))?;
-                out.push(w.parse::<f64>().map_err(|_| self.error(format!("numbers in {what}"), format!("{w:?}")))?);
+                out.push(
+                    w.parse::<f64>()
+                        .map_err(|_| self.error(format!("numbers in {what}"), format!("{w:?}")))?,
+                );
             }
             return Ok(out);
         }
@@ -255,7 +336,10 @@ impl Reader<'_> {
             self.at += 1;
         }
         let block = self.bytes.get(self.at..self.at + n * size).ok_or_else(|| {
-            self.error(format!("{} bytes of {what}", n * size), format!("{} bytes left", self.bytes.len() - self.at))
+            self.error(
+                format!("{} bytes of {what}", n * size),
+                format!("{} bytes left", self.bytes.len() - self.at),
+            )
         })?;
         self.at += n * size;
         Ok(block
@@ -277,23 +361,34 @@ impl Reader<'_> {
             .collect())
     }
 
-    fn choose(&self, arrays: Vec<Array>, array: Option<&str>) -> Result<Option<(String, Vec<f32>)>> {
+    fn choose(
+        &self,
+        arrays: Vec<Array>,
+        array: Option<&str>,
+    ) -> Result<Option<(String, Vec<f32>)>> {
         let list = || {
             if arrays.is_empty() {
                 "no point-data array".to_string()
             } else {
-                let n: Vec<String> = arrays.iter().map(|a| format!("{:?} ({} components)", a.name, a.components)).collect();
+                let n: Vec<String> = arrays
+                    .iter()
+                    .map(|a| format!("{:?} ({} components)", a.name, a.components))
+                    .collect();
                 format!("the point-data arrays {}", n.join(", "))
             }
         };
         let i = match array {
-            Some(name) => arrays
-                .iter()
-                .position(|a| a.name == name)
-                .ok_or_else(|| self.error(format!("a point-data array named {name:?} (--array)"), list()))?,
+            Some(name) => arrays.iter().position(|a| a.name == name).ok_or_else(|| {
+                self.error(
+                    format!("a point-data array named {name:?} (--array)"),
+                    list(),
+                )
+            })?,
             None if arrays.is_empty() => return Ok(None),
             None => {
-                let ones: Vec<usize> = (0..arrays.len()).filter(|&i| arrays[i].components == 1).collect();
+                let ones: Vec<usize> = (0..arrays.len())
+                    .filter(|&i| arrays[i].components == 1)
+                    .collect();
                 match ones[..] {
                     [one] => one,
                     _ => {
@@ -312,6 +407,9 @@ impl Reader<'_> {
                 format!("{} components", a.components),
             ));
         }
-        Ok(Some((a.name.clone(), a.values.iter().map(|&v| v as f32).collect())))
+        Ok(Some((
+            a.name.clone(),
+            a.values.iter().map(|&v| v as f32).collect(),
+        )))
     }
 }

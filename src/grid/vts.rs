@@ -63,7 +63,10 @@ pub fn pieces_from_bytes(path: &Path, bytes: &[u8], array: Option<&str>) -> Resu
         .children()
         .find(|n| n.has_tag_name("StructuredGrid"))
         .ok_or_else(|| file.error(format!("{WHAT}: a <StructuredGrid> element"), "none"))?;
-    let pieces: Vec<_> = grid.children().filter(|n| n.has_tag_name("Piece")).collect();
+    let pieces: Vec<_> = grid
+        .children()
+        .filter(|n| n.has_tag_name("Piece"))
+        .collect();
     if pieces.is_empty() {
         return Err(file.error(format!("{WHAT}: at least one <Piece>"), "none"));
     }
@@ -74,10 +77,16 @@ pub fn pieces_from_bytes(path: &Path, bytes: &[u8], array: Option<&str>) -> Resu
     if with_points < pieces.len() {
         return Err(file.error(
             format!("{WHAT}: a <Points> element in every <Piece>"),
-            format!("{} <Piece> and {with_points} <Points> elements", pieces.len()),
+            format!(
+                "{} <Piece> and {with_points} <Points> elements",
+                pieces.len()
+            ),
         ));
     }
-    pieces.into_iter().map(|p| read_piece(&file, p, array)).collect()
+    pieces
+        .into_iter()
+        .map(|p| read_piece(&file, p, array))
+        .collect()
 }
 
 /// "x0 x1 y0 y1 z0 z1".
@@ -99,13 +108,19 @@ pub fn parse_extent(file: &XmlFile, text: Option<&str>, what: &str) -> Result<[[
 
 fn read_piece(file: &XmlFile, piece: roxmltree::Node, array: Option<&str>) -> Result<PieceData> {
     let extent = parse_extent(file, piece.attribute("Extent"), "the <Piece>'s Extent")?;
-    let dims = extent.map(|[a, b]| usize::try_from(b - a).ok().and_then(|d| d.checked_add(1)).unwrap_or(0));
-    let nodes = checked_node_count(&file.path.display().to_string(), dims).map_err(|e| match e {
-        Error::Grid { expected, found, .. } => {
-            file.error(expected, format!("{found} (the piece's extent)"))
-        }
-        other => other,
-    })?;
+    let dims = extent.map(|[a, b]| {
+        usize::try_from(b - a)
+            .ok()
+            .and_then(|d| d.checked_add(1))
+            .unwrap_or(0)
+    });
+    let nodes =
+        checked_node_count(&file.path.display().to_string(), dims).map_err(|e| match e {
+            Error::Grid {
+                expected, found, ..
+            } => file.error(expected, format!("{found} (the piece's extent)")),
+            other => other,
+        })?;
     let points = piece
         .children()
         .find(|n| n.has_tag_name("Points"))
@@ -122,7 +137,10 @@ fn read_piece(file: &XmlFile, piece: roxmltree::Node, array: Option<&str>) -> Re
             format!("{} at node {}", coords[bad], bad / 3),
         ));
     }
-    let positions = coords.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect();
+    let positions = coords
+        .chunks_exact(3)
+        .map(|c| DVec3::new(c[0], c[1], c[2]))
+        .collect();
     let scalar = point_scalar(file, piece, array, nodes)?;
     Ok(PieceData {
         extent,
@@ -148,7 +166,10 @@ fn point_scalar(
             .collect()
     };
     let arrays = arrays_of("PointData");
-    let infos = arrays.iter().map(|a| file.info(*a)).collect::<Result<Vec<_>>>()?;
+    let infos = arrays
+        .iter()
+        .map(|a| file.info(*a))
+        .collect::<Result<Vec<_>>>()?;
     let list = || {
         if infos.is_empty() {
             "no point-data array".to_string()
@@ -160,35 +181,36 @@ fn point_scalar(
             format!("the point-data arrays {}", names.join(", "))
         }
     };
-    let chosen = match array {
-        Some(name) => infos.iter().position(|a| a.name == name).ok_or_else(|| {
-            let in_cells = arrays_of("CellData")
-                .iter()
-                .any(|a| a.attribute("Name") == Some(name));
-            file.error(
-                format!("a point-data array named {name:?} (--array)"),
-                if in_cells {
-                    format!("{name:?} only as cell data; {}", list())
-                } else {
-                    list()
-                },
-            )
-        })?,
-        None if infos.is_empty() => return Ok(None),
-        None => {
-            let scalar: Vec<usize> = (0..infos.len()).filter(|&i| infos[i].components == 1).collect();
-            match scalar[..] {
-                [one] => one,
-                _ => {
-                    return Err(file.error(
+    let chosen =
+        match array {
+            Some(name) => infos.iter().position(|a| a.name == name).ok_or_else(|| {
+                let in_cells = arrays_of("CellData")
+                    .iter()
+                    .any(|a| a.attribute("Name") == Some(name));
+                file.error(
+                    format!("a point-data array named {name:?} (--array)"),
+                    if in_cells {
+                        format!("{name:?} only as cell data; {}", list())
+                    } else {
+                        list()
+                    },
+                )
+            })?,
+            None if infos.is_empty() => return Ok(None),
+            None => {
+                let scalar: Vec<usize> = (0..infos.len())
+                    .filter(|&i| infos[i].components == 1)
+                    .collect();
+                match scalar[..] {
+                    [one] => one,
+                    _ => return Err(file.error(
                         "--array NAME to pick the point-data scalar, or a file with exactly one \
                          one-component point-data array",
                         list(),
-                    ))
+                    )),
                 }
             }
-        }
-    };
+        };
     let info = &infos[chosen];
     if info.components != 1 {
         return Err(file.error(
@@ -197,13 +219,20 @@ fn point_scalar(
         ));
     }
     let values = file.values(arrays[chosen], nodes)?;
-    Ok(Some((info.name.clone(), values.into_iter().map(|v| v as f32).collect())))
+    Ok(Some((
+        info.name.clone(),
+        values.into_iter().map(|v| v as f32).collect(),
+    )))
 }
 
 /// The pieces as one grid: one piece is a single-block grid, several the
 /// blocks of one scene. Every piece has the scalar or none has (then the
 /// scalar is geometric).
-pub fn grid_from_pieces(name: &str, path: &Path, pieces: Vec<PieceData>) -> Result<CurvilinearGrid> {
+pub fn grid_from_pieces(
+    name: &str,
+    path: &Path,
+    pieces: Vec<PieceData>,
+) -> Result<CurvilinearGrid> {
     let with = pieces.iter().filter(|p| p.scalar.is_some()).count();
     if with != 0 && with != pieces.len() {
         return Err(Error::format(
@@ -233,10 +262,15 @@ pub fn grid_from_pieces(name: &str, path: &Path, pieces: Vec<PieceData>) -> Resu
         1 => name.to_string(),
         n => format!("{name} ({n} pieces)"),
     };
-    let grid = multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name).map_err(|e| match e {
-        Error::Grid { expected, found, .. } => Error::format(path, expected, found),
-        other => other,
-    })?;
+    let grid =
+        multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name).map_err(|e| {
+            match e {
+                Error::Grid {
+                    expected, found, ..
+                } => Error::format(path, expected, found),
+                other => other,
+            }
+        })?;
     if with == 0 {
         return geometric::with_distance_along_longest_axis(grid, "no point data");
     }

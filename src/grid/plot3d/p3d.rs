@@ -32,9 +32,13 @@ pub fn read_p3d(path: &Path) -> Result<P3dSet> {
 }
 
 pub fn p3d_from_bytes(path: &Path, bytes: &[u8]) -> Result<P3dSet> {
-    let bad = |expected: &str, found: String| Error::format(path, format!("a VTK .p3d file: {expected}"), found);
+    let bad = |expected: &str, found: String| {
+        Error::format(path, format!("a VTK .p3d file: {expected}"), found)
+    };
     let v: Value = serde_json::from_slice(bytes).map_err(|e| bad("JSON", e.to_string()))?;
-    let obj = v.as_object().ok_or_else(|| bad("a JSON object", format!("{v}")))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| bad("a JSON object", format!("{v}")))?;
     let flag = |key: &str| -> Result<Option<bool>> {
         match obj.get(key) {
             None => Ok(None),
@@ -51,7 +55,10 @@ pub fn p3d_from_bytes(path: &Path, bytes: &[u8]) -> Result<P3dSet> {
     };
     if let Some(f) = text("format")? {
         if f != "binary" {
-            return Err(bad("\"format\": \"binary\" (ASCII PLOT3D is not read)", format!("{f:?}")));
+            return Err(bad(
+                "\"format\": \"binary\" (ASCII PLOT3D is not read)",
+                format!("{f:?}"),
+            ));
         }
     }
     if flag("2D")? == Some(true) {
@@ -86,9 +93,16 @@ pub fn p3d_from_bytes(path: &Path, bytes: &[u8]) -> Result<P3dSet> {
         }
     };
     let first = match obj.get("filenames") {
-        Some(Value::Array(a)) => a.first().ok_or_else(|| bad("at least one entry in \"filenames\"", "[]".into()))?,
+        Some(Value::Array(a)) => a
+            .first()
+            .ok_or_else(|| bad("at least one entry in \"filenames\"", "[]".into()))?,
         Some(o @ Value::Object(_)) => o,
-        other => return Err(bad("\"filenames\": a list of {\"xyz\": …}", format!("{other:?}"))),
+        other => {
+            return Err(bad(
+                "\"filenames\": a list of {\"xyz\": …}",
+                format!("{other:?}"),
+            ))
+        }
     };
     let dir = path.parent().unwrap_or(Path::new("."));
     let name = |key: &str| -> Result<Option<PathBuf>> {
@@ -98,10 +112,14 @@ pub fn p3d_from_bytes(path: &Path, bytes: &[u8]) -> Result<P3dSet> {
             Some(other) => Err(bad(&format!("{key:?} as a file name"), other.to_string())),
         }
     };
-    let xyz = name("xyz")?.ok_or_else(|| bad("an \"xyz\" file name in \"filenames\"", "none".into()))?;
+    let xyz =
+        name("xyz")?.ok_or_else(|| bad("an \"xyz\" file name in \"filenames\"", "none".into()))?;
     let function_names = match obj.get("function-names") {
         None => Vec::new(),
-        Some(Value::Array(a)) => a.iter().map(|n| n.as_str().unwrap_or("").to_string()).collect(),
+        Some(Value::Array(a)) => a
+            .iter()
+            .map(|n| n.as_str().unwrap_or("").to_string())
+            .collect(),
         Some(other) => return Err(bad("\"function-names\" as a list", other.to_string())),
     };
     Ok(P3dSet {
@@ -144,10 +162,21 @@ mod tests {
             }
         );
         assert_eq!(s.function_names, ["density", "velocity_x"]);
-        let auto = p3d_from_bytes(Path::new("a.p3d"), br#"{"auto-detect-format": true, "filenames": [{"xyz": "x"}]}"#).unwrap();
+        let auto = p3d_from_bytes(
+            Path::new("a.p3d"),
+            br#"{"auto-detect-format": true, "filenames": [{"xyz": "x"}]}"#,
+        )
+        .unwrap();
         assert_eq!(auto.overrides, Plot3dOverrides::default());
-        for bad in [&b"{"[..], br#"{"format": "ascii", "filenames": [{"xyz": "x"}]}"#, br#"{"filenames": []}"#, br#"{"precision": 16, "filenames": [{"xyz": "x"}]}"#] {
-            let e = p3d_from_bytes(Path::new("bad.p3d"), bad).unwrap_err().to_string();
+        for bad in [
+            &b"{"[..],
+            br#"{"format": "ascii", "filenames": [{"xyz": "x"}]}"#,
+            br#"{"filenames": []}"#,
+            br#"{"precision": 16, "filenames": [{"xyz": "x"}]}"#,
+        ] {
+            let e = p3d_from_bytes(Path::new("bad.p3d"), bad)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("bad.p3d") && e.contains("expected"), "{e}");
         }
     }

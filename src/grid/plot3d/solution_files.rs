@@ -41,17 +41,26 @@ impl<'a> Records<'a> {
         let left = self.bytes.len() - self.pos;
         let len = if self.layout.record_markers {
             if left < 4 {
-                return Err(self.error(format!("the record marker of {name}"), "the end of the file"));
+                return Err(self.error(
+                    format!("the record marker of {name}"),
+                    "the end of the file",
+                ));
             }
             let m = self.int(self.pos);
-            let len = usize::try_from(m).ok().filter(|&l| l + 8 <= left).ok_or_else(|| {
-                self.error(
-                    format!("a record marker of {name} within the {left} bytes left"),
-                    format!("{m} at byte {}", self.pos),
-                )
-            })?;
+            let len = usize::try_from(m)
+                .ok()
+                .filter(|&l| l + 8 <= left)
+                .ok_or_else(|| {
+                    self.error(
+                        format!("a record marker of {name} within the {left} bytes left"),
+                        format!("{m} at byte {}", self.pos),
+                    )
+                })?;
             if let Some(e) = expect.filter(|&e| e != len) {
-                return Err(self.error(format!("a record of {e} bytes for {name}"), format!("{len} at byte {}", self.pos)));
+                return Err(self.error(
+                    format!("a record of {e} bytes for {name}"),
+                    format!("{len} at byte {}", self.pos),
+                ));
             }
             let end = self.int(self.pos + 4 + len);
             if end != m {
@@ -65,8 +74,18 @@ impl<'a> Records<'a> {
         } else {
             match expect {
                 Some(e) if e <= left => e,
-                Some(e) => return Err(self.error(format!("{e} bytes for {name}"), format!("{left} bytes left"))),
-                None => return Err(self.error(format!("Fortran record markers around {name}"), "a file without them")),
+                Some(e) => {
+                    return Err(self.error(
+                        format!("{e} bytes for {name}"),
+                        format!("{left} bytes left"),
+                    ))
+                }
+                None => {
+                    return Err(self.error(
+                        format!("Fortran record markers around {name}"),
+                        "a file without them",
+                    ))
+                }
             }
         };
         let payload = &self.bytes[self.pos..self.pos + len];
@@ -75,7 +94,11 @@ impl<'a> Records<'a> {
     }
 
     fn error(&self, expected: impl Into<String>, found: impl Into<String>) -> Error {
-        Error::format(self.path, format!("{}: {}", self.what, expected.into()), found.into())
+        Error::format(
+            self.path,
+            format!("{}: {}", self.what, expected.into()),
+            found.into(),
+        )
     }
 
     fn block_count(&mut self, blocks: usize) -> Result<()> {
@@ -83,7 +106,10 @@ impl<'a> Records<'a> {
             let r = self.record(Some(4), "the block count")?;
             let n = self.int(self.pos - r.len() - if self.layout.record_markers { 4 } else { 0 });
             if n as i64 != blocks as i64 {
-                return Err(self.error(format!("{blocks} blocks, as the XYZ file holds"), format!("{n}")));
+                return Err(self.error(
+                    format!("{blocks} blocks, as the XYZ file holds"),
+                    format!("{n}"),
+                ));
             }
         }
         Ok(())
@@ -114,7 +140,12 @@ impl<'a> Records<'a> {
             .checked_mul(n)
             .and_then(|v| v.checked_mul(p))
             .filter(|&l| l <= self.bytes.len())
-            .ok_or_else(|| self.error(format!("{count} arrays of {n} values for {name}"), "more bytes than the file holds"))?;
+            .ok_or_else(|| {
+                self.error(
+                    format!("{count} arrays of {n} values for {name}"),
+                    "more bytes than the file holds",
+                )
+            })?;
         let data = self.record(Some(len), name)?;
         Ok(data
             .chunks_exact(n * p)
@@ -133,7 +164,13 @@ pub fn is_overflow_q(bytes: &[u8], layout: Plot3dLayout, blocks: usize) -> bool 
     if !layout.record_markers {
         return false;
     }
-    let mut r = Records { path: Path::new(""), bytes, layout, pos: 0, what: "" };
+    let mut r = Records {
+        path: Path::new(""),
+        bytes,
+        layout,
+        pos: 0,
+        what: "",
+    };
     if r.block_count(blocks).is_err() || r.pos + 4 > bytes.len() {
         return false;
     }
@@ -141,8 +178,19 @@ pub fn is_overflow_q(bytes: &[u8], layout: Plot3dLayout, blocks: usize) -> bool 
 }
 
 /// Reads an OVERFLOW Q file whose XYZ file has `layout` and block dims `xyz`.
-pub fn read_overflow_q(path: &Path, bytes: &[u8], layout: Plot3dLayout, xyz: &[[usize; 3]]) -> Result<Vec<Plot3dSolution>> {
-    let mut r = Records { path, bytes, layout, pos: 0, what: "an OVERFLOW PLOT3D Q file" };
+pub fn read_overflow_q(
+    path: &Path,
+    bytes: &[u8],
+    layout: Plot3dLayout,
+    xyz: &[[usize; 3]],
+) -> Result<Vec<Plot3dSolution>> {
+    let mut r = Records {
+        path,
+        bytes,
+        layout,
+        pos: 0,
+        what: "an OVERFLOW PLOT3D Q file",
+    };
     r.block_count(xyz.len())?;
     let ints = r.dims(xyz, 3, 2)?;
     let (nq, nqc) = (ints[3 * xyz.len()], ints[3 * xyz.len() + 1]);
@@ -166,13 +214,25 @@ pub fn read_overflow_q(path: &Path, bytes: &[u8], layout: Plot3dLayout, xyz: &[[
         let mut q = r.arrays(nq as usize, n, "the Q arrays")?.into_iter();
         let mut next = || q.next().expect("nq ≥ 5 arrays");
         let (rho, rho_u, rho_v, rho_w, e) = (next(), next(), next(), next(), next());
-        for (name, v) in [("Q1 (density)", &rho), ("Q2", &rho_u), ("Q3", &rho_v), ("Q4", &rho_w), ("Q5 (stagnation energy)", &e)] {
+        for (name, v) in [
+            ("Q1 (density)", &rho),
+            ("Q2", &rho_u),
+            ("Q3", &rho_v),
+            ("Q4", &rho_w),
+            ("Q5 (stagnation energy)", &e),
+        ] {
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(r.error(format!("finite {name} values"), format!("{} at node {i} of block {b}", v[i])));
+                return Err(r.error(
+                    format!("finite {name} values"),
+                    format!("{} at node {i} of block {b}", v[i]),
+                ));
             }
         }
         if let Some(i) = head.iter().position(|x| !x.is_finite()) {
-            return Err(r.error("a finite free-stream record", format!("{} at value {i} of block {b}", head[i])));
+            return Err(r.error(
+                "a finite free-stream record",
+                format!("{} at value {i} of block {b}", head[i]),
+            ));
         }
         out.push(Plot3dSolution {
             path: path.to_path_buf(),
@@ -196,15 +256,29 @@ pub fn read_overflow_q(path: &Path, bytes: &[u8], layout: Plot3dLayout, xyz: &[[
 }
 
 /// Reads a function file: per block, its `nf` arrays.
-pub fn read_function_file(path: &Path, bytes: &[u8], layout: Plot3dLayout, xyz: &[[usize; 3]]) -> Result<Vec<Vec<Vec<f64>>>> {
-    let mut r = Records { path, bytes, layout, pos: 0, what: "a PLOT3D function file" };
+pub fn read_function_file(
+    path: &Path,
+    bytes: &[u8],
+    layout: Plot3dLayout,
+    xyz: &[[usize; 3]],
+) -> Result<Vec<Vec<Vec<f64>>>> {
+    let mut r = Records {
+        path,
+        bytes,
+        layout,
+        pos: 0,
+        what: "a PLOT3D function file",
+    };
     r.block_count(xyz.len())?;
     let ints = r.dims(xyz, 4, 0)?;
     let mut out = Vec::with_capacity(xyz.len());
     for (b, &dims) in xyz.iter().enumerate() {
         let nf = ints[4 * b + 3];
         if nf < 1 {
-            return Err(r.error(format!("at least one function in block {b}"), format!("{nf}")));
+            return Err(r.error(
+                format!("at least one function in block {b}"),
+                format!("{nf}"),
+            ));
         }
         let n = dims[0] * dims[1] * dims[2];
         out.push(r.arrays(nf as usize, n, "the function arrays")?);

@@ -142,8 +142,14 @@ pub fn encode_q(layout: Plot3dLayout, blocks: &[QBlockData]) -> Vec<u8> {
 
 /// The bytes of a function file: per block its dims and `arrays.len()`,
 /// then the arrays (each of the block's node count).
-pub fn encode_function_file(layout: Plot3dLayout, blocks: &[([usize; 3], Vec<Vec<f64>>)]) -> Vec<u8> {
-    let mut o = Out { bytes: Vec::new(), layout };
+pub fn encode_function_file(
+    layout: Plot3dLayout,
+    blocks: &[([usize; 3], Vec<Vec<f64>>)],
+) -> Vec<u8> {
+    let mut o = Out {
+        bytes: Vec::new(),
+        layout,
+    };
     if layout.multi_block {
         let n = blocks.len() as i32;
         o.record(|o| o.int(n));
@@ -163,8 +169,16 @@ pub fn encode_function_file(layout: Plot3dLayout, blocks: &[([usize; 3], Vec<Vec
 /// The bytes of an OVERFLOW Q file (Fortran records): dims then nq, nqc;
 /// per block a free-stream record (7 reals, igam, `extra` reals) and the
 /// `nq` arrays.
-pub fn encode_overflow_q(layout: Plot3dLayout, blocks: &[([usize; 3], Vec<Vec<f64>>)], nqc: i32, extra: usize) -> Vec<u8> {
-    let mut o = Out { bytes: Vec::new(), layout };
+pub fn encode_overflow_q(
+    layout: Plot3dLayout,
+    blocks: &[([usize; 3], Vec<Vec<f64>>)],
+    nqc: i32,
+    extra: usize,
+) -> Vec<u8> {
+    let mut o = Out {
+        bytes: Vec::new(),
+        layout,
+    };
     if layout.multi_block {
         let n = blocks.len() as i32;
         o.record(|o| o.int(n));
@@ -179,7 +193,9 @@ pub fn encode_overflow_q(layout: Plot3dLayout, blocks: &[([usize; 3], Vec<Vec<f6
     });
     for (_, arrays) in blocks {
         o.record(|o| {
-            [0.8, 2.0, 1e6, 0.5, 1.4, 0.0, 300.0].iter().for_each(|&v| o.real(v));
+            [0.8, 2.0, 1e6, 0.5, 1.4, 0.0, 300.0]
+                .iter()
+                .for_each(|&v| o.real(v));
             o.int(1);
             (0..extra).for_each(|e| o.real(e as f64));
         });

@@ -143,7 +143,11 @@ impl BlockFormat {
                 "{blocks} compressed blocks in a header with room for {room} sizes"
             ));
         }
-        let last = if last_size == 0 { block_size } else { last_size };
+        let last = if last_size == 0 {
+            block_size
+        } else {
+            last_size
+        };
         if last > block_size && blocks > 1 || last_size > block_size {
             return Err(format!(
                 "a last block of {last_size} bytes, larger than the block size {block_size}"
@@ -348,7 +352,10 @@ mod tests {
         let mut b = words(&[3]);
         b.extend([7, 8, 9, 10]);
         assert_eq!(fmt(None).decode(&b, 3).unwrap(), vec![7, 8, 9]);
-        assert!(fmt(None).decode(&b, 4).unwrap_err().contains("not the array's 4"));
+        assert!(fmt(None)
+            .decode(&b, 4)
+            .unwrap_err()
+            .contains("not the array's 4"));
         let big = BlockFormat {
             header: HeaderType::UInt64,
             big_endian: true,

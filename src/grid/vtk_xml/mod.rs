@@ -60,7 +60,9 @@ impl<'a> XmlFile<'a> {
                     .iter()
                     .position(|&c| c == b'_')
                     .map(|p| gt + p)
-                    .ok_or_else(|| bad("<AppendedData> without the '_' its data starts at".into()))?;
+                    .ok_or_else(|| {
+                        bad("<AppendedData> without the '_' its data starts at".into())
+                    })?;
                 let end = bytes
                     .windows(b"</AppendedData>".len())
                     .rposition(|w| w == b"</AppendedData>")
@@ -70,11 +72,20 @@ impl<'a> XmlFile<'a> {
                 let mut xml = bytes[..=gt].to_vec();
                 xml.extend_from_slice(b"</AppendedData></VTKFile>");
                 let data = &bytes[underscore + 1..end];
-                (xml, Some(Appended { base64, bytes: data }))
+                (
+                    xml,
+                    Some(Appended {
+                        base64,
+                        bytes: data,
+                    }),
+                )
             }
         };
         let xml = String::from_utf8(xml_bytes).map_err(|e| {
-            bad(format!("XML that is not UTF-8 (byte {})", e.utf8_error().valid_up_to()))
+            bad(format!(
+                "XML that is not UTF-8 (byte {})",
+                e.utf8_error().valid_up_to()
+            ))
         })?;
         let mut file = XmlFile {
             path,
@@ -105,19 +116,22 @@ impl<'a> XmlFile<'a> {
         let big_endian = match root.attribute("byte_order").unwrap_or("LittleEndian") {
             "LittleEndian" => false,
             "BigEndian" => true,
-            other => return Err(self.error("byte_order LittleEndian or BigEndian", format!("{other:?}"))),
+            other => {
+                return Err(self.error("byte_order LittleEndian or BigEndian", format!("{other:?}")))
+            }
         };
         let header = match root.attribute("header_type").unwrap_or("UInt32") {
             "UInt32" => HeaderType::UInt32,
             "UInt64" => HeaderType::UInt64,
             other => return Err(self.error("header_type UInt32 or UInt64", format!("{other:?}"))),
         };
-        let codec = Codec::from_attribute(root.attribute("compressor").unwrap_or("")).map_err(|f| {
-            self.error(
+        let codec =
+            Codec::from_attribute(root.attribute("compressor").unwrap_or("")).map_err(|f| {
+                self.error(
                 "compressor vtkZLibDataCompressor, vtkLZ4DataCompressor or vtkLZMADataCompressor",
                 f,
             )
-        })?;
+            })?;
         Ok(BlockFormat {
             header,
             big_endian,
@@ -156,7 +170,11 @@ impl<'a> XmlFile<'a> {
     /// The values of `node` (a `<DataArray>` of `count` values) as f64.
     pub fn values(&self, node: roxmltree::Node, count: usize) -> Result<Vec<f64>> {
         let info = self.info(node)?;
-        let label = if info.name.is_empty() { "the points".to_string() } else { format!("{:?}", info.name) };
+        let label = if info.name.is_empty() {
+            "the points".to_string()
+        } else {
+            format!("{:?}", info.name)
+        };
         let size = scalar_size(&info.ty).ok_or_else(|| {
             self.error(
                 format!("a numeric type for {label} (Float32, Float64, Int8…UInt64)"),
@@ -167,7 +185,11 @@ impl<'a> XmlFile<'a> {
         let bytes = match format {
             "ascii" => return self.ascii(node, &label, count, info.ty == "Float32"),
             "binary" => {
-                let text: String = node.children().filter(|c| c.is_text()).filter_map(|c| c.text()).collect();
+                let text: String = node
+                    .children()
+                    .filter(|c| c.is_text())
+                    .filter_map(|c| c.text())
+                    .collect();
                 let decoded = binary::base64_streams(text.as_bytes())
                     .map_err(|f| self.error(format!("base64 binary data in {label}"), f))?;
                 self.block(&decoded, &label, count * size)?
@@ -185,12 +207,21 @@ impl<'a> XmlFile<'a> {
 
     fn block(&self, bytes: &[u8], label: &str, expected: usize) -> Result<Vec<u8>> {
         self.format.decode(bytes, expected).map_err(|f| {
-            self.error(format!("{expected} bytes of {label} in a VTK binary block"), f)
+            self.error(
+                format!("{expected} bytes of {label} in a VTK binary block"),
+                f,
+            )
         })
     }
 
     /// ASCII values; a Float32 array's through f32, the value it stores.
-    fn ascii(&self, node: roxmltree::Node, label: &str, count: usize, f32_values: bool) -> Result<Vec<f64>> {
+    fn ascii(
+        &self,
+        node: roxmltree::Node,
+        label: &str,
+        count: usize,
+        f32_values: bool,
+    ) -> Result<Vec<f64>> {
         let mut out = Vec::with_capacity(count.min(self.xml.len() / 2 + 1));
         for c in node.children().filter(|c| c.is_text()) {
             for word in c.text().unwrap_or("").split_ascii_whitespace() {
@@ -207,7 +238,10 @@ impl<'a> XmlFile<'a> {
             }
         }
         if out.len() != count {
-            return Err(self.error(format!("{count} values in {label}"), format!("{}", out.len())));
+            return Err(self.error(
+                format!("{count} values in {label}"),
+                format!("{}", out.len()),
+            ));
         }
         Ok(out)
     }
@@ -222,7 +256,10 @@ impl<'a> XmlFile<'a> {
             .filter(|&o| o <= app.bytes.len())
             .ok_or_else(|| {
                 self.error(
-                    format!("an offset inside the {} bytes of appended data for {label}", app.bytes.len()),
+                    format!(
+                        "an offset inside the {} bytes of appended data for {label}",
+                        app.bytes.len()
+                    ),
                     format!("{:?}", node.attribute("offset")),
                 )
             })?;
@@ -263,7 +300,11 @@ fn convert(bytes: &[u8], ty: &str, big: bool) -> Vec<f64> {
                 .chunks_exact(std::mem::size_of::<$t>())
                 .map(|c| {
                     let a = c.try_into().expect("chunk of the type's size");
-                    (if big { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as f64
+                    (if big {
+                        <$t>::from_be_bytes(a)
+                    } else {
+                        <$t>::from_le_bytes(a)
+                    }) as f64
                 })
                 .collect()
         };

@@ -10,7 +10,9 @@ use crate::grid::plot3d::write::{
 };
 use crate::grid::plot3d::{self, Endian, Plot3dLayout, Plot3dOverrides, Precision};
 use crate::grid::raw::{self, slc, RawType};
-use crate::grid::{datasets, pvts, q_functions, vtk_legacy, vts, vts_samples, Bounds, CurvilinearGrid};
+use crate::grid::{
+    datasets, pvts, q_functions, vtk_legacy, vts, vts_samples, Bounds, CurvilinearGrid,
+};
 use crate::preprocess::PeelingMesh;
 use crate::scene::camera::{Camera, CameraSpec};
 use crate::scene::transfer::TransferFunction;
@@ -257,8 +259,16 @@ impl InputKind {
             InputKind::Function => {
                 let xyz = xyz_seed(EXTRA_LAYOUT);
                 let xyz_path = Path::new("fuzz.xyz");
-                let grids = plot3d::xyz_blocks_from_bytes(xyz_path, &xyz, &Plot3dOverrides::default())?;
-                check_grid(&plot3d::grid_with_function_file("fuzz", xyz_path, grids, (path, bytes), 1, &[])?)
+                let grids =
+                    plot3d::xyz_blocks_from_bytes(xyz_path, &xyz, &Plot3dOverrides::default())?;
+                check_grid(&plot3d::grid_with_function_file(
+                    "fuzz",
+                    xyz_path,
+                    grids,
+                    (path, bytes),
+                    1,
+                    &[],
+                )?)
             }
             InputKind::P3d => plot3d::p3d::p3d_from_bytes(path, bytes).map(|_| ()),
             InputKind::Pvts => check_grid(&pvts::pvts_from_bytes(path, bytes, None, |source| {
@@ -483,14 +493,38 @@ fn slc_seed(rle: bool) -> Vec<u8> {
 /// Seeds written by VTK 9.7 (scripts/write_vts_samples.py): every codec in
 /// every block placement, both header types and byte orders.
 const VTK_WRITTEN_VTS: [(&str, &[u8]); 8] = [
-    ("raw_zlib_u64_le.vts", include_bytes!("../../../tests/data/vts/raw_zlib_u64_le.vts")),
-    ("raw_lz4_u64_be.vts", include_bytes!("../../../tests/data/vts/raw_lz4_u64_be.vts")),
-    ("raw_lzma_u64_le.vts", include_bytes!("../../../tests/data/vts/raw_lzma_u64_le.vts")),
-    ("raw_none_u64_be.vts", include_bytes!("../../../tests/data/vts/raw_none_u64_be.vts")),
-    ("binary_zlib_u32_be_f32.vts", include_bytes!("../../../tests/data/vts/binary_zlib_u32_be_f32.vts")),
-    ("binary_lzma_u64_be.vts", include_bytes!("../../../tests/data/vts/binary_lzma_u64_be.vts")),
-    ("b64_lz4_u64_le.vts", include_bytes!("../../../tests/data/vts/b64_lz4_u64_le.vts")),
-    ("b64_lzma_u32_le.vts", include_bytes!("../../../tests/data/vts/b64_lzma_u32_le.vts")),
+    (
+        "raw_zlib_u64_le.vts",
+        include_bytes!("../../../tests/data/vts/raw_zlib_u64_le.vts"),
+    ),
+    (
+        "raw_lz4_u64_be.vts",
+        include_bytes!("../../../tests/data/vts/raw_lz4_u64_be.vts"),
+    ),
+    (
+        "raw_lzma_u64_le.vts",
+        include_bytes!("../../../tests/data/vts/raw_lzma_u64_le.vts"),
+    ),
+    (
+        "raw_none_u64_be.vts",
+        include_bytes!("../../../tests/data/vts/raw_none_u64_be.vts"),
+    ),
+    (
+        "binary_zlib_u32_be_f32.vts",
+        include_bytes!("../../../tests/data/vts/binary_zlib_u32_be_f32.vts"),
+    ),
+    (
+        "binary_lzma_u64_be.vts",
+        include_bytes!("../../../tests/data/vts/binary_lzma_u64_be.vts"),
+    ),
+    (
+        "b64_lz4_u64_le.vts",
+        include_bytes!("../../../tests/data/vts/b64_lz4_u64_le.vts"),
+    ),
+    (
+        "b64_lzma_u32_le.vts",
+        include_bytes!("../../../tests/data/vts/b64_lzma_u32_le.vts"),
+    ),
 ];
 
 const VTK_LEGACY: [&[u8]; 4] = [
@@ -502,9 +536,18 @@ const VTK_LEGACY: [&[u8]; 4] = [
 
 const PVTS: &[u8] = include_bytes!("../../../tests/data/pvts/pieces.pvts");
 const PVTS_PIECES: [(&str, &[u8]); 3] = [
-    ("pieces_0.vts", include_bytes!("../../../tests/data/pvts/pieces_0.vts")),
-    ("pieces_1.vts", include_bytes!("../../../tests/data/pvts/pieces_1.vts")),
-    ("pieces_2.vts", include_bytes!("../../../tests/data/pvts/pieces_2.vts")),
+    (
+        "pieces_0.vts",
+        include_bytes!("../../../tests/data/pvts/pieces_0.vts"),
+    ),
+    (
+        "pieces_1.vts",
+        include_bytes!("../../../tests/data/pvts/pieces_1.vts"),
+    ),
+    (
+        "pieces_2.vts",
+        include_bytes!("../../../tests/data/pvts/pieces_2.vts"),
+    ),
 ];
 
 /// The layout of the XYZ file (`xyz_seed`: two blocks) that the OVERFLOW Q
@@ -523,7 +566,11 @@ fn extra_arrays(count: usize) -> Vec<([usize; 3], Vec<Vec<f64>>)> {
     (0..2)
         .map(|b| {
             let arrays = (0..count)
-                .map(|a| (0..n).map(|i| 1.0 + a as f64 + 0.01 * i as f64 + b as f64).collect())
+                .map(|a| {
+                    (0..n)
+                        .map(|i| 1.0 + a as f64 + 0.01 * i as f64 + b as f64)
+                        .collect()
+                })
                 .collect();
             (SEED_DIMS, arrays)
         })
