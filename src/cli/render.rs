@@ -258,6 +258,7 @@ pub fn run(mut args: RenderArgs) -> Result<()> {
     stats.setup.preprocess_s = preprocess_s;
     image.save_png(&args.out)?;
     print_stats(scene.grid.name(), &stats);
+    print_scalar(&scene.grid);
     if let (Some((view, changed)), Some(outer_cells)) = (row, outer_cells) {
         print_published(view, &changed, &stats, outer_cells)?;
     }
@@ -459,6 +460,22 @@ fn print_profile(frames: &[ThreadCpu]) {
     if frames.len() > 1 {
         let sum = frames[1..].iter().fold(frames[0], |a, b| a.add(b));
         println!("profile all {:<4} {}", frames.len(), sum.describe());
+    }
+}
+
+/// The scalar the frame shows; for a grid without a solution, the line
+/// that says so and which geometric scalar stands in.
+fn print_scalar(grid: &curvipeel::grid::CurvilinearGrid) {
+    let (lo, hi) = grid.scalar_range();
+    println!(
+        "scalar           {} (range {lo} to {hi})",
+        grid.scalar_name()
+    );
+    if curvipeel::grid::geometric::is_geometric(grid) {
+        println!(
+            "no solution      no solution was given for this grid: the image shows a geometric \
+             scalar, not data"
+        );
     }
 }
 

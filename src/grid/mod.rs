@@ -8,12 +8,16 @@
 
 pub mod datasets;
 pub mod deltawing;
+pub mod geometric;
 pub mod multiblock;
 pub mod plot3d;
+pub mod pvts;
 pub mod q_functions;
 pub mod raw;
 pub mod stiff;
 pub mod synthetic;
+pub mod vtk_legacy;
+pub mod vtk_xml;
 pub mod vts;
 pub mod vts_samples;
 
