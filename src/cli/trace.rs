@@ -3,7 +3,7 @@
 
 use super::common::{load_scene, parse_size, repair_set, InputArgs, Scene, ViewArgs};
 use curvipeel::frame::FrameConfig;
-use curvipeel::harness::trace::{self, walkthrough};
+use curvipeel::harness::trace::{self, page, walkthrough};
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -56,12 +56,15 @@ pub struct TraceArgs {
     /// Record this pixel's ray in the JSON (X,Y in image coordinates, top-left origin; repeatable).
     #[arg(long = "ray", value_name = "X,Y")]
     rays: Vec<String>,
-    /// Output folder: iter_NNN_{ids,depth,cells,rays,image}.png, trace.json, trace.png (animated).
+    /// Output folder: iter_NNN_{ids,depth,cells,rays,image}.png, trace.json, trace.png (animated), index.html (the page).
     #[arg(long, value_name = "DIR", default_value = "trace")]
     out: PathBuf,
     /// Instead: regenerate the worked example (a fixed scene) inside this markdown file, between its markers (docs/walkthrough.md).
     #[arg(long, value_name = "FILE.md", conflicts_with_all = ["grid", "dataset", "xyz", "raw", "vts", "camera", "tf", "literal", "repairs", "rays"])]
     walkthrough: Option<PathBuf>,
+    /// Instead: regenerate the example web pages (a fixed scene) in this folder (docs).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["grid", "dataset", "xyz", "raw", "vts", "camera", "tf", "literal", "repairs", "rays", "walkthrough"])]
+    example_pages: Option<PathBuf>,
 }
 
 /// Parses `CXxCYxCZ` cell counts.
@@ -151,6 +154,12 @@ pub fn run(args: TraceArgs) -> Result<()> {
         println!("{}: worked example regenerated", doc.display());
         return Ok(());
     }
+    if let Some(dir) = &args.example_pages {
+        for path in page::write_example_pages(dir)? {
+            println!("{}: example page regenerated", path.display());
+        }
+        return Ok(());
+    }
     let repairs = repair_set(args.literal, args.repairs.as_deref())?;
     let chosen: Vec<(usize, usize)> = args
         .rays
@@ -159,9 +168,10 @@ pub fn run(args: TraceArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     let (scene, config) = load(&args.scene)?;
     let started = std::time::Instant::now();
-    let t = trace::trace(&scene.grid, &config, &scene.transfer, repairs, &chosen)?;
+    let t = trace::trace_every_ray(&scene.grid, &config, &scene.transfer, repairs, &chosen)?;
     let traced_s = started.elapsed().as_secs_f64();
-    let files = trace::images::write_trace(&t, &args.out)?;
+    let mut files = trace::images::write_trace(&t, &args.out)?;
+    files.push(page::write_page(&t, &args.out, &page::walkthrough_href(&args.out))?);
     println!(
         "{}, {}×{}, repairs {}: {} iterations, {} rendered cells; {}",
         t.grid, t.width, t.height, t.repairs, t.iterations, t.rendered_cells, t.end
@@ -177,9 +187,17 @@ pub fn run(args: TraceArgs) -> Result<()> {
         );
     }
     println!(
-        "traced in {traced_s:.2} s; {} files in {} (trace.json, trace.png animated)",
+        "traced in {traced_s:.2} s; {} files in {} (trace.json, trace.png animated, index.html: {})",
         files.len(),
-        args.out.display()
+        args.out.display(),
+        if t.every_ray.is_some() {
+            "every ray's story".to_string()
+        } else {
+            format!(
+                "the --ray rays' stories only, the image being above {} pixels",
+                trace::EVERY_RAY_PIXELS
+            )
+        }
     );
     Ok(())
 }

@@ -11,6 +11,8 @@
 //!   the active cells' wireframe, each ray's state ([`RayEvent`], colours in
 //!   [`RayEvent::color`]) and the accumulated image (`images`);
 //! - per-iteration counters and per-ray records for chosen pixels (JSON);
+//! - one web page of the whole frame, every ray's story included for a
+//!   small image (`page`);
 //! - the worked example of docs/walkthrough.md (`walkthrough`).
 //!
 //! The ID, depth and wireframe pictures are drawn after the frame by the
@@ -20,6 +22,7 @@
 //! scissor box.
 
 pub mod images;
+pub mod page;
 mod record;
 pub mod walkthrough;
 
@@ -159,8 +162,11 @@ pub struct RayRecord {
     /// The repair that moved it (`repaired`), as `--repairs` names it.
     pub repair: Option<&'static str>,
     /// Its position along the ray after the iteration (distance from the
-    /// near-plane origin, world units) and its accumulated opacity.
+    /// near-plane origin, world units), the window depth of that position
+    /// (the exit face it crossed last, as the GL read it) and its
+    /// accumulated opacity.
     pub distance: f64,
+    pub depth: f32,
     pub opacity: f64,
     /// Cells exited so far.
     pub segments: u32,
@@ -202,6 +208,13 @@ pub struct Deadlock {
     pub waits: std::collections::BTreeMap<&'static str, usize>,
     /// The cells still held, each with how many rays hold it.
     pub held_cells: Vec<(u32, usize)>,
+    /// The pixels (image coordinates) at which that iteration's exit pass
+    /// shows a held cell's face: where the held cells are on the picture.
+    #[serde(skip)]
+    pub held_cell_pixels: Vec<(usize, usize)>,
+    /// The deadlocked rays' pixels (image coordinates).
+    #[serde(skip)]
+    pub deadlocked_rays: Vec<(usize, usize)>,
 }
 
 /// The pictures of one iteration (top row first).
@@ -234,6 +247,12 @@ pub struct Trace {
     pub deadlock: Option<Deadlock>,
     pub counters: Vec<IterationCounters>,
     pub rays: Vec<TracedRay>,
+    /// Every ray of the frame (pixel order, image coordinates; the records
+    /// of the iterations after it finished left out), when the trace
+    /// recorded every ray (`trace_every_ray`, images of at most
+    /// [`EVERY_RAY_PIXELS`] pixels); None otherwise.
+    #[serde(skip)]
+    pub every_ray: Option<Vec<TracedRay>>,
     /// Colour of each event in the ray-state pictures.
     pub legend: Vec<(&'static str, [u8; 3])>,
     #[serde(skip)]
@@ -242,6 +261,11 @@ pub struct Trace {
     /// cells the rays entered).
     pub active_cells: Vec<Vec<u32>>,
 }
+
+/// The largest image (in pixels, 128²) whose every ray `trace_every_ray`
+/// records: a record is some 60 bytes in memory, so 128² rays over a
+/// hundred iterations stay under 100 MB.
+pub const EVERY_RAY_PIXELS: usize = 128 * 128;
 
 /// Traces one frame of `grid` as `config` and `tf` set it up, with
 /// `repairs` on top of the paper's rules, recording the rays of the chosen
@@ -252,6 +276,30 @@ pub fn trace(
     tf: &TransferFunction,
     repairs: RepairSet,
     chosen: &[(usize, usize)],
+) -> Result<Trace> {
+    trace_frame(grid, config, tf, repairs, chosen, false)
+}
+
+/// As [`trace`], and every ray's records too ([`Trace::every_ray`]) when
+/// the image has at most [`EVERY_RAY_PIXELS`] pixels: the web page's data.
+pub fn trace_every_ray(
+    grid: &CurvilinearGrid,
+    config: &FrameConfig,
+    tf: &TransferFunction,
+    repairs: RepairSet,
+    chosen: &[(usize, usize)],
+) -> Result<Trace> {
+    let every = config.width * config.height <= EVERY_RAY_PIXELS;
+    trace_frame(grid, config, tf, repairs, chosen, every)
+}
+
+fn trace_frame(
+    grid: &CurvilinearGrid,
+    config: &FrameConfig,
+    tf: &TransferFunction,
+    repairs: RepairSet,
+    chosen: &[(usize, usize)],
+    every_ray: bool,
 ) -> Result<Trace> {
     let (width, height) = (config.width, config.height);
     for &(x, y) in chosen {
@@ -266,7 +314,7 @@ pub fn trace(
     // The frame itself: the library's loop, watched after every iteration.
     let mut renderer = PeelingRenderer::new(grid, mesh_for_rendering(grid))?;
     renderer.set_repairs(repairs);
-    let mut recorder = Recorder::new(chosen, width, height);
+    let mut recorder = Recorder::new(chosen, width, height, every_ray);
     let (_, stats) = renderer.render_traced(config, tf, &mut |v| recorder.observe(v))?;
     if let Some(k) = recorder.chosen_rays.iter().position(|r| r.is_none()) {
         let (x, y) = chosen[k];
@@ -300,9 +348,32 @@ pub fn trace(
         .map(|(i, &(x, y))| TracedRay {
             x,
             y,
-            records: ray_records(&recorder, &buffers, i),
+            records: ray_records(&recorder, &buffers, recorder.chosen_slot(i).expect("checked")),
         })
         .collect();
+    let every_ray = every_ray.then(|| {
+        (0..recorder.tracked.len())
+            .map(|slot| {
+                let (x, y) = image_pixel(recorder.pixels[slot] as usize, width, height);
+                let mut records = ray_records(&recorder, &buffers, slot);
+                records.retain(|r| r.event != RayEvent::Finished);
+                TracedRay { x, y, records }
+            })
+            .collect()
+    });
+    let mut deadlock = recorder.deadlock.take();
+    if let Some(d) = &mut deadlock {
+        d.held_cell_pixels = held_cell_pixels(d, &recorder.observed, &buffers, width, height);
+        if let Some(o) = recorder.observed.iter().find(|o| o.iteration == d.iteration) {
+            d.deadlocked_rays = o
+                .events
+                .iter()
+                .zip(&recorder.pixels)
+                .filter(|(&e, _)| e == RayEvent::Deadlocked)
+                .map(|(_, &p)| image_pixel(p as usize, width, height))
+                .collect();
+        }
+    }
     Ok(Trace {
         grid: grid.name().to_string(),
         width,
@@ -311,13 +382,14 @@ pub fn trace(
         iterations: stats.iterations,
         rendered_cells: stats.rendered_cells,
         end: describe_end(&stats.loop_end),
-        deadlock: recorder.deadlock,
+        deadlock,
         counters: recorder
             .observed
             .iter()
             .map(|o| o.counters.clone())
             .collect(),
         rays,
+        every_ray,
         legend: RayEvent::ALL
             .iter()
             .map(|e| (e.name(), e.color()))
@@ -378,37 +450,68 @@ fn drawn_depth_range(buffers: &[PassBuffers]) -> (f32, f32) {
         })
 }
 
-/// The `i`-th chosen ray through every iteration: its event, the cells it
-/// held, what its pixel saw in the pass, what it waits for, which repair
+/// The tracked ray in `slot` through every iteration: its event, the cells
+/// it held, what its pixel saw in the pass, what it waits for, which repair
 /// moved it, and where it stands.
-fn ray_records(recorder: &Recorder, buffers: &[PassBuffers], i: usize) -> Vec<RayRecord> {
-    let ray = recorder.chosen_rays[i].expect("checked by trace");
+fn ray_records(recorder: &Recorder, buffers: &[PassBuffers], slot: usize) -> Vec<RayRecord> {
+    let ray = recorder.tracked[slot];
+    let pixel = recorder.pixels[ray] as usize;
     let observed = &recorder.observed;
     observed
         .iter()
         .zip(buffers)
         .enumerate()
         .map(|(k, (o, (ids, _, _)))| {
-            let (after, step, repair) = &o.chosen[i];
-            let before = (k > 0).then(|| &observed[k - 1].chosen[i].0);
-            let seen = ids[after.pixel as usize];
+            let after = &o.tracked[slot];
+            let before = (k > 0).then(|| &observed[k - 1].tracked[slot]);
+            let seen = ids[pixel];
             RayRecord {
                 iteration: o.iteration,
                 event: o.events[ray],
-                cell_before: before.filter(|b| b.is_active()).map(|b| b.cell),
-                cell_after: after.is_active().then_some(after.cell),
+                cell_before: before.filter(|b| b.active).map(|b| b.cell),
+                cell_after: after.active.then_some(after.cell),
                 sees_cell: (seen != NO_TRIANGLE).then_some(seen / TRIANGLES_PER_CELL),
-                waits_for: match step {
-                    Some(Step::WaitsFor(cell)) => Some(*cell),
+                waits_for: match after.step {
+                    Some(Step::WaitsFor(cell)) => Some(cell),
                     _ => None,
                 },
-                repair: repair.map(RepairKind::name),
+                repair: after.repair.map(RepairKind::name),
                 distance: after.distance,
-                opacity: after.integral.opacity(),
+                depth: after.depth,
+                opacity: after.opacity,
                 segments: after.visits,
             }
         })
         .collect()
+}
+
+/// Image coordinates of a GL pixel index (row 0 at the bottom).
+fn image_pixel(pixel: usize, width: usize, height: usize) -> (usize, usize) {
+    (pixel % width, height - 1 - pixel / width)
+}
+
+/// The pixels at which the deadlocked iteration's exit pass shows the face
+/// of a cell the deadlocked rays hold.
+fn held_cell_pixels(
+    d: &Deadlock,
+    observed: &[Observed],
+    buffers: &[PassBuffers],
+    width: usize,
+    height: usize,
+) -> Vec<(usize, usize)> {
+    let Some(k) = observed.iter().position(|o| o.iteration == d.iteration) else {
+        return Vec::new();
+    };
+    let held: std::collections::BTreeSet<u32> = d.held_cells.iter().map(|&(c, _)| c).collect();
+    let mut pixels: Vec<(usize, usize)> = buffers[k]
+        .0
+        .iter()
+        .enumerate()
+        .filter(|&(_, &id)| id != NO_TRIANGLE && held.contains(&(id / TRIANGLES_PER_CELL)))
+        .map(|(p, _)| image_pixel(p, width, height))
+        .collect();
+    pixels.sort_by_key(|&(x, y)| (y, x));
+    pixels
 }
 
 /// "finished" or how the loop stopped.

@@ -12,19 +12,52 @@ use image::RgbImage;
 use std::collections::BTreeMap;
 
 /// What the recorder keeps of one iteration.
-/// Only the events are kept for every ray (one byte each); full states,
-/// verdicts and repairs only for the chosen rays, so a long frame of many
-/// rays stays small.
+/// The events are kept for every ray (one byte each); the states, verdicts
+/// and repairs only for the tracked rays (the chosen ones, or every ray for
+/// the page of a small frame), so a long frame of many rays stays small.
 pub(super) struct Observed {
     pub iteration: usize,
     pub active_cells: Vec<u32>,
     pub counters: IterationCounters,
     /// Per ray (in pixel order, as [`Recorder::pixels`]).
     pub events: Vec<RayEvent>,
-    /// Per chosen ray: its state after the iteration, row 17's verdict
-    /// (None: advanced, or the entry) and the repair that moved it.
-    pub chosen: Vec<(RayState, Option<Step>, Option<RepairKind>)>,
+    /// Per tracked ray (as [`Recorder::tracked`]).
+    pub tracked: Vec<Snapshot>,
     pub image: RgbImage,
+}
+
+/// What the trace keeps of one tracked ray after one iteration.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Snapshot {
+    /// The cell it holds, and whether it is still active (holds one).
+    pub cell: u32,
+    pub active: bool,
+    /// Its position: distance along the ray and window depth (the exit
+    /// face it crossed last, as the GL read it).
+    pub distance: f64,
+    pub depth: f32,
+    pub opacity: f64,
+    /// Cells exited so far.
+    pub visits: u32,
+    /// Row 17's verdict (None: advanced, or the entry) and the repair that
+    /// moved it.
+    pub step: Option<Step>,
+    pub repair: Option<RepairKind>,
+}
+
+impl Snapshot {
+    fn of(ray: &RayState, step: Option<Step>, repair: Option<RepairKind>) -> Snapshot {
+        Snapshot {
+            cell: ray.cell,
+            active: ray.is_active(),
+            distance: ray.distance,
+            depth: ray.depth,
+            opacity: ray.integral.opacity(),
+            visits: ray.visits,
+            step,
+            repair,
+        }
+    }
 }
 
 /// The observer's state across the frame.
@@ -37,6 +70,11 @@ pub(super) struct Recorder<'c> {
     pub pixels: Vec<u32>,
     /// Per chosen pixel, the index of its ray (None: no ray enters there).
     pub chosen_rays: Vec<Option<usize>>,
+    /// Track every ray, not only the chosen ones.
+    pub every_ray: bool,
+    /// The rays whose snapshots are kept (indices into the rays), set at
+    /// the entry: every ray, or the chosen rays in their order.
+    pub tracked: Vec<usize>,
     /// Every ray before the iteration being observed.
     previous: Vec<RayState>,
     /// Per ray, row 17's verdict and the repair that moved it, this iteration.
@@ -47,13 +85,20 @@ pub(super) struct Recorder<'c> {
 }
 
 impl<'c> Recorder<'c> {
-    pub fn new(chosen: &'c [(usize, usize)], width: usize, height: usize) -> Self {
+    pub fn new(
+        chosen: &'c [(usize, usize)],
+        width: usize,
+        height: usize,
+        every_ray: bool,
+    ) -> Self {
         Recorder {
             chosen,
             width,
             height,
             pixels: Vec::new(),
             chosen_rays: Vec::new(),
+            every_ray,
+            tracked: Vec::new(),
             previous: Vec::new(),
             step_of: Vec::new(),
             repair_of: Vec::new(),
@@ -74,18 +119,17 @@ impl<'c> Recorder<'c> {
         if deadlocked {
             self.note_deadlock(v.end, &events);
         }
-        let chosen = self
-            .chosen_rays
+        let tracked = self
+            .tracked
             .iter()
-            .flatten()
-            .map(|&k| (v.rays[k], self.step_of[k], self.repair_of[k]))
+            .map(|&k| Snapshot::of(&v.rays[k], self.step_of[k], self.repair_of[k]))
             .collect();
         self.observed.push(Observed {
             iteration: v.iteration,
             active_cells: v.active_cells.to_vec(),
             counters,
             events,
-            chosen,
+            tracked,
             image: v.image.to_rgb8(),
         });
         self.previous.clear();
@@ -105,6 +149,21 @@ impl<'c> Recorder<'c> {
                     .ok()
             })
             .collect();
+        self.tracked = if self.every_ray {
+            (0..rays.len()).collect()
+        } else {
+            self.chosen_rays.iter().flatten().copied().collect()
+        };
+    }
+
+    /// Where the `i`-th chosen pixel's ray sits in [`Observed::tracked`].
+    pub fn chosen_slot(&self, i: usize) -> Option<usize> {
+        let ray = self.chosen_rays[i]?;
+        Some(if self.every_ray {
+            ray
+        } else {
+            self.chosen_rays[..i].iter().flatten().count()
+        })
     }
 
     /// Row 17's verdicts and the repairs of this iteration, one event per ray
@@ -184,6 +243,8 @@ impl<'c> Recorder<'c> {
             unfinished_rays,
             waits,
             held_cells: held.into_iter().collect(),
+            held_cell_pixels: Vec::new(),
+            deadlocked_rays: Vec::new(),
         });
     }
 }
