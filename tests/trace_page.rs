@@ -1,6 +1,6 @@
 //! The trace's web page (`index.html` of `curvipeel trace`) in a real
 //! browser: Debian's chromium, headless, driven over its DevTools protocol
-//! (`headless_chrome`, which never downloads a browser of its own here).
+//! (`chromium/mod.rs`: the protocol's pipe transport, no downloaded browser).
 //!
 //! - the picture the page shows for an iteration and a layer is that
 //!   iteration's PNG, pixel for pixel (device scale factor 1, the page's
@@ -15,67 +15,16 @@
 //! Needs EGL + Mesa and chromium: fails loudly naming the Debian packages
 //! when missing. Small on purpose: the walkthrough's 3×3×3 grid at 64².
 
+mod chromium;
+
+use chromium::Browser;
 use curvipeel::harness::trace::{self, images, page, walkthrough, Trace};
 use curvipeel::peel::RepairSet;
-use headless_chrome::protocol::cdp::types::Event;
-use headless_chrome::protocol::cdp::{Network, Page};
-use headless_chrome::{Browser, LaunchOptions, Tab};
-use serde_json::Value;
-use std::ffi::OsStr;
+use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
-
-const INSTALL: &str = "sudo apt-get install -y chromium";
-
-/// Debian's chromium, or `$CHROMIUM`.
-fn chromium_path() -> PathBuf {
-    std::env::var_os("CHROMIUM")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"))
-}
-
-/// Starts chromium headless at `path`: device scale factor 1, sRGB, no
-/// network of its own (no QUIC, no background fetches, no updates).
-fn launch(path: &Path) -> Result<Browser, String> {
-    if !path.is_file() {
-        return Err(format!(
-            "{}: no chromium there; the page tests drive Debian's `chromium` package: {INSTALL} \
-             (or set CHROMIUM to a chromium binary)",
-            path.display()
-        ));
-    }
-    let args: Vec<&OsStr> = [
-        "--disable-quic",
-        "--disable-component-update",
-        "--disable-background-networking",
-        "--disable-sync",
-        "--no-first-run",
-        "--force-device-scale-factor=1",
-        "--force-color-profile=srgb",
-        "--hide-scrollbars",
-    ]
-    .iter()
-    .map(OsStr::new)
-    .collect();
-    let options = LaunchOptions::default_builder()
-        .path(Some(path.to_path_buf()))
-        .headless(true)
-        .sandbox(false)
-        .enable_gpu(false)
-        .window_size(Some((1400, 1000)))
-        .args(args)
-        .build()
-        .map_err(|e| format!("chromium launch options: {e}"))?;
-    Browser::new(options).map_err(|e| {
-        format!(
-            "{}: chromium did not start ({e}); the page tests need Debian's `chromium`: {INSTALL}",
-            path.display()
-        )
-    })
-}
 
 fn browser() -> Browser {
-    launch(&chromium_path()).unwrap_or_else(|e| panic!("{e}"))
+    Browser::launch(&chromium::chromium_path()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The walkthrough's frame traced with every ray, written as `trace`
@@ -99,28 +48,17 @@ fn page_url(dir: &Path) -> String {
     format!("file://{}", dir.join("index.html").display())
 }
 
-/// Evaluates `js` (a promise is awaited) and returns its value.
-fn eval(tab: &Tab, js: &str) -> Value {
-    tab.evaluate(js, true)
-        .unwrap_or_else(|e| panic!("{js}: {e}"))
-        .value
-        .unwrap_or(Value::Null)
-}
-
 /// Opens the page at `fragment`.
-fn open(browser: &Browser, dir: &Path, fragment: &str) -> Arc<Tab> {
-    let tab = browser.new_tab().unwrap_or_else(|e| panic!("{e}"));
-    tab.navigate_to(&format!("{}#{fragment}", page_url(dir)))
-        .and_then(|t| t.wait_until_navigated())
-        .unwrap_or_else(|e| panic!("{e}"));
-    tab.wait_for_element("#story").unwrap_or_else(|e| panic!("{e}"));
-    tab
+fn open(dir: &Path, fragment: &str) -> Browser {
+    let mut b = browser();
+    b.navigate(&format!("{}#{fragment}", page_url(dir)));
+    b
 }
 
 /// Sets the fragment and waits until the page has shown it (the picture
 /// decoded, two frames painted); returns what the picture shows, as
 /// "iteration/layer".
-fn show(tab: &Tab, fragment: &str) -> String {
+fn show(b: &mut Browser, fragment: &str) -> String {
     let js = format!(
         "new Promise((done) => {{
            const shown = () => {{
@@ -132,19 +70,18 @@ fn show(tab: &Tab, fragment: &str) -> String {
            else {{ window.addEventListener('hashchange', shown, {{ once: true }}); location.hash = '{fragment}'; }}
          }})"
     );
-    eval(tab, &js).as_str().unwrap_or_default().to_string()
+    b.eval(&js).as_str().unwrap_or_default().to_string()
 }
 
 /// The page's picture as a screenshot crop, zoom undone: each zoom×zoom
 /// block must be one colour (else None at that block).
-fn shown_picture(tab: &Tab, width: usize, height: usize) -> Vec<Option<[u8; 3]>> {
+fn shown_picture(b: &mut Browser, width: usize, height: usize) -> Vec<Option<[u8; 3]>> {
     assert_eq!(
-        eval(tab, "window.devicePixelRatio").as_f64(),
+        b.eval("window.devicePixelRatio").as_f64(),
         Some(1.0),
         "device scale factor"
     );
-    let rect = eval(
-        tab,
+    let rect = b.eval(
         "(() => { const r = document.getElementById('layer').getBoundingClientRect(); \
          return [r.x, r.y, r.width, r.height]; })()",
     );
@@ -160,10 +97,7 @@ fn shown_picture(tab: &Tab, width: usize, height: usize) -> Vec<Option<[u8; 3]>>
         ((width * zoom) as f64, (height * zoom) as f64),
         "the picture at its integer zoom"
     );
-    let png = tab
-        .capture_screenshot(Page::CaptureScreenshotFormatOption::Png, None, None, true)
-        .unwrap_or_else(|e| panic!("{e}"));
-    let shot = image::load_from_memory(&png).unwrap().to_rgb8();
+    let shot = image::load_from_memory(&b.screenshot()).unwrap().to_rgb8();
     let (x0, y0) = (r[0].round() as u32, r[1].round() as u32);
     let mut out = Vec::with_capacity(width * height);
     for y in 0..height as u32 {
@@ -182,7 +116,7 @@ fn shown_picture(tab: &Tab, width: usize, height: usize) -> Vec<Option<[u8; 3]>>
 
 #[test]
 fn missing_chromium_fails_naming_the_package() {
-    let e = launch(Path::new("no-such-dir/chromium"))
+    let e = Browser::launch(Path::new("no-such-dir/chromium"))
         .err()
         .expect("a browser from nowhere");
     assert!(
@@ -194,15 +128,14 @@ fn missing_chromium_fails_naming_the_package() {
 #[test]
 fn the_picture_of_an_iteration_and_layer_is_its_png() {
     let (t, dir) = written(RepairSet::default(), "pictures");
-    let browser = browser();
-    let tab = open(&browser, &dir, "iteration=0&layer=image&marks=0");
+    let mut b = open(&dir, "iteration=0&layer=image&marks=0");
     let last = t.counters.len() - 1;
     // The entry, one iteration in the middle and the last: every layer.
     for iteration in [0, last / 2, last] {
         for layer in ["image", "ids", "depth", "rays", "cells"] {
             let fragment = format!("iteration={iteration}&layer={layer}&marks=0");
-            assert_eq!(show(&tab, &fragment), format!("{iteration}/{layer}"));
-            let shown = shown_picture(&tab, t.width, t.height);
+            assert_eq!(show(&mut b, &fragment), format!("{iteration}/{layer}"));
+            let shown = shown_picture(&mut b, t.width, t.height);
             let file = dir.join(format!("iter_{iteration:03}_{layer}.png"));
             let png = image::open(&file).unwrap().to_rgb8();
             // Pixel for pixel: not one pixel may differ (the page scales
@@ -219,11 +152,10 @@ fn the_picture_of_an_iteration_and_layer_is_its_png() {
 }
 
 /// The story table of the page as rows of cell texts.
-fn story(tab: &Tab, x: usize, y: usize) -> Vec<Vec<String>> {
+fn story(b: &mut Browser, x: usize, y: usize) -> Vec<Vec<String>> {
     let fragment = format!("iteration=0&layer=rays&ray={x},{y}");
-    show(tab, &fragment);
-    let rows = eval(
-        tab,
+    show(b, &fragment);
+    let rows = b.eval(
         "JSON.stringify([...document.querySelectorAll('#story tr[data-iteration]')]\
          .map((tr) => [...tr.cells].map((td) => td.textContent)))",
     );
@@ -269,11 +201,10 @@ fn a_rays_story_in_the_dom_is_its_record_in_trace_json() {
     let (t, dir) = written(RepairSet::default(), "story");
     let json: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("trace.json")).unwrap()).unwrap();
-    let browser = browser();
-    let tab = open(&browser, &dir, "iteration=0&layer=rays");
+    let mut b = open(&dir, "iteration=0&layer=rays");
     for ray in json["rays"].as_array().unwrap() {
         let (x, y) = (ray["x"].as_u64().unwrap() as usize, ray["y"].as_u64().unwrap() as usize);
-        let rows = story(&tab, x, y);
+        let rows = story(&mut b, x, y);
         assert!(rows.len() > 3, "ray ({x}, {y}): a story of a few iterations");
         assert_story_is(&rows, ray["records"].as_array().unwrap(), &format!("ray ({x}, {y})"));
     }
@@ -284,15 +215,15 @@ fn a_rays_story_in_the_dom_is_its_record_in_trace_json() {
     let alone = trace::trace(&grid, &config, &tf, RepairSet::default(), &[(other.x, other.y)])
         .unwrap_or_else(|e| panic!("{e}"));
     let records = serde_json::to_value(&alone.rays[0].records).unwrap();
-    let rows = story(&tab, other.x, other.y);
+    let rows = story(&mut b, other.x, other.y);
     assert_story_is(
         &rows,
         records.as_array().unwrap(),
         &format!("unchosen ray ({}, {})", other.x, other.y),
     );
     // A pixel with no ray says so.
-    show(&tab, "iteration=0&layer=rays&ray=0,0");
-    let note = eval(&tab, "document.getElementById('ray-note').textContent");
+    show(&mut b, "iteration=0&layer=rays&ray=0,0");
+    let note = b.eval("document.getElementById('ray-note').textContent");
     assert!(note.as_str().unwrap().contains("No ray"), "{note}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -300,27 +231,28 @@ fn a_rays_story_in_the_dom_is_its_record_in_trace_json() {
 #[test]
 fn the_arrow_keys_step_through_the_iterations() {
     let (t, dir) = written(RepairSet::default(), "keys");
-    let browser = browser();
-    let tab = open(&browser, &dir, "iteration=0&layer=ids");
-    let at = |tab: &Tab| {
-        let v = eval(tab, "[document.body.dataset.iteration, location.hash]");
+    let mut b = open(&dir, "iteration=0&layer=ids");
+    let at = |b: &mut Browser| {
+        let v = b.eval("[document.body.dataset.iteration, location.hash]");
         (v[0].as_str().unwrap().to_string(), v[1].as_str().unwrap().to_string())
     };
-    assert_eq!(at(&tab).0, "0");
-    for (key, expect) in [("ArrowRight", 1), ("ArrowRight", 2), ("ArrowLeft", 1)] {
-        tab.press_key(key).unwrap_or_else(|e| panic!("{e}"));
-        let (shown, hash) = at(&tab);
+    const LEFT: (&str, u32) = ("ArrowLeft", 37);
+    const RIGHT: (&str, u32) = ("ArrowRight", 39);
+    assert_eq!(at(&mut b).0, "0");
+    for ((key, code), expect) in [(RIGHT, 1), (RIGHT, 2), (LEFT, 1)] {
+        b.press_key(key, code);
+        let (shown, hash) = at(&mut b);
         assert_eq!(shown, expect.to_string(), "after {key}");
         assert!(hash.contains(&format!("iteration={expect}&layer=ids")), "{hash}");
     }
     // The ends hold: ← at the entry stays at the entry, → at the last stays.
-    tab.press_key("ArrowLeft").unwrap();
-    tab.press_key("ArrowLeft").unwrap();
-    assert_eq!(at(&tab).0, "0");
+    b.press_key(LEFT.0, LEFT.1);
+    b.press_key(LEFT.0, LEFT.1);
+    assert_eq!(at(&mut b).0, "0");
     let last = t.counters.len() - 1;
-    show(&tab, &format!("iteration={last}&layer=ids"));
-    tab.press_key("ArrowRight").unwrap();
-    assert_eq!(at(&tab).0, last.to_string());
+    show(&mut b, &format!("iteration={last}&layer=ids"));
+    b.press_key(RIGHT.0, RIGHT.1);
+    assert_eq!(at(&mut b).0, last.to_string());
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -332,63 +264,42 @@ fn the_page_requests_nothing_beyond_itself() {
         html.contains("Content-Security-Policy\" content=\"default-src 'none'"),
         "the page forbids every request its CSP does not name"
     );
-    let browser = browser();
-    let tab = browser.new_tab().unwrap_or_else(|e| panic!("{e}"));
-    let requests = Arc::new(Mutex::new(Vec::<String>::new()));
-    let log = requests.clone();
-    tab.add_event_listener(Arc::new(move |event: &Event| {
-        if let Event::NetworkRequestWillBeSent(e) = event {
-            log.lock().unwrap().push(e.params.request.url.clone());
-        }
-    }))
-    .unwrap_or_else(|e| panic!("{e}"));
-    tab.call_method(Network::Enable {
-        max_total_buffer_size: None,
-        max_resource_buffer_size: None,
-        max_post_data_size: None,
-        report_direct_socket_traffic: None,
-        enable_durable_messages: None,
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
+    let mut b = browser();
+    b.call("Network.enable", json!({}));
     // CSP violations (a blocked request) are logged by the page itself.
-    tab.call_method(Page::AddScriptToEvaluateOnNewDocument {
-        source: "window.__blocked = []; document.addEventListener('securitypolicyviolation', \
-                 (e) => window.__blocked.push(e.blockedURI));"
-            .to_string(),
-        world_name: None,
-        include_command_line_api: None,
-        run_immediately: None,
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
+    b.call(
+        "Page.addScriptToEvaluateOnNewDocument",
+        json!({ "source": "window.__blocked = []; document.addEventListener(\
+                 'securitypolicyviolation', (e) => window.__blocked.push(e.blockedURI));" }),
+    );
     let url = page_url(&dir);
-    tab.navigate_to(&format!("{url}#iteration=3&layer=depth"))
-        .and_then(|t| t.wait_until_navigated())
-        .unwrap_or_else(|e| panic!("{e}"));
+    b.navigate(&format!("{url}#iteration=3&layer=depth"));
     // Use it: every layer, a click on a pixel, a step, play and pause.
     for layer in ["image", "ids", "depth", "rays", "cells"] {
-        show(&tab, &format!("iteration=2&layer={layer}"));
+        show(&mut b, &format!("iteration=2&layer={layer}"));
     }
-    let at = eval(
-        &tab,
+    let zoom = page::zoom(64, 64) as f64;
+    let at = b.eval(
         "(() => { const r = document.getElementById('overlay').getBoundingClientRect(); \
-         return [r.x + 37 * 8 + 4, r.y + 33 * 8 + 4]; })()",
+         return [r.x, r.y]; })()",
     );
-    let point = headless_chrome::browser::tab::point::Point {
-        x: at[0].as_f64().unwrap(),
-        y: at[1].as_f64().unwrap(),
-    };
-    tab.click_point(point).unwrap_or_else(|e| panic!("{e}"));
+    let (x0, y0) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
+    b.click(x0 + 37.5 * zoom, y0 + 33.5 * zoom);
     assert!(
-        eval(&tab, "location.hash").as_str().unwrap().contains("ray=37,33"),
+        b.eval("location.hash").as_str().unwrap().contains("ray=37,33"),
         "the click chose the pixel's ray"
     );
-    tab.press_key("ArrowRight").unwrap();
-    eval(
-        &tab,
+    b.press_key("ArrowRight", 39);
+    b.eval(
         "new Promise((done) => { document.getElementById('play').click(); \
          setTimeout(() => { document.getElementById('play').click(); done(true); }, 900); })",
     );
-    let requests = requests.lock().unwrap().clone();
+    let requests: Vec<String> = b
+        .events
+        .iter()
+        .filter(|(m, _)| m == "Network.requestWillBeSent")
+        .map(|(_, p)| p["request"]["url"].as_str().unwrap_or_default().to_string())
+        .collect();
     // The log works: it saw the page itself.
     assert!(requests.iter().any(|u| u.starts_with(&url)), "{requests:?}");
     let outside: Vec<&String> = requests
@@ -396,7 +307,7 @@ fn the_page_requests_nothing_beyond_itself() {
         .filter(|u| !u.starts_with(&url) && !u.starts_with("data:"))
         .collect();
     assert!(outside.is_empty(), "requests beyond the page: {outside:?}");
-    let blocked = eval(&tab, "JSON.stringify(window.__blocked)");
+    let blocked = b.eval("JSON.stringify(window.__blocked)");
     assert_eq!(blocked, "[]", "requests the page's CSP blocked");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -408,12 +319,10 @@ fn the_literal_page_shows_the_deadlocked_rays_and_the_cells_they_hold() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("trace.json")).unwrap()).unwrap();
     let d = &json["deadlock"];
     let iteration = d["iteration"].as_u64().expect("this view deadlocks");
-    let browser = browser();
-    let tab = open(&browser, &dir, &format!("iteration={iteration}&layer=rays"));
-    show(&tab, &format!("iteration={iteration}&layer=rays"));
+    let mut b = open(&dir, &format!("iteration={iteration}&layer=rays"));
+    show(&mut b, &format!("iteration={iteration}&layer=rays"));
     // The held cells listed are trace.json's, with their rays.
-    let listed = eval(
-        &tab,
+    let listed = b.eval(
         "JSON.stringify([...document.querySelectorAll('#held-cells .held')]\
          .map((e) => [parseInt(e.dataset.cell), parseInt(e.dataset.rays)]))",
     );
@@ -428,26 +337,23 @@ fn the_literal_page_shows_the_deadlocked_rays_and_the_cells_they_hold() {
     );
     assert!(!trace_deadlock.held_cell_pixels.is_empty());
     let zoom = page::zoom(t.width, t.height);
-    let probe = |x: usize, y: usize| {
-        eval(
-            &tab,
-            &format!(
+    let probe = |b: &mut Browser, x: usize, y: usize| {
+        b.eval(&format!(
                 "Array.from(document.getElementById('overlay').getContext('2d')\
                  .getImageData({x}, {y}, 1, 1).data)"
-            ),
-        )
+        ))
     };
     for &(x, y) in &trace_deadlock.deadlocked_rays {
-        let edge = probe(x * zoom + 1, y * zoom + zoom / 2);
+        let edge = probe(&mut b, x * zoom + 1, y * zoom + zoom / 2);
         assert_eq!(edge[0], 255, "ray ({x}, {y}) outlined red: {edge}");
         assert_eq!(edge[3], 255, "ray ({x}, {y}) outlined: {edge}");
     }
     let (hx, hy) = trace_deadlock.held_cell_pixels[0];
-    let tint = probe(hx * zoom + zoom / 2, hy * zoom + zoom / 2);
+    let tint = probe(&mut b, hx * zoom + zoom / 2, hy * zoom + zoom / 2);
     assert!(tint[3].as_u64().unwrap() > 0, "held cell's face tinted: {tint}");
     // One iteration earlier nothing is marked but the chosen rays (a ray
     // two pixels or more from every chosen one, clear of their circles).
-    show(&tab, &format!("iteration={}&layer=rays", iteration - 1));
+    show(&mut b, &format!("iteration={}&layer=rays", iteration - 1));
     let &(x, y) = trace_deadlock
         .deadlocked_rays
         .iter()
@@ -457,7 +363,7 @@ fn the_literal_page_shows_the_deadlocked_rays_and_the_cells_they_hold() {
                 .all(|&(cx, cy)| x.abs_diff(cx).max(y.abs_diff(cy)) >= 2)
         })
         .expect("a deadlocked ray away from the chosen ones");
-    assert_eq!(probe(x * zoom + 1, y * zoom + zoom / 2)[3], 0);
+    assert_eq!(probe(&mut b, x * zoom + 1, y * zoom + zoom / 2)[3], 0);
     std::fs::remove_dir_all(&dir).ok();
 }
 
