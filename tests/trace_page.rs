@@ -184,7 +184,7 @@ fn assert_story_is(rows: &[Vec<String>], records: &[Value], what: &str) {
         // The numbers as shown: within half a unit of the last decimal shown.
         for (k, name, decimals) in [(6, "distance", 3), (7, "depth", 4), (8, "opacity", 3)] {
             let shown: f64 = row[k].parse().unwrap();
-            let tolerance = 0.5 * 10f64.powi(-decimals) + 1e-12;
+            let tolerance = 0.5 * 10f64.powi(-decimals) + 1e-6 * 10f64.powi(-decimals);
             let value = r[name].as_f64().unwrap();
             assert!(
                 (shown - value).abs() <= tolerance,

@@ -263,8 +263,8 @@ pub struct Trace {
 }
 
 /// The largest image (in pixels, 128²) whose every ray `trace_every_ray`
-/// records: a record is some 60 bytes in memory, so 128² rays over a
-/// hundred iterations stay under 100 MB.
+/// records: a ray's snapshot is 48 bytes per iteration while the frame
+/// runs, so 128² rays over a hundred iterations take some 80 MB.
 pub const EVERY_RAY_PIXELS: usize = 128 * 128;
 
 /// Traces one frame of `grid` as `config` and `tf` set it up, with
@@ -369,7 +369,7 @@ fn trace_frame(
                 .events
                 .iter()
                 .zip(&recorder.pixels)
-                .filter(|(&e, _)| e == RayEvent::Deadlocked)
+                .filter(|&(&e, _)| e == RayEvent::Deadlocked)
                 .map(|(_, &p)| image_pixel(p as usize, width, height))
                 .collect();
         }
