@@ -34,10 +34,7 @@ fn written(repairs: RepairSet, name: &str) -> (Trace, PathBuf) {
     let t = trace::trace_every_ray(&grid, &config, &tf, repairs, &walkthrough::RAYS)
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(t.every_ray.is_some(), "64² is below the every-ray limit");
-    let dir = std::env::temp_dir().join(format!(
-        "curvipeel-page-{name}-{}",
-        std::process::id()
-    ));
+    let dir = std::env::temp_dir().join(format!("curvipeel-page-{name}-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     images::write_trace(&t, &dir).unwrap_or_else(|e| panic!("{e}"));
     page::write_page(&t, &dir, "walkthrough.md").unwrap_or_else(|e| panic!("{e}"));
@@ -145,7 +142,12 @@ fn the_picture_of_an_iteration_and_layer_is_its_png() {
                 .zip(&shown)
                 .filter(|(p, s)| Some(p.0) != **s)
                 .count();
-            assert_eq!(differing, 0, "{}: pixels the page shows otherwise", file.display());
+            assert_eq!(
+                differing,
+                0,
+                "{}: pixels the page shows otherwise",
+                file.display()
+            );
         }
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -203,17 +205,33 @@ fn a_rays_story_in_the_dom_is_its_record_in_trace_json() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("trace.json")).unwrap()).unwrap();
     let mut b = open(&dir, "iteration=0&layer=rays");
     for ray in json["rays"].as_array().unwrap() {
-        let (x, y) = (ray["x"].as_u64().unwrap() as usize, ray["y"].as_u64().unwrap() as usize);
+        let (x, y) = (
+            ray["x"].as_u64().unwrap() as usize,
+            ray["y"].as_u64().unwrap() as usize,
+        );
         let rows = story(&mut b, x, y);
-        assert!(rows.len() > 3, "ray ({x}, {y}): a story of a few iterations");
-        assert_story_is(&rows, ray["records"].as_array().unwrap(), &format!("ray ({x}, {y})"));
+        assert!(
+            rows.len() > 3,
+            "ray ({x}, {y}): a story of a few iterations"
+        );
+        assert_story_is(
+            &rows,
+            ray["records"].as_array().unwrap(),
+            &format!("ray ({x}, {y})"),
+        );
     }
     // A ray not chosen: its story is what a trace choosing it records.
     let other = t.every_ray.as_ref().unwrap()[100].clone();
     assert!(!walkthrough::RAYS.contains(&(other.x, other.y)));
     let (grid, config, tf) = walkthrough::example();
-    let alone = trace::trace(&grid, &config, &tf, RepairSet::default(), &[(other.x, other.y)])
-        .unwrap_or_else(|e| panic!("{e}"));
+    let alone = trace::trace(
+        &grid,
+        &config,
+        &tf,
+        RepairSet::default(),
+        &[(other.x, other.y)],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let records = serde_json::to_value(&alone.rays[0].records).unwrap();
     let rows = story(&mut b, other.x, other.y);
     assert_story_is(
@@ -234,7 +252,10 @@ fn the_arrow_keys_step_through_the_iterations() {
     let mut b = open(&dir, "iteration=0&layer=ids");
     let at = |b: &mut Browser| {
         let v = b.eval("[document.body.dataset.iteration, location.hash]");
-        (v[0].as_str().unwrap().to_string(), v[1].as_str().unwrap().to_string())
+        (
+            v[0].as_str().unwrap().to_string(),
+            v[1].as_str().unwrap().to_string(),
+        )
     };
     const LEFT: (&str, u32) = ("ArrowLeft", 37);
     const RIGHT: (&str, u32) = ("ArrowRight", 39);
@@ -243,7 +264,10 @@ fn the_arrow_keys_step_through_the_iterations() {
         b.press_key(key, code);
         let (shown, hash) = at(&mut b);
         assert_eq!(shown, expect.to_string(), "after {key}");
-        assert!(hash.contains(&format!("iteration={expect}&layer=ids")), "{hash}");
+        assert!(
+            hash.contains(&format!("iteration={expect}&layer=ids")),
+            "{hash}"
+        );
     }
     // The ends hold: ← at the entry stays at the entry, → at the last stays.
     b.press_key(LEFT.0, LEFT.1);
@@ -286,7 +310,10 @@ fn the_page_requests_nothing_beyond_itself() {
     let (x0, y0) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
     b.click(x0 + 37.5 * zoom, y0 + 33.5 * zoom);
     assert!(
-        b.eval("location.hash").as_str().unwrap().contains("ray=37,33"),
+        b.eval("location.hash")
+            .as_str()
+            .unwrap()
+            .contains("ray=37,33"),
         "the click chose the pixel's ray"
     );
     b.press_key("ArrowRight", 39);
@@ -339,7 +366,7 @@ fn the_literal_page_shows_the_deadlocked_rays_and_the_cells_they_hold() {
     let zoom = page::zoom(t.width, t.height);
     let probe = |b: &mut Browser, x: usize, y: usize| {
         b.eval(&format!(
-                "Array.from(document.getElementById('overlay').getContext('2d')\
+            "Array.from(document.getElementById('overlay').getContext('2d')\
                  .getImageData({x}, {y}, 1, 1).data)"
         ))
     };
@@ -350,7 +377,10 @@ fn the_literal_page_shows_the_deadlocked_rays_and_the_cells_they_hold() {
     }
     let (hx, hy) = trace_deadlock.held_cell_pixels[0];
     let tint = probe(&mut b, hx * zoom + zoom / 2, hy * zoom + zoom / 2);
-    assert!(tint[3].as_u64().unwrap() > 0, "held cell's face tinted: {tint}");
+    assert!(
+        tint[3].as_u64().unwrap() > 0,
+        "held cell's face tinted: {tint}"
+    );
     // One iteration earlier nothing is marked but the chosen rays (a ray
     // two pixels or more from every chosen one, clear of their circles).
     show(&mut b, &format!("iteration={}&layer=rays", iteration - 1));

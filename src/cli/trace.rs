@@ -171,7 +171,11 @@ pub fn run(args: TraceArgs) -> Result<()> {
     let t = trace::trace_every_ray(&scene.grid, &config, &scene.transfer, repairs, &chosen)?;
     let traced_s = started.elapsed().as_secs_f64();
     let mut files = trace::images::write_trace(&t, &args.out)?;
-    files.push(page::write_page(&t, &args.out, &page::walkthrough_href(&args.out))?);
+    files.push(page::write_page(
+        &t,
+        &args.out,
+        &page::walkthrough_href(&args.out),
+    )?);
     println!(
         "{}, {}×{}, repairs {}: {} iterations, {} rendered cells; {}",
         t.grid, t.width, t.height, t.repairs, t.iterations, t.rendered_cells, t.end

@@ -113,7 +113,12 @@ impl Browser {
         };
         let target = browser
             .browser_call("Target.createTarget", json!({ "url": "about:blank" }))
-            .map_err(|e| format!("{}: chromium does not answer ({e}); {INSTALL}", path.display()))?;
+            .map_err(|e| {
+                format!(
+                    "{}: chromium does not answer ({e}); {INSTALL}",
+                    path.display()
+                )
+            })?;
         let attached = browser.browser_call(
             "Target.attachToTarget",
             json!({ "targetId": target["targetId"], "flatten": true }),
@@ -183,7 +188,8 @@ impl Browser {
                 .recv_timeout(REPLY_TIMEOUT)
                 .unwrap_or_else(|e| panic!("waiting for {method}: {e}"));
             if let Some(event) = next["method"].as_str() {
-                self.events.push((event.to_string(), next["params"].clone()));
+                self.events
+                    .push((event.to_string(), next["params"].clone()));
             }
         }
     }

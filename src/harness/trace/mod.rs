@@ -348,7 +348,11 @@ fn trace_frame(
         .map(|(i, &(x, y))| TracedRay {
             x,
             y,
-            records: ray_records(&recorder, &buffers, recorder.chosen_slot(i).expect("checked")),
+            records: ray_records(
+                &recorder,
+                &buffers,
+                recorder.chosen_slot(i).expect("checked"),
+            ),
         })
         .collect();
     let every_ray = every_ray.then(|| {
@@ -364,7 +368,11 @@ fn trace_frame(
     let mut deadlock = recorder.deadlock.take();
     if let Some(d) = &mut deadlock {
         d.held_cell_pixels = held_cell_pixels(d, &recorder.observed, &buffers, width, height);
-        if let Some(o) = recorder.observed.iter().find(|o| o.iteration == d.iteration) {
+        if let Some(o) = recorder
+            .observed
+            .iter()
+            .find(|o| o.iteration == d.iteration)
+        {
             d.deadlocked_rays = o
                 .events
                 .iter()

@@ -219,7 +219,11 @@ pub fn html(trace: &Trace, walkthrough: &str) -> Result<String> {
             unfinished_rays: d.unfinished_rays,
             waits: &d.waits,
             held_cells: &d.held_cells,
-            held_pixels: d.held_cell_pixels.iter().flat_map(|&(x, y)| [x, y]).collect(),
+            held_pixels: d
+                .held_cell_pixels
+                .iter()
+                .flat_map(|&(x, y)| [x, y])
+                .collect(),
             deadlocked: &d.deadlocked_rays,
         }),
     };

@@ -85,12 +85,7 @@ pub(super) struct Recorder<'c> {
 }
 
 impl<'c> Recorder<'c> {
-    pub fn new(
-        chosen: &'c [(usize, usize)],
-        width: usize,
-        height: usize,
-        every_ray: bool,
-    ) -> Self {
+    pub fn new(chosen: &'c [(usize, usize)], width: usize, height: usize, every_ray: bool) -> Self {
         Recorder {
             chosen,
             width,
