@@ -13,7 +13,7 @@
 //! Every ray's records are inlined when the trace recorded every ray
 //! (`trace_every_ray`, images up to [`super::EVERY_RAY_PIXELS`] pixels): one
 //! row of 11 numbers per ray and iteration up to the one it finished in,
-//! some 40 bytes each. Above that only the chosen rays are, and the page
+//! some 45 bytes each. Above that only the chosen rays are, and the page
 //! says so.
 
 use super::{RayEvent, RayRecord, Trace, TracedRay, EVERY_RAY_PIXELS};
