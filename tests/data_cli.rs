@@ -34,24 +34,7 @@ fn cache_of(home: &Path) -> PathBuf {
 }
 
 fn cached(home: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(cache_of(home))
-        .map(|d| {
-            d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                .collect()
-        })
-        .unwrap_or_default();
-    v.sort();
-    v
-}
-
-/// A loopback port with nothing listening on it.
-fn dead_url() -> String {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    format!("http://127.0.0.1:{port}")
+    common::http::listing(&cache_of(home))
 }
 
 fn all_files_server() -> TestServer {
@@ -99,7 +82,7 @@ fn render_without_reachable_data_renders_the_stand_in_and_says_so_first() {
     let home = common::scratch_dir("data_cli_offline");
     let out = curvipeel(
         &home,
-        &dead_url(),
+        &common::http::refusing_url(),
         &["render", "--size", "64", "--out", "c.png"],
     );
     assert!(
@@ -159,7 +142,7 @@ fn a_download_that_fails_its_checksum_is_never_rendered_from() {
 #[test]
 fn other_commands_stop_without_the_data_naming_the_three_ways() {
     let home = common::scratch_dir("data_cli_table2_offline");
-    let out = curvipeel(&home, &dead_url(), &["table2"]);
+    let out = curvipeel(&home, &common::http::refusing_url(), &["table2"]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = text(&out.stderr);
     for part in [

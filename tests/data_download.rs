@@ -38,12 +38,7 @@ fn cache(test: &str, server: &TestServer) -> (DataLookup, std::path::PathBuf) {
 
 /// Everything in the cache folder (none when it was never made).
 fn cache_contents(dir: &Path) -> Vec<String> {
-    match std::fs::read_dir(dir) {
-        Err(_) => Vec::new(),
-        Ok(entries) => entries
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect(),
-    }
+    common::http::listing(dir)
 }
 
 fn content(n: usize) -> Vec<u8> {
@@ -188,15 +183,9 @@ fn a_stalled_response_times_out() {
 #[test]
 fn no_server_is_reported_as_unavailable() {
     let file = registered("none.bin", b"x");
-    // A port nothing listens on: bind one, then free it.
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
     let dir = common::scratch_dir("download_refused").join("cache");
     let remote = Remote {
-        base_url: format!("http://127.0.0.1:{port}"),
+        base_url: common::http::refusing_url(),
         timeout: Duration::from_secs(1),
     };
     let e = DataLookup::cache(&dir, remote)

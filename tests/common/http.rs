@@ -161,3 +161,27 @@ fn serve(
     let _ = stream.flush();
     let _ = stream.shutdown(Shutdown::Both);
 }
+
+/// The URL of a loopback port nothing listens on (bound, then freed):
+/// a source that refuses every connection.
+pub fn refusing_url() -> String {
+    let port = TcpListener::bind("127.0.0.1:0")
+        .expect("bind a loopback port")
+        .local_addr()
+        .unwrap()
+        .port();
+    format!("http://127.0.0.1:{port}")
+}
+
+/// The names in `dir`, sorted (none when it was never made): what a fetch
+/// left in a cache folder.
+pub fn listing(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
