@@ -173,6 +173,10 @@ pub struct Plot3dSolution {
     pub alpha: f64,
     pub re: f64,
     pub time: f64,
+    /// The ratio of specific heats γ the derived functions use: VTK's
+    /// default 1.4 for a standard Q file, the free-stream record's gaminf
+    /// for an OVERFLOW file (as VTK's reader takes it).
+    pub gamma: f64,
     pub rho: Vec<f64>,
     pub rho_u: Vec<f64>,
     pub rho_v: Vec<f64>,
@@ -667,6 +671,7 @@ fn decode_q_block(
         alpha: header[1],
         re: header[2],
         time: header[3],
+        gamma: super::q_functions::GAMMA,
         rho,
         rho_u,
         rho_v,

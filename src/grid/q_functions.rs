@@ -1,7 +1,10 @@
 //! Scalars from a PLOT3D solution, with VTK's function numbers and
 //! definitions (`vtkMultiBlockPLOT3DReader::Compute*`): ratio of specific
-//! heats γ = 1.4 and gas constant R = 1, VTK's defaults. Like VTK, a density
-//! of exactly 0 is replaced by 1 before dividing.
+//! heats γ = 1.4 (an OVERFLOW file's own free-stream gaminf, as VTK takes
+//! it) and gas constant R = 1, VTK's defaults. Like VTK, a density of
+//! exactly 0 is replaced by 1 before dividing. A function that needs γ is
+//! refused when the file's γ is not a ratio of specific heats (> 1; VTK
+//! computes with it anyway and returns nonsense, e.g. for gaminf = 0).
 //!
 //! | number | name                 | definition (v = (ρu, ρv, ρw)/ρ, p = (γ−1)(e − ½ρ|v|²)) |
 //! |--------|----------------------|---------------------------------------------------------|
@@ -80,8 +83,8 @@ impl State {
         let rr = 1.0 / self.rho;
         self.m.iter().map(|c| (c * rr) * (c * rr)).sum()
     }
-    fn pressure(&self) -> f64 {
-        (GAMMA - 1.0) * (self.e - 0.5 * self.rho * self.v2())
+    fn pressure(&self, gamma: f64) -> f64 {
+        (gamma - 1.0) * (self.e - 0.5 * self.rho * self.v2())
     }
 }
 
@@ -111,28 +114,51 @@ pub fn evaluate(function: u32, q: &Plot3dSolution) -> Result<(Vec<f32>, &'static
             "fsmach = 0",
         ));
     }
+    let needs_gamma = matches!(
+        function,
+        PRESSURE
+            | PRESSURE_COEFFICIENT
+            | MACH_NUMBER
+            | SOUND_SPEED
+            | TEMPERATURE
+            | ENTHALPY
+            | ENTROPY
+    );
+    if needs_gamma && !(q.gamma > 1.0 && q.gamma.is_finite()) {
+        return Err(Error::format(
+            &q.path,
+            format!(
+                "a ratio of specific heats γ > 1 (the free-stream gaminf) for PLOT3D function \
+                 {function} ({fname}); functions 1–5, 100, 144, 153 and 163 need none"
+            ),
+            format!("γ = {}", q.gamma),
+        ));
+    }
     let f: fn(&State, &Plot3dSolution) -> f64 = match function {
         1 | DENSITY => |s, _| s.rho,
         2 => |s, _| s.m[0],
         3 => |s, _| s.m[1],
         4 => |s, _| s.m[2],
         5 | STAGNATION_ENERGY => |s, _| s.e,
-        PRESSURE => |s, _| s.pressure(),
-        PRESSURE_COEFFICIENT => |s, q| (s.pressure() - 1.0 / GAMMA) / (0.5 * q.fsmach * q.fsmach),
-        MACH_NUMBER => |s, _| {
-            let v2 = s.v2();
-            let a2 = GAMMA * (GAMMA - 1.0) * (s.e / s.rho - 0.5 * v2);
+        PRESSURE => |s, q| s.pressure(q.gamma),
+        PRESSURE_COEFFICIENT => {
+            |s, q| (s.pressure(q.gamma) - 1.0 / q.gamma) / (0.5 * q.fsmach * q.fsmach)
+        }
+        MACH_NUMBER => |s, q| {
+            let (g, v2) = (q.gamma, s.v2());
+            let a2 = g * (g - 1.0) * (s.e / s.rho - 0.5 * v2);
             (v2 / a2).sqrt()
         },
-        SOUND_SPEED => |s, _| (GAMMA * s.pressure() / s.rho).sqrt(),
-        TEMPERATURE => |s, _| s.pressure() / (s.rho * GAS_CONSTANT),
-        ENTHALPY => |s, _| GAMMA * (s.e / s.rho - 0.5 * s.v2()),
+        SOUND_SPEED => |s, q| (q.gamma * s.pressure(q.gamma) / s.rho).sqrt(),
+        TEMPERATURE => |s, q| s.pressure(q.gamma) / (s.rho * GAS_CONSTANT),
+        ENTHALPY => |s, q| q.gamma * (s.e / s.rho - 0.5 * s.v2()),
         KINETIC_ENERGY => |s, _| 0.5 * s.v2(),
         VELOCITY_MAGNITUDE => |s, _| s.v2().sqrt(),
-        ENTROPY => |s, _| {
-            let (rho_inf, p_inf) = (1.0, 1.0 / GAMMA);
-            let cv = GAS_CONSTANT / (GAMMA - 1.0);
-            cv * ((s.pressure() / p_inf) / (s.rho / rho_inf).powf(GAMMA)).ln()
+        ENTROPY => |s, q| {
+            let g = q.gamma;
+            let (rho_inf, p_inf) = (1.0, 1.0 / g);
+            let cv = GAS_CONSTANT / (g - 1.0);
+            cv * ((s.pressure(g) / p_inf) / (s.rho / rho_inf).powf(g)).ln()
         },
         _ => unreachable!("every number in FUNCTIONS has a definition"),
     };
@@ -192,6 +218,7 @@ mod tests {
             alpha: 0.0,
             re: 1.0,
             time: 0.0,
+            gamma: GAMMA,
             rho: vec![2.0],
             rho_u: vec![2.0],
             rho_v: vec![4.0],
@@ -226,6 +253,43 @@ mod tests {
         for (f, v) in [(1, 2.0), (2, 2.0), (3, 4.0), (4, 4.0), (5, 14.0)] {
             assert_eq!(at(f, &q), v, "raw component {f}");
         }
+    }
+
+    #[test]
+    fn an_overflow_gamma_enters_every_function_that_needs_it() {
+        // The same node with γ = 1.2 (an OVERFLOW file's gaminf): p = 0.2·(14 − 9) = 1.
+        let q = Plot3dSolution {
+            gamma: 1.2,
+            ..one_node(2.0)
+        };
+        let eps = 1e-6;
+        assert_relative_eq!(at(110, &q), 1.0, max_relative = eps);
+        assert_relative_eq!(at(111, &q), (1.0 - 1.0 / 1.2) / 2.0, max_relative = eps);
+        // a² = 1.2·0.2·(7 − 4.5) = 0.6
+        assert_relative_eq!(at(112, &q), 3.0 / 0.6f64.sqrt(), max_relative = eps);
+        assert_relative_eq!(at(113, &q), (1.2f64 * 1.0 / 2.0).sqrt(), max_relative = eps);
+        assert_relative_eq!(at(120, &q), 0.5, max_relative = eps);
+        assert_relative_eq!(at(130, &q), 1.2 * 2.5, max_relative = eps);
+        let entropy = (1.0 / 0.2) * ((1.0 * 1.2) / 2f64.powf(1.2)).ln();
+        assert_relative_eq!(at(170, &q), entropy, max_relative = eps);
+        // γ plays no part in the others.
+        assert_relative_eq!(at(153, &q), 3.0, max_relative = eps);
+    }
+
+    #[test]
+    fn a_gamma_that_is_no_ratio_of_specific_heats_is_refused_where_needed() {
+        // The public OVERFLOW sample's header holds gaminf = 0.
+        let q = Plot3dSolution {
+            gamma: 0.0,
+            ..one_node(2.0)
+        };
+        let e = evaluate(110, &q).unwrap_err().to_string();
+        for part in ["test.q", "γ > 1", "function 110 (pressure)", "found γ = 0"] {
+            assert!(e.contains(part), "{part:?} missing from: {e}");
+        }
+        // Density and velocity need no γ.
+        assert_eq!(at(100, &q), 2.0);
+        assert_eq!(at(153, &q), 3.0);
     }
 
     #[test]

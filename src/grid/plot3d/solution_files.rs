@@ -208,8 +208,9 @@ pub fn read_overflow_q(
                 format!("{} bytes", props.len()),
             ));
         }
+        // fsmach, alpha, re, time, gaminf.
         let mut head = Vec::new();
-        decode_reals(&props[..4 * p], layout.precision, layout.endian, &mut head);
+        decode_reals(&props[..5 * p], layout.precision, layout.endian, &mut head);
         let n = dims[0] * dims[1] * dims[2];
         let mut q = r.arrays(nq as usize, n, "the Q arrays")?.into_iter();
         let mut next = || q.next().expect("nq ≥ 5 arrays");
@@ -244,6 +245,7 @@ pub fn read_overflow_q(
             alpha: head[1],
             re: head[2],
             time: head[3],
+            gamma: head[4],
             rho,
             rho_u,
             rho_v,
