@@ -1,6 +1,7 @@
 //! `curvipeel data list | fetch [NAME…] | verify | path`: the paper's data
 //! files, where the lookup finds them, and fetching them ahead of time.
 use curvipeel::data::catalogue::{self, FileState};
+use curvipeel::data::verify;
 use curvipeel::data::{DataLookup, DataSource};
 use curvipeel::grid::datasets::DATA_DIR_HELP;
 use curvipeel::{Error, Result};
@@ -92,10 +93,9 @@ fn verify(lookup: &DataLookup) -> Result<()> {
             FileState::Mismatch(p, m) => {
                 println!("{:<16} MISMATCH: {m}", row.file.flat);
                 bad.push(format!(
-                    "{}: expected {} bytes with sha256 {}, found {m}",
+                    "{}: expected {}, found {m}",
                     p.display(),
-                    row.file.bytes,
-                    row.file.sha256
+                    verify::expected(row.file)
                 ));
             }
         }
