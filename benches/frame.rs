@@ -155,7 +155,7 @@ fn main() {
                 1e3 * floor,
                 fast_gl / floor,
                 fast / floor,
-                stats.iterations
+                stats.peel.iterations
             );
             println!(
                 "{:<16} | fast:          {}",

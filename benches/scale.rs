@@ -72,7 +72,7 @@ fn measure(target: usize, sizes: &[usize]) -> Vec<Row> {
                 preprocess_s,
                 setup_s,
                 frame_s: stats.total_s,
-                iterations: stats.iterations,
+                iterations: stats.peel.iterations,
                 peak_mib: mib(memory::peak_rss_bytes()),
             };
             println!(

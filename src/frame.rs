@@ -232,59 +232,101 @@ impl LoopEnd {
     }
 }
 
+/// Counts of one frame's peeling (`peel::core`'s, re-exported as
+/// `peel::PeelSummary`): the Table 1 columns of the loop and every count of
+/// the repairs. Here beside [`LoopEnd`] so that [`FrameStats`] embeds it
+/// without `frame` importing `peel`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct PeelSummary {
+    pub iterations: usize,
+    pub rendered_cells: usize,
+    pub distinct_cells: usize,
+    /// How the loop ended: every ray finished, or the loop stopped with rays
+    /// that never finished (without the repairs that prevent it).
+    #[serde(rename = "loop_end")]
+    pub end: LoopEnd,
+    /// Rays a repair gave up on (no exit found even by it).
+    pub stuck_rays: usize,
+    /// Iterations in which no ray advanced and the no-progress repair ran.
+    pub stuck_resolutions: usize,
+    /// Rays whose exit came from a tie re-pass, and the re-passes drawn.
+    pub edge_tie_rays: usize,
+    pub edge_tie_passes: usize,
+    /// Waiting rays on a cycle of waits, resolved by the same re-pass.
+    pub deadlocked_rays: usize,
+    /// Segments computed by the exact CPU step for rules B and C, and the
+    /// CPU steps the watchdog (rule D) ordered (not included in the first).
+    pub cpu_steps: usize,
+    pub watchdog_steps: usize,
+    /// Re-entries found by the hull entry peel, and the peels drawn.
+    pub reentries: usize,
+    pub entry_peels: usize,
+    /// Rays ended on a neighbour cycle (see `max_segments`).
+    pub cycled_rays: usize,
+    /// Rays the CPU step found off the grid (see `repairs::cpu_step`).
+    pub off_grid_rays: usize,
+    /// Triangles the exit passes sent to the GL, and those the CPU cull
+    /// left out (`Pipeline::cpu_cull`), both summed over the iterations.
+    pub drawn_triangles: usize,
+    pub culled_triangles: usize,
+    /// Pixels the exit passes cleared, drew and read (`Pipeline::scissor`).
+    pub pass_pixels: usize,
+    /// Exit passes drawn as bands of rows (`Pipeline::bands`; 0 when every
+    /// iteration drew one pass).
+    pub band_passes: usize,
+}
+
+/// Which renderer made a frame; in the JSON as `"peel (GL)"` or
+/// `"cpu-reference"`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub enum Renderer {
+    /// The paper's parallel peeling on the GL (`peel::PeelingRenderer`).
+    #[default]
+    #[serde(rename = "peel (GL)")]
+    PeelGl,
+    /// The exact CPU reference (`reference`).
+    #[serde(rename = "cpu-reference")]
+    CpuReference,
+}
+
+impl Renderer {
+    /// The name the statistics give it (the JSON value).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Renderer::PeelGl => "peel (GL)",
+            Renderer::CpuReference => "cpu-reference",
+        }
+    }
+}
+
+impl std::fmt::Display for Renderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Statistics of one frame, printed and written as JSON (`--stats`). Keys
-/// follow the paper's Table 1 columns.
+/// follow the paper's Table 1 columns. The peeling loop's counts are its
+/// own [`PeelSummary`], flattened into the same JSON object (its `end` is
+/// the key `loop_end`); the CPU reference fills the schedule columns with
+/// the oracle's prediction (`reference::oracle`) and leaves the rest 0.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct FrameStats {
-    pub renderer: String,
-    pub iterations: usize,
-    /// Sum over iterations of the cells drawn (Table 1 "# Rendered cells").
-    pub rendered_cells: usize,
-    /// Cells drawn at least once.
-    pub distinct_cells: usize,
+    pub renderer: Renderer,
+    /// Iterations, rendered cells (Table 1 "# Rendered cells": the sum over
+    /// iterations of the cells drawn), distinct cells, how the loop ended,
+    /// and every count of the repairs (GL renderer; see `peel::repairs`).
+    #[serde(flatten)]
+    pub peel: PeelSummary,
     /// Pixels whose ray enters the grid.
     pub rays: usize,
     pub rays_with_reentry: usize,
-    /// Rays a repair of the peeling loop gave up on (it found no exit either).
-    pub stuck_rays: usize,
-    /// How the peeling loop ended, and the rays that never finished when it
-    /// stopped early (only without some repairs: `render --literal`).
-    pub loop_end: LoopEnd,
+    /// The rays that never finished when the loop stopped early (only
+    /// without some repairs: `render --literal`; `peel.end` says where).
     pub unfinished_rays: usize,
     /// The repairs that ran on top of the paper's rules (GL renderer; see
     /// `peel::RepairSet`), in words.
     pub repairs: String,
-    /// Iterations in which no ray advanced and the stuck-ray policy stepped
-    /// in (the GL renderer's own-cell pass).
-    pub stuck_resolutions: usize,
-    /// GL renderer: rays that saw another cell's face beyond their own
-    /// position (a rasterisation tie at a shared edge) and got their exit
-    /// from a re-pass of their own cells, and the number of re-passes.
-    pub edge_tie_rays: usize,
-    pub edge_tie_passes: usize,
-    /// GL renderer: waiting rays on a cycle of waits (a deadlock), resolved
-    /// by the same re-pass.
-    pub deadlocked_rays: usize,
-    /// GL renderer: exact CPU steps for rays the GL cannot move (rules B
-    /// and C), the CPU steps the watchdog ordered (rule D, not included in
-    /// the first), rays the CPU step found off the grid (off-grid
-    /// look-ups), rays ended on a neighbour cycle, re-entries found by the
-    /// entry peel (the every-reentry repair). See `peel::repairs`.
-    pub cpu_steps: usize,
-    pub watchdog_steps: usize,
-    pub off_grid_rays: usize,
-    pub cycled_rays: usize,
-    pub reentries: usize,
-    /// GL renderer: triangles sent to the GL over all peeling iterations,
-    /// and those the CPU exit-face cull left out (`--cpu-cull`).
-    pub drawn_triangles: usize,
-    pub culled_triangles: usize,
-    /// GL renderer: pixels cleared, drawn and read over all peeling
-    /// iterations (the scissor box of the live rays, or the whole image).
-    pub pass_pixels: usize,
-    /// GL renderer: exit passes drawn as bands of rows, each band's rays
-    /// stepped while the next is drawn (0: one pass per iteration).
-    pub band_passes: usize,
     /// How this frame was computed: passes per iteration, integration,
     /// CPU cull, scissor (see `render --help`).
     pub pipeline: String,
@@ -365,4 +407,34 @@ pub fn peak_rss_mb() -> f64 {
                 .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
         })
         .map_or(0.0, |kb| kb / 1024.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--stats` keeps one flat object: the loop's counts at the top level
+    /// (no `peel` key), its end under `loop_end`, and the renderer's names
+    /// as the scripts that read the JSON know them.
+    #[test]
+    fn the_json_keeps_flat_keys_and_the_renderer_names() {
+        let mut s = FrameStats::default();
+        s.peel.iterations = 7;
+        s.peel.end = LoopEnd::NoProgress {
+            iteration: 3,
+            unfinished_rays: 2,
+        };
+        s.renderer = Renderer::CpuReference;
+        let v = serde_json::to_value(&s).unwrap();
+        assert_eq!(v["renderer"], "cpu-reference");
+        assert_eq!(v["iterations"], 7);
+        assert_eq!(v["loop_end"]["reason"], "no_progress");
+        assert_eq!(v["loop_end"]["unfinished_rays"], 2);
+        assert!(v.get("peel").is_none() && v.get("end").is_none(), "{v}");
+        assert_eq!(
+            serde_json::to_value(Renderer::PeelGl).unwrap(),
+            Renderer::PeelGl.as_str()
+        );
+        assert_eq!(Renderer::PeelGl.to_string(), "peel (GL)");
+    }
 }

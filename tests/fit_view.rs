@@ -69,10 +69,10 @@ fn every_recorded_view_is_reproduced_by_the_oracle_and_the_gl_loop() {
         );
         let gl = &fit_view::gl_counts(&scene, &[params]).unwrap_or_else(|e| panic!("{e}"))[0];
         assert_eq!(
-            gl.iterations, c.iterations,
+            gl.peel.iterations, c.iterations,
             "{label}: GL against the oracle"
         );
-        let (drawn, predicted) = (gl.rendered_cells as f64, c.rendered_cells as f64);
+        let (drawn, predicted) = (gl.peel.rendered_cells as f64, c.rendered_cells as f64);
         assert!(
             (drawn - predicted).abs() <= 0.01 * predicted,
             "{label}: GL draws {drawn} cells, the oracle {predicted}"
@@ -101,7 +101,7 @@ fn every_recorded_view_is_reproduced_by_the_oracle_and_the_gl_loop() {
             record.verdict,
             c.iterations,
             c.rendered_cells,
-            gl.rendered_cells,
+            gl.peel.rendered_cells,
             CellReading::WithEntryPasses.cells(&c),
             target.iterations,
             target.rendered_cells

@@ -10,7 +10,7 @@
 
 mod common;
 
-use curvipeel::frame::{FrameStats, Image};
+use curvipeel::frame::{FrameStats, Image, PeelSummary};
 use curvipeel::harness::published::View;
 use curvipeel::harness::report::Table;
 use curvipeel::harness::table1::{self, Table1Measurement, COLUMNS};
@@ -125,8 +125,11 @@ fn table1_has_every_column_and_labels_the_stand_in() {
             view: v,
             label: format!("({}) {}", v.letter(), v.dataset_name()),
             stats: FrameStats {
-                iterations: 10,
-                rendered_cells: 100,
+                peel: PeelSummary {
+                    iterations: 10,
+                    rendered_cells: 100,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
             image: Image::new(1, 1),

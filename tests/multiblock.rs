@@ -89,25 +89,28 @@ fn split_renders_as_one(dataset: Dataset, axis: usize, cuts: &[usize]) {
     eprintln!(
         "{dataset} along {axis} at {cuts:?}: iterations {} / {}, cells {} / {}, rays {} / {}, \
          image max {:.2e} rmse {:.2e}",
-        sa.iterations,
-        sb.iterations,
-        sa.rendered_cells,
-        sb.rendered_cells,
+        sa.peel.iterations,
+        sb.peel.iterations,
+        sa.peel.rendered_cells,
+        sb.peel.rendered_cells,
         sa.rays,
         sb.rays,
         e.rgba.max_abs,
         e.rgba.rmse
     );
-    assert_eq!(sb.iterations, sa.iterations, "{dataset}: iterations");
     assert_eq!(
-        sb.rendered_cells, sa.rendered_cells,
+        sb.peel.iterations, sa.peel.iterations,
+        "{dataset}: iterations"
+    );
+    assert_eq!(
+        sb.peel.rendered_cells, sa.peel.rendered_cells,
         "{dataset}: rendered cells"
     );
     assert_eq!(
         (sb.rays, sb.rays_with_reentry),
         (sa.rays, sa.rays_with_reentry)
     );
-    assert_eq!(sb.stuck_rays, 0);
+    assert_eq!(sb.peel.stuck_rays, 0);
     // The same triangles at the same f32 positions, drawn in a different
     // ID order: the GL gives the same fragments, so the same image bit for
     // bit (max 0). A ray ended or re-entered at a cut plane would change

@@ -97,8 +97,8 @@ fn every_encoding_renders_bit_for_bit_the_same() {
             .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits));
         assert!(same, "{name}: image differs");
         assert_eq!(
-            (s.iterations, s.rendered_cells, s.rays),
-            (stats.iterations, stats.rendered_cells, stats.rays),
+            (s.peel.iterations, s.peel.rendered_cells, s.rays),
+            (stats.peel.iterations, stats.peel.rendered_cells, stats.rays),
             "{name}: counts"
         );
     }
@@ -264,8 +264,8 @@ fn pvts_pieces_render_as_the_whole_grid() {
     let (a, sa) = frame(&whole);
     let (b, sb) = frame(&parts);
     assert_eq!(
-        (sb.iterations, sb.rendered_cells, sb.rays),
-        (sa.iterations, sa.rendered_cells, sa.rays)
+        (sb.peel.iterations, sb.peel.rendered_cells, sb.rays),
+        (sa.peel.iterations, sa.peel.rendered_cells, sa.rays)
     );
     assert!(
         a.rgba

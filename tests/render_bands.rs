@@ -29,17 +29,17 @@ fn differing_pixels(a: &Image, b: &Image) -> usize {
 
 fn counts(s: &FrameStats) -> [usize; 11] {
     [
-        s.iterations,
-        s.rendered_cells,
-        s.distinct_cells,
+        s.peel.iterations,
+        s.peel.rendered_cells,
+        s.peel.distinct_cells,
         s.rays,
-        s.edge_tie_rays,
-        s.edge_tie_passes,
-        s.deadlocked_rays,
-        s.cpu_steps,
-        s.watchdog_steps,
-        s.stuck_rays,
-        s.cycled_rays,
+        s.peel.edge_tie_rays,
+        s.peel.edge_tie_passes,
+        s.peel.deadlocked_rays,
+        s.peel.cpu_steps,
+        s.peel.watchdog_steps,
+        s.peel.stuck_rays,
+        s.peel.cycled_rays,
     ]
 }
 
@@ -59,7 +59,10 @@ fn check_bands(
     let (plain, plain_stats) = renderer
         .render(config, tf)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert_eq!(plain_stats.band_passes, 0, "{name}: one pass drew bands");
+    assert_eq!(
+        plain_stats.peel.band_passes, 0,
+        "{name}: one pass drew bands"
+    );
     let mut banded_passes = 0;
     for (threads, bands) in [(1, 2), (2, 3), (2, 7)] {
         renderer.set_threads(Some(threads)).unwrap();
@@ -73,7 +76,7 @@ fn check_bands(
         let what = format!("{name}, {bands} bands, {threads} ray threads");
         assert_eq!(differing_pixels(&plain, &image), 0, "{what}: pixels differ");
         assert_eq!(counts(&plain_stats), counts(&stats), "{what}: counts");
-        banded_passes += stats.band_passes;
+        banded_passes += stats.peel.band_passes;
     }
     banded_passes
 }

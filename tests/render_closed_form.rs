@@ -109,7 +109,7 @@ fn check_view(renderer: &mut PeelingRenderer, spec: CameraSpec, label: &str) {
     let (image, stats) = renderer
         .render(&config, &tf)
         .unwrap_or_else(|e| panic!("{label}: {e}"));
-    assert_eq!(stats.stuck_rays, 0, "{label}");
+    assert_eq!(stats.peel.stuck_rays, 0, "{label}");
     let cam = renderer.camera(&config);
     let hull = silhouette(&cam);
 
@@ -243,7 +243,7 @@ fn eye_inside_the_grid_starts_rays_in_their_cell() {
         let config = FrameConfig::new(SIZE, SIZE, spec);
         let (image, stats) = renderer.render(&config, &tf).unwrap();
         assert_eq!(stats.rays, SIZE * SIZE, "every pixel's ray starts inside");
-        assert_eq!(stats.stuck_rays, 0);
+        assert_eq!(stats.peel.stuck_rays, 0);
         assert!(
             !stats.skipped.iter().any(|s| s.contains("footnote 2")),
             "{:?}",
@@ -285,7 +285,7 @@ fn eye_inside_the_grid_starts_rays_in_their_cell() {
         }
         eprintln!(
             "eye {eye:?}: worst error {worst:.2e}, {} iterations",
-            stats.iterations
+            stats.peel.iterations
         );
     }
 }

@@ -56,18 +56,21 @@ fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
         "{dataset}: {differ} pixels differ between two runs"
     );
     assert_eq!(
-        (stats.iterations, stats.rendered_cells),
-        (again.iterations, again.rendered_cells)
+        (stats.peel.iterations, stats.peel.rendered_cells),
+        (again.peel.iterations, again.peel.rendered_cells)
     );
     // The tie, cycle and edge-on re-passes restore what an exact rasteriser
     // would show, so the loop must take exactly the oracle's iterations.
     assert_eq!(
-        stats.iterations, schedule.iterations,
+        stats.peel.iterations, schedule.iterations,
         "{dataset}: GL vs oracle schedule"
     );
     // Cells drawn: the same up to the re-passes, which draw the tied rays'
     // cells a second time (counted); 1 % covers them.
-    let (drawn, predicted) = (stats.rendered_cells as f64, schedule.rendered_cells as f64);
+    let (drawn, predicted) = (
+        stats.peel.rendered_cells as f64,
+        schedule.rendered_cells as f64,
+    );
     assert!(
         (drawn - predicted).abs() <= 0.01 * predicted,
         "{dataset}: {drawn} vs {predicted} cells"
@@ -86,13 +89,13 @@ fn render_twice(dataset: Dataset) -> (Image, FrameStats, usize) {
     eprintln!(
         "{dataset}: {} iterations (longest path {longest} cells), {} rendered cells, {} rays, {} with re-entry, \
          {} ties, {} deadlocked, {} stuck; {:.2} s (GL {:.2} s, CPU {:.2} s)",
-        stats.iterations,
-        stats.rendered_cells,
+        stats.peel.iterations,
+        stats.peel.rendered_cells,
         stats.rays,
         stats.rays_with_reentry,
-        stats.edge_tie_rays,
-        stats.deadlocked_rays,
-        stats.stuck_rays,
+        stats.peel.edge_tie_rays,
+        stats.peel.deadlocked_rays,
+        stats.peel.stuck_rays,
         stats.total_s,
         stats.gl_s,
         stats.cpu_s
@@ -113,16 +116,16 @@ fn common_checks(dataset: Dataset, image: &Image, stats: &FrameStats, longest: u
     // Each iteration moves a ray by one cell at most (ties and re-passes
     // included), so no frame takes fewer iterations than its longest path.
     assert!(
-        stats.iterations >= longest,
+        stats.peel.iterations >= longest,
         "{dataset}: {} < {longest}",
-        stats.iterations
+        stats.peel.iterations
     );
     // Rays the loop gives up on (faces seen exactly edge-on; the stability
     // work resolves those) must stay below 1 in 10,000: each costs a pixel.
     assert!(
-        stats.stuck_rays * 10_000 <= stats.rays,
+        stats.peel.stuck_rays * 10_000 <= stats.rays,
         "{dataset}: {} stuck rays",
-        stats.stuck_rays
+        stats.peel.stuck_rays
     );
     // Something is drawn: at least a tenth of the rays accumulate 5 %.
     let visible = image.rgba.iter().filter(|p| p[3] > 0.05).count();
@@ -141,9 +144,9 @@ fn blunt_fin_renders_within_table_1() {
     let (image, stats, longest) = render_twice(Dataset::BluntFin);
     common_checks(Dataset::BluntFin, &image, &stats, longest);
     assert!(
-        (45..=105).contains(&stats.iterations),
+        (45..=105).contains(&stats.peel.iterations),
         "{}",
-        stats.iterations
+        stats.peel.iterations
     );
 }
 
@@ -155,9 +158,9 @@ fn lox_post_renders_within_table_1_with_reentries() {
     let (image, stats, longest) = render_twice(Dataset::Post);
     common_checks(Dataset::Post, &image, &stats, longest);
     assert!(
-        (69..=161).contains(&stats.iterations),
+        (69..=161).contains(&stats.peel.iterations),
         "{}",
-        stats.iterations
+        stats.peel.iterations
     );
     assert!(stats.rays_with_reentry > 0, "{stats:?}");
 }
@@ -174,9 +177,9 @@ fn neghip_renders_within_table_1() {
     let (image, stats, longest) = render_twice(Dataset::Neghip);
     common_checks(Dataset::Neghip, &image, &stats, longest);
     assert!(
-        (166..=187).contains(&stats.iterations),
+        (166..=187).contains(&stats.peel.iterations),
         "{}",
-        stats.iterations
+        stats.peel.iterations
     );
     assert!(
         stats.skipped.iter().any(|s| s.contains("hull is convex")),

@@ -44,11 +44,11 @@ fn differing_pixels(a: &Image, b: &Image) -> usize {
 
 fn counts(s: &FrameStats) -> (usize, usize, usize, usize, usize) {
     (
-        s.iterations,
-        s.rendered_cells,
+        s.peel.iterations,
+        s.peel.rendered_cells,
         s.rays,
-        s.edge_tie_passes,
-        s.cpu_steps,
+        s.peel.edge_tie_passes,
+        s.peel.cpu_steps,
     )
 }
 
@@ -110,15 +110,15 @@ fn each_drawing_option_gives_the_papers_bits() {
                         // drawn at 128², against 50 % on Neghip at 256²), so
                         // the cull must leave out at least a fifth.
                         assert!(
-                            stats.drawn_triangles < paper_stats.drawn_triangles * 8 / 10,
+                            stats.peel.drawn_triangles < paper_stats.peel.drawn_triangles * 8 / 10,
                             "{what}: the cull drew {} of {} triangles",
-                            stats.drawn_triangles,
-                            paper_stats.drawn_triangles
+                            stats.peel.drawn_triangles,
+                            paper_stats.peel.drawn_triangles
                         );
                     }
                     if pipeline.scissor {
                         assert!(
-                            stats.pass_pixels < paper_stats.pass_pixels,
+                            stats.peel.pass_pixels < paper_stats.peel.pass_pixels,
                             "{what}: scissor"
                         );
                     }

@@ -79,8 +79,8 @@ fn the_same_frame_twice_gives_the_same_bits() {
     assert_same_bits(&a, &c, "fresh renderer");
     for s in [&sb, &sc] {
         assert_eq!(
-            (s.iterations, s.rendered_cells, s.rays),
-            (sa.iterations, sa.rendered_cells, sa.rays)
+            (s.peel.iterations, s.peel.rendered_cells, s.rays),
+            (sa.peel.iterations, sa.peel.rendered_cells, sa.rays)
         );
     }
 }
@@ -105,7 +105,7 @@ fn assert_shortcut_exact(
     );
     assert!(!s_without.skipped.iter().any(|s| s.contains(skipped_words)));
     assert_same_bits(&with, &without, &format!("shortcut \"{skipped_words}\""));
-    assert_eq!(s_with.iterations, s_without.iterations);
+    assert_eq!(s_with.peel.iterations, s_without.peel.iterations);
     (with, s_without)
 }
 
@@ -261,33 +261,36 @@ fn literal_waits_deadlock_and_the_tie_repass_resolves_them() {
     config.integration.sample_distance = preset.sample_distance;
     let mut r = renderer(&grid);
     let (_, fixed) = r.render(&config, &preset.transfer).unwrap();
-    assert_eq!(fixed.stuck_rays, 0, "{fixed:?}");
-    assert_eq!(fixed.stuck_resolutions, 0, "{fixed:?}");
-    assert!(fixed.edge_tie_rays > 0, "this view has ties: {fixed:?}");
-    assert_eq!(fixed.loop_end, LoopEnd::Finished, "{fixed:?}");
+    assert_eq!(fixed.peel.stuck_rays, 0, "{fixed:?}");
+    assert_eq!(fixed.peel.stuck_resolutions, 0, "{fixed:?}");
+    assert!(
+        fixed.peel.edge_tie_rays > 0,
+        "this view has ties: {fixed:?}"
+    );
+    assert_eq!(fixed.peel.end, LoopEnd::Finished, "{fixed:?}");
     r.set_repairs(RepairSet::NONE);
     let (_, literal) = r.render(&config, &preset.transfer).unwrap();
     // More than a tenth of the rays end up waiting forever.
     assert!(literal.unfinished_rays * 10 > literal.rays, "{literal:?}");
-    assert!(literal.iterations < fixed.iterations);
+    assert!(literal.peel.iterations < fixed.peel.iterations);
     // It stopped at its last iteration, for want of progress, and nothing
     // but the paper's rules ran.
     assert_eq!(
-        literal.loop_end,
+        literal.peel.end,
         LoopEnd::NoProgress {
-            iteration: literal.iterations,
+            iteration: literal.peel.iterations,
             unfinished_rays: literal.unfinished_rays
         }
     );
     assert_eq!(
-        literal.stuck_rays, 0,
+        literal.peel.stuck_rays, 0,
         "no repair gave up on a ray: {literal:?}"
     );
     assert_eq!(
         (
-            literal.edge_tie_passes,
-            literal.cpu_steps,
-            literal.watchdog_steps
+            literal.peel.edge_tie_passes,
+            literal.peel.cpu_steps,
+            literal.peel.watchdog_steps
         ),
         (0, 0, 0),
         "{literal:?}"
@@ -312,9 +315,9 @@ fn the_watchdog_alone_finishes_what_the_literal_rules_leave() {
     });
     r.set_max_iterations(2000);
     let (_, s) = r.render(&config, &preset.transfer).unwrap();
-    assert_eq!(s.loop_end, LoopEnd::Finished, "{s:?}");
-    assert!(s.watchdog_steps > 0, "{s:?}");
-    assert_eq!((s.edge_tie_passes, s.cpu_steps), (0, 0), "{s:?}");
+    assert_eq!(s.peel.end, LoopEnd::Finished, "{s:?}");
+    assert!(s.peel.watchdog_steps > 0, "{s:?}");
+    assert_eq!((s.peel.edge_tie_passes, s.peel.cpu_steps), (0, 0), "{s:?}");
 }
 
 /// The embedded default scene (what `curvipeel render` shows) against the
@@ -336,7 +339,7 @@ fn the_default_scene_agrees_with_the_reference_and_its_oracle() {
         .unwrap()
         .render(&config, &p.transfer)
         .unwrap();
-    assert_eq!(stats.iterations, schedule.iterations);
+    assert_eq!(stats.peel.iterations, schedule.iterations);
     assert_eq!(stats.rays_with_reentry, exact.summary.rays_with_reentry);
     let e = curvipeel::metrics::compare(&image, &exact.image).unwrap();
     assert!(e.rgba.max_abs < 1.0 / 255.0, "{:?}", e.rgba);
@@ -359,7 +362,7 @@ fn the_observer_sees_every_iteration_and_the_final_image() {
             last = Some(view.image.clone());
         })
         .unwrap();
-    assert_eq!(seen, (1..=stats.iterations).collect::<Vec<_>>());
+    assert_eq!(seen, (1..=stats.peel.iterations).collect::<Vec<_>>());
     assert_eq!(last.as_ref().map(bits), Some(bits(&image)));
 }
 

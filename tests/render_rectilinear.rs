@@ -130,12 +130,12 @@ fn axis_views_take_one_iteration_per_cell_along_the_axis() {
         let config = FrameConfig::new(64, 48, spec);
         let (_, stats) = r.render(&config, &faint()).unwrap();
         let label = format!("axis {axis} sign {sign}");
-        assert_eq!(stats.iterations, CELLS[axis], "{label}");
-        assert_eq!(stats.stuck_rays, 0, "{label}");
+        assert_eq!(stats.peel.iterations, CELLS[axis], "{label}");
+        assert_eq!(stats.peel.stuck_rays, 0, "{label}");
         // Every iteration renders one layer of cells across the axis, each once.
         let layer = CELLS.iter().product::<usize>() / CELLS[axis];
-        assert_eq!(stats.rendered_cells, layer * CELLS[axis], "{label}");
-        assert_eq!(stats.distinct_cells, layer * CELLS[axis], "{label}");
+        assert_eq!(stats.peel.rendered_cells, layer * CELLS[axis], "{label}");
+        assert_eq!(stats.peel.distinct_cells, layer * CELLS[axis], "{label}");
         // 8 px per cell: the grid covers (8·cells)² pixels exactly.
         assert_eq!(stats.rays, 64 * layer, "{label}");
         let cam = r.camera(&config);
@@ -188,21 +188,21 @@ fn oblique_rays_visit_exactly_the_cells_they_cross() {
                 }
             }
         }
-        assert_eq!(stats.stuck_rays, 0, "{label}");
-        eprintln!("{label}: {matched} rays matched, {ambiguous} ambiguous, longest path {longest}, {} iterations", stats.iterations);
+        assert_eq!(stats.peel.stuck_rays, 0, "{label}");
+        eprintln!("{label}: {matched} rays matched, {ambiguous} ambiguous, longest path {longest}, {} iterations", stats.peel.iterations);
         // Most rays are comparable: at 0.01 px the grazing band is narrow.
         assert!(
             matched > 20 * ambiguous.max(1),
             "{label}: {matched} matched, {ambiguous} ambiguous"
         );
         // An iteration advances a ray by at most one cell.
-        assert!(stats.iterations >= longest, "{label}");
+        assert!(stats.peel.iterations >= longest, "{label}");
         // No ray waits forever on a rectilinear grid: iterations stay within
         // the Manhattan bound cx + cy + cz (§4.1).
         assert!(
-            stats.iterations <= CELLS.iter().sum::<usize>(),
+            stats.peel.iterations <= CELLS.iter().sum::<usize>(),
             "{label}: {}",
-            stats.iterations
+            stats.peel.iterations
         );
     }
 }

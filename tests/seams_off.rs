@@ -143,7 +143,7 @@ fn the_gl_loop_re_enters_at_the_open_seam_as_the_oracle_says() {
         let mut gl = PeelingRenderer::new(&grid, mesh).unwrap_or_else(|e| panic!("{e}"));
         let (_, stats) = gl.render(&config, &tf).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
-            (stats.iterations, stats.rendered_cells),
+            (stats.peel.iterations, stats.peel.rendered_cells),
             (s.iterations, s.rendered_cells),
             "seams {mode}: GL against the oracle"
         );

@@ -56,9 +56,9 @@ fn post_rays_cross_the_seam_and_straight_down_the_axis_none_is_given_up() {
         println!(
             "LOX Post {label}: {ended} rays end at the seam, max |d| {:.3e}, rmse {:.3e}, \
              {} iterations, {:.2} s",
-            e.rgba.max_abs, e.rgba.rmse, stats.iterations, stats.total_s
+            e.rgba.max_abs, e.rgba.rmse, stats.peel.iterations, stats.total_s
         );
-        rows.push((ended, e.rgba.max_abs, stats.stuck_rays));
+        rows.push((ended, e.rgba.max_abs, stats.peel.stuck_rays));
     }
     // Without the seam some rays stop there (the test can fail); with it none.
     assert!(rows[0].0 > 0, "the preset view crosses the seam: {rows:?}");
@@ -86,14 +86,14 @@ fn post_rays_cross_the_seam_and_straight_down_the_axis_none_is_given_up() {
         "LOX Post from above: {} rays, {} given up, {} CPU steps ({} off grid), max |d| {:.3e}, \
          rmse {:.3e}, {} iterations",
         stats.rays,
-        stats.stuck_rays,
+        stats.peel.stuck_rays,
         s.cpu_steps,
         s.off_grid_rays,
         e.rgba.max_abs,
         e.rgba.rmse,
-        stats.iterations
+        stats.peel.iterations
     );
-    assert_eq!(stats.stuck_rays, 0);
+    assert_eq!(stats.peel.stuck_rays, 0);
     // Grazing walls: a ray along a wall of the post (the hull, seen
     // edge-on) is inside or outside the grid by rounding alone, and either
     // answer is within the model; such rays are a few per frame (measured:

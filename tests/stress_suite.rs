@@ -78,8 +78,8 @@ fn past_the_iteration_bound_the_frame_fails() {
         .find(|c| c.name.starts_with("long thin"))
         .expect("the long_thin case");
     let (_, gl, stats) = stress::render_gl(case).unwrap();
-    assert!(stats.iterations > 2, "{stats:?}");
-    assert!(gl.iteration_bound() >= stats.iterations);
+    assert!(stats.peel.iterations > 2, "{stats:?}");
+    assert!(gl.iteration_bound() >= stats.peel.iterations);
     let mut gl = curvipeel::peel::PeelingRenderer::new(
         &case.grid,
         curvipeel::peel::mesh_for_rendering(&case.grid),

@@ -53,11 +53,11 @@ fn check_against_render(
     stats: &curvipeel::frame::FrameStats,
 ) {
     // The observation changes nothing: same iterations, cells, image bits.
-    assert_eq!(t.iterations, stats.iterations);
-    assert_eq!(t.rendered_cells, stats.rendered_cells);
+    assert_eq!(t.iterations, stats.peel.iterations);
+    assert_eq!(t.rendered_cells, stats.peel.rendered_cells);
     assert_eq!(
         t.counters.len(),
-        stats.iterations + 1,
+        stats.peel.iterations + 1,
         "the entry and every iteration"
     );
     assert_eq!(

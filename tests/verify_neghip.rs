@@ -40,22 +40,28 @@ fn the_recorded_view_takes_the_papers_184_iterations_on_the_gl() {
         "Neghip, recorded view, transparent: GL {} iterations, {} rendered cells, {} distinct; \
          oracle {} iterations, {} rendered cells; paper {PAPER_ITERATIONS}; \
          GL ties {}, stuck {}; cracks {c:?}",
-        frame.stats.iterations,
-        frame.stats.rendered_cells,
-        frame.stats.distinct_cells,
+        frame.stats.peel.iterations,
+        frame.stats.peel.rendered_cells,
+        frame.stats.peel.distinct_cells,
         schedule.iterations,
         schedule.rendered_cells,
-        frame.stats.edge_tie_rays,
-        frame.stats.stuck_rays
+        frame.stats.peel.edge_tie_rays,
+        frame.stats.peel.stuck_rays
     );
-    assert_eq!(frame.stats.iterations, schedule.iterations, "GL vs oracle");
-    assert_eq!(frame.stats.iterations, PAPER_ITERATIONS, "GL vs the paper");
-    assert_eq!(frame.stats.distinct_cells, 63 * 63 * 63);
+    assert_eq!(
+        frame.stats.peel.iterations, schedule.iterations,
+        "GL vs oracle"
+    );
+    assert_eq!(
+        frame.stats.peel.iterations, PAPER_ITERATIONS,
+        "GL vs the paper"
+    );
+    assert_eq!(frame.stats.peel.distinct_cells, 63 * 63 * 63);
     // Cells drawn: the oracle's, plus the tie re-passes' second draws of
     // the tied rays' cells; within 0.1 % (each tie redraws one cell or two
     // of 860k).
     let (drawn, predicted) = (
-        frame.stats.rendered_cells as f64,
+        frame.stats.peel.rendered_cells as f64,
         schedule.rendered_cells as f64,
     );
     assert!(
@@ -79,17 +85,17 @@ fn the_recorded_view_takes_the_papers_184_iterations_on_the_gl() {
     eprintln!(
         "Neghip, recorded view, preset transfer function: GL {} iterations, oracle {}, paper {PAPER_ITERATIONS} \
          (difference GL − paper: {}); {} rendered cells (oracle {}), {} rays, stuck {}",
-        frame_tf.stats.iterations,
+        frame_tf.stats.peel.iterations,
         schedule_tf.iterations,
-        frame_tf.stats.iterations as i64 - PAPER_ITERATIONS as i64,
-        frame_tf.stats.rendered_cells,
+        frame_tf.stats.peel.iterations as i64 - PAPER_ITERATIONS as i64,
+        frame_tf.stats.peel.rendered_cells,
         schedule_tf.rendered_cells,
         frame_tf.stats.rays,
-        frame_tf.stats.stuck_rays
+        frame_tf.stats.peel.stuck_rays
     );
     assert_eq!(
-        frame_tf.stats.iterations, schedule_tf.iterations,
+        frame_tf.stats.peel.iterations, schedule_tf.iterations,
         "GL vs oracle, real data"
     );
-    assert!(frame_tf.stats.iterations <= frame.stats.iterations);
+    assert!(frame_tf.stats.peel.iterations <= frame.stats.peel.iterations);
 }

@@ -111,35 +111,35 @@ fn check_view(
         "{what}: GL {} iterations, {} rendered cells, {} distinct; oracle {} / {} / {}; \
          smallest edge distance {smallest:.4} px, {near_edge} rays nearer than {EDGE_CLEARANCE_PX:.4} px; \
          GL tie rays {}",
-        stats.iterations,
-        stats.rendered_cells,
-        stats.distinct_cells,
+        stats.peel.iterations,
+        stats.peel.rendered_cells,
+        stats.peel.distinct_cells,
         schedule.iterations,
         schedule.rendered_cells,
         schedule.distinct_cells,
-        stats.edge_tie_rays
+        stats.peel.edge_tie_rays
     );
     assert!(schedule.iterations > 1, "{what}: a view that tests nothing");
-    assert_eq!(stats.iterations, schedule.iterations, "{what}");
+    assert_eq!(stats.peel.iterations, schedule.iterations, "{what}");
     assert_eq!(
         active, schedule.active_per_iteration,
         "{what}: cells drawn per iteration"
     );
-    assert_eq!(stats.distinct_cells, schedule.distinct_cells, "{what}");
-    assert_eq!(stats.stuck_rays, 0, "{what}");
+    assert_eq!(stats.peel.distinct_cells, schedule.distinct_cells, "{what}");
+    assert_eq!(stats.peel.stuck_rays, 0, "{what}");
     if exact {
-        assert_eq!(stats.rendered_cells, schedule.rendered_cells, "{what}");
-        assert_eq!(stats.edge_tie_rays, 0, "{what}");
+        assert_eq!(stats.peel.rendered_cells, schedule.rendered_cells, "{what}");
+        assert_eq!(stats.peel.edge_tie_rays, 0, "{what}");
     } else {
         // The tie re-pass draws a tied ray's own cell once more (counted in
         // rendered_cells, not in the per-iteration active cells).
         assert!(
-            (schedule.rendered_cells..=schedule.rendered_cells + stats.edge_tie_rays)
-                .contains(&stats.rendered_cells),
+            (schedule.rendered_cells..=schedule.rendered_cells + stats.peel.edge_tie_rays)
+                .contains(&stats.peel.rendered_cells),
             "{what}"
         );
         assert!(
-            stats.edge_tie_rays <= near_edge,
+            stats.peel.edge_tie_rays <= near_edge,
             "{what}: ties away from edges"
         );
     }

@@ -44,7 +44,7 @@ fn check(grid: &CurvilinearGrid, kind: PresetKind) {
         e.rgba.max_abs,
         q.rgba.rmse,
         q.rgba.max_abs,
-        frame.stats.iterations,
+        frame.stats.peel.iterations,
         schedule.iterations,
         frame.stats.rays,
         frame.stats.rays_with_reentry
@@ -58,7 +58,7 @@ fn check(grid: &CurvilinearGrid, kind: PresetKind) {
     // Same cells, same samples: segment ends from the 24-bit depth buffer
     // move by ~1e-6 of the depth range, far below one level.
     assert!(q.rgba.max_abs < ONE_LEVEL, "{name}: {:?}", q.rgba);
-    assert_eq!(frame.stats.iterations, schedule.iterations, "{name}");
+    assert_eq!(frame.stats.peel.iterations, schedule.iterations, "{name}");
     assert_eq!((c.cracks(), c.reference_lost), (0, 0), "{name}: {c:?}");
 
     let clear = TransferFunction::constant([1.0; 3], 0.0);
@@ -67,9 +67,9 @@ fn check(grid: &CurvilinearGrid, kind: PresetKind) {
     let c = count_cracks(&sampled, &frame);
     eprintln!(
         "{name}, transparent: GL {} iterations, oracle {}; cracks {c:?}",
-        frame.stats.iterations, schedule.iterations
+        frame.stats.peel.iterations, schedule.iterations
     );
-    assert_eq!(frame.stats.iterations, schedule.iterations, "{name}");
+    assert_eq!(frame.stats.peel.iterations, schedule.iterations, "{name}");
     assert_eq!((c.cracks(), c.reference_lost), (0, 0), "{name}: {c:?}");
 }
 

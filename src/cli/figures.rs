@@ -197,8 +197,8 @@ pub fn run_figure10(args: Figure10Args) -> Result<()> {
         let caption = format!(
             "{}: {} iterations, {} rendered cells",
             setup.label(),
-            s.iterations,
-            s.rendered_cells
+            s.peel.iterations,
+            s.peel.rendered_cells
         );
         println!("{caption}");
         index.image(caption, &f);

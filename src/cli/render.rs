@@ -346,7 +346,7 @@ fn print_published(view: View, changed: &[&str], s: &FrameStats, outer_cells: us
     }
     // Whose the numbers are: the GL run's, or the oracle's prediction on
     // the reference's paths.
-    let whose = if s.renderer == "cpu-reference" {
+    let whose = if s.renderer == curvipeel::frame::Renderer::CpuReference {
         "oracle"
     } else {
         "this run"
@@ -357,17 +357,17 @@ fn print_published(view: View, changed: &[&str], s: &FrameStats, outer_cells: us
     };
     row(
         "iterations",
-        s.iterations.to_string(),
+        s.peel.iterations.to_string(),
         p.iterations.to_string(),
     );
     row(
         "rendered cells",
-        s.rendered_cells.to_string(),
+        s.peel.rendered_cells.to_string(),
         p.rendered_cells.to_string(),
     );
     row(
         "  + entry passes' cells",
-        (s.rendered_cells + 2 * outer_cells).to_string(),
+        (s.peel.rendered_cells + 2 * outer_cells).to_string(),
         p.rendered_cells.to_string(),
     );
     row(
@@ -437,10 +437,10 @@ fn render_reference(
     let frame = reference::render_with(grid, mesh, tf, config, &options)?;
     let schedule = reference::simulate(&frame.paths, &OracleOptions::as_rendered());
     let mut stats = frame.stats;
-    stats.iterations = schedule.iterations;
-    stats.rendered_cells = schedule.rendered_cells;
-    stats.distinct_cells = schedule.distinct_cells;
-    stats.renderer = "cpu-reference".into();
+    stats.peel.iterations = schedule.iterations;
+    stats.peel.rendered_cells = schedule.rendered_cells;
+    stats.peel.distinct_cells = schedule.distinct_cells;
+    stats.renderer = curvipeel::frame::Renderer::CpuReference;
     stats.pipeline = format!("CPU reference, re-entries: {}", describe_reentry(reentry));
     stats.repairs = "none: exact paths (the repairs are the GL loop's)".into();
     if mode == ReferenceMode::Exact {
@@ -480,7 +480,7 @@ fn print_scalar(grid: &curvipeel::grid::CurvilinearGrid) {
 }
 
 fn print_stats(name: &str, s: &FrameStats) {
-    let reference = s.renderer == "cpu-reference";
+    let reference = s.renderer == curvipeel::frame::Renderer::CpuReference;
     // Whose each count is: the GL loop's own, or, for --reference, the
     // oracle's prediction of the GL loop on the reference's exact paths.
     let (loop_counts, ray_counts) = if reference {
@@ -493,10 +493,10 @@ fn print_stats(name: &str, s: &FrameStats) {
     };
     println!("grid             {name}");
     println!("image size       {}x{}", s.width, s.height);
-    println!("iterations       {} ({loop_counts})", s.iterations);
+    println!("iterations       {} ({loop_counts})", s.peel.iterations);
     println!(
         "rendered cells   {} ({} distinct; {loop_counts})",
-        s.rendered_cells, s.distinct_cells
+        s.peel.rendered_cells, s.peel.distinct_cells
     );
     println!(
         "rays             {} ({} with re-entry; {ray_counts})",
@@ -543,18 +543,18 @@ fn print_stats(name: &str, s: &FrameStats) {
              CPU steps {} (rules B, C) + {} by the watchdog (rule D), off-grid look-ups {}, \
              no-progress iterations {}, given up {}, re-entries by the entry peel {}, \
              rays ended on neighbour cycles {}",
-            s.edge_tie_passes,
-            s.edge_tie_rays,
-            s.deadlocked_rays,
-            s.cpu_steps,
-            s.watchdog_steps,
-            s.off_grid_rays,
-            s.stuck_resolutions,
-            s.stuck_rays,
-            s.reentries,
-            s.cycled_rays
+            s.peel.edge_tie_passes,
+            s.peel.edge_tie_rays,
+            s.peel.deadlocked_rays,
+            s.peel.cpu_steps,
+            s.peel.watchdog_steps,
+            s.peel.off_grid_rays,
+            s.peel.stuck_resolutions,
+            s.peel.stuck_rays,
+            s.peel.reentries,
+            s.peel.cycled_rays
         );
-        println!("loop             {}", s.loop_end.describe());
+        println!("loop             {}", s.peel.end.describe());
     }
     let t = &s.setup;
     println!(

@@ -82,8 +82,8 @@ pub fn seam_cost(
         for (m, renderer) in gl.iter_mut().enumerate() {
             let (image, s) = renderer.render(&config, &setup.transfer)?;
             let e = metrics::compare(&image, &truth.image)?;
-            f.iterations[m] = s.iterations;
-            f.rendered_cells[m] = s.rendered_cells;
+            f.iterations[m] = s.peel.iterations;
+            f.rendered_cells[m] = s.peel.rendered_cells;
             f.rmse[m] = e.rgba.rmse;
             f.max_abs[m] = e.rgba.max_abs;
             f.rays = s.rays;

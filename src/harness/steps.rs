@@ -71,7 +71,7 @@ pub fn steps(setup: &ViewSetup, size: usize, at: &[StepAt]) -> Result<(Vec<Step>
     // A first frame gives the iteration count that fractions refer to (the
     // renderer is deterministic: the second frame takes the same path).
     let (_, s) = r.render(&config, &setup.transfer)?;
-    let total = s.iterations;
+    let total = s.peel.iterations;
     let mut wanted: Vec<usize> = at
         .iter()
         .map(|a| match *a {

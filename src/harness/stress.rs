@@ -536,13 +536,13 @@ fn run_inner(case: &StressCase, row: &mut StressRow) -> crate::Result<()> {
     let (image, gl, stats) = render_gl(case)?;
     row.gl_s = t.elapsed().as_secs_f64();
     let s = gl.last_summary();
-    row.iterations = stats.iterations;
+    row.iterations = stats.peel.iterations;
     row.iteration_bound = gl.iteration_bound();
     row.cpu_steps = s.cpu_steps;
-    row.repass_rays = stats.edge_tie_rays + stats.deadlocked_rays;
+    row.repass_rays = stats.peel.edge_tie_rays + stats.peel.deadlocked_rays;
     row.watchdog_steps = s.watchdog_steps;
     row.reentries = s.reentries;
-    row.stuck_rays = stats.stuck_rays;
+    row.stuck_rays = stats.peel.stuck_rays;
     row.cycled_rays = s.cycled_rays;
     row.off_grid_rays = s.off_grid_rays;
     row.rays = stats.rays;

@@ -65,8 +65,8 @@ pub fn sweep(
                 time_s: s.total_s,
                 gl_s: s.gl_s,
                 cpu_s: s.cpu_s,
-                rendered_cells: s.rendered_cells,
-                iterations: s.iterations,
+                rendered_cells: s.peel.rendered_cells,
+                iterations: s.peel.iterations,
                 rays: s.rays,
             };
             progress(&f);

@@ -19,7 +19,7 @@ use crate::thread_cpu::calling_thread_cpu;
 use glam::Mat4;
 use std::time::{Duration, Instant};
 
-pub use crate::frame::LoopEnd;
+pub use crate::frame::{LoopEnd, PeelSummary};
 
 /// What the observer of `render_observed` sees after every peeling
 /// iteration (Figure 9: remaining cells and the image accumulated so far),
@@ -269,46 +269,6 @@ pub enum Step {
     /// after vertex snapping and drawn from both of its cells (only with the
     /// edge-tie repair on).
     Backward,
-}
-
-/// Counts of one frame's peeling.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct PeelSummary {
-    pub iterations: usize,
-    pub rendered_cells: usize,
-    pub distinct_cells: usize,
-    /// How the loop ended: every ray finished, or the loop stopped with rays
-    /// that never finished (without the repairs that prevent it).
-    pub end: LoopEnd,
-    /// Rays a repair gave up on (no exit found even by it).
-    pub stuck_rays: usize,
-    /// Iterations in which no ray advanced and the no-progress repair ran.
-    pub stuck_resolutions: usize,
-    /// Rays whose exit came from a tie re-pass, and the re-passes drawn.
-    pub edge_tie_rays: usize,
-    pub edge_tie_passes: usize,
-    /// Waiting rays on a cycle of waits, resolved by the same re-pass.
-    pub deadlocked_rays: usize,
-    /// Segments computed by the exact CPU step for rules B and C, and the
-    /// CPU steps the watchdog (rule D) ordered (not included in the first).
-    pub cpu_steps: usize,
-    pub watchdog_steps: usize,
-    /// Re-entries found by the hull entry peel, and the peels drawn.
-    pub reentries: usize,
-    pub entry_peels: usize,
-    /// Rays ended on a neighbour cycle (see `max_segments`).
-    pub cycled_rays: usize,
-    /// Rays the CPU step found off the grid (see `repairs::cpu_step`).
-    pub off_grid_rays: usize,
-    /// Triangles the exit passes sent to the GL, and those the CPU cull
-    /// left out (`Pipeline::cpu_cull`), both summed over the iterations.
-    pub drawn_triangles: usize,
-    pub culled_triangles: usize,
-    /// Pixels the exit passes cleared, drew and read (`Pipeline::scissor`).
-    pub pass_pixels: usize,
-    /// Exit passes drawn as bands of rows (`Pipeline::bands`; 0 when every
-    /// iteration drew one pass).
-    pub band_passes: usize,
 }
 
 /// The stated bound on iterations (stability.md §5): every iteration

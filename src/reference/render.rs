@@ -209,7 +209,7 @@ pub fn render_with(
         paths.push(o.path);
     }
     let mut stats = FrameStats {
-        renderer: "cpu-reference".into(),
+        renderer: crate::frame::Renderer::CpuReference,
         rays: summary.rays_hit,
         rays_with_reentry: summary.rays_with_reentry,
         cpu_s: rays_s,

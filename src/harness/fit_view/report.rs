@@ -287,9 +287,9 @@ pub fn gl_check_table(rows: &[GlCheckRow]) -> String {
         text += &format!(
             "| {} | {} | {} | {} | {} |\n",
             row.view.label(),
-            row.gl.iterations,
+            row.gl.peel.iterations,
             row.oracle.iterations,
-            row.gl.rendered_cells,
+            row.gl.peel.rendered_cells,
             row.oracle.rendered_cells
         );
     }

@@ -401,9 +401,9 @@ fn trace_frame(
         width,
         height,
         repairs: repairs.describe(),
-        iterations: stats.iterations,
-        rendered_cells: stats.rendered_cells,
-        end: describe_end(&stats.loop_end),
+        iterations: stats.peel.iterations,
+        rendered_cells: stats.peel.rendered_cells,
+        end: describe_end(&stats.peel.end),
         deadlock,
         counters: recorder
             .observed
