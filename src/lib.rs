@@ -28,6 +28,7 @@ pub mod integrate;
 pub mod metrics;
 pub mod peel;
 pub mod preprocess;
+pub mod published;
 pub mod raycast;
 pub mod reference;
 pub mod scene;

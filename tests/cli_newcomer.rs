@@ -6,7 +6,7 @@
 
 mod common;
 
-use curvipeel::harness::published::{self, View};
+use curvipeel::published::{self, View};
 use std::path::Path;
 use std::process::Command;
 

@@ -22,9 +22,9 @@ mod common;
 
 use curvipeel::harness::fit_view::{self, CellReading, FitScene, Plausibility, Target};
 use curvipeel::harness::fitted::{self, Verdict};
-use curvipeel::harness::published::{self, View};
 use curvipeel::harness::views::ViewSetup;
 use curvipeel::preprocess::PeelingMesh;
+use curvipeel::published::{self, View};
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_curvipeel");

@@ -6,7 +6,7 @@
 //! stand-in built in code), so this test needs no data file.
 
 use curvipeel::grid::{deltawing, Bounds};
-use curvipeel::harness::published::{reference_dir, View};
+use curvipeel::published::{reference_dir, View};
 use curvipeel::scene::{Camera, CameraSpec, TransferFunction};
 use glam::DVec3;
 

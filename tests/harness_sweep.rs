@@ -9,10 +9,10 @@
 mod common;
 
 use curvipeel::harness::error_vs_time;
-use curvipeel::harness::published::View;
 use curvipeel::harness::report::Table;
 use curvipeel::harness::sweep;
 use curvipeel::harness::views::ViewSetup;
+use curvipeel::published::View;
 
 fn blunt_fin() -> ViewSetup {
     ViewSetup::load(View::A, &common::data()).unwrap_or_else(|e| panic!("{e}"))

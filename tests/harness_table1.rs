@@ -11,10 +11,10 @@
 mod common;
 
 use curvipeel::frame::{FrameStats, Image, PeelSummary};
-use curvipeel::harness::published::View;
 use curvipeel::harness::report::Table;
 use curvipeel::harness::table1::{self, Table1Measurement, COLUMNS};
 use curvipeel::preprocess::seams::SeamMode;
+use curvipeel::published::View;
 use std::path::Path;
 use std::process::Command;
 

@@ -2,10 +2,10 @@
 //! an index.md per output folder.
 use curvipeel::grid::datasets;
 use curvipeel::harness::figures::{self, save, side_by_side};
-use curvipeel::harness::published::View;
 use curvipeel::harness::report::Index;
 use curvipeel::harness::steps::{self, parse_at};
 use curvipeel::harness::views::{view_of_dataset, ViewSetup};
+use curvipeel::published::View;
 use curvipeel::scene::CameraSpec;
 use curvipeel::Result;
 use std::path::PathBuf;

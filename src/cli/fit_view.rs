@@ -5,9 +5,9 @@ use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::harness::fit_view::{
     self, report, CellReading, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target,
 };
-use curvipeel::harness::published::{self, View};
 use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::preprocess::PeelingMesh;
+use curvipeel::published::{self, View};
 use curvipeel::scene::presets::{preset, PresetKind};
 use curvipeel::scene::TransferFunction;
 use curvipeel::{Error, Result};

@@ -25,11 +25,11 @@ use super::common::{
 use super::pipeline::PipelineArgs;
 use curvipeel::frame::{DepthFormat, FrameConfig, FrameStats, Image, ValueFormat};
 use curvipeel::grid::CurvilinearGrid;
-use curvipeel::harness::published::{self, View};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
 use curvipeel::peel::{PeelingRenderer, RepairSet};
 use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::preprocess::PeelingMesh;
+use curvipeel::published::{self, View};
 use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::TransferFunction;
 use curvipeel::thread_cpu::ThreadCpu;

@@ -1,8 +1,8 @@
 //! `curvipeel table2` and `curvipeel table1`.
 use curvipeel::grid::datasets;
-use curvipeel::harness::published::View;
 use curvipeel::harness::report::{Index, Table};
 use curvipeel::harness::{table1, table2};
+use curvipeel::published::View;
 use curvipeel::Result;
 use std::path::PathBuf;
 

@@ -6,9 +6,9 @@
 //! every recorded view with the oracle and the GL loop.
 
 use super::fit_view::{CellReading, ViewParams};
-use super::published::View;
 use crate::error::{Error, Result};
 use crate::preprocess::seams::SeamMode;
+use crate::published::View;
 use serde::Deserialize;
 
 /// `reference/views/fitted.json`, embedded.

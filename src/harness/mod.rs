@@ -1,8 +1,7 @@
 //! §4 results harness: what regenerates the paper's tables and figures.
 //!
 //! - [`table2`]: Table 2 (datasets, grid type, cells) from the files;
-//! - [`published`]: the paper's Table 1 (embedded) and the per-view files
-//!   in `reference/` (camera, transfer function) that reproduce it;
+//! - the paper's published numbers it compares with: `crate::published`;
 //! - [`views`]: the four Table 1 / Figure 10 views, loaded and ready;
 //! - [`fit_view`]: which views give Table 1's published iterations and
 //!   rendered cells (`fit-view`); [`fitted`]: what it found, recorded;
@@ -28,7 +27,6 @@ pub mod fitted;
 pub mod fuzz;
 pub mod index;
 pub mod plot;
-pub mod published;
 pub mod report;
 pub mod seam_cost;
 pub mod steps;

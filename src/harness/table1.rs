@@ -7,7 +7,6 @@
 //! Row (c) is rendered on the synthetic Delta Wing stand-in; its dataset
 //! column, and a note under the table, say so.
 
-use super::published::{self, View};
 use super::report::Table;
 use super::views::ViewSetup;
 use crate::data::DataLookup;
@@ -18,6 +17,7 @@ use crate::metrics;
 use crate::peel::PeelingRenderer;
 use crate::preprocess::seams::SeamMode;
 use crate::preprocess::PeelingMesh;
+use crate::published::{self, View};
 use crate::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 use std::time::Instant;
 

@@ -4,7 +4,6 @@
 //! so every harness command renders exactly what `render --dataset X`
 //! renders.
 
-use super::published::View;
 use crate::data::DataLookup;
 use crate::error::Result;
 use crate::frame::FrameConfig;
@@ -12,6 +11,7 @@ use crate::grid::datasets::{self, Dataset};
 use crate::grid::{deltawing, CurvilinearGrid};
 use crate::preprocess::seams::SeamMode;
 use crate::preprocess::PeelingMesh;
+use crate::published::View;
 use crate::scene::presets::{preset, PresetKind, ScenePreset};
 use crate::scene::{CameraSpec, TransferFunction};
 

@@ -56,8 +56,8 @@ impl ReferenceView {
             .unwrap_or_else(|e| panic!("embedded reference file: {e}"));
         let transfer = TransferFunction::parse(self.tf, Path::new(self.tf_path))
             .unwrap_or_else(|e| panic!("embedded reference file: {e}"));
-        let table = crate::harness::published::table1()
-            .unwrap_or_else(|e| panic!("embedded reference file: {e}"));
+        let table =
+            crate::published::table1().unwrap_or_else(|e| panic!("embedded reference file: {e}"));
         let sample_distance = table
             .rows
             .iter()

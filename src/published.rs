@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// `reference/table1_published.json`, embedded.
-pub const TABLE1_JSON: &str = include_str!("../../reference/table1_published.json");
+pub const TABLE1_JSON: &str = include_str!("../reference/table1_published.json");
 /// Where the embedded text came from (for error messages).
 const TABLE1_SOURCE: &str = "reference/table1_published.json";
 
