@@ -16,121 +16,23 @@
 //! Reading is one `std::fs::read` and one pass of `chunks_exact` decoding per
 //! array; nothing is read twice.
 
+pub mod format;
 pub mod layout;
 pub mod p3d;
+pub mod solution;
 pub mod solution_files;
 pub mod write;
+
+pub use format::{Endian, Plot3dLayout, Precision};
+pub(crate) use solution::ijk;
+pub use solution::Plot3dSolution;
 
 use super::multiblock::{self, BlockData};
 use super::{q_functions, CurvilinearGrid, GridKind};
 use crate::error::{Error, Result};
 use glam::DVec3;
 use layout::{Detection, FileKind};
-use std::fmt;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
-
-/// Byte order of every int and real in the file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Endian {
-    Big,
-    Little,
-}
-
-impl Endian {
-    pub fn other(self) -> Endian {
-        match self {
-            Endian::Big => Endian::Little,
-            Endian::Little => Endian::Big,
-        }
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Endian::Big => "big-endian",
-            Endian::Little => "little-endian",
-        }
-    }
-}
-
-impl FromStr for Endian {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "big" | "be" | "big-endian" => Ok(Endian::Big),
-            "little" | "le" | "little-endian" => Ok(Endian::Little),
-            _ => Err(format!("expected big or little, found {s:?}")),
-        }
-    }
-}
-
-/// Size of every real in the file (coordinates, Q header and Q arrays).
-/// Ints (dims, block count, iblank, record markers) are 4 bytes in both.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Precision {
-    F32,
-    F64,
-}
-
-impl Precision {
-    pub fn bytes(self) -> usize {
-        match self {
-            Precision::F32 => 4,
-            Precision::F64 => 8,
-        }
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Precision::F32 => "float32",
-            Precision::F64 => "float64",
-        }
-    }
-}
-
-impl FromStr for Precision {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "f32" | "float32" | "single" => Ok(Precision::F32),
-            "f64" | "float64" | "double" => Ok(Precision::F64),
-            _ => Err(format!("expected f32 or f64, found {s:?}")),
-        }
-    }
-}
-
-/// The five properties of a PLOT3D binary file that the file does not state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Plot3dLayout {
-    pub endian: Endian,
-    pub precision: Precision,
-    /// Fortran unformatted records: a 4-byte length before and after each record.
-    pub record_markers: bool,
-    /// The file starts with a block-count word (even when it holds one block).
-    pub multi_block: bool,
-    /// An int32 iblank array follows Z in every XYZ block (XYZ files only).
-    pub iblank: bool,
-}
-
-impl fmt::Display for Plot3dLayout {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} {}, {}, {}, {}",
-            self.endian.as_str(),
-            self.precision.as_str(),
-            if self.multi_block {
-                "block-count word"
-            } else {
-                "single block"
-            },
-            if self.record_markers {
-                "Fortran record markers"
-            } else {
-                "no record markers"
-            },
-            if self.iblank { "iblank" } else { "no iblank" },
-        )
-    }
-}
 
 /// Pins some layout properties; `None` (the default) means "detect".
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -158,50 +60,6 @@ pub struct Plot3dGrid {
     pub iblank: Option<Vec<i32>>,
     /// Zero bytes after the last block (tolerated up to [`layout::MAX_TRAILING_PADDING`]).
     pub trailing_padding: usize,
-}
-
-/// One block of a PLOT3D Q file: the conserved variables per node.
-#[derive(Clone, Debug)]
-pub struct Plot3dSolution {
-    pub path: PathBuf,
-    pub layout: Plot3dLayout,
-    pub block: usize,
-    pub block_count: usize,
-    pub dims: [usize; 3],
-    /// Free-stream Mach number, angle of attack, Reynolds number, time.
-    pub fsmach: f64,
-    pub alpha: f64,
-    pub re: f64,
-    pub time: f64,
-    /// The ratio of specific heats γ the derived functions use: VTK's
-    /// default 1.4 for a standard Q file, the free-stream record's gaminf
-    /// for an OVERFLOW file (as VTK's reader takes it).
-    pub gamma: f64,
-    pub rho: Vec<f64>,
-    pub rho_u: Vec<f64>,
-    pub rho_v: Vec<f64>,
-    pub rho_w: Vec<f64>,
-    /// Stagnation energy per unit volume.
-    pub e: Vec<f64>,
-    pub trailing_padding: usize,
-}
-
-impl Plot3dSolution {
-    pub fn node_count(&self) -> usize {
-        self.rho.len()
-    }
-    /// (i, j, k) of a linear node index, for error messages.
-    pub fn node_ijk(&self, n: usize) -> [usize; 3] {
-        ijk(self.dims, n)
-    }
-}
-
-pub(crate) fn ijk(dims: [usize; 3], n: usize) -> [usize; 3] {
-    [
-        n % dims[0],
-        (n / dims[0]) % dims[1],
-        n / (dims[0] * dims[1]),
-    ]
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>> {

@@ -25,7 +25,7 @@
 //! energy e, the same as 163) and 184 swirl (needs the vorticity, a
 //! derivative on the grid, not a pointwise function of Q).
 
-use super::plot3d::Plot3dSolution;
+use super::plot3d::solution::Plot3dSolution;
 use crate::error::{Error, Result};
 
 /// Ratio of specific heats (VTK's `Gamma` default).
@@ -196,7 +196,7 @@ pub fn evaluate(function: u32, q: &Plot3dSolution) -> Result<(Vec<f32>, &'static
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::plot3d::{Endian, Plot3dLayout, Precision};
+    use crate::grid::plot3d::format::{Endian, Plot3dLayout, Precision};
     use approx::assert_relative_eq;
 
     /// One node with ρ = 2, v = (1, 2, 2) (|v| = 3), e = 14, so that
