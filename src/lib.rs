@@ -31,6 +31,7 @@ pub mod preprocess;
 pub mod published;
 pub mod raycast;
 pub mod reference;
+pub mod render;
 pub mod scene;
 pub mod thread_cpu;
 pub mod thread_pools;

@@ -1,24 +1,13 @@
 //! Flags shared by the subcommands that render: which grid (input), how it
-//! is looked at (camera, transfer function, image size).
+//! is looked at (camera, transfer function, image size), the seam and the
+//! repairs. `scene::input` loads what they name.
 
-use curvipeel::grid::datasets::{self, Dataset, UnknownDataset};
-use curvipeel::grid::plot3d::{self, Plot3dOverrides};
-use curvipeel::grid::raw::{self, RawType};
-use curvipeel::grid::{deltawing, synthetic, CurvilinearGrid};
+use curvipeel::grid::datasets;
 use curvipeel::peel::RepairSet;
 use curvipeel::preprocess::seams::SeamMode;
-use curvipeel::published::View;
-use curvipeel::scene::presets::{self, PresetKind, ScenePreset};
-use curvipeel::scene::{CameraSpec, TransferFunction};
-use curvipeel::{Error, Result};
+use curvipeel::scene::input::{GridInput, ViewInput};
+use curvipeel::Result;
 use std::path::PathBuf;
-
-/// Every name `--dataset` accepts, as its help and its errors say it.
-pub const DATASET_NAMES: &str = "bluntfin, post or neghip (the paper's data files, from the data \
-directory), deltawing (the synthetic Delta Wing stand-in) or shell (the synthetic curved shell)";
-
-/// What `render` shows without an input flag: Table 1's row (a).
-pub const DEFAULT_DATASET: &str = "bluntfin";
 
 /// Input selection: Blunt Fin (Table 1 row (a)) when none is given.
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -113,18 +102,6 @@ impl SeamArgs {
     }
 }
 
-/// A grid and what to look at it with.
-pub struct Scene {
-    pub grid: CurvilinearGrid,
-    pub camera: CameraSpec,
-    pub transfer: TransferFunction,
-    /// The preset's sample distance (used unless --sample-distance is given).
-    pub sample_distance: f64,
-    pub width: usize,
-    pub height: usize,
-}
-
-/// Parses `W` or `WxH` (positive integers).
 /// The repairs of `--literal` / `--repairs LIST` (render, trace): none with
 /// --literal (Figure 6's rules alone), else the list, else the default set.
 pub fn repair_set(literal: bool, list: Option<&str>) -> Result<RepairSet> {
@@ -135,320 +112,39 @@ pub fn repair_set(literal: bool, list: Option<&str>) -> Result<RepairSet> {
     }
 }
 
-pub fn parse_size(s: &str) -> Result<(usize, usize)> {
-    let bad = || {
-        Error::argument(
-            "--size",
-            "W or WxH with integers ≥ 1, e.g. 256 or 320x200",
-            s,
-        )
-    };
-    let (w, h) = match s.split_once(['x', 'X']) {
-        Some((w, h)) => (w.trim(), h.trim()),
-        None => (s.trim(), s.trim()),
-    };
-    let w: usize = w.parse().map_err(|_| bad())?;
-    let h: usize = h.parse().map_err(|_| bad())?;
-    if w == 0 || h == 0 {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
-/// Parses `X,Y,Z` node dimensions.
-fn parse_dims(s: &str) -> Result<[usize; 3]> {
-    let bad = || Error::argument("--dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
-    let v: Vec<usize> = s
-        .split(',')
-        .map(|p| p.trim().parse::<usize>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| bad())?;
-    match v[..] {
-        [x, y, z] => Ok([x, y, z]),
-        _ => Err(bad()),
-    }
-}
-
-/// `--function` on an input without PLOT3D functions.
-fn no_function_for(what: &str) -> Error {
-    Error::argument(
-        "--function",
-        "a PLOT3D input (--dataset bluntfin|post, or --xyz with --q)",
-        what,
-    )
-}
-
-/// Reads a scene by its `--dataset` name, and which preset fits it.
-fn load_named(name: &str, input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
-    // Table 1 (c) and the curved shell are built in code, not read.
-    if name == deltawing::KEY || name == synthetic::SHELL_KEY {
-        if let Some(f) = input.function {
-            return Err(no_function_for(&format!(
-                "function {f} for the synthetic scene {name}"
-            )));
-        }
-        return Ok(if name == deltawing::KEY {
-            (deltawing::stand_in(), PresetKind::DeltaWing)
-        } else {
-            (synthetic::default_scene(), PresetKind::DefaultScene)
-        });
-    }
-    let dataset: Dataset = name
-        .parse()
-        .map_err(|e: UnknownDataset| Error::argument("--dataset", DATASET_NAMES, e.to_string()))?;
-    let dir = datasets::DataLookup::from_flag(input.data_dir.as_deref());
-    let grid = datasets::load_with_function(dataset, &dir, input.function)?;
-    Ok((grid, PresetKind::from_dataset_name(dataset.key())))
-}
-
-/// The PLOT3D set a `.p3d` names: with --variable its function file, else
-/// its Q file (--function), else its function file's first variable, else
-/// the grid alone (a geometric scalar).
-fn load_p3d(path: &std::path::Path, input: &InputArgs) -> Result<CurvilinearGrid> {
-    let set = plot3d::p3d::read_p3d(path)?;
-    let name = path.display().to_string();
-    let from_function_file = match (&set.q, &set.function, input.variable) {
-        (_, Some(f), Some(v)) => Some((f, v)),
-        (None, Some(f), None) => Some((f, 1)),
-        _ => None,
-    };
-    if let Some((f, v)) = from_function_file {
-        if input.function.is_some() {
-            return Err(Error::argument(
-                "--function",
-                "a Q file in the .p3d",
-                "its function file only",
-            ));
-        }
-        return plot3d::read_grid_function_file(
-            &name,
-            &set.xyz,
-            f,
-            v,
-            &set.function_names,
-            &set.overrides,
-        );
-    }
-    if input.variable.is_some() {
-        return Err(Error::argument(
-            "--variable",
-            format!("a function file in {}", path.display()),
-            "none",
-        ));
-    }
-    plot3d::read_grid_named(
-        &name,
-        &set.xyz,
-        set.q.as_deref(),
-        input.function,
-        &set.overrides,
-    )
-}
-
-/// Reads the grid the input flags name, and which preset fits it.
-pub fn load_grid(input: &InputArgs) -> Result<(CurvilinearGrid, PresetKind)> {
-    if let Some(name) = &input.dataset {
-        return load_named(name, input);
-    }
-    if let Some(p3d) = &input.p3d {
-        return Ok((load_p3d(p3d, input)?, PresetKind::Generic));
-    }
-    if let (Some(xyz), Some(f)) = (&input.xyz, &input.function_file) {
-        let name = xyz.display().to_string();
-        let variable = input.variable.unwrap_or(1);
-        let grid = plot3d::read_grid_function_file(
-            &name,
-            xyz,
-            f,
-            variable,
-            &[],
-            &Plot3dOverrides::default(),
-        )?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    if input.variable.is_some() {
-        return Err(Error::argument(
-            "--variable",
-            "a function file to pick it from (--function-file, or a .p3d that names one)",
-            "none",
-        ));
-    }
-    if let Some(xyz) = &input.xyz {
-        let grid = plot3d::read_grid(
-            xyz,
-            input.q.as_deref(),
-            input.function,
-            &Plot3dOverrides::default(),
-        )?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    let array = input.array.as_deref();
-    let vtk_input = [
-        ("--vts", &input.vts),
-        ("--vtk", &input.vtk),
-        ("--pvts", &input.pvts),
-    ]
-    .into_iter()
-    .find_map(|(flag, p)| p.as_ref().map(|p| (flag, p)));
-    if let Some((flag, path)) = vtk_input {
-        if input.function.is_some() {
-            return Err(no_function_for(&format!("a VTK structured grid ({flag})")));
-        }
-        let grid = match flag {
-            "--vts" => curvipeel::grid::vts::read_vts(path, array)?,
-            "--vtk" => curvipeel::grid::vtk_legacy::read_vtk(path, array)?,
-            _ => curvipeel::grid::pvts::read_pvts(path, array)?,
-        };
-        return Ok((grid, PresetKind::Generic));
-    }
-    if array.is_some() {
-        return Err(Error::argument(
-            "--array",
-            "an input with named point-data arrays (--vts, --vtk or --pvts)",
-            "none of them",
-        ));
-    }
-    if let Some(path) = &input.raw {
-        let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
-        let ty: RawType = match &input.raw_type {
-            None => RawType::U8,
-            Some(t) => t
-                .parse()
-                .map_err(|e: String| Error::argument("--type", "u8, u16 or f32", e))?,
-        };
-        if input.function.is_some() {
-            return Err(no_function_for("a raw volume (--raw)"));
-        }
-        let grid = raw::read_raw(path, dims, ty, [1.0; 3])?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    load_named(DEFAULT_DATASET, input)
-}
-
 impl InputArgs {
-    /// True when a flag names the grid (otherwise `render` shows Table 1 (a)).
-    pub fn names_an_input(&self) -> bool {
-        self.dataset.is_some() || self.names_a_file()
-    }
-
-    /// True when a flag names a grid file of the user's (not a named scene).
-    pub fn names_a_file(&self) -> bool {
-        self.xyz.is_some()
-            || self.raw.is_some()
-            || self.vts.is_some()
-            || self.vtk.is_some()
-            || self.pvts.is_some()
-            || self.p3d.is_some()
-    }
-}
-
-/// `render` without an input flag renders Table 1 (a), Blunt Fin, from
-/// wherever the data lookup finds it. When the lookup is the user cache,
-/// Blunt Fin is not cached and cannot be downloaded, it renders the
-/// built-in Delta Wing stand-in instead (a frame the user can look at),
-/// and returns the notice to print as the output's first line. A file that
-/// arrived but is not the registered one, or a data folder named by the
-/// user that lacks it, stays an error.
-pub fn stand_in_when_data_unreachable(input: &mut InputArgs) -> Result<Option<String>> {
-    if input.names_an_input() {
-        return Ok(None);
-    }
-    let lookup = datasets::DataLookup::from_flag(input.data_dir.as_deref());
-    match Dataset::BluntFin.paths(&lookup) {
-        Err(Error::DataUnavailable(why)) if lookup.downloads() => {
-            input.dataset = Some(deltawing::KEY.to_string());
-            Ok(Some(format!(
-                "NOTICE: rendering the synthetic Delta Wing stand-in, not Table 1 (a): Blunt Fin \
-                 is not cached and could not be downloaded. To get the real data: connect and run \
-                 again, or `curvipeel data fetch bluntfin`, or --data-dir DIR / ${} naming a \
-                 folder with bluntfinxyz.bin and bluntfinq.bin.\n(why: {why})",
-                datasets::DATA_DIR_ENV
-            )))
-        }
-        Err(e) => Err(e),
-        Ok(_) => Ok(None),
-    }
-}
-
-/// The Table 1 row a scene renders, when it is one of the paper's views
-/// (its preset, unchanged: no --camera, --tf, --azimuth, --elevation,
-/// --zoom, --size or --sample-distance of its own).
-pub fn table1_view(input: &InputArgs) -> Option<View> {
-    if input.names_a_file() {
-        return None;
-    }
-    let name = input.dataset.as_deref().unwrap_or(DEFAULT_DATASET);
-    View::ALL.into_iter().find(|v| v.dataset_key() == name)
-}
-
-/// Grid, camera, transfer function and size from the shared flags.
-pub fn load_scene(input: &InputArgs, view: &ViewArgs) -> Result<Scene> {
-    let (width, height) = parse_size(&view.size)?;
-    if !(view.zoom > 0.0 && view.zoom.is_finite()) {
-        return Err(Error::argument(
-            "--zoom",
-            "a finite factor > 0",
-            format!("{}", view.zoom),
-        ));
-    }
-    for (flag, v) in [("--azimuth", view.azimuth), ("--elevation", view.elevation)] {
-        if !v.is_finite() {
-            return Err(Error::argument(
-                flag,
-                "a finite angle in degrees",
-                format!("{v}"),
-            ));
+    /// The grid these flags name, for `scene::input`.
+    pub fn to_input(&self) -> GridInput {
+        GridInput {
+            dataset: self.dataset.clone(),
+            data_dir: self.data_dir.clone(),
+            xyz: self.xyz.clone(),
+            q: self.q.clone(),
+            function: self.function,
+            function_file: self.function_file.clone(),
+            variable: self.variable,
+            p3d: self.p3d.clone(),
+            raw: self.raw.clone(),
+            dims: self.dims.clone(),
+            raw_type: self.raw_type.clone(),
+            vts: self.vts.clone(),
+            vtk: self.vtk.clone(),
+            pvts: self.pvts.clone(),
+            array: self.array.clone(),
         }
     }
-    let (grid, kind) = load_grid(input)?;
-    let ScenePreset {
-        camera,
-        transfer,
-        sample_distance,
-    } = presets::preset(kind, &grid);
-    let camera = match &view.camera {
-        Some(path) => CameraSpec::load(path)?,
-        None => camera,
-    };
-    let camera = camera
-        .azimuth(view.azimuth)
-        .elevation(view.elevation)
-        .zoom(view.zoom);
-    camera.validate("--azimuth/--elevation/--zoom")?;
-    let transfer = match &view.tf {
-        Some(path) => TransferFunction::load(path)?,
-        None => transfer,
-    };
-    Ok(Scene {
-        grid,
-        camera,
-        transfer,
-        sample_distance,
-        width,
-        height,
-    })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn dims_parse_and_bad_ones_name_the_flag() {
-        assert_eq!(parse_dims("64,64,64").unwrap(), [64, 64, 64]);
-        for bad in ["64,64", "a,b,c", "", "1,2,3,4"] {
-            let e = parse_dims(bad).unwrap_err().to_string();
-            assert!(e.contains("--dims"), "{e}");
-        }
-    }
-
-    #[test]
-    fn sizes_parse_and_bad_ones_name_the_flag() {
-        assert_eq!(parse_size("256").unwrap(), (256, 256));
-        assert_eq!(parse_size("320x200").unwrap(), (320, 200));
-        for bad in ["0", "12x0", "x", "-3", "1.5"] {
-            let e = parse_size(bad).unwrap_err().to_string();
-            assert!(e.contains("--size") && e.contains(bad), "{e}");
+impl ViewArgs {
+    /// How these flags look at the grid, for `scene::input`.
+    pub fn to_input(&self) -> ViewInput {
+        ViewInput {
+            camera: self.camera.clone(),
+            azimuth: self.azimuth,
+            elevation: self.elevation,
+            zoom: self.zoom,
+            tf: self.tf.clone(),
+            size: self.size.clone(),
         }
     }
 }

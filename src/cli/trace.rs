@@ -1,9 +1,10 @@
 //! `curvipeel trace`: one frame, iteration by iteration (the library's
 //! `harness::trace`); only flags here.
 
-use super::common::{load_scene, parse_size, repair_set, InputArgs, Scene, ViewArgs};
+use super::common::{repair_set, InputArgs};
 use curvipeel::frame::FrameConfig;
 use curvipeel::harness::trace::{self, page, walkthrough};
+use curvipeel::scene::input::{load_scene, parse_size, Scene, ViewInput};
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -129,7 +130,7 @@ fn synthetic_scene(args: &SceneArgs) -> Result<Scene> {
 
 /// The scene the flags name and its frame (the preset's sample distance).
 pub fn load(args: &SceneArgs) -> Result<(Scene, FrameConfig)> {
-    let view = ViewArgs {
+    let view = ViewInput {
         camera: args.camera.clone(),
         azimuth: args.azimuth,
         elevation: args.elevation,
@@ -148,7 +149,7 @@ pub fn load(args: &SceneArgs) -> Result<(Scene, FrameConfig)> {
     let scene = if no_input {
         synthetic_scene(args)?
     } else {
-        load_scene(i, &view)?
+        load_scene(&i.to_input(), &view)?
     };
     let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
     config.integration.sample_distance = scene.sample_distance;
