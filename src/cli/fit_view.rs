@@ -3,7 +3,8 @@
 //! composes the report; this parses the flags, shows progress and prints).
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::harness::fit_view::{
-    self, report, CellReading, FitScene, Plausibility, Refinement, SearchSpace, Steps, Target,
+    self, csv_path, parse_list, report, CellReading, FitScene, Plausibility, Refinement,
+    SearchSpace, Target,
 };
 use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::preprocess::PeelingMesh;
@@ -91,42 +92,6 @@ fn parse_seams(text: &str) -> Result<Vec<SeamMode>> {
     }
 }
 
-/// The CSV path of one search: `path` itself for one seam mode, else its
-/// stem + `_seams_on` / `_seams_off`.
-fn csv_path(path: &std::path::Path, mode: SeamMode, modes: usize) -> PathBuf {
-    if modes == 1 {
-        return path.to_path_buf();
-    }
-    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
-    let ext = path
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    path.with_file_name(format!("{stem}_seams_{mode}{ext}"))
-}
-
-fn parse_list<T: std::str::FromStr>(text: &str, flag: &str, expected: &str) -> Result<Vec<T>> {
-    text.split(',')
-        .map(|p| p.trim().parse::<T>().ok())
-        .collect::<Option<Vec<T>>>()
-        .filter(|v| !v.is_empty())
-        .ok_or_else(|| Error::argument(flag, expected, text))
-}
-
-fn parse_projections(text: &str) -> Result<Vec<bool>> {
-    text.split(',')
-        .map(|p| match p.trim() {
-            "persp" => Ok(false),
-            "ortho" => Ok(true),
-            _ => Err(Error::argument(
-                "--projection",
-                "persp, ortho or persp,ortho",
-                text,
-            )),
-        })
-        .collect()
-}
-
 pub fn run(args: FitViewArgs) -> Result<()> {
     let view = View::parse(&args.view)?;
     if view.is_stand_in() {
@@ -137,19 +102,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
             &args.view,
         ));
     }
-    let space = SearchSpace {
-        azimuth: Steps::parse(&args.azimuth, "--azimuth")?,
-        elevation: Steps::parse(&args.elevation, "--elevation")?,
-        zooms: parse_list::<f64>(&args.zoom, "--zoom", "zoom factors > 0, comma-separated")
-            .and_then(|z| {
-                if z.iter().all(|&z| z > 0.0 && z.is_finite()) {
-                    Ok(z)
-                } else {
-                    Err(Error::argument("--zoom", "zoom factors > 0", &args.zoom))
-                }
-            })?,
-        projections: parse_projections(&args.projection)?,
-    };
+    let space = SearchSpace::parse(&args.azimuth, &args.elevation, &args.zoom, &args.projection)?;
     let factors = parse_list::<f64>(
         &args.opacity_scale,
         "--opacity-scale",

@@ -26,10 +26,12 @@
 //! Figure 10 and §4.1) is a separate [`Plausibility`] test, so the report can
 //! say both "this view meets the counts" and "but it is not the figure".
 
+pub mod parse;
 pub mod report;
 pub mod scene;
 pub mod view;
 
+pub use parse::{csv_path, parse_list};
 pub use report::count_readings;
 pub use scene::{gl_counts, scale_opacity, CellReading, FitScene, ViewCounts};
 pub use view::{Plausibility, ViewParams};
