@@ -184,26 +184,19 @@ pub struct Figure10Args {
 pub fn run_figure10(args: Figure10Args) -> Result<()> {
     let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let out = &args.common.out;
+    let panels = figures::figure10(&dir, args.common.size, args.common.seams.mode()?)?;
     let mut index = Index::new("Figure 10: the four views");
-    let mut images = Vec::new();
-    for v in View::ALL {
-        let setup = ViewSetup::load(v, &dir)?.with_seams(args.common.seams.mode()?);
-        let config = setup.config(args.common.size, args.common.size);
-        let mesh = setup.mesh();
-        let mut r = curvipeel::peel::PeelingRenderer::new(&setup.grid, mesh)?;
-        let (image, s) = r.render(&config, &setup.transfer)?;
-        let f = format!("{}_{}.png", v.letter(), v.dataset_key());
-        image.save_png(&out.join(&f))?;
+    for p in &panels {
+        let f = format!("{}_{}.png", p.view.letter(), p.view.dataset_key());
+        p.image.save_png(&out.join(&f))?;
         let caption = format!(
             "{}: {} iterations, {} rendered cells",
-            setup.label(),
-            s.peel.iterations,
-            s.peel.rendered_cells
+            p.label, p.iterations, p.rendered_cells
         );
         println!("{caption}");
         index.image(caption, &f);
-        images.push(image.to_rgb8());
     }
+    let images: Vec<image::RgbImage> = panels.iter().map(|p| p.image.to_rgb8()).collect();
     let refs: Vec<&image::RgbImage> = images.iter().collect();
     save(&side_by_side(&refs, 4), &out.join("figure10.png"))?;
     index.image(

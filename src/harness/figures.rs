@@ -11,8 +11,11 @@ use super::views::ViewSetup;
 use crate::error::{Error, Result};
 use crate::frame::Image;
 use crate::gl::NO_TRIANGLE;
+use crate::grid::datasets::DataLookup;
 use crate::peel::{Cull, PassState, PeelingRenderer};
+use crate::preprocess::seams::SeamMode;
 use crate::preprocess::TRIANGLES_PER_CELL;
+use crate::published::View;
 use image::{Rgb, RgbImage};
 use std::path::Path;
 
@@ -169,6 +172,39 @@ pub fn figure3(setup: &ViewSetup, config: &crate::frame::FrameConfig) -> Result<
         rays_with_reentry: s.rays_with_reentry,
         pixels_changed,
     })
+}
+
+/// One panel of Figure 10: a Table 1 view rendered as its row is set up,
+/// with the counts its caption gives.
+pub struct Figure10Panel {
+    pub view: View,
+    /// The view's label (`ViewSetup::label`: dataset, and the stand-in's note).
+    pub label: String,
+    pub image: Image,
+    pub iterations: usize,
+    pub rendered_cells: usize,
+}
+
+/// Figure 10: the four Table 1 views (`View::ALL`, (c) the synthetic Delta
+/// Wing stand-in) with the GL peeling loop at `size`², each as its row is
+/// set up (`ViewSetup::config`), the seam as `seams` says.
+pub fn figure10(data: &DataLookup, size: usize, seams: SeamMode) -> Result<Vec<Figure10Panel>> {
+    View::ALL
+        .into_iter()
+        .map(|view| {
+            let setup = ViewSetup::load(view, data)?.with_seams(seams);
+            let config = setup.config(size, size);
+            let mut renderer = PeelingRenderer::new(&setup.grid, setup.mesh())?;
+            let (image, stats) = renderer.render(&config, &setup.transfer)?;
+            Ok(Figure10Panel {
+                view,
+                label: setup.label(),
+                image,
+                iterations: stats.peel.iterations,
+                rendered_cells: stats.peel.rendered_cells,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
