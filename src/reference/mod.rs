@@ -210,8 +210,9 @@ pub struct ReferenceStats {
 #[derive(Clone, Debug)]
 pub struct ReferenceFrame {
     pub image: Image,
-    /// renderer = "cpu-reference"; rays, rays_with_reentry, cpu_s, total_s,
-    /// memory_mb, sample_distance, width and height filled. The peeling
+    /// renderer `Renderer::CpuReference` ("cpu-reference"); rays,
+    /// rays_with_reentry, cpu_s, total_s, memory_mb, sample_distance, width
+    /// and height filled. The peeling
     /// schedule (iterations, cells) is not the reference's: see `oracle`.
     pub stats: FrameStats,
     pub summary: ReferenceStats,

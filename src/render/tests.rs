@@ -1,131 +1,12 @@
-//! The render job in the library, where one process can compare its parts
-//! with frames rendered independently (the CLI only sees the printed
-//! numbers and the PNG).
+//! The parts of a render job that need no GL: the re-entry rule the
+//! reference follows and the summary's words. The jobs themselves render
+//! with the GL and run in tests/render_job.rs, a process of their own (a
+//! frame's ray threads would count in `thread_cpu`'s unit tests of this
+//! process).
 
 use super::*;
 use crate::frame::Renderer;
-use crate::integrate::IntegrationSettings;
-use crate::reference::{OracleOptions, Reentry, ReferenceOptions};
-use crate::scene::input::{GridInput, ViewInput};
-
-/// The built-in curved shell (24×16×12 cells, no data file) at `size`²:
-/// small enough for a few frames in a unit test.
-fn shell_job(size: usize) -> RenderJob {
-    RenderJob::new(
-        GridInput {
-            dataset: Some("shell".into()),
-            ..Default::default()
-        },
-        ViewInput {
-            camera: None,
-            azimuth: 0.0,
-            elevation: 0.0,
-            zoom: 1.0,
-            tf: None,
-            size: size.to_string(),
-        },
-    )
-}
-
-/// The frame of `shell_job`, set up here from the scene alone (not
-/// through the job's own `frame_config`).
-fn shell_frame(job: &RenderJob) -> (Scene, FrameConfig) {
-    let scene = load_scene(&job.input, &job.view).unwrap();
-    let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
-    config.integration = IntegrationSettings {
-        sample_distance: scene.sample_distance,
-        ..IntegrationSettings::default()
-    };
-    (scene, config)
-}
-
-/// `error`: the numbers in the statistics are the error of the GL image
-/// against the exact reference of the same frame with §3.2's re-entry rule,
-/// rendered here on its own. Threshold 0: the reference is deterministic
-/// (same inputs, same bits), so any difference means the job measured
-/// against another frame. The GL frame itself must be close to the truth:
-/// RMSE below 0.02 (the closed-form GL integral differs from the exact one
-/// only by the 8-bit-free f32 readback and D24 depth ties at cell faces; on
-/// this smooth shell the error measured is about 1e-3).
-#[test]
-fn the_error_is_the_gl_frames_against_an_independent_exact_reference() {
-    let job = RenderJob {
-        error: true,
-        ..shell_job(24)
-    };
-    let out = run(&job).unwrap();
-    let (scene, config) = shell_frame(&job);
-    let options = ReferenceOptions {
-        keep_paths: false,
-        ..ReferenceOptions::new(ReferenceMode::Exact).with_reentry(Reentry::GlSingle)
-    };
-    let mesh = PeelingMesh::with_seams(&scene.grid);
-    let truth =
-        reference::render_with(&scene.grid, &mesh, &scene.transfer, &config, &options).unwrap();
-    assert_eq!(out.truth.as_ref(), Some(&truth.image));
-    let e = metrics::compare(&out.image, &truth.image).unwrap();
-    assert_eq!(out.stats.error_rmse, Some(e.rgba.rmse));
-    assert_eq!(out.stats.error_max, Some(e.rgba.max_abs));
-    assert!(e.rgba.rmse < 0.02, "GL against the exact reference: {e:?}");
-    assert_eq!(out.stats.renderer, Renderer::PeelGl);
-}
-
-/// The CPU reference renderer: its image is the sampled reference's of the
-/// frame bit for bit (threshold 0: deterministic), and its schedule columns
-/// are the oracle's prediction on those paths, not the GL loop's.
-#[test]
-fn the_reference_renderer_shows_the_sampled_reference_and_the_oracles_schedule() {
-    let job = RenderJob {
-        renderer: RendererChoice::Reference(ReferenceMode::Sampled),
-        ..shell_job(16)
-    };
-    let out = run(&job).unwrap();
-    let (scene, config) = shell_frame(&job);
-    let mesh = PeelingMesh::with_seams(&scene.grid);
-    let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(Reentry::GlSingle);
-    let frame =
-        reference::render_with(&scene.grid, &mesh, &scene.transfer, &config, &options).unwrap();
-    assert_eq!(out.image, frame.image);
-    let schedule = reference::simulate(&frame.paths, &OracleOptions::as_rendered());
-    assert_eq!(out.stats.peel.iterations, schedule.iterations);
-    assert_eq!(out.stats.peel.rendered_cells, schedule.rendered_cells);
-    assert!(schedule.iterations > 0, "rays cross the shell");
-    assert_eq!(out.stats.renderer, Renderer::CpuReference);
-    assert!(out.truth.is_none() && out.profiles.is_empty());
-}
-
-/// `frames`: the image and the counts are the first frame's, the same bits
-/// as a job of one frame (threshold 0: determinism), and the series holds
-/// every frame's time.
-#[test]
-fn later_frames_leave_the_first_frames_image_and_counts() {
-    let one = run(&shell_job(16)).unwrap();
-    let three = run(&RenderJob {
-        frames: 3,
-        azimuth_step: 30.0,
-        ..shell_job(16)
-    })
-    .unwrap();
-    assert_eq!(one.image, three.image);
-    assert_eq!(one.stats.peel, three.stats.peel);
-    let series = three.stats.frames.expect("three frames");
-    assert_eq!(series.count, 3);
-    assert_eq!(series.frames_s.len(), 3);
-    assert_eq!(three.profiles.len(), 3);
-    assert!(one.stats.frames.is_none());
-}
-
-/// No frame at all is refused before anything is read, naming the flag.
-#[test]
-fn zero_frames_is_refused_naming_the_flag() {
-    let e = run(&RenderJob {
-        frames: 0,
-        ..shell_job(16)
-    })
-    .err()
-    .expect("refused");
-    assert!(e.to_string().contains("--frames"), "{e}");
-}
+use crate::reference::Reentry;
 
 /// `--reference` and `--error` integrate the entries the GL run does:
 /// §3.2's first and farthest by default, every entry with the
@@ -146,4 +27,33 @@ fn the_reference_takes_the_gl_runs_reentry_rule() {
     assert_eq!(reentry_rule(&config, RepairSet::ALL), Reentry::All);
     config.reentry = false;
     assert_eq!(reentry_rule(&config, RepairSet::ALL), Reentry::FirstOnly);
+}
+
+/// The Table 1 comparison says which flags moved a frame off its row
+/// instead of comparing unlike frames, and the statistics say whose the
+/// schedule columns are (the oracle's for the CPU reference).
+#[test]
+fn the_summary_names_changed_flags_and_whose_counts_they_are() {
+    let mut stats = FrameStats::default();
+    let text =
+        summary::beside_table1(crate::published::View::A, &["--size", "--tf"], &stats, 0).unwrap();
+    assert_eq!(
+        text,
+        "published        Table 1 (a) Blunt Fin: not compared, --size, --tf changed the row's \
+         setup\n"
+    );
+    let gl = summary::statistics("g", &stats);
+    assert!(gl.contains("(GL loop)") && gl.contains("threads "), "{gl}");
+    stats.renderer = Renderer::CpuReference;
+    let cpu = summary::statistics("g", &stats);
+    assert!(cpu.contains("renderer         cpu-reference\n"), "{cpu}");
+    assert!(
+        cpu.contains("(oracle: the GL loop predicted") && !cpu.contains("threads "),
+        "{cpu}"
+    );
+    let compared = summary::beside_table1(crate::published::View::A, &[], &stats, 10).unwrap();
+    assert!(
+        compared.contains("oracle") && compared.contains("paper"),
+        "{compared}"
+    );
 }

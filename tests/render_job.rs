@@ -1,0 +1,131 @@
+//! `render::run`, the library's render job, beside frames rendered
+//! independently: what the CLI could only show as printed numbers and a
+//! PNG. Small frames of the built-in curved shell (no data file).
+
+use curvipeel::frame::{FrameConfig, Renderer};
+use curvipeel::integrate::IntegrationSettings;
+use curvipeel::metrics;
+use curvipeel::preprocess::PeelingMesh;
+use curvipeel::reference::{self, OracleOptions, Reentry, ReferenceMode, ReferenceOptions};
+use curvipeel::render::{run, RenderJob, RendererChoice};
+use curvipeel::scene::input::{load_scene, GridInput, Scene, ViewInput};
+
+/// The built-in curved shell (24×16×12 cells, no data file) at `size`²:
+/// small enough for a few frames in a unit test.
+fn shell_job(size: usize) -> RenderJob {
+    RenderJob::new(
+        GridInput {
+            dataset: Some("shell".into()),
+            ..Default::default()
+        },
+        ViewInput {
+            camera: None,
+            azimuth: 0.0,
+            elevation: 0.0,
+            zoom: 1.0,
+            tf: None,
+            size: size.to_string(),
+        },
+    )
+}
+
+/// The frame of `shell_job`, set up here from the scene alone (not
+/// through the job's own `frame_config`).
+fn shell_frame(job: &RenderJob) -> (Scene, FrameConfig) {
+    let scene = load_scene(&job.input, &job.view).unwrap();
+    let mut config = FrameConfig::new(scene.width, scene.height, scene.camera);
+    config.integration = IntegrationSettings {
+        sample_distance: scene.sample_distance,
+        ..IntegrationSettings::default()
+    };
+    (scene, config)
+}
+
+/// `error`: the numbers in the statistics are the error of the GL image
+/// against the exact reference of the same frame with §3.2's re-entry rule,
+/// rendered here on its own. Threshold 0: the reference is deterministic
+/// (same inputs, same bits), so any difference means the job measured
+/// against another frame. The GL frame itself must be close to the truth:
+/// RMSE below 1e-5. The closed-form GL integral and the exact one differ
+/// by f32 rounding of the segment ends read back (`render --dataset shell
+/// --size 48 --error` measures 2.8e-7); a missed or doubled cell costs
+/// ~1e-2, so 1e-5 leaves room for rounding and none for a wrong frame.
+#[test]
+fn the_error_is_the_gl_frames_against_an_independent_exact_reference() {
+    let job = RenderJob {
+        error: true,
+        ..shell_job(24)
+    };
+    let out = run(&job).unwrap();
+    let (scene, config) = shell_frame(&job);
+    let options = ReferenceOptions {
+        keep_paths: false,
+        ..ReferenceOptions::new(ReferenceMode::Exact).with_reentry(Reentry::GlSingle)
+    };
+    let mesh = PeelingMesh::with_seams(&scene.grid);
+    let truth =
+        reference::render_with(&scene.grid, &mesh, &scene.transfer, &config, &options).unwrap();
+    assert_eq!(out.truth.as_ref(), Some(&truth.image));
+    let e = metrics::compare(&out.image, &truth.image).unwrap();
+    assert_eq!(out.stats.error_rmse, Some(e.rgba.rmse));
+    assert_eq!(out.stats.error_max, Some(e.rgba.max_abs));
+    assert!(e.rgba.rmse < 1e-5, "GL against the exact reference: {e:?}");
+    assert_eq!(out.stats.renderer, Renderer::PeelGl);
+}
+
+/// The CPU reference renderer: its image is the sampled reference's of the
+/// frame bit for bit (threshold 0: deterministic), and its schedule columns
+/// are the oracle's prediction on those paths, not the GL loop's.
+#[test]
+fn the_reference_renderer_shows_the_sampled_reference_and_the_oracles_schedule() {
+    let job = RenderJob {
+        renderer: RendererChoice::Reference(ReferenceMode::Sampled),
+        ..shell_job(16)
+    };
+    let out = run(&job).unwrap();
+    let (scene, config) = shell_frame(&job);
+    let mesh = PeelingMesh::with_seams(&scene.grid);
+    let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(Reentry::GlSingle);
+    let frame =
+        reference::render_with(&scene.grid, &mesh, &scene.transfer, &config, &options).unwrap();
+    assert_eq!(out.image, frame.image);
+    let schedule = reference::simulate(&frame.paths, &OracleOptions::as_rendered());
+    assert_eq!(out.stats.peel.iterations, schedule.iterations);
+    assert_eq!(out.stats.peel.rendered_cells, schedule.rendered_cells);
+    assert!(schedule.iterations > 0, "rays cross the shell");
+    assert_eq!(out.stats.renderer, Renderer::CpuReference);
+    assert!(out.truth.is_none() && out.profiles.is_empty());
+}
+
+/// `frames`: the image and the counts are the first frame's, the same bits
+/// as a job of one frame (threshold 0: determinism), and the series holds
+/// every frame's time.
+#[test]
+fn later_frames_leave_the_first_frames_image_and_counts() {
+    let one = run(&shell_job(16)).unwrap();
+    let three = run(&RenderJob {
+        frames: 3,
+        azimuth_step: 30.0,
+        ..shell_job(16)
+    })
+    .unwrap();
+    assert_eq!(one.image, three.image);
+    assert_eq!(one.stats.peel, three.stats.peel);
+    let series = three.stats.frames.expect("three frames");
+    assert_eq!(series.count, 3);
+    assert_eq!(series.frames_s.len(), 3);
+    assert_eq!(three.profiles.len(), 3);
+    assert!(one.stats.frames.is_none());
+}
+
+/// No frame at all is refused before anything is read, naming the flag.
+#[test]
+fn zero_frames_is_refused_naming_the_flag() {
+    let e = run(&RenderJob {
+        frames: 0,
+        ..shell_job(16)
+    })
+    .err()
+    .expect("refused");
+    assert!(e.to_string().contains("--frames"), "{e}");
+}
