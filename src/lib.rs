@@ -3,20 +3,26 @@
 //!
 //! The modules follow the paper:
 //!
-//! | paper                         | module                         |
-//! |-------------------------------|--------------------------------|
-//! | the data files (registry, download) | [`data`]                 |
-//! | grid input (datasets, Table 2) | [`grid`]                      |
-//! | §3.1 pre-processing            | [`preprocess`]                |
-//! | §3.2 entry and re-entry        | [`peel::entry`]               |
-//! | §3.3 parallel peeling          | [`peel::core`]                |
-//! | §3.4 volume integration        | [`integrate`]                 |
-//! | §4 results harness             | [`harness`]                   |
+//! | paper                                   | module                         |
+//! |-----------------------------------------|--------------------------------|
+//! | the data files (registry, download)     | [`data`]                       |
+//! | grid input (datasets, Table 2)          | [`grid`]                       |
+//! | §3.1 pre-processing                     | [`preprocess`]                 |
+//! | §3.2 entry and re-entry                 | [`peel::entry`]                |
+//! | Figure 6 as one loop                    | [`peel::core`]                 |
+//! | §3.3 row 17: what a ray sees            | [`peel::rule`]                 |
+//! | the repairs outside the paper's rule    | [`peel::repairs`]              |
+//! | §3.4 volume integration                 | [`integrate`]                  |
+//! | §4 the paper's published numbers        | `published`                    |
+//! | §4 results harness (tables, figures)    | [`harness`]                    |
 //!
 //! GL plumbing (EGL context, shaders, framebuffers) lives apart in [`gl`];
 //! the exact CPU reference that tests and error reports measure against is
 //! [`reference`]; the exact ray casting it shares with the GL renderer's CPU
-//! step is [`raycast`]; the CLI in `main.rs` only parses flags and calls these.
+//! step is [`raycast`]. The `render` command's orchestration (renderer
+//! choice, reference, error, frames) is the library's `render` module; the
+//! CLI (`src/cli/`, called from `main.rs`) only parses flags, calls these
+//! and prints. The README maps the paper to the code in more detail.
 
 pub mod data;
 pub mod error;
