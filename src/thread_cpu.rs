@@ -2,7 +2,9 @@
 //! calling thread's GL work (vertex processing, triangle setup and binning
 //! run in the thread that calls the draw on llvmpipe), llvmpipe's raster
 //! threads (`llvmpipe-N` in /proc/self/task/*/comm), the threads that step
-//! the rays (named [`RAY_THREAD_PREFIX`]N), and any other thread.
+//! the rays (named [`RAY_THREAD_PREFIX`]N), the threads of the other GL
+//! contexts of a banded pass ([`GL_CONTEXT_THREAD_PREFIX`]N, counted as GL
+//! calls), and any other thread.
 //!
 //! Each thread's CPU clock is read with `clock_gettime` on its per-thread
 //! CPU clock (the clock id `pthread_getcpuclockid` makes from a thread ID):
@@ -15,6 +17,10 @@ use std::time::Duration;
 /// The name prefix of the threads that step the rays (`PeelingRenderer`'s
 /// pool), which is how a snapshot tells them from other threads.
 pub const RAY_THREAD_PREFIX: &str = "peel-rays-";
+
+/// The name prefix of the threads that draw with GL contexts of their own
+/// (`peel::band_contexts`): their CPU time is GL calls.
+pub const GL_CONTEXT_THREAD_PREFIX: &str = "peel-gl-";
 
 /// CPU time of the calling thread so far.
 pub fn calling_thread_cpu() -> Duration {
@@ -52,6 +58,9 @@ enum Class {
     Raster,
     Rays,
     Other,
+    /// A thread of its own that draws with another GL context
+    /// (`peel::band_contexts`): all of its time is GL calls.
+    GlContext,
 }
 
 /// Every thread's CPU clock at one moment, classified.
@@ -77,6 +86,8 @@ impl Snapshot {
                     Class::Caller
                 } else if comm.starts_with("llvmpipe-") {
                     Class::Raster
+                } else if comm.starts_with(GL_CONTEXT_THREAD_PREFIX) {
+                    Class::GlContext
                 } else if comm.starts_with(RAY_THREAD_PREFIX) {
                     Class::Rays
                 } else {
@@ -92,7 +103,7 @@ impl Snapshot {
     /// started in between counts from zero); `gl_calls` is the calling
     /// thread's CPU time inside GL calls, `wall` the interval.
     pub fn since(&self, earlier: &Snapshot, gl_calls: Duration, wall: Duration) -> ThreadCpu {
-        let mut per = [Duration::ZERO; 4];
+        let mut per = [Duration::ZERO; 5];
         for &(tid, class, now) in &self.threads {
             let before = earlier
                 .threads
@@ -101,10 +112,10 @@ impl Snapshot {
                 .map_or(Duration::ZERO, |t| t.2);
             per[class as usize] += now.saturating_sub(before);
         }
-        let [caller, raster, rays, other] = per.map(|d| d.as_secs_f64());
+        let [caller, raster, rays, other, gl_contexts] = per.map(|d| d.as_secs_f64());
         let gl_calls_s = gl_calls.as_secs_f64().min(caller);
         ThreadCpu::new(
-            gl_calls_s,
+            gl_calls_s + gl_contexts,
             raster,
             rays + caller - gl_calls_s,
             other,
@@ -118,7 +129,8 @@ impl Snapshot {
 pub struct ThreadCpu {
     /// The calling thread inside GL calls: vertex processing, triangle
     /// setup and binning (llvmpipe runs them in the drawing thread), uploads
-    /// and the readbacks' copies.
+    /// and the readbacks' copies; plus all of the other GL contexts'
+    /// threads (`Pipeline::gl_contexts`).
     pub gl_calls_s: f64,
     /// llvmpipe's raster threads (fragment shading, depth test, stores).
     pub raster_s: f64,
@@ -190,12 +202,47 @@ impl ThreadCpu {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::Mutex;
     use std::time::Instant;
+
+    /// The spinning tests run one at a time: each snapshot sees every thread
+    /// of the process, and two spinners share the cores.
+    static SPINNING: Mutex<()> = Mutex::new(());
+
+    /// A thread of another GL context (`peel::band_contexts`) that spins
+    /// counts as GL calls, not as ray work or other.
+    #[test]
+    fn a_spinning_gl_context_thread_is_counted_as_gl_calls() {
+        let _one_at_a_time = SPINNING.lock().unwrap_or_else(|e| e.into_inner());
+        let before = Snapshot::now();
+        let started = Instant::now();
+        std::thread::Builder::new()
+            .name(format!("{GL_CONTEXT_THREAD_PREFIX}1"))
+            .spawn(|| {
+                let t = Instant::now();
+                let mut x = 0u64;
+                while t.elapsed() < Duration::from_millis(150) {
+                    x = std::hint::black_box(x.wrapping_mul(31).wrapping_add(7));
+                }
+                std::thread::sleep(Duration::from_millis(200));
+                x
+            })
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(250));
+        let cpu = Snapshot::now().since(&before, Duration::ZERO, started.elapsed());
+        // As the ray thread's test: a third of the 150 ms, at most its wall.
+        assert!(
+            cpu.gl_calls_s > 0.05 && cpu.gl_calls_s < 0.3,
+            "GL context thread CPU {cpu:?}"
+        );
+        assert!(cpu.other_s < 0.05, "counted as other: {cpu:?}");
+    }
 
     /// A thread that spins counts its CPU time in its own class, and the
     /// calling thread's clock advances while it works: the clocks are real.
     #[test]
     fn a_spinning_ray_thread_is_counted_as_ray_work() {
+        let _one_at_a_time = SPINNING.lock().unwrap_or_else(|e| e.into_inner());
         let before = Snapshot::now();
         let started = Instant::now();
         std::thread::Builder::new()

@@ -2,9 +2,11 @@
 //! the next band is drawn (`peel::bands`), give the very same image bits
 //! and counts as the one pass over the region: on Blunt Fin, LOX Post and
 //! Neghip with and without re-entry, and on every stress case (which
-//! between them run every repair), on 1 and 2 ray threads. Each banded
-//! frame must really have drawn in bands (`band_passes`), so a pipeline
-//! that ignored the setting would fail here.
+//! between them run every repair), on 1 and 2 ray threads, drawn by one GL
+//! context or by two (`peel::band_contexts`: every other band drawn by a
+//! second context on a thread of its own). Each banded frame must really
+//! have drawn in bands (`band_passes`), so a pipeline that ignored the
+//! setting would fail here.
 //!
 //! Needs EGL + Mesa and the datasets: fails loudly when either is missing.
 
@@ -44,7 +46,8 @@ fn counts(s: &FrameStats) -> [usize; 11] {
 }
 
 /// One pass per iteration on 1 ray thread, then 2 bands on 1 ray thread
-/// and 3 and 7 bands on 2: every frame equal to the first, bit for bit.
+/// and 3 and 7 bands on 2, on one GL context, and 2 and 3 bands on two
+/// contexts: every frame equal to the first, bit for bit.
 fn check_bands(
     name: &str,
     renderer: &mut PeelingRenderer,
@@ -61,16 +64,18 @@ fn check_bands(
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(plain_stats.band_passes, 0, "{name}: one pass drew bands");
     let mut banded_passes = 0;
-    for (threads, bands) in [(1, 2), (2, 3), (2, 7)] {
+    for (threads, bands, gl_contexts) in [(1, 2, 1), (2, 3, 1), (2, 7, 1), (2, 2, 2), (1, 3, 2)] {
         renderer.set_threads(Some(threads)).unwrap();
         renderer.set_pipeline(Pipeline {
             bands,
+            gl_contexts,
             ..Pipeline::default()
         });
         let (image, stats) = renderer
             .render(config, tf)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let what = format!("{name}, {bands} bands, {threads} ray threads");
+        let what =
+            format!("{name}, {bands} bands on {gl_contexts} GL contexts, {threads} ray threads");
         assert_eq!(differing_pixels(&plain, &image), 0, "{what}: pixels differ");
         assert_eq!(counts(&plain_stats), counts(&stats), "{what}: counts");
         banded_passes += stats.band_passes;

@@ -26,6 +26,9 @@ pub struct PipelineArgs {
     /// Split each iteration's exit pass into at most N bands of rows, the rays of one band stepped while the next is drawn (1: one pass; needs the CPU cull and one draw per pass). Never changes the image.
     #[arg(long, value_name = "N")]
     pub bands: Option<usize>,
+    /// Draw the bands with N GL contexts, each but the first on a thread of its own, so their vertex work and binning run side by side (1: one context draws every band; with N > 1 and no --bands, N bands). Never changes the image.
+    #[arg(long, value_name = "N")]
+    pub gl_contexts: Option<usize>,
 }
 
 fn on_off(flag: &str, value: &str) -> Result<bool> {
@@ -75,6 +78,16 @@ impl PipelineArgs {
             Some(n) => pipeline.bands = n,
             None => {}
         }
+        match self.gl_contexts {
+            Some(0) => return Err(Error::argument("--gl-contexts", "a context count ≥ 1", "0")),
+            Some(n) => {
+                pipeline.gl_contexts = n;
+                if self.bands.is_none() {
+                    pipeline.bands = pipeline.bands.max(n);
+                }
+            }
+            None => {}
+        }
         Ok((pipeline, method))
     }
 }
@@ -82,6 +95,31 @@ impl PipelineArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--gl-contexts N` without `--bands` draws N bands (one per context);
+    /// with `--bands` the count given stays; 0 is refused by name.
+    #[test]
+    fn gl_contexts_bring_their_bands() {
+        let two = PipelineArgs {
+            gl_contexts: Some(2),
+            ..Default::default()
+        };
+        let (p, _) = two.resolve().unwrap();
+        assert_eq!((p.gl_contexts, p.bands), (2, 2));
+        let given = PipelineArgs {
+            gl_contexts: Some(2),
+            bands: Some(5),
+            ..Default::default()
+        };
+        let (p, _) = given.resolve().unwrap();
+        assert_eq!((p.gl_contexts, p.bands), (2, 5));
+        let zero = PipelineArgs {
+            gl_contexts: Some(0),
+            ..Default::default()
+        };
+        let e = zero.resolve().unwrap_err().to_string();
+        assert!(e.contains("--gl-contexts"), "{e}");
+    }
 
     #[test]
     fn presets_and_overrides() {

@@ -178,6 +178,31 @@ pub fn draw_and_step(
     }
     let mut results: Vec<(usize, Vec<(u32, Step)>)> =
         (0..bands.len()).map(|_| (0, Vec::new())).collect();
+    // Bands b with b mod K ≠ 0 go to the other contexts (K contexts in all,
+    // `band_contexts`): sent first, so they draw while this thread draws
+    // its own bands.
+    let mut others = std::mem::take(&mut passes.band_contexts);
+    let contexts = others.len() + 1;
+    let sent = timed(gl_time, || -> Result<()> {
+        for (b, (band, list)) in bands.iter().zip(lists).enumerate() {
+            if b % contexts != 0 {
+                others[b % contexts - 1].send_band(
+                    &view.view_projection,
+                    need_values,
+                    *band,
+                    list,
+                )?;
+            }
+        }
+        Ok(())
+    });
+    if let Err(e) = sent {
+        for other in &mut others {
+            other.drain();
+        }
+        passes.band_contexts = others;
+        return Err(e);
+    }
     let start = bands[0].y * width;
     let (mut ids_rest, mut depth_rest) = (&mut ids[start..], &mut depth[start..]);
     let mut values_rest: &mut [f32] = if need_values {
@@ -190,7 +215,7 @@ pub fn draw_and_step(
             .iter()
             .zip(lists)
             .zip(pieces_of.into_iter().zip(results.iter_mut()));
-        for ((band, list), (pieces, result)) in work {
+        for (b, ((band, list), (pieces, result))) in work.enumerate() {
             let n = band.height * width;
             let (band_ids, rest) = std::mem::take(&mut ids_rest).split_at_mut(n);
             ids_rest = rest;
@@ -203,8 +228,16 @@ pub fn draw_and_step(
             } else {
                 &mut []
             };
-            // Rows 12–16 for this band's rows.
+            // Rows 12–16 for this band's rows, on this thread's context or
+            // read from the other context that drew them.
             timed(gl_time, || -> Result<()> {
+                if b % contexts != 0 {
+                    return others[b % contexts - 1].receive(|job| {
+                        band_ids.copy_from_slice(&job.ids);
+                        band_depth.copy_from_slice(&job.depth);
+                        band_values.copy_from_slice(&job.value_rows);
+                    });
+                }
                 passes.upload(list)?;
                 passes.pass_band(
                     &view.view_projection,
@@ -232,6 +265,10 @@ pub fn draw_and_step(
         Ok(())
     });
     passes.set_region(None);
+    for other in &mut others {
+        other.drain();
+    }
+    passes.band_contexts = others;
     passes.ids = ids;
     passes.depth = depth;
     passes.values = values;

@@ -37,6 +37,7 @@
 //! when it is fully transparent, and the all-cells entry passes when the eye
 //! is outside the grid's bounds.
 
+pub mod band_contexts;
 pub mod bands;
 pub mod core;
 pub mod entry;
@@ -592,7 +593,39 @@ impl PeelingRenderer {
             config.value_format,
         )?;
         self.passes.set_pass_count(self.pipeline.passes);
-        Ok(())
+        self.prepare_band_contexts(config)
+    }
+
+    /// The other GL contexts of a banded pipeline (`Pipeline::gl_contexts`),
+    /// started on first use, each with the static vertex buffer, and given
+    /// the frame's target: set-up, outside the frame.
+    fn prepare_band_contexts(&mut self, config: &FrameConfig) -> Result<()> {
+        let wanted = if self.pipeline.banded() {
+            self.pipeline.gl_contexts.max(1) - 1
+        } else {
+            0
+        };
+        self.passes.band_contexts.truncate(wanted);
+        while self.passes.band_contexts.len() < wanted {
+            let index = self.passes.band_contexts.len() + 1;
+            let cells = self.geometry.cell_count() as u32;
+            let context = band_contexts::BandContext::start(
+                index,
+                self.geometry.vertices_of(0..cells),
+                self.passes.scalar_range,
+            )?;
+            self.passes.band_contexts.push(context);
+        }
+        for context in &mut self.passes.band_contexts {
+            context.prepare(
+                config.width,
+                config.height,
+                config.depth_format,
+                config.value_format,
+            )?;
+        }
+        // The calling thread's context is current again.
+        self.passes.context().make_current()
     }
 
     fn one_pass_setup(&mut self, config: &FrameConfig, triangles: &[u32]) -> Result<Mat4> {

@@ -65,6 +65,11 @@ pub struct Pipeline {
     /// its rays are stepped while the next band is drawn (`peel::bands`).
     /// The bits never depend on it.
     pub bands: usize,
+    /// GL contexts that draw the bands (1: the calling thread's draws them
+    /// all): band b is drawn by context b mod `gl_contexts`, each other
+    /// context on a thread of its own (`peel::band_contexts`), so their
+    /// vertex work and binning run side by side. Only with `bands` > 1.
+    pub gl_contexts: usize,
 }
 
 impl Default for Pipeline {
@@ -74,6 +79,7 @@ impl Default for Pipeline {
             cpu_cull: true,
             scissor: true,
             bands: DEFAULT_BANDS,
+            gl_contexts: 1,
         }
     }
 }
@@ -92,6 +98,7 @@ impl Pipeline {
         cpu_cull: false,
         scissor: false,
         bands: 1,
+        gl_contexts: 1,
     };
 
     /// Whether the exit passes are drawn in bands (see `bands`).
@@ -103,8 +110,13 @@ impl Pipeline {
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
         let bands = if self.banded() {
             format!(
-                ", {} bands (rays of one stepped while the next is drawn)",
-                self.bands
+                ", {} bands (rays of one stepped while the next is drawn){}",
+                self.bands,
+                if self.gl_contexts > 1 {
+                    format!(" on {} GL contexts", self.gl_contexts)
+                } else {
+                    String::new()
+                }
             )
         } else {
             String::new()

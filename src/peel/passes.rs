@@ -214,6 +214,9 @@ pub struct GridPasses {
     /// Last value readback, de-normalised to scalar units.
     pub values: Vec<f32>,
     byte_scratch: Vec<u8>,
+    /// The other GL contexts that draw bands of the exit passes
+    /// (`Pipeline::gl_contexts`; empty: this one draws every band).
+    pub band_contexts: Vec<super::band_contexts::BandContext>,
 }
 
 impl GridPasses {
@@ -362,6 +365,7 @@ impl GridPasses {
                 depth: Vec::new(),
                 values: Vec::new(),
                 byte_scratch: Vec::new(),
+                band_contexts: Vec::new(),
                 context,
             })
         }
@@ -544,6 +548,11 @@ impl GridPasses {
         }
         self.cell_filter = true;
         check_gl(gl, "cell-filter upload")
+    }
+
+    /// The target's width in pixels (the row length of every readback).
+    pub fn target_width(&self) -> Result<usize> {
+        Ok(self.target()?.width)
     }
 
     fn target(&self) -> Result<&OffscreenTarget> {
