@@ -10,11 +10,11 @@
 
 mod common;
 
-use curvipeel::frame::{FrameStats, Image};
-use curvipeel::harness::published::View;
+use curvipeel::frame::{FrameStats, Image, PeelSummary};
 use curvipeel::harness::report::Table;
 use curvipeel::harness::table1::{self, Table1Measurement, COLUMNS};
 use curvipeel::preprocess::seams::SeamMode;
+use curvipeel::published::View;
 use std::path::Path;
 use std::process::Command;
 
@@ -125,8 +125,11 @@ fn table1_has_every_column_and_labels_the_stand_in() {
             view: v,
             label: format!("({}) {}", v.letter(), v.dataset_name()),
             stats: FrameStats {
-                iterations: 10,
-                rendered_cells: 100,
+                peel: PeelSummary {
+                    iterations: 10,
+                    rendered_cells: 100,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
             image: Image::new(1, 1),

@@ -7,7 +7,6 @@
 //! Row (c) is rendered on the synthetic Delta Wing stand-in; its dataset
 //! column, and a note under the table, say so.
 
-use super::published::{self, View};
 use super::report::Table;
 use super::views::ViewSetup;
 use crate::data::DataLookup;
@@ -18,6 +17,7 @@ use crate::metrics;
 use crate::peel::PeelingRenderer;
 use crate::preprocess::seams::SeamMode;
 use crate::preprocess::PeelingMesh;
+use crate::published::{self, View};
 use crate::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 use std::time::Instant;
 
@@ -174,8 +174,8 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
             format!("{:.1}", s.gl_percent),
             format!("{:.3}", s.cpu_s),
             format!("{:.1}", s.cpu_percent),
-            s.rendered_cells.to_string(),
-            s.iterations.to_string(),
+            s.peel.rendered_cells.to_string(),
+            s.peel.iterations.to_string(),
             s.sample_distance.to_string(),
             format!("{:.2}", s.memory_mb),
             format!("{:.3e}", m.error_rmse),
