@@ -5,11 +5,14 @@
 //! - the stop of a loop that can no longer change (an iteration that
 //!   advanced no ray would repeat exactly, forever: the paper's waits
 //!   deadlock on real grids), reported as `LoopEnd::NoProgress` with the
-//!   rays that never finished, and the iteration bound;
+//!   rays that never finished, and the iteration bound (`LoopEnd::Bound`);
 //! - what a ray does with what it sees is [`rule`](super::rule) (row 17);
-//! - the repairs (`repairs`), called at one place per iteration, after row
-//!   17. With `RepairSet::NONE` (`render --literal`) they do nothing and
-//!   this is the paper's method literally.
+//! - the repairs (`repairs::RepairList`), called at one place per
+//!   iteration, after row 17, and asked one question: whether they bound
+//!   every wait (the watchdog; then the iteration bound is an error and an
+//!   iteration that moved no ray is no end). With `RepairSet::NONE`
+//!   (`render --literal`) the list is empty, row 17 has no hooks
+//!   (`RayRule::PAPER`), and this is the paper's method literally.
 
 use super::bands;
 use super::entry::{self, EntryLists, EntrySummary};
@@ -17,14 +20,14 @@ use super::geometry::{ExitFaceCuller, ALL_TRIANGLES};
 use super::pass_state::PassState;
 use super::passes::GridPasses;
 use super::rays::Rays;
-use super::repairs::{Iteration, Repairs};
+use super::repairs::{watchdog, Iteration, RepairList};
 use super::rle::ImageRle;
 use super::rule;
 use super::state::{
     in_pool, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, Observer, PeelInputs,
     PeelSummary,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::gl::Region;
 use crate::preprocess::TRIANGLES_PER_CELL;
 use std::time::Instant;
@@ -38,7 +41,7 @@ pub struct Peeler<'a, 'i> {
     pub rle: &'a mut ImageRle,
     pub buffers: &'a mut LoopBuffers,
     pub culler: &'a mut ExitFaceCuller,
-    pub repairs: &'a mut Repairs,
+    pub repairs: &'a mut RepairList,
 }
 
 /// One frame, Figure 6 rows 01–19.
@@ -110,13 +113,11 @@ pub fn figure6(
             // With the watchdog the bound is a theorem (stability.md §5):
             // past it is a bug, an error, never a hang. Without it the bound
             // is only where the loop stops.
-            if input.repairs.watchdog {
-                return Err(Error::Other(format!(
-                    "peeling did not finish within its bound of {} iterations ({} rays still \
-                     active): a broken grid or a bug in the repairs",
+            if repairs.bounds_every_wait() {
+                return Err(watchdog::past_bound(
                     input.iteration_bound,
-                    rle.active_rays()
-                )));
+                    rle.active_rays(),
+                ));
             }
             let unfinished_rays = rays.give_up(rle);
             summary.end = LoopEnd::Bound {
@@ -197,12 +198,13 @@ pub fn figure6(
                 rays: &mut *rays,
                 rle: &mut *rle,
                 buffers: &mut *buffers,
+                summary: &mut summary,
             },
             advanced,
-            &mut summary,
         )?;
         // §3.2: "The RLE is updated for every pixel that is completed
-        // during peeling."
+        // during peeling." Here, after the repairs, which finish rays too,
+        // and before row 18 collects the cells of the rays left.
         timed(&mut work.cpu_time, || {
             rle.retain(|r| rays.rays[r as usize].is_active())
         });
@@ -211,7 +213,7 @@ pub fn figure6(
         // so. (With the watchdog waits are counted, so the state changes:
         // it moves every waiting ray within W + 1 iterations.)
         let unchanged = advanced + repaired == 0 && rle.active_rays() == active_before;
-        if unchanged && !rle.is_empty() && !input.repairs.watchdog {
+        if unchanged && !rle.is_empty() && !repairs.bounds_every_wait() {
             let unfinished_rays = rays.give_up(rle);
             summary.end = LoopEnd::NoProgress {
                 iteration: summary.iterations,
@@ -228,7 +230,7 @@ pub fn figure6(
                 region: input.pipeline.scissor.then_some(region),
                 rays: &rays.rays,
                 steps: &buffers.steps,
-                repaired: repairs.log.as_deref().unwrap_or(&[]),
+                repaired: repairs.log(),
                 end: summary.end,
             });
         }

@@ -27,7 +27,7 @@
 //! tied rays' own cells, break wait cycles, take an exact CPU step where
 //! the GL cannot move a ray, bound every wait, and (optionally) find every
 //! re-entry; `RepairSet` selects them, `RepairSet::NONE` is the paper. With
-//! the watchdog the loop is bounded by [`state::iteration_bound`] (an error
+//! the watchdog the loop is bounded by [`iteration_bound`] (an error
 //! past it, never a hang; see reference/stability.md).
 //!
 //! Work a given scene does not need is left out, exactly (the image does
@@ -51,12 +51,13 @@ pub mod rle;
 pub mod rule;
 pub mod state;
 
+pub use options::RepairKind;
 pub use options::{Pipeline, RepairSet, Shortcuts};
 pub use pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 pub use rays::{RayState, RayStatus};
-pub use repairs::RepairKind;
+pub use repairs::watchdog::{iteration_bound, watchdog_waits};
 pub use state::Step;
-pub use state::{iteration_bound, watchdog_waits, IterationView, LoopEnd, PeelSummary};
+pub use state::{IterationView, LoopEnd, PeelSummary};
 
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, FrameStats, Image};
@@ -67,7 +68,7 @@ use geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
 use glam::{DVec3, Mat4};
 use passes::GridPasses;
 use rays::Rays;
-use repairs::Repairs;
+use repairs::RepairList;
 use rle::ImageRle;
 use state::{FrameView, FrameWork, LoopBuffers, PeelInputs};
 use std::time::{Duration, Instant};
@@ -91,9 +92,10 @@ pub struct PeelingRenderer {
     rays: Rays,
     rle: ImageRle,
     shortcuts: Shortcuts,
-    /// The repairs a frame runs, and their scratch.
+    /// The repairs a frame runs (the list is configured from the set at the
+    /// start of every frame), and their scratch.
     repair_set: RepairSet,
-    repairs: Repairs,
+    repairs: RepairList,
     record_paths: bool,
     max_iterations: Option<usize>,
     last_summary: PeelSummary,
@@ -162,7 +164,7 @@ impl PeelingRenderer {
             rle: ImageRle::default(),
             shortcuts: Shortcuts::default(),
             repair_set: RepairSet::default(),
-            repairs: Repairs::default(),
+            repairs: RepairList::default(),
             record_paths: false,
             non_convex: crate::preprocess::convexity::classify(
                 grid,
@@ -174,7 +176,7 @@ impl PeelingRenderer {
             )
             .non_convex,
             last_summary: PeelSummary::default(),
-            // None: the stated bound `state::iteration_bound`.
+            // None: the stated bound `repairs::watchdog::iteration_bound`.
             max_iterations: None,
             mesh,
         })
@@ -229,16 +231,16 @@ impl PeelingRenderer {
     }
     /// Lowers the iteration bound (past it a frame fails with an error, or,
     /// without the watchdog, stops: `LoopEnd::Bound`); the default is the
-    /// stated bound `state::iteration_bound`.
+    /// stated bound `repairs::watchdog::iteration_bound`.
     pub fn set_max_iterations(&mut self, n: usize) {
         self.max_iterations = Some(n);
     }
     /// The iteration bound of this grid (stability.md §5).
     pub fn iteration_bound(&self) -> usize {
-        let bound = state::iteration_bound(
+        let bound = iteration_bound(
             self.mesh.cell_count(),
             self.hull.len(),
-            state::watchdog_waits(self.grid.cell_dims()),
+            watchdog_waits(self.grid.cell_dims()),
         );
         self.max_iterations.map_or(bound, |m| m.min(bound))
     }
@@ -443,6 +445,9 @@ impl PeelingRenderer {
             hull: &self.hull_list,
             all_cells: all_cells.as_ref(),
         };
+        // The repairs of this frame, and their hooks into row 17.
+        self.repairs.configure(self.repair_set);
+        let rule = self.repairs.begin_frame(config.reentry);
         let inputs = PeelInputs {
             grid: &self.grid,
             mesh: &self.mesh,
@@ -450,10 +455,9 @@ impl PeelingRenderer {
             pipeline: self.pipeline,
             pool: self.pool.as_ref(),
             tf,
-            repairs: self.repair_set,
+            rule,
             non_convex: &self.non_convex,
-            watchdog_waits: state::watchdog_waits(self.grid.cell_dims()),
-            all_reentries: self.repair_set.every_reentry && config.reentry,
+            watchdog_waits: watchdog_waits(self.grid.cell_dims()),
             hull: &self.hull_list,
             iteration_bound: self.iteration_bound(),
             max_segments: state::max_segments(self.mesh.cell_count(), self.hull.len()),

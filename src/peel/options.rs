@@ -185,7 +185,8 @@ impl RepairSet {
         every_reentry: true,
     };
 
-    /// Every repair by its `--repairs` name, in the order they run.
+    /// Every repair by its `--repairs` name, in the order `--repairs` and
+    /// the statistics list them (the order they run is `RepairList`'s).
     pub const NAMES: [&'static str; 6] = [
         "edge-ties",
         "wait-cycles",
@@ -236,7 +237,7 @@ impl RepairSet {
         Ok(set)
     }
 
-    /// The names of the repairs on, in the order they run.
+    /// The names of the repairs on, in the order of [`RepairSet::NAMES`].
     pub fn names(&self) -> Vec<&'static str> {
         let mut copy = *self;
         RepairSet::NAMES
@@ -251,6 +252,39 @@ impl RepairSet {
             "none (Figure 6's rules only)".to_string()
         } else {
             self.names().join(", ")
+        }
+    }
+}
+
+/// Which repair moved a ray on (the trace's record: `RepairList::log`).
+/// Here, beside the switches, so that the shared types (`state`) name it
+/// without importing the repairs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RepairKind {
+    /// The own-cell re-pass of a ray in an edge tie (or blind, or backward).
+    EdgeTie,
+    /// The same re-pass, for a ray on a cycle of waits.
+    WaitCycle,
+    /// The exact CPU step for rule C (own exit in front, non-convex cell).
+    CpuStep,
+    /// The exact CPU step the watchdog ordered for a ray that waited too long (rule D).
+    Watchdog,
+    /// The no-progress repair of an iteration that advanced no ray.
+    NoProgress,
+    /// The hull entry peel that found a ray's next entry.
+    EveryReentry,
+}
+
+impl RepairKind {
+    /// The name `render --repairs` knows it by.
+    pub fn name(self) -> &'static str {
+        match self {
+            RepairKind::EdgeTie => "edge-ties",
+            RepairKind::WaitCycle => "wait-cycles",
+            RepairKind::CpuStep => "cpu-step",
+            RepairKind::Watchdog => "watchdog",
+            RepairKind::NoProgress => "no-progress",
+            RepairKind::EveryReentry => "every-reentry",
         }
     }
 }

@@ -9,18 +9,22 @@
 //! * It sees another cell's triangle, or nothing: it waits (Figure 5's
 //!   green rays, blocked by rays that are behind).
 //!
-//! [`step_ray`] also says *how* a ray waits ([`Step`]), because some ways
-//! of waiting never end on a real grid; what happens to those is the
-//! repairs' business (`repairs`), not this rule's. Two sightings that the
-//! paper would advance on are held back only when the repair that handles
-//! them is on: `Step::Backward` (edge ties) and `Step::Behind` (the CPU
-//! step); with `RepairSet::NONE` both advance as the paper says.
+//! [`step_ray`] classifies what the ray sees (blind, another cell at or in
+//! front of it, another cell beyond it, its own exit at a depth) and says
+//! *how* a ray waits ([`Step`]), because some ways of waiting never end on
+//! a real grid; what happens to those is the repairs' business
+//! (`repairs`), not this rule's. The repairs reach in only through the
+//! hooks of `PeelInputs::rule` ([`RayRule`](super::state::RayRule)): a hold on an own-exit
+//! sighting (`Step::Backward` for the edge ties, `Step::Behind` for the CPU
+//! step) and the way out through the hull (every re-entry). With
+//! `RepairSet::NONE` there are none (`RayRule::PAPER`) and this is the
+//! paper's rule.
 
 use super::passes::Readback;
 use super::rays::{RayMut, RayState, RayStatus, Rays, RunPiece};
 use super::rle::ImageRle;
 pub use super::state::Step;
-use super::state::{FrameView, PeelInputs};
+use super::state::{FrameView, OwnExit, PeelInputs};
 use crate::gl::NO_TRIANGLE;
 use crate::preprocess::TRIANGLES_PER_CELL;
 use rayon::prelude::*;
@@ -103,22 +107,17 @@ pub fn step_ray(
             Step::WaitsFor(seen / TRIANGLES_PER_CELL)
         };
     }
+    // It sees its own cell's exit face. Not in the paper: a repair may hold
+    // it back, to move it itself (none with `RayRule::PAPER`).
     let depth = passes.depth(pixel);
-    let returns = input.repairs.edge_ties && ray.entered_through != NO_TRIANGLE && {
-        let back = input.mesh.neighbor_cell(ray.entered_through);
-        back.is_some() && input.mesh.neighbor_cell(seen) == back
+    let exit = OwnExit {
+        triangle: seen,
+        depth,
     };
-    if returns && depth <= ray.depth + view.depth_tolerance {
-        return Step::Backward;
-    }
-    // Rule C (stability.md §5): the own cell's exit shows *in front of* the
-    // ray's position (a non-convex cell re-entered, §3.3): the GL cannot
-    // move it on; the exact CPU step does.
-    if input.repairs.cpu_step
-        && depth + view.depth_tolerance < ray.depth
-        && input.non_convex.binary_search(&ray.cell).is_ok()
-    {
-        return Step::Behind;
+    for hold in input.rule.hold_backs() {
+        if let Some(step) = hold(exit, ray, view, input) {
+            return step;
+        }
     }
     let (x, y) = view.grid_xy(pixel);
     let depth_distance = view.camera.depth_to_distance(x, y, depth as f64);
@@ -199,29 +198,25 @@ pub fn finish_segment(
         return Step::Advanced;
     }
     ray.waited = 0;
-    match input.mesh.neighbor_cell(seen) {
+    match (input.mesh.neighbor_cell(seen), input.rule.hull_exit) {
         // Into the neighbour cell through the LUT (§3.1), or across a seam.
-        Some(next) => {
+        (Some(next), _) => {
             ray.cell = next;
             ray.entered_through = input.mesh.neighbor_triangle(seen).unwrap_or(NO_TRIANGLE);
             ray.distance = exit_distance;
             ray.depth = exit_depth;
             ray.value = exit_value;
         }
-        // The every-re-entry repair: the ray leaves the RLE unless the next
-        // hull-entry peel finds a front face beyond this exit.
-        None if input.all_reentries => {
-            ray.distance = exit_distance;
-            ray.depth = exit_depth;
-            ray.status = RayStatus::Exited;
-            ray.seeking_entry = true;
-        }
+        // Not in the paper: a repair that takes the hull exits decides
+        // (every re-entry: the ray leaves the RLE, and the next hull-entry
+        // peel looks for a front face beyond this exit).
+        (None, Some(leave)) => leave(ray, exit_distance, exit_depth),
         // Out through the hull: the re-entry (§3.2), if one is left and lies
         // beyond this exit, else the ray is done. With the seams off a ray
         // leaving through a seam face re-enters through the face that
         // coincides with it, at the same distance (the depths of the two
         // faces agree up to rounding, so "beyond" cannot decide it).
-        None => match ray.reentry.take() {
+        (None, None) => match ray.reentry.take() {
             Some(re)
                 if re.distance > exit_distance
                     || input.mesh.open_seams.partner_cell(seen)

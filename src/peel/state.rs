@@ -1,11 +1,16 @@
-//! The types the files of `peel/` share, and no logic beyond accessors: a
-//! frame's constants ([`FrameView`], [`PeelInputs`]), its clocks
-//! ([`FrameWork`]), the loop's reusable buffers ([`LoopBuffers`]), its
-//! counts ([`PeelSummary`]) and how it ended ([`LoopEnd`]), and the stated
-//! bounds of reference/stability.md §5.
+//! The types the files of `peel/` share, so that none of them imports
+//! another for a type: a frame's constants ([`FrameView`], [`PeelInputs`]),
+//! what row 17 tells ([`Step`]) and the hooks the repairs give it
+//! ([`RayRule`]), its clocks ([`FrameWork`]), the loop's reusable buffers
+//! ([`LoopBuffers`]), its counts ([`PeelSummary`]) and how it ended
+//! ([`LoopEnd`]). The logic here is what those types need and nothing of
+//! Figure 6's: accessors, the clock and thread-pool helpers ([`timed`],
+//! [`in_pool`]), the sorted cell set of a set of rays ([`CellSet`]) and the
+//! most segments a ray may take ([`max_segments`]). The watchdog's bound
+//! on iterations is the watchdog's (`repairs::watchdog`).
 
 use super::geometry::{StaticGeometry, TriangleList};
-use super::options::{Pipeline, RepairSet};
+use super::options::{Pipeline, RepairKind};
 use super::passes::Readback;
 use super::rays::{RayState, Rays};
 use super::rle::ImageRle;
@@ -45,7 +50,7 @@ pub struct IterationView<'a> {
     pub steps: &'a [(u32, Step)],
     /// (ray, repair) for the rays a repair moved on this iteration
     /// (`render_traced` only; empty otherwise).
-    pub repaired: &'a [(u32, super::repairs::RepairKind)],
+    pub repaired: &'a [(u32, RepairKind)],
     /// How the loop stands: `LoopEnd::NoProgress` from the iteration at
     /// which the waits deadlocked.
     pub end: LoopEnd,
@@ -142,24 +147,21 @@ pub struct PeelInputs<'a> {
     /// global pool).
     pub pool: Option<&'a rayon::ThreadPool>,
     pub tf: &'a TransferFunction,
-    /// Which repairs run on top of the paper's rules (`RepairSet::NONE`:
-    /// Figure 6 literally).
-    pub repairs: RepairSet,
+    /// The hooks the repairs give row 17 (`RayRule::PAPER`, none, with
+    /// `RepairSet::NONE`: Figure 6 literally).
+    pub rule: RayRule,
     /// Cells classified non-convex at the default tolerance (sorted): rule C
     /// applies in them.
     pub non_convex: &'a [u32],
-    /// Rule D's W (`watchdog_waits`); also the most segments a ray may take
+    /// Rule D's W (`watchdog::watchdog_waits`); also the most segments a ray may take
     /// without moving forward (`rule::finish_segment`).
     pub watchdog_waits: u32,
-    /// A ray leaving through the hull looks for its next entry (the
-    /// every-re-entry repair, with re-entry on) instead of taking §3.2's
-    /// single GL_GREATER one.
-    pub all_reentries: bool,
     /// The hull (front faces: the entry peel draws it).
     pub hull: &'a TriangleList,
-    /// n_max of `iteration_bound`: no ray of a valid grid has more segments.
+    /// n_max of `watchdog::iteration_bound`: no ray of a valid grid has more segments.
     pub max_segments: usize,
-    /// The loop's stated bound on iterations (`iteration_bound`).
+    /// The loop's stated bound on iterations (`watchdog::iteration_bound`; lowered by
+    /// `PeelingRenderer::set_max_iterations`).
     pub iteration_bound: usize,
 }
 
@@ -262,13 +264,84 @@ pub enum Step {
     /// not cover its pixel (see `repairs::edge_ties`); waits.
     Blind,
     /// Saw its own cell's exit face in front of its position in a
-    /// non-convex cell (rule C, only with the CPU-step repair on).
+    /// non-convex cell (rule C): held back by the CPU-step repair's hook
+    /// (`repairs::cpu_step::behind`); never without it.
     Behind,
     /// Saw its own cell's exit face leading straight back into the cell it
     /// came from, without depth progress: a face seen edge-on, degenerate
-    /// after vertex snapping and drawn from both of its cells (only with the
-    /// edge-tie repair on).
+    /// after vertex snapping and drawn from both of its cells. Held back by
+    /// the edge-tie repair's hook (`repairs::edge_ties::backward`); never
+    /// without it.
     Backward,
+}
+
+/// What a ray sees when row 17 would advance it: triangle `triangle` of
+/// its own cell, at window depth `depth` (before the clamp to its own
+/// position).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OwnExit {
+    pub triangle: u32,
+    pub depth: f32,
+}
+
+/// A repair's hold on row 17: given a ray that sees its own exit, `Some`
+/// keeps it waiting with that step instead of advancing (the repair then
+/// moves it), `None` lets the paper's rule go on.
+pub type HoldBack = fn(OwnExit, &RayState, &FrameView<'_>, &PeelInputs<'_>) -> Option<Step>;
+
+/// A repair's way out through the hull, instead of §3.2's single stored
+/// re-entry: what a ray leaving the grid at (distance, window depth) does.
+pub type HullExit = fn(&mut RayState, f64, f32);
+
+/// The most repairs that may hold back row 17 (two do: edge ties and the
+/// CPU step).
+const MAX_HOLD_BACKS: usize = 4;
+
+/// What row 17 is told besides what a ray sees: the hooks of the repairs
+/// that are on, in their order. [`RayRule::PAPER`] has none: the rule of
+/// the paper. A value (no allocation, no borrow), read by every ray.
+#[derive(Clone, Copy)]
+pub struct RayRule {
+    hold_backs: [HoldBack; MAX_HOLD_BACKS],
+    count: usize,
+    /// How a ray leaves through the hull (`None`: §3.2's stored re-entry).
+    pub hull_exit: Option<HullExit>,
+}
+
+/// Fills the unused slots of `RayRule::hold_backs`.
+fn holds_nothing(_: OwnExit, _: &RayState, _: &FrameView<'_>, _: &PeelInputs<'_>) -> Option<Step> {
+    None
+}
+
+impl RayRule {
+    /// No hooks: the paper's rule.
+    pub const PAPER: RayRule = RayRule {
+        hold_backs: [holds_nothing; MAX_HOLD_BACKS],
+        count: 0,
+        hull_exit: None,
+    };
+
+    /// Adds a hold after those already there (they are asked in order).
+    pub fn hold_back(&mut self, hold: HoldBack) {
+        assert!(
+            self.count < MAX_HOLD_BACKS,
+            "more than {MAX_HOLD_BACKS} hold-backs"
+        );
+        self.hold_backs[self.count] = hold;
+        self.count += 1;
+    }
+
+    /// The holds, in the order they are asked.
+    #[inline]
+    pub fn hold_backs(&self) -> &[HoldBack] {
+        &self.hold_backs[..self.count]
+    }
+}
+
+impl Default for RayRule {
+    fn default() -> Self {
+        RayRule::PAPER
+    }
 }
 
 /// Counts of one frame's peeling.
@@ -311,28 +384,10 @@ pub struct PeelSummary {
     pub band_passes: usize,
 }
 
-/// The stated bound on iterations (stability.md §5): every iteration
-/// advances at least one ray by one segment (rule A, or B/C by the CPU
-/// step), and with the watchdog every active ray advances at least once in
-/// W + 1 iterations, so iterations ≤ (W + 1) · max_r n_r. A line crosses a
-/// cell bounded by 12 planar triangles at most 6 times (two triangles per
-/// pass), so n_r ≤ 6 · N · (1 + number of its entries ≤ hull triangles);
-/// we state it with n_r ≤ 6·N + hull: the cells crossed plus one entry step
-/// per hull face.
-pub fn iteration_bound(cells: usize, hull_triangles: usize, watchdog_waits: u32) -> usize {
-    (watchdog_waits as usize + 1).saturating_mul(max_segments(cells, hull_triangles))
-}
-
 /// n_max: the most segments a ray can have in a valid grid (each cell
 /// crossed at most 6 times, plus one entry per hull face); a ray past it is
-/// ended (a neighbour cycle), which is what makes `iteration_bound` hold.
+/// ended (a neighbour cycle), which is what makes `watchdog::iteration_bound`
+/// hold.
 pub fn max_segments(cells: usize, hull_triangles: usize) -> usize {
     6 * cells + hull_triangles
-}
-
-/// Rule D's W: the cells along the three index axes (the paper's §4.1
-/// bound on iterations for rectilinear grids, the largest Manhattan
-/// distance), so no wait of a well-conditioned scene reaches it.
-pub fn watchdog_waits(cell_dims: [usize; 3]) -> u32 {
-    (cell_dims[0] + cell_dims[1] + cell_dims[2]) as u32
 }

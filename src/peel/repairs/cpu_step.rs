@@ -30,15 +30,61 @@
 //! (`preprocess::tetra`): on the paper's data no cell is non-convex at the
 //! default tolerance, so the tetrahedral GL path would never run, and a ray
 //! needs the CPU step only in the iterations where the GL shows it a face
-//! behind it.
+//! behind it. The rays of rule C are held back from row 17 by this repair's
+//! hook ([`behind`]); without it they advance as the paper says. The step
+//! itself, counted, is `repass::exact_steps`.
 
-use crate::peel::rays::{RayMut, RayStatus};
-use crate::peel::rule::{finish_segment, Step};
-use crate::peel::state::{FrameView, PeelInputs};
+use super::{Iteration, Repair, RepairKind, Shared};
+use crate::peel::rays::{RayMut, RayState, RayStatus};
+use crate::peel::rule::finish_segment;
+use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};
 use crate::preprocess::TRIANGLES_PER_CELL;
 use crate::raycast::barycentric_value;
 use crate::raycast::cells::CellSpace;
 use crate::raycast::watertight::RaySpace;
+
+/// The repair (see the module comment).
+pub struct CpuStep;
+
+impl Repair for CpuStep {
+    fn kind(&self) -> RepairKind {
+        RepairKind::CpuStep
+    }
+
+    fn hook_rule(&mut self, _reentry: bool, rule: &mut RayRule) {
+        rule.hold_back(behind);
+    }
+
+    /// Rule C: a ray behind takes the exact CPU step at once.
+    fn take(&mut self, r: u32, step: Step, it: &mut Iteration, sh: &mut Shared) -> bool {
+        if step != Step::Behind {
+            return false;
+        }
+        let taken = sh.step_exactly(it, r, RepairKind::CpuStep);
+        it.summary.cpu_steps += taken;
+        true
+    }
+
+    /// Rule B: it backs the re-passes.
+    fn steps_exactly(&self) -> bool {
+        true
+    }
+}
+
+/// This repair's hold on row 17 (rule C, stability.md §5): the own cell's
+/// exit shows *in front of* the ray's position in a non-convex cell (a cell
+/// re-entered, §3.3): the GL cannot move the ray on; the exact CPU step
+/// does (`Step::Behind`).
+pub fn behind(
+    exit: OwnExit,
+    ray: &RayState,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+) -> Option<Step> {
+    (exit.depth + view.depth_tolerance < ray.depth
+        && input.non_convex.binary_search(&ray.cell).is_ok())
+    .then_some(Step::Behind)
+}
 
 /// Advances one ray by one exact segment (`Step::Advanced`). A ray whose
 /// line misses its cell is looked for in the 26 cells around it, then in
@@ -129,22 +175,21 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, target: RayMut<'_>
     let Some((tri, t, bary)) = found else {
         // No cell holds the ray: its line has left the grid there (a
         // grazing ray the rasteriser kept one face too long). It leaves as
-        // through the hull (its re-entry, if any, is still ahead), counted.
+        // through the hull, where it is (its re-entry, if any, is still
+        // ahead; or the hull exit of the repair that takes them), counted.
         let ray = &mut *target.state;
         ray.ended_off_grid = true;
         ray.waited = 0;
-        match ray.reentry.take() {
-            Some(re) if !input.all_reentries && re.distance > ray.distance => {
+        match (input.rule.hull_exit, ray.reentry.take()) {
+            (Some(leave), _) => leave(ray, ray.distance, ray.depth),
+            (None, Some(re)) if re.distance > ray.distance => {
                 ray.cell = re.triangle / TRIANGLES_PER_CELL;
                 ray.entered_through = re.triangle;
                 ray.distance = re.distance;
                 ray.depth = re.depth;
                 ray.value = re.value;
             }
-            _ => {
-                ray.status = RayStatus::Exited;
-                ray.seeking_entry = input.all_reentries;
-            }
+            (None, _) => ray.status = RayStatus::Exited,
         }
         return Step::Advanced;
     };

@@ -24,104 +24,56 @@
 //! `stiff::dented_interior`, 32 rays at 8° elevation).
 //!
 //! **Repair.** In the same iteration, draw only those rays' own cells once
-//! more, ID and value passes, without culling, with a per-pixel cell filter
-//! that keeps at a filtered pixel only the fragments of its ray's cell
-//! beyond its position (`filtered`); the rays then see what an exact
-//! rasteriser would have shown them, their own exit face, and advance as
-//! the paper says. The rays on a wait cycle (`wait_cycles`) join the same
-//! re-pass. A ray the re-pass shows nothing either takes the exact CPU
-//! step when that repair is on (rule B), else it is given up. Counted:
+//! more with the filter that keeps at a filtered pixel only the fragments of
+//! its ray's cell beyond its position (the re-pass, `repass`); the rays then
+//! see what an exact rasteriser would have shown them, their own exit face,
+//! and advance as the paper says. The rays on a wait cycle (`wait_cycles`)
+//! join the same re-pass. A ray the re-pass shows nothing either takes the
+//! exact CPU step when that repair is on (rule B), else it is given up. The
+//! backward rays are held back from row 17 by this repair's hook
+//! ([`backward`]); without it they advance as the paper says. Counted:
 //! `FrameStats::edge_tie_rays`, `edge_tie_passes` (re-passes).
 
-use super::cpu_step::cpu_step;
-use super::filtered::PixelFilter;
-use crate::error::Result;
-use crate::peel::geometry::TriangleList;
-use crate::peel::pass_state::PassState;
-use crate::peel::passes::GridPasses;
-use crate::peel::rays::{RayStatus, Rays};
-use crate::peel::rule::{step_ray, Step};
-use crate::peel::state::{timed, CellSet, FrameWork, PeelInputs};
+use super::{Iteration, Repair, RepairKind, Shared};
+use crate::gl::NO_TRIANGLE;
+use crate::peel::rays::RayState;
+use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};
 
-/// What a re-pass did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Repass {
-    pub advanced: usize,
-    pub rendered_cells: usize,
-    /// Rays that saw nothing even in their own cell, and whose exact CPU
-    /// step (if on) found no exit either: given up.
-    pub given_up: usize,
-    /// Rays the exact CPU step moved on (rule B).
-    pub cpu_steps: usize,
-}
+/// The repair (see the module comment).
+pub struct EdgeTies;
 
-/// Scratch of the re-pass, reused from iteration to iteration.
-#[derive(Default)]
-pub struct RepassBuffers {
-    pub cells: Vec<u32>,
-    pub list: TriangleList,
-    pub filter: PixelFilter,
-}
+impl Repair for EdgeTies {
+    fn kind(&self) -> RepairKind {
+        RepairKind::EdgeTie
+    }
 
-impl RepassBuffers {
-    pub fn bytes(&self) -> usize {
-        4 * self.cells.capacity() + self.list.bytes() + self.filter.bytes()
+    fn hook_rule(&mut self, _reentry: bool, rule: &mut RayRule) {
+        rule.hold_back(backward);
+    }
+
+    /// The tied, blind and backward rays go to this iteration's re-pass.
+    fn take(&mut self, r: u32, step: Step, it: &mut Iteration, sh: &mut Shared) -> bool {
+        if !matches!(step, Step::Tie | Step::Blind | Step::Backward) {
+            return false;
+        }
+        sh.queue_for_repass(r, RepairKind::EdgeTie);
+        it.summary.edge_tie_rays += 1;
+        true
     }
 }
 
-/// The re-pass (see the module comment) for the rays `ties`.
-#[allow(clippy::too_many_arguments)]
-pub fn repass(
-    passes: &mut GridPasses,
+/// This repair's hold on row 17: the ray's own exit leads straight back
+/// into the cell it came from, without depth progress (a face seen
+/// edge-on): `Step::Backward`, for the re-pass.
+pub fn backward(
+    exit: OwnExit,
+    ray: &RayState,
+    view: &FrameView<'_>,
     input: &PeelInputs<'_>,
-    work: &mut FrameWork<'_>,
-    rays: &mut Rays,
-    cell_set: &mut CellSet,
-    ties: &[u32],
-    scratch: &mut RepassBuffers,
-) -> Result<Repass> {
-    timed(&mut work.cpu_time, || {
-        cell_set.collect(rays, ties.iter().copied(), &mut scratch.cells);
-        scratch.list.clear();
-        for &cell in &scratch.cells {
-            scratch.list.push_cell(input.geometry, cell);
-        }
-        scratch.filter.fill(
-            passes.ids.len(),
-            work.view.depth_tolerance,
-            ties.iter().map(|&r| &rays.rays[r as usize]),
-            |ray| ray.cell,
-        );
-    });
-    scratch
-        .filter
-        .draw(passes, work, &scratch.list, PassState::OWN_CELL)?;
-    // Only the tied rays read this pass: every other pixel was unfiltered
-    // and saw just the few tie cells.
-    let mut outcome = Repass {
-        rendered_cells: scratch.cells.len(),
-        ..Repass::default()
+) -> Option<Step> {
+    let returns = ray.entered_through != NO_TRIANGLE && {
+        let back = input.mesh.neighbor_cell(ray.entered_through);
+        back.is_some() && input.mesh.neighbor_cell(exit.triangle) == back
     };
-    timed(&mut work.cpu_time, || {
-        for &r in ties {
-            match step_ray(&passes.readback(), &work.view, input, rays.get_mut(r)) {
-                Step::Advanced => outcome.advanced += 1,
-                // Filtered, the pixel shows its own cell or nothing: rule B,
-                // the exact CPU step (or give up when it is off).
-                _ if input.repairs.cpu_step => {
-                    outcome.cpu_steps += 1;
-                    if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
-                        outcome.advanced += 1;
-                    } else {
-                        outcome.given_up += 1;
-                    }
-                }
-                _ => {
-                    rays.rays[r as usize].status = RayStatus::Stuck;
-                    outcome.given_up += 1;
-                }
-            }
-        }
-    });
-    Ok(outcome)
+    (returns && exit.depth <= ray.depth + view.depth_tolerance).then_some(Step::Backward)
 }

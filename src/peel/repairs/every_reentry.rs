@@ -18,16 +18,94 @@
 //! depth and value; one that sees nothing is done. The GREATER passes are
 //! skipped then (`FrameStats::skipped`). Cost: two hull passes per
 //! iteration in which a ray left the hull. Off by default: it changes the
-//! paper's schedule. Counted: `FrameStats::reentries`.
+//! paper's schedule. Only with re-entry on (`FrameConfig::reentry`): row
+//! 17 is given this repair's way out through the hull
+//! ([`seek_next_entry`]) instead of §3.2's stored re-entry. Counted:
+//! `FrameStats::reentries`.
 
 use super::filtered::{PixelFilter, ANY_CELL};
+use super::{Iteration, Repair, RepairKind, Shared};
 use crate::error::Result;
 use crate::gl::NO_TRIANGLE;
 use crate::peel::pass_state::PassState;
 use crate::peel::passes::GridPasses;
-use crate::peel::rays::{RayStatus, Rays};
-use crate::peel::state::{timed, FrameWork, PeelInputs};
+use crate::peel::rays::{RayState, RayStatus, Rays};
+use crate::peel::state::{timed, FrameWork, PeelInputs, RayRule};
 use crate::preprocess::TRIANGLES_PER_CELL;
+
+/// The repair (see the module comment), and its scratch.
+#[derive(Default)]
+pub struct EveryReentry {
+    /// Re-entry is on in this frame: the repair runs.
+    on: bool,
+    /// The rays that left the hull this iteration.
+    seekers: Vec<u32>,
+    /// Every ray's pixel (for rebuilding the RLE after re-entries).
+    pixels: Vec<u32>,
+}
+
+impl Repair for EveryReentry {
+    fn kind(&self) -> RepairKind {
+        RepairKind::EveryReentry
+    }
+
+    fn hook_rule(&mut self, reentry: bool, rule: &mut RayRule) {
+        self.on = reentry;
+        if reentry {
+            rule.hull_exit = Some(seek_next_entry);
+        }
+    }
+
+    /// The next entries of the rays that left the hull this iteration; the
+    /// RLE rebuilt when some re-entered.
+    fn after_repass(&mut self, it: &mut Iteration, sh: &mut Shared) -> Result<()> {
+        if !self.on {
+            return Ok(());
+        }
+        let rays = &*it.rays;
+        sh.log.snapshot(
+            rays,
+            (0..rays.len() as u32).filter(|&r| rays.rays[r as usize].seeking_entry),
+        );
+        let found = peel_next_entries(
+            it.passes,
+            it.input,
+            it.work,
+            it.rays,
+            &mut self.seekers,
+            &mut sh.scratch.filter,
+        )?;
+        sh.log.log_moved(it.rays, |_| RepairKind::EveryReentry);
+        if found.reentered > 0 {
+            sh.repaired += found.reentered;
+            it.summary.reentries += found.reentered;
+            it.summary.entry_peels += 1;
+            let (rays, rle, pixels) = (&*it.rays, &mut *it.rle, &mut self.pixels);
+            timed(&mut it.work.cpu_time, || {
+                pixels.clear();
+                pixels.extend(rays.rays.iter().map(|r| r.pixel));
+                rle.rebuild_where(pixels, |r| rays.rays[r as usize].is_active());
+            });
+        } else if found.peeled > 0 {
+            it.summary.entry_peels += 1;
+        }
+        Ok(())
+    }
+
+    fn bytes(&self) -> usize {
+        4 * (self.seekers.capacity() + self.pixels.capacity())
+    }
+}
+
+/// Row 17's way out through the hull with this repair: the ray leaves the
+/// RLE at its exit, and the next entry peel looks for a front face beyond
+/// it.
+pub fn seek_next_entry(ray: &mut RayState, exit_distance: f64, exit_depth: f32) {
+    ray.distance = exit_distance;
+    ray.depth = exit_depth;
+    ray.status = RayStatus::Exited;
+    ray.seeking_entry = true;
+}
 
 /// What one entry peel did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,7 +1,7 @@
 //! The repairs: what the peeling loop does on top of Figure 6's rules so
 //! that it finishes on real grids. None is in the paper; each module's doc
 //! names the failure it repairs and the measurement that shows it
-//! (reference/stability.md, README "Where this departs from the paper").
+//! (reference/stability.md, docs/departures.md).
 //!
 //! | repair (`--repairs`) | failure                                        | module           |
 //! |----------------------|------------------------------------------------|------------------|
@@ -12,29 +12,32 @@
 //! | `no-progress`        | an iteration advances no ray                   | [`no_progress`]  |
 //! | `every-reentry`      | §3.2 finds only one re-entry                   | [`every_reentry`] |
 //!
-//! The core (`peel::core`) calls [`Repairs::after_step`] at one place per
-//! iteration, after row 17 has stepped every ray by the paper's rule; with
-//! `RepairSet::NONE` it does nothing, and the loop is Figure 6 literally.
+//! Each is a [`Repair`]; [`RepairList`] holds those of a `RepairSet`, gives
+//! row 17 their hooks for a frame ([`RepairList::begin_frame`]: the
+//! `RayRule`) and runs them at one place per iteration, after row 17
+//! ([`RepairList::after_step`]). The core (`peel::core`) and the rule
+//! (`peel::rule`) know only this interface: adding a repair touches this
+//! file, its own module and `RepairSet`, never them. With `RepairSet::NONE`
+//! the list is empty, the rule has no hooks, and the loop is Figure 6
+//! literally.
 
 pub mod cpu_step;
 pub mod edge_ties;
 pub mod every_reentry;
 pub mod filtered;
 pub mod no_progress;
+pub mod repass;
 pub mod wait_cycles;
 pub mod watchdog;
 
-pub use super::options::RepairSet;
+pub use super::options::{RepairKind, RepairSet};
 
 use super::passes::GridPasses;
-use super::rays::Rays;
+use super::rays::{RayStatus, Rays};
 use super::rle::ImageRle;
-use super::rule::Step;
-use super::state::{timed, FrameWork, LoopBuffers, PeelInputs, PeelSummary};
+use super::state::{timed, FrameWork, LoopBuffers, PeelInputs, PeelSummary, RayRule, Step};
 use crate::error::Result;
-use cpu_step::cpu_step;
-use edge_ties::RepassBuffers;
-use wait_cycles::WaitGraph;
+use repass::RepassBuffers;
 
 /// One iteration of the loop, as the repairs see it after row 17.
 pub struct Iteration<'a, 'i, 'f> {
@@ -46,259 +49,376 @@ pub struct Iteration<'a, 'i, 'f> {
     /// `active_cells` (this iteration's render list) and `steps` (what
     /// every ray that did not simply advance did, in ray order).
     pub buffers: &'a mut LoopBuffers,
+    /// The frame's counts; each repair adds its own.
+    pub summary: &'a mut PeelSummary,
 }
 
-/// Which repair moved a ray on (the trace's record: `Repairs::log`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum RepairKind {
-    /// The own-cell re-pass of a ray in an edge tie (or blind, or backward).
-    EdgeTie,
-    /// The same re-pass, for a ray on a cycle of waits.
-    WaitCycle,
-    /// The exact CPU step for rule C (own exit in front, non-convex cell).
-    CpuStep,
-    /// The exact CPU step the watchdog ordered for a ray that waited too long (rule D).
-    Watchdog,
-    /// The no-progress repair of an iteration that advanced no ray.
-    NoProgress,
-    /// The hull entry peel that found a ray's next entry.
-    EveryReentry,
+/// One repair (see the module table). Every method has a default that does
+/// nothing; a repair overrides the stages it works in. Per iteration the
+/// list runs the stages in this order, each over the repairs in list
+/// order ([`RepairList::ORDER`]):
+///
+/// 1. [`Repair::take`], per ray that row 17 left waiting, in ray order:
+///    the first repair that takes the ray handles it (the rays the rule
+///    cannot move: the CPU step, the watchdog; the ties for the re-pass;
+///    the waits for the cycle search);
+/// 2. [`Repair::before_repass`]: more rays for the re-pass (the wait
+///    cycles);
+/// 3. the own-cell re-pass of every queued ray, once (`repass`);
+/// 4. [`Repair::after_repass`]: what is left (the no-progress repair, with
+///    the RLE update it needs; the next entries).
+pub trait Repair: Send {
+    /// Which repair this is (its `--repairs` name, the trace's record).
+    fn kind(&self) -> RepairKind;
+
+    /// Its hooks into row 17 for a frame (with re-entry on or off,
+    /// `FrameConfig::reentry`): add them to `rule`.
+    fn hook_rule(&mut self, _reentry: bool, _rule: &mut RayRule) {}
+
+    /// Stage 1: ray `r`, which row 17 left with `step` (never
+    /// `Step::Advanced`); true when this repair takes it (later repairs
+    /// are not asked).
+    fn take(&mut self, _r: u32, _step: Step, _it: &mut Iteration, _sh: &mut Shared) -> bool {
+        false
+    }
+
+    /// Stage 2, after every ray was offered.
+    fn before_repass(&mut self, _it: &mut Iteration, _sh: &mut Shared) {}
+
+    /// Stage 4, after the re-pass.
+    fn after_repass(&mut self, _it: &mut Iteration, _sh: &mut Shared) -> Result<()> {
+        Ok(())
+    }
+
+    /// Whether this repair bounds every wait (the watchdog): then an
+    /// iteration that moved no ray still changes the state (waits are
+    /// counted), and the iteration bound is a theorem, past it an error.
+    fn bounds_every_wait(&self) -> bool {
+        false
+    }
+
+    /// Whether this repair is the exact CPU step, which then backs the
+    /// re-passes (rule B: a ray they leave without an exit takes it).
+    fn steps_exactly(&self) -> bool {
+        false
+    }
+
+    /// Bytes of scratch held (capacity), for `FrameStats::memory_mb`.
+    fn bytes(&self) -> usize {
+        0
+    }
 }
 
-impl RepairKind {
-    /// The name `render --repairs` knows it by.
-    pub fn name(self) -> &'static str {
-        match self {
-            RepairKind::EdgeTie => "edge-ties",
-            RepairKind::WaitCycle => "wait-cycles",
-            RepairKind::CpuStep => "cpu-step",
-            RepairKind::Watchdog => "watchdog",
-            RepairKind::NoProgress => "no-progress",
-            RepairKind::EveryReentry => "every-reentry",
-        }
+/// What the repairs of one iteration share: the rays row 17 and the
+/// repairs advanced, the queue of the own-cell re-pass, its scratch, the
+/// log, and whether the exact CPU step backs the re-passes.
+#[derive(Default)]
+pub struct Shared {
+    /// Rays row 17 advanced this iteration.
+    pub advanced: usize,
+    /// Rays the repairs advanced so far this iteration.
+    pub repaired: usize,
+    /// Rays queued for the re-pass, in order, and which repair queued each.
+    pub queue: Vec<u32>,
+    pub queued_by: Vec<RepairKind>,
+    pub scratch: RepassBuffers,
+    pub log: RepairLog,
+    /// The CPU-step repair is on (rule B backs the re-passes).
+    pub exact_fallback: bool,
+}
+
+impl Shared {
+    /// Queues ray `r` for this iteration's re-pass, for `kind`.
+    pub fn queue_for_repass(&mut self, r: u32, kind: RepairKind) {
+        self.queue.push(r);
+        self.queued_by.push(kind);
+    }
+
+    /// The exact CPU step for ray `r`, ordered by `kind`; counted as moved
+    /// (and logged) or given up. Returns the steps taken (1).
+    pub fn step_exactly(&mut self, it: &mut Iteration, r: u32, kind: RepairKind) -> usize {
+        let log = &mut self.log;
+        let n = repass::exact_steps(&it.work.view, it.input, it.rays, [r], |r| log.push(r, kind));
+        self.repaired += n.advanced;
+        it.summary.stuck_rays += n.given_up;
+        n.taken
     }
 }
 
 /// What identifies a ray's progress: segments, status, cell, position. A
 /// repair that changed it moved the ray.
-fn progress_key(rays: &Rays, r: u32) -> (u32, super::rays::RayStatus, u32, u64) {
+type ProgressKey = (u32, RayStatus, u32, u64);
+
+fn progress_key(rays: &Rays, r: u32) -> ProgressKey {
     let ray = &rays.rays[r as usize];
     (ray.visits, ray.status, ray.cell, ray.distance.to_bits())
 }
 
-/// The repairs' scratch, reused from iteration to iteration.
+/// Which repair moved which ray this iteration, in the order the repairs
+/// ran (the trace; off unless recording). Observation only.
 #[derive(Default)]
-pub struct Repairs {
-    /// When recording (`set_logging`): this iteration's (ray, repair that
-    /// moved it), in the order the repairs ran. Observation only.
-    pub log: Option<Vec<(u32, RepairKind)>>,
-    /// Progress keys of the rays a repair is about to try (logging only).
-    before: Vec<(u32, (u32, super::rays::RayStatus, u32, u64))>,
-    /// Rays for the re-pass: edge ties, blind and backward rays, wait cycles.
-    ties: Vec<u32>,
-    /// (ray, cell it waits for) of the waiting rays this iteration.
-    waits: Vec<(u32, u32)>,
-    graph: WaitGraph,
-    repass: RepassBuffers,
-    /// Every ray's pixel (for rebuilding the RLE after re-entries).
-    pixels: Vec<u32>,
+pub struct RepairLog {
+    moved: Option<Vec<(u32, RepairKind)>>,
+    /// Progress keys of the rays a repair is about to try.
+    before: Vec<(u32, ProgressKey)>,
 }
 
-impl Repairs {
-    /// Record which repair moved which ray (the trace); off by default.
-    pub fn set_logging(&mut self, on: bool) {
-        self.log = on.then(Vec::new);
+impl RepairLog {
+    /// This iteration's (ray, repair that moved it).
+    pub fn entries(&self) -> &[(u32, RepairKind)] {
+        self.moved.as_deref().unwrap_or(&[])
     }
 
-    /// Logging only: remember the progress of `rays` before a repair runs.
-    fn snapshot(&mut self, rays: &Rays, candidates: impl Iterator<Item = u32>) {
-        if self.log.is_some() {
+    pub fn push(&mut self, r: u32, kind: RepairKind) {
+        if let Some(moved) = &mut self.moved {
+            moved.push((r, kind));
+        }
+    }
+
+    /// Remembers the progress of `rays` before a repair runs.
+    pub fn snapshot(&mut self, rays: &Rays, candidates: impl Iterator<Item = u32>) {
+        if self.moved.is_some() {
             self.before.clear();
             self.before
                 .extend(candidates.map(|r| (r, progress_key(rays, r))));
         }
     }
 
-    /// Logging only: log as moved by `kind` (or by `kind_at(k)` for the
-    /// k-th candidate) the remembered rays whose progress changed.
-    fn log_moved(&mut self, rays: &Rays, kind_at: impl Fn(usize) -> RepairKind) {
-        if let Some(log) = &mut self.log {
+    /// Logs as moved by `kind_at(k)` (for the k-th remembered ray) the
+    /// remembered rays whose progress changed.
+    pub fn log_moved(&mut self, rays: &Rays, kind_at: impl Fn(usize) -> RepairKind) {
+        if let Some(moved) = &mut self.moved {
             for (k, &(r, key)) in self.before.iter().enumerate() {
                 if progress_key(rays, r) != key {
-                    log.push((r, kind_at(k)));
+                    moved.push((r, kind_at(k)));
                 }
             }
         }
+    }
+
+    fn begin_iteration(&mut self) {
+        if let Some(moved) = &mut self.moved {
+            moved.clear();
+        }
+    }
+}
+
+/// The repairs of a `RepairSet`, in the order they run, and their scratch.
+pub struct RepairList {
+    set: RepairSet,
+    list: Vec<Box<dyn Repair>>,
+    shared: Shared,
+}
+
+impl RepairList {
+    /// The order of the list (see [`Repair`] for the stages). In stage 1
+    /// the edge ties take the tied, blind and backward rays before the
+    /// watchdog counts waits (so, with them on, those rays never wait), the
+    /// CPU step takes the rays behind (rule C), the watchdog the overdue
+    /// waits (rule D), the wait cycles record the other waits; the hooks
+    /// into row 17 are asked in the same order (edge ties before the CPU
+    /// step).
+    pub const ORDER: [RepairKind; 6] = [
+        RepairKind::EdgeTie,
+        RepairKind::CpuStep,
+        RepairKind::Watchdog,
+        RepairKind::WaitCycle,
+        RepairKind::NoProgress,
+        RepairKind::EveryReentry,
+    ];
+
+    pub fn new(set: RepairSet) -> RepairList {
+        let mut list = RepairList {
+            set,
+            list: Vec::new(),
+            shared: Shared::default(),
+        };
+        list.rebuild();
+        list
+    }
+
+    /// Runs the repairs of `set` from now on (the log is kept).
+    pub fn configure(&mut self, set: RepairSet) {
+        if set != self.set {
+            self.set = set;
+            self.rebuild();
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let set = self.set;
+        self.list.clear();
+        for kind in RepairList::ORDER {
+            let repair: Box<dyn Repair> = match kind {
+                RepairKind::EdgeTie if set.edge_ties => Box::new(edge_ties::EdgeTies),
+                RepairKind::CpuStep if set.cpu_step => Box::new(cpu_step::CpuStep),
+                RepairKind::Watchdog if set.watchdog => Box::new(watchdog::Watchdog),
+                RepairKind::WaitCycle if set.wait_cycles => {
+                    Box::<wait_cycles::WaitCycles>::default()
+                }
+                RepairKind::NoProgress if set.no_progress => {
+                    Box::<no_progress::NoProgress>::default()
+                }
+                RepairKind::EveryReentry if set.every_reentry => {
+                    Box::<every_reentry::EveryReentry>::default()
+                }
+                _ => continue,
+            };
+            self.list.push(repair);
+        }
+        self.shared.exact_fallback = self.list.iter().any(|r| r.steps_exactly());
+    }
+
+    /// The set this list runs.
+    pub fn set(&self) -> RepairSet {
+        self.set
+    }
+
+    /// The repairs on, by their `--repairs` names, in the order they run.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.list.iter().map(|r| r.kind().name()).collect()
+    }
+
+    /// Record which repair moved which ray (the trace); off by default.
+    pub fn set_logging(&mut self, on: bool) {
+        self.shared.log.moved = on.then(Vec::new);
+    }
+
+    /// This iteration's (ray, repair that moved it), when logging.
+    pub fn log(&self) -> &[(u32, RepairKind)] {
+        self.shared.log.entries()
+    }
+
+    /// Row 17's hooks for a frame (re-entry on or off): those of the
+    /// repairs on, in list order (`RayRule::PAPER` when none is).
+    pub fn begin_frame(&mut self, reentry: bool) -> RayRule {
+        let mut rule = RayRule::PAPER;
+        for repair in &mut self.list {
+            repair.hook_rule(reentry, &mut rule);
+        }
+        rule
+    }
+
+    /// Whether a repair bounds every wait (the watchdog): then an
+    /// iteration that moved no ray still changes the state, and past the
+    /// iteration bound is an error (`watchdog::past_bound`). The core asks.
+    pub fn bounds_every_wait(&self) -> bool {
+        self.list.iter().any(|r| r.bounds_every_wait())
     }
 
     pub fn bytes(&self) -> usize {
-        4 * self.ties.capacity()
-            + 8 * self.waits.capacity()
-            + self.graph.bytes()
-            + self.repass.bytes()
-            + 4 * self.pixels.capacity()
+        self.list.iter().map(|r| r.bytes()).sum::<usize>()
+            + 4 * self.shared.queue.capacity()
+            + self.shared.queued_by.capacity()
+            + self.shared.scratch.bytes()
     }
 
-    /// Runs the repairs of `it.input.repairs` on what row 17 left
-    /// (`advanced` rays advanced by the rule), in this order: the rays the
-    /// rule cannot move (CPU step, watchdog), the wait cycles, the re-pass
-    /// of ties and cycles, the RLE update, the no-progress repair, the next
-    /// entries. Adds its counts to `summary`; returns the rays it advanced.
-    pub fn after_step(
-        &mut self,
-        it: Iteration<'_, '_, '_>,
-        advanced: usize,
-        summary: &mut PeelSummary,
-    ) -> Result<usize> {
-        let set = it.input.repairs;
-        if let Some(log) = &mut self.log {
-            log.clear();
-        }
-        if set == RepairSet::NONE {
+    /// Runs the repairs on what row 17 left (`advanced` rays advanced by
+    /// the rule), stage by stage (see [`Repair`]). Adds their counts to
+    /// `it.summary`; returns the rays they advanced. With no repair it
+    /// does nothing.
+    pub fn after_step(&mut self, mut it: Iteration<'_, '_, '_>, advanced: usize) -> Result<usize> {
+        let sh = &mut self.shared;
+        sh.log.begin_iteration();
+        if self.list.is_empty() {
             return Ok(0);
         }
-        let (input, view) = (it.input, &it.work.view);
-        let (mut repaired, mut cpu_steps, mut watchdog_steps, mut given_up) = (0, 0, 0, 0);
-        let log = &mut self.log;
-        timed(&mut it.work.cpu_time, || {
-            self.ties.clear();
-            self.waits.clear();
-            let mut exact = |r: u32, rays: &mut Rays, kind: RepairKind| {
-                if cpu_step(view, input, rays.get_mut(r)) == Step::Advanced {
-                    repaired += 1;
-                    if let Some(log) = log.as_mut() {
-                        log.push((r, kind));
-                    }
-                } else {
-                    given_up += 1;
-                }
-            };
-            for &(r, step) in &it.buffers.steps {
-                match step {
-                    Step::Advanced => {}
-                    // Rule C: the exact CPU step at once (only with it on).
-                    Step::Behind => {
-                        cpu_steps += 1;
-                        exact(r, it.rays, RepairKind::CpuStep);
-                    }
-                    Step::WaitsFor(cell) => {
-                        let ray = &mut it.rays.rays[r as usize];
-                        if set.watchdog && watchdog::overdue(ray, input.watchdog_waits) {
-                            watchdog_steps += 1;
-                            exact(r, it.rays, RepairKind::Watchdog);
-                        } else {
-                            self.waits.push((r, cell));
-                        }
-                    }
-                    Step::Tie | Step::Blind | Step::Backward if set.edge_ties => self.ties.push(r),
-                    // Without the re-pass these are waits like any other
-                    // (the paper's rule); the watchdog bounds them too.
-                    Step::Tie | Step::Blind | Step::Backward => {
-                        let ray = &mut it.rays.rays[r as usize];
-                        if set.watchdog && watchdog::overdue(ray, input.watchdog_waits) {
-                            watchdog_steps += 1;
-                            exact(r, it.rays, RepairKind::Watchdog);
-                        }
+        sh.advanced = advanced;
+        sh.repaired = 0;
+        sh.queue.clear();
+        sh.queued_by.clear();
+        // Stage 1, per ray. (The steps and the clock are moved out for the
+        // loop, which lends the whole iteration to the repairs.)
+        let steps = std::mem::take(&mut it.buffers.steps);
+        let mut clock = std::mem::take(&mut it.work.cpu_time);
+        timed(&mut clock, || {
+            for &(r, step) in &steps {
+                for repair in &mut self.list {
+                    if repair.take(r, step, &mut it, sh) {
+                        break;
                     }
                 }
             }
         });
-        summary.cpu_steps += cpu_steps;
-        summary.watchdog_steps += watchdog_steps;
-        summary.stuck_rays += given_up;
-        let tie_count = self.ties.len();
-        if set.wait_cycles {
-            timed(&mut it.work.cpu_time, || {
-                wait_cycles::find_wait_cycles(
-                    it.rays,
-                    &it.buffers.active_cells,
-                    &self.waits,
-                    &mut self.graph,
-                    &mut self.ties,
-                )
-            });
-            summary.deadlocked_rays += self.ties.len() - tie_count;
+        it.work.cpu_time = clock;
+        it.buffers.steps = steps;
+        // Stage 2.
+        for repair in &mut self.list {
+            repair.before_repass(&mut it, sh);
         }
-        if !self.ties.is_empty() {
-            let ties = std::mem::take(&mut self.ties);
-            self.snapshot(it.rays, ties.iter().copied());
-            self.ties = ties;
-            let repass = edge_ties::repass(
-                it.passes,
-                input,
-                it.work,
-                it.rays,
-                &mut it.buffers.cells,
-                &self.ties,
-                &mut self.repass,
-            )?;
-            self.log_moved(it.rays, |k| {
-                if k < tie_count {
-                    RepairKind::EdgeTie
-                } else {
-                    RepairKind::WaitCycle
-                }
-            });
-            repaired += repass.advanced;
-            summary.edge_tie_rays += tie_count;
-            summary.edge_tie_passes += 1;
-            summary.rendered_cells += repass.rendered_cells;
-            summary.stuck_rays += repass.given_up;
-            summary.cpu_steps += repass.cpu_steps;
+        // Stage 3: the re-pass of ties and cycles.
+        if !sh.queue.is_empty() {
+            repass::repass_queued(&mut it, sh)?;
         }
-        // The RLE is updated before the no-progress test, which looks at the
-        // rays still active.
-        timed(&mut it.work.cpu_time, || {
-            it.rle.retain(|r| it.rays.rays[r as usize].is_active())
-        });
-        if set.no_progress && advanced + repaired == 0 && !it.rle.is_empty() {
-            self.snapshot(it.rays, it.rle.rays());
-            let outcome = no_progress::resolve(
-                it.passes,
-                input,
-                it.work,
-                it.rays,
-                it.rle,
-                &it.buffers.active_cells,
-                &mut self.repass,
-            )?;
-            self.log_moved(it.rays, |_| RepairKind::NoProgress);
-            repaired += outcome.advanced;
-            summary.stuck_resolutions += 1;
-            summary.stuck_rays += outcome.given_up;
-            summary.rendered_cells += outcome.rendered_cells;
-            summary.cpu_steps += outcome.cpu_steps;
+        // Stage 4.
+        for repair in &mut self.list {
+            repair.after_repass(&mut it, sh)?;
         }
-        if input.all_reentries {
-            let rays = &*it.rays;
-            self.snapshot(
-                rays,
-                (0..rays.len() as u32).filter(|&r| rays.rays[r as usize].seeking_entry),
-            );
-            // The seekers reuse the ties' buffer.
-            let found = every_reentry::peel_next_entries(
-                it.passes,
-                input,
-                it.work,
-                it.rays,
-                &mut self.ties,
-                &mut self.repass.filter,
-            )?;
-            self.log_moved(it.rays, |_| RepairKind::EveryReentry);
-            if found.reentered > 0 {
-                repaired += found.reentered;
-                summary.reentries += found.reentered;
-                summary.entry_peels += 1;
-                let (rays, rle) = (&*it.rays, &mut *it.rle);
-                timed(&mut it.work.cpu_time, || {
-                    self.pixels.clear();
-                    self.pixels.extend(rays.rays.iter().map(|r| r.pixel));
-                    rle.rebuild_where(&self.pixels, |r| rays.rays[r as usize].is_active());
-                });
-            } else if found.peeled > 0 {
-                summary.entry_peels += 1;
-            }
+        Ok(sh.repaired)
+    }
+}
+
+/// The default set (`RepairSet::default()`).
+impl Default for RepairList {
+    fn default() -> Self {
+        RepairList::new(RepairSet::default())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The empty list is Figure 6: no repair, no hook into row 17, and
+    /// nothing that turns the loop's own end off.
+    #[test]
+    fn the_empty_list_is_figure_6() {
+        let mut list = RepairList::new(RepairSet::NONE);
+        assert!(list.names().is_empty());
+        assert!(!list.bounds_every_wait());
+        for reentry in [false, true] {
+            let rule = list.begin_frame(reentry);
+            assert!(rule.hold_backs().is_empty());
+            assert!(rule.hull_exit.is_none());
         }
-        Ok(repaired)
+        assert!(list.log().is_empty());
+    }
+
+    /// The list runs in the stated order whatever the set, and each switch
+    /// turns exactly its repair on: the hooks into row 17 are edge ties'
+    /// then the CPU step's, the hull exit is every re-entry's (and only
+    /// with re-entry on), the watchdog alone bounds every wait.
+    #[test]
+    fn the_repairs_run_in_the_stated_order() {
+        let all = RepairList::new(RepairSet::ALL);
+        assert_eq!(
+            all.names(),
+            [
+                "edge-ties",
+                "cpu-step",
+                "watchdog",
+                "wait-cycles",
+                "no-progress",
+                "every-reentry"
+            ]
+        );
+        for name in RepairSet::NAMES {
+            let mut list = RepairList::new(RepairSet::parse(name).unwrap());
+            assert_eq!(list.names(), [name]);
+            assert_eq!(list.bounds_every_wait(), name == "watchdog", "{name}");
+            assert_eq!(list.shared.exact_fallback, name == "cpu-step", "{name}");
+            let rule = list.begin_frame(true);
+            let holds = usize::from(name == "edge-ties" || name == "cpu-step");
+            assert_eq!(rule.hold_backs().len(), holds, "{name}");
+            assert_eq!(rule.hull_exit.is_some(), name == "every-reentry", "{name}");
+            assert!(list.begin_frame(false).hull_exit.is_none(), "{name}");
+        }
+        let mut both = RepairList::new(RepairSet::parse("cpu-step,edge-ties").unwrap());
+        assert_eq!(both.names(), ["edge-ties", "cpu-step"]);
+        assert_eq!(both.begin_frame(true).hold_backs().len(), 2);
+        // Switching sets rebuilds the list.
+        both.configure(RepairSet::NONE);
+        assert!(both.names().is_empty());
+        assert!(both.begin_frame(true).hold_backs().is_empty());
     }
 }

@@ -7,95 +7,88 @@
 //! ties the edge-tie re-pass left unresolved (reference/stability.md §5,
 //! rule B; `stiff::cyclic_overlap`).
 //!
-//! **Repair.** Draw the render list once more, ID and value passes, keeping
+//! **Repair.** Draw the render list once more with the filter that keeps
 //! at every pixel only the fragments of the cell its own ray holds beyond
-//! its position (`filtered`), and advance every ray that then sees its own
-//! exit face: the GL still finds each intersection. If none advances even
-//! then, every remaining ray takes one exact CPU step when that repair is
-//! on (`cpu_step`, rule B); what is still left is given up (counted in
-//! `FrameStats::stuck_rays`; `stuck_resolutions` counts the iterations).
+//! its position (the re-pass, `repass`, for every active cell and ray), and
+//! advance every ray that then sees its own exit face: the GL still finds
+//! each intersection. If none advances even then, every remaining ray
+//! takes one exact CPU step when that repair is on (`cpu_step`, rule B);
+//! what is still left is given up (counted in `FrameStats::stuck_rays`;
+//! `stuck_resolutions` counts the iterations).
 
-use super::cpu_step::cpu_step;
-use super::edge_ties::RepassBuffers;
+use super::repass::{exact_steps, Cells, ExactSteps};
+use super::{Iteration, Repair, RepairKind, Shared};
 use crate::error::Result;
-use crate::peel::pass_state::PassState;
-use crate::peel::passes::GridPasses;
-use crate::peel::rays::Rays;
-use crate::peel::rle::ImageRle;
-use crate::peel::rule::{step_ray, Step};
-use crate::peel::state::{timed, FrameWork, PeelInputs};
+use crate::peel::state::timed;
 
-/// What the repair did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The repair (see the module comment), and its scratch.
+#[derive(Default)]
 pub struct NoProgress {
-    /// Rays it advanced (the loop goes on when > 0).
-    pub advanced: usize,
-    /// Rays it gave up on.
-    pub given_up: usize,
-    /// Cells it drew.
-    pub rendered_cells: usize,
-    /// Rays the exact CPU step moved on (rule B).
-    pub cpu_steps: usize,
+    /// The active rays of the iteration it runs in.
+    targets: Vec<u32>,
 }
 
-/// The repair for the active rays of `rle`, which advanced none in an
-/// iteration that drew `active_cells`.
-#[allow(clippy::too_many_arguments)]
-pub fn resolve(
-    passes: &mut GridPasses,
-    input: &PeelInputs<'_>,
-    work: &mut FrameWork<'_>,
-    rays: &mut Rays,
-    rle: &mut ImageRle,
-    active_cells: &[u32],
-    scratch: &mut RepassBuffers,
-) -> Result<NoProgress> {
-    let mut outcome = NoProgress::default();
-    timed(&mut work.cpu_time, || {
-        scratch.filter.fill(
-            passes.ids.len(),
-            work.view.depth_tolerance,
-            rle.rays().map(|r| &rays.rays[r as usize]),
-            |ray| ray.cell,
-        );
-        // All twelve triangles of every active cell: this pass does not
-        // cull, so the CPU cull's list would lack the front faces.
-        scratch.list.clear();
-        for &cell in active_cells {
-            scratch.list.push_cell(input.geometry, cell);
+impl Repair for NoProgress {
+    fn kind(&self) -> RepairKind {
+        RepairKind::NoProgress
+    }
+
+    fn after_repass(&mut self, it: &mut Iteration, sh: &mut Shared) -> Result<()> {
+        if sh.advanced + sh.repaired > 0 {
+            return Ok(());
         }
-    });
-    scratch
-        .filter
-        .draw(passes, work, &scratch.list, PassState::OWN_CELL)?;
-    outcome.rendered_cells = active_cells.len();
-    outcome.advanced = timed(&mut work.cpu_time, || {
-        let mut advanced = 0;
-        for r in rle.rays() {
-            if step_ray(&passes.readback(), &work.view, input, rays.get_mut(r)) == Step::Advanced {
-                advanced += 1;
-            }
-        }
-        rle.retain(|r| rays.rays[r as usize].is_active());
-        advanced
-    });
-    // Rule B: nothing advanced even in the own-cell pass: every remaining
-    // ray takes one exact CPU step, so the iteration advances them all.
-    if outcome.advanced == 0 && !rle.is_empty() && input.repairs.cpu_step {
-        timed(&mut work.cpu_time, || {
-            for r in rle.rays().collect::<Vec<_>>() {
-                outcome.cpu_steps += 1;
-                if cpu_step(&work.view, input, rays.get_mut(r)) == Step::Advanced {
-                    outcome.advanced += 1;
-                } else {
-                    outcome.given_up += 1;
-                }
-            }
-            rle.retain(|r| rays.rays[r as usize].is_active());
+        // The RLE is updated before the test, which looks at the rays still
+        // active (the re-pass may have given rays up). Only here: the core
+        // updates it after the repairs in any case.
+        let (rays, rle) = (&*it.rays, &mut *it.rle);
+        timed(&mut it.work.cpu_time, || {
+            rle.retain(|r| rays.rays[r as usize].is_active())
         });
+        if it.rle.is_empty() {
+            return Ok(());
+        }
+        sh.log.snapshot(it.rays, it.rle.rays());
+        self.targets.clear();
+        self.targets.extend(it.rle.rays());
+        let (drawn, mut advanced) = sh.scratch.own_cell_pass(
+            it.passes,
+            it.input,
+            it.work,
+            it.rays,
+            &self.targets,
+            Cells::These(&it.buffers.active_cells),
+        )?;
+        let (rays, rle) = (&mut *it.rays, &mut *it.rle);
+        let (view, input, left) = (&it.work.view, it.input, &sh.scratch.left);
+        let fallback = sh.exact_fallback;
+        let exact = timed(&mut it.work.cpu_time, || {
+            rle.retain(|r| rays.rays[r as usize].is_active());
+            // Rule B: nothing advanced even in the own-cell pass: every
+            // remaining ray (all it left) takes one exact CPU step, so the
+            // iteration advances them all.
+            if advanced > 0 || rle.is_empty() || !fallback {
+                return ExactSteps::default();
+            }
+            let exact = exact_steps(view, input, rays, left.iter().copied(), |_| {});
+            rle.retain(|r| rays.rays[r as usize].is_active());
+            exact
+        });
+        advanced += exact.advanced;
+        let mut given_up = exact.given_up;
+        if advanced == 0 && !it.rle.is_empty() {
+            given_up += it.rays.give_up(it.rle);
+        }
+        sh.log.log_moved(it.rays, |_| RepairKind::NoProgress);
+        sh.repaired += advanced;
+        let summary = &mut *it.summary;
+        summary.stuck_resolutions += 1;
+        summary.stuck_rays += given_up;
+        summary.rendered_cells += drawn;
+        summary.cpu_steps += exact.taken;
+        Ok(())
     }
-    if outcome.advanced == 0 && !rle.is_empty() {
-        outcome.given_up += rays.give_up(rle);
+
+    fn bytes(&self) -> usize {
+        4 * self.targets.capacity()
     }
-    Ok(outcome)
 }

@@ -18,7 +18,56 @@
 //! paper's schedule is unchanged wherever it can finish. Counted:
 //! `FrameStats::deadlocked_rays`.
 
+use super::{Iteration, Repair, RepairKind, Shared};
 use crate::peel::rays::Rays;
+use crate::peel::state::{timed, Step};
+
+/// The repair (see the module comment), and its scratch.
+#[derive(Default)]
+pub struct WaitCycles {
+    /// (ray, cell it waits for) of this iteration's waits that no earlier
+    /// repair took.
+    waits: Vec<(u32, u32)>,
+    graph: WaitGraph,
+}
+
+impl Repair for WaitCycles {
+    fn kind(&self) -> RepairKind {
+        RepairKind::WaitCycle
+    }
+
+    /// Records the waits (the edges of the wait-for graph).
+    fn take(&mut self, r: u32, step: Step, _it: &mut Iteration, _sh: &mut Shared) -> bool {
+        let Step::WaitsFor(cell) = step else {
+            return false;
+        };
+        self.waits.push((r, cell));
+        true
+    }
+
+    /// The waits on a cycle join the re-pass.
+    fn before_repass(&mut self, it: &mut Iteration, sh: &mut Shared) {
+        let queued = sh.queue.len();
+        timed(&mut it.work.cpu_time, || {
+            find_wait_cycles(
+                it.rays,
+                &it.buffers.active_cells,
+                &self.waits,
+                &mut self.graph,
+                &mut sh.queue,
+            )
+        });
+        let found = sh.queue.len() - queued;
+        sh.queued_by
+            .extend(std::iter::repeat_n(RepairKind::WaitCycle, found));
+        it.summary.deadlocked_rays += found;
+        self.waits.clear();
+    }
+
+    fn bytes(&self) -> usize {
+        8 * self.waits.capacity() + self.graph.bytes()
+    }
+}
 
 /// Scratch of [`find_wait_cycles`], reused from iteration to iteration.
 #[derive(Default)]
