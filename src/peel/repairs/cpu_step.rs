@@ -32,10 +32,11 @@
 //! needs the CPU step only in the iterations where the GL shows it a face
 //! behind it. The rays of rule C are held back from row 17 by this repair's
 //! hook ([`behind`]); without it they advance as the paper says. The step
-//! itself, counted, is `repass::exact_steps`.
+//! itself, counted, is [`exact_steps`] (the one loop that counts it).
 
-use super::{Iteration, Repair, RepairKind, Shared};
-use crate::peel::rays::{RayMut, RayState, RayStatus};
+use super::repair::{Iteration, Repair, Shared};
+use crate::peel::options::RepairKind;
+use crate::peel::rays::{RayMut, RayState, RayStatus, Rays};
 use crate::peel::rule::finish_segment;
 use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};
 use crate::preprocess::TRIANGLES_PER_CELL;
@@ -60,7 +61,7 @@ impl Repair for CpuStep {
         if step != Step::Behind {
             return false;
         }
-        let taken = sh.step_exactly(it, r, RepairKind::CpuStep);
+        let taken = step_exactly(it, sh, r, RepairKind::CpuStep);
         it.summary.cpu_steps += taken;
         true
     }
@@ -84,6 +85,50 @@ pub fn behind(
     (exit.depth + view.depth_tolerance < ray.depth
         && input.non_convex.binary_search(&ray.cell).is_ok())
     .then_some(Step::Behind)
+}
+
+/// What the exact CPU steps of some rays did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ExactSteps {
+    /// Steps taken (one per ray).
+    pub taken: usize,
+    /// Rays moved on.
+    pub advanced: usize,
+    /// Rays for which it found no exit (given up).
+    pub given_up: usize,
+}
+
+/// The exact CPU step (`cpu_step`) for each ray of `targets`, in order,
+/// counted; `moved(r)` for each ray it advanced.
+pub fn exact_steps(
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    targets: impl IntoIterator<Item = u32>,
+    mut moved: impl FnMut(u32),
+) -> ExactSteps {
+    let mut n = ExactSteps::default();
+    for r in targets {
+        n.taken += 1;
+        if cpu_step(view, input, rays.get_mut(r)) == Step::Advanced {
+            n.advanced += 1;
+            moved(r);
+        } else {
+            n.given_up += 1;
+        }
+    }
+    n
+}
+
+/// The exact CPU step for ray `r`, ordered by `kind` (rule C, or the
+/// watchdog's rule D), counted: moved (and logged) or given up. Returns the
+/// steps taken (1).
+pub fn step_exactly(it: &mut Iteration, sh: &mut Shared, r: u32, kind: RepairKind) -> usize {
+    let log = &mut sh.log;
+    let n = exact_steps(&it.work.view, it.input, it.rays, [r], |r| log.push(r, kind));
+    sh.repaired += n.advanced;
+    it.summary.stuck_rays += n.given_up;
+    n.taken
 }
 
 /// Advances one ray by one exact segment (`Step::Advanced`). A ray whose

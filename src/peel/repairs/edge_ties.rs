@@ -34,8 +34,9 @@
 //! ([`backward`]); without it they advance as the paper says. Counted:
 //! `FrameStats::edge_tie_rays`, `edge_tie_passes` (re-passes).
 
-use super::{Iteration, Repair, RepairKind, Shared};
+use super::repair::{Iteration, Repair, Shared};
 use crate::gl::NO_TRIANGLE;
+use crate::peel::options::RepairKind;
 use crate::peel::rays::RayState;
 use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};
 

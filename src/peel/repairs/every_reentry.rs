@@ -24,9 +24,10 @@
 //! `FrameStats::reentries`.
 
 use super::filtered::{PixelFilter, ANY_CELL};
-use super::{Iteration, Repair, RepairKind, Shared};
+use super::repair::{Iteration, Repair, Shared};
 use crate::error::Result;
 use crate::gl::NO_TRIANGLE;
+use crate::peel::options::RepairKind;
 use crate::peel::pass_state::PassState;
 use crate::peel::passes::GridPasses;
 use crate::peel::rays::{RayState, RayStatus, Rays};

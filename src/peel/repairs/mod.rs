@@ -26,182 +26,19 @@ pub mod edge_ties;
 pub mod every_reentry;
 pub mod filtered;
 pub mod no_progress;
+pub mod repair;
 pub mod repass;
 pub mod wait_cycles;
 pub mod watchdog;
 
 pub use super::options::{RepairKind, RepairSet};
+pub use repair::{Iteration, Repair, RepairLog, Shared};
 
-use super::passes::GridPasses;
-use super::rays::{RayStatus, Rays};
-use super::rle::ImageRle;
-use super::state::{timed, FrameWork, LoopBuffers, PeelInputs, PeelSummary, RayRule, Step};
+use super::rays::RayStatus;
+use super::state::{timed, RayRule};
 use crate::error::Result;
-use repass::RepassBuffers;
-
-/// One iteration of the loop, as the repairs see it after row 17.
-pub struct Iteration<'a, 'i, 'f> {
-    pub passes: &'a mut GridPasses,
-    pub input: &'a PeelInputs<'i>,
-    pub work: &'a mut FrameWork<'f>,
-    pub rays: &'a mut Rays,
-    pub rle: &'a mut ImageRle,
-    /// `active_cells` (this iteration's render list) and `steps` (what
-    /// every ray that did not simply advance did, in ray order).
-    pub buffers: &'a mut LoopBuffers,
-    /// The frame's counts; each repair adds its own.
-    pub summary: &'a mut PeelSummary,
-}
-
-/// One repair (see the module table). Every method has a default that does
-/// nothing; a repair overrides the stages it works in. Per iteration the
-/// list runs the stages in this order, each over the repairs in list
-/// order ([`RepairList::ORDER`]):
-///
-/// 1. [`Repair::take`], per ray that row 17 left waiting, in ray order:
-///    the first repair that takes the ray handles it (the rays the rule
-///    cannot move: the CPU step, the watchdog; the ties for the re-pass;
-///    the waits for the cycle search);
-/// 2. [`Repair::before_repass`]: more rays for the re-pass (the wait
-///    cycles);
-/// 3. the own-cell re-pass of every queued ray, once (`repass`);
-/// 4. [`Repair::after_repass`]: what is left (the no-progress repair, with
-///    the RLE update it needs; the next entries).
-pub trait Repair: Send {
-    /// Which repair this is (its `--repairs` name, the trace's record).
-    fn kind(&self) -> RepairKind;
-
-    /// Its hooks into row 17 for a frame (with re-entry on or off,
-    /// `FrameConfig::reentry`): add them to `rule`.
-    fn hook_rule(&mut self, _reentry: bool, _rule: &mut RayRule) {}
-
-    /// Stage 1: ray `r`, which row 17 left with `step` (never
-    /// `Step::Advanced`); true when this repair takes it (later repairs
-    /// are not asked).
-    fn take(&mut self, _r: u32, _step: Step, _it: &mut Iteration, _sh: &mut Shared) -> bool {
-        false
-    }
-
-    /// Stage 2, after every ray was offered.
-    fn before_repass(&mut self, _it: &mut Iteration, _sh: &mut Shared) {}
-
-    /// Stage 4, after the re-pass.
-    fn after_repass(&mut self, _it: &mut Iteration, _sh: &mut Shared) -> Result<()> {
-        Ok(())
-    }
-
-    /// Whether this repair bounds every wait (the watchdog): then an
-    /// iteration that moved no ray still changes the state (waits are
-    /// counted), and the iteration bound is a theorem, past it an error.
-    fn bounds_every_wait(&self) -> bool {
-        false
-    }
-
-    /// Whether this repair is the exact CPU step, which then backs the
-    /// re-passes (rule B: a ray they leave without an exit takes it).
-    fn steps_exactly(&self) -> bool {
-        false
-    }
-
-    /// Bytes of scratch held (capacity), for `FrameStats::memory_mb`.
-    fn bytes(&self) -> usize {
-        0
-    }
-}
-
-/// What the repairs of one iteration share: the rays row 17 and the
-/// repairs advanced, the queue of the own-cell re-pass, its scratch, the
-/// log, and whether the exact CPU step backs the re-passes.
-#[derive(Default)]
-pub struct Shared {
-    /// Rays row 17 advanced this iteration.
-    pub advanced: usize,
-    /// Rays the repairs advanced so far this iteration.
-    pub repaired: usize,
-    /// Rays queued for the re-pass, in order, and which repair queued each.
-    pub queue: Vec<u32>,
-    pub queued_by: Vec<RepairKind>,
-    pub scratch: RepassBuffers,
-    pub log: RepairLog,
-    /// The CPU-step repair is on (rule B backs the re-passes).
-    pub exact_fallback: bool,
-}
-
-impl Shared {
-    /// Queues ray `r` for this iteration's re-pass, for `kind`.
-    pub fn queue_for_repass(&mut self, r: u32, kind: RepairKind) {
-        self.queue.push(r);
-        self.queued_by.push(kind);
-    }
-
-    /// The exact CPU step for ray `r`, ordered by `kind`; counted as moved
-    /// (and logged) or given up. Returns the steps taken (1).
-    pub fn step_exactly(&mut self, it: &mut Iteration, r: u32, kind: RepairKind) -> usize {
-        let log = &mut self.log;
-        let n = repass::exact_steps(&it.work.view, it.input, it.rays, [r], |r| log.push(r, kind));
-        self.repaired += n.advanced;
-        it.summary.stuck_rays += n.given_up;
-        n.taken
-    }
-}
-
-/// What identifies a ray's progress: segments, status, cell, position. A
-/// repair that changed it moved the ray.
-type ProgressKey = (u32, RayStatus, u32, u64);
-
-fn progress_key(rays: &Rays, r: u32) -> ProgressKey {
-    let ray = &rays.rays[r as usize];
-    (ray.visits, ray.status, ray.cell, ray.distance.to_bits())
-}
-
-/// Which repair moved which ray this iteration, in the order the repairs
-/// ran (the trace; off unless recording). Observation only.
-#[derive(Default)]
-pub struct RepairLog {
-    moved: Option<Vec<(u32, RepairKind)>>,
-    /// Progress keys of the rays a repair is about to try.
-    before: Vec<(u32, ProgressKey)>,
-}
-
-impl RepairLog {
-    /// This iteration's (ray, repair that moved it).
-    pub fn entries(&self) -> &[(u32, RepairKind)] {
-        self.moved.as_deref().unwrap_or(&[])
-    }
-
-    pub fn push(&mut self, r: u32, kind: RepairKind) {
-        if let Some(moved) = &mut self.moved {
-            moved.push((r, kind));
-        }
-    }
-
-    /// Remembers the progress of `rays` before a repair runs.
-    pub fn snapshot(&mut self, rays: &Rays, candidates: impl Iterator<Item = u32>) {
-        if self.moved.is_some() {
-            self.before.clear();
-            self.before
-                .extend(candidates.map(|r| (r, progress_key(rays, r))));
-        }
-    }
-
-    /// Logs as moved by `kind_at(k)` (for the k-th remembered ray) the
-    /// remembered rays whose progress changed.
-    pub fn log_moved(&mut self, rays: &Rays, kind_at: impl Fn(usize) -> RepairKind) {
-        if let Some(moved) = &mut self.moved {
-            for (k, &(r, key)) in self.before.iter().enumerate() {
-                if progress_key(rays, r) != key {
-                    moved.push((r, kind_at(k)));
-                }
-            }
-        }
-    }
-
-    fn begin_iteration(&mut self) {
-        if let Some(moved) = &mut self.moved {
-            moved.clear();
-        }
-    }
-}
+use cpu_step::{exact_steps, ExactSteps};
+use repass::Cells;
 
 /// The repairs of a `RepairSet`, in the order they run, and their scratch.
 pub struct RepairList {
@@ -281,7 +118,7 @@ impl RepairList {
 
     /// Record which repair moved which ray (the trace); off by default.
     pub fn set_logging(&mut self, on: bool) {
-        self.shared.log.moved = on.then(Vec::new);
+        self.shared.log.set_recording(on);
     }
 
     /// This iteration's (ray, repair that moved it), when logging.
@@ -348,7 +185,7 @@ impl RepairList {
         }
         // Stage 3: the re-pass of ties and cycles.
         if !sh.queue.is_empty() {
-            repass::repass_queued(&mut it, sh)?;
+            repass_queued(&mut it, sh)?;
         }
         // Stage 4.
         for repair in &mut self.list {
@@ -356,6 +193,53 @@ impl RepairList {
         }
         Ok(sh.repaired)
     }
+}
+
+/// Stage 3 of [`RepairList`]: the re-pass (`repass`) of the rays the edge ties and the
+/// wait cycles queued, their own cells drawn once. Filtered, a pixel shows
+/// its own cell or nothing: a ray it leaves without an exit takes the exact
+/// CPU step when that repair is on (rule B), else it is given up. Counted:
+/// `edge_tie_passes` (the re-passes), the cells drawn, the CPU steps.
+fn repass_queued(it: &mut Iteration<'_, '_, '_>, sh: &mut Shared) -> Result<()> {
+    sh.log.snapshot(it.rays, sh.queue.iter().copied());
+    let (drawn, advanced) = sh.scratch.own_cell_pass(
+        it.passes,
+        it.input,
+        it.work,
+        it.rays,
+        &sh.queue,
+        Cells::OwnCells(&mut it.buffers.cells),
+    )?;
+    let left = &sh.scratch.left;
+    let fallback = sh.exact_fallback;
+    let exact = timed(&mut it.work.cpu_time, || {
+        if fallback {
+            exact_steps(
+                &it.work.view,
+                it.input,
+                it.rays,
+                left.iter().copied(),
+                |_| {},
+            )
+        } else {
+            for &r in left {
+                it.rays.rays[r as usize].status = RayStatus::Stuck;
+            }
+            ExactSteps {
+                given_up: left.len(),
+                ..ExactSteps::default()
+            }
+        }
+    });
+    let queued_by = &sh.queued_by;
+    sh.log.log_moved(it.rays, |k| queued_by[k]);
+    sh.repaired += advanced + exact.advanced;
+    let summary = &mut *it.summary;
+    summary.edge_tie_passes += 1;
+    summary.rendered_cells += drawn;
+    summary.stuck_rays += exact.given_up;
+    summary.cpu_steps += exact.taken;
+    Ok(())
 }
 
 /// The default set (`RepairSet::default()`).

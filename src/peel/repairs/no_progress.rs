@@ -16,9 +16,11 @@
 //! what is still left is given up (counted in `FrameStats::stuck_rays`;
 //! `stuck_resolutions` counts the iterations).
 
-use super::repass::{exact_steps, Cells, ExactSteps};
-use super::{Iteration, Repair, RepairKind, Shared};
+use super::cpu_step::{exact_steps, ExactSteps};
+use super::repair::{Iteration, Repair, Shared};
+use super::repass::Cells;
 use crate::error::Result;
+use crate::peel::options::RepairKind;
 use crate::peel::state::timed;
 
 /// The repair (see the module comment), and its scratch.

@@ -18,7 +18,8 @@
 //! paper's schedule is unchanged wherever it can finish. Counted:
 //! `FrameStats::deadlocked_rays`.
 
-use super::{Iteration, Repair, RepairKind, Shared};
+use super::repair::{Iteration, Repair, Shared};
+use crate::peel::options::RepairKind;
 use crate::peel::rays::Rays;
 use crate::peel::state::{timed, Step};
 

@@ -18,8 +18,10 @@
 //! holds, so the loop reports an error past that bound ([`past_bound`]: a
 //! bug, never a hang; the core asks `RepairList::bounds_every_wait`). Counted: `FrameStats::watchdog_steps`.
 
-use super::{Iteration, Repair, RepairKind, Shared};
+use super::cpu_step::step_exactly;
+use super::repair::{Iteration, Repair, Shared};
 use crate::error::Error;
+use crate::peel::options::RepairKind;
 use crate::peel::rays::RayState;
 use crate::peel::state::{max_segments, Step};
 
@@ -41,7 +43,7 @@ impl Repair for Watchdog {
         {
             return false;
         }
-        let taken = sh.step_exactly(it, r, RepairKind::Watchdog);
+        let taken = step_exactly(it, sh, r, RepairKind::Watchdog);
         it.summary.watchdog_steps += taken;
         true
     }
