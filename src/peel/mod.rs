@@ -13,11 +13,24 @@
 //! |           | the static vertex buffer and per-pass index lists | [`geometry`] |
 //! | —         | the repairs, on top of the rules (not in the paper) | [`repairs`] |
 //!
-//! Shared types (frame constants, buffers, counts, bounds) are in
-//! [`state`], per-ray state in [`rays`], the options of a frame (repairs,
-//! drawing pipeline, shortcuts) in [`options`]. Arrows point one way: `core`
-//! uses `repairs`, `rule`, `entry`; `repairs` use `rule`; everything uses
-//! `state`; nothing imports `core` or this module.
+//! Shared types (frame constants, row 17's steps and hooks, buffers,
+//! counts) are in [`state`], per-ray state in [`rays`], the options of a
+//! frame (repairs, drawing pipeline, shortcuts) in [`options`]. Arrows
+//! point one way; each file imports only files of the layers above it (a
+//! `use` grep of every file of `peel/`):
+//!
+//! 1. `pass_state`, `geometry`, `rle`, `limits` (none of `peel`);
+//! 2. `rays` (→ `rle`), `options` (→ `pass_state`), `passes` (→ `geometry`,
+//!    `pass_state`);
+//! 3. `state` (→ `geometry`, `options`, `passes`, `rays`, `rle`);
+//! 4. `rule` (→ `passes`, `rays`, `rle`, `state`), `entry`;
+//! 5. `bands` (→ `rule`, …);
+//! 6. `repairs`: `filtered`, then `repass` (→ `filtered`, `rule`), then
+//!    `repair` (the interface, → `repass`), then the repairs (→ `repair`,
+//!    `cpu_step`, `filtered`, `repass`, `rule`), then the list (`repairs`
+//!    itself, → every repair);
+//! 7. `core` (→ `repairs`, `rule`, `bands`, `entry`, …);
+//! 8. this module (→ `core`, …); nothing in `peel` imports it or `core`.
 //!
 //! Not in the paper, and needed on every real dataset ([`repairs`]): the
 //! rasteriser hands a pixel centre within 1/256 px of a shared edge to
@@ -103,10 +116,18 @@ pub struct PeelingRenderer {
     non_convex: Vec<u32>,
 }
 
-/// The mesh every render path should use: §3.1's cells and triangles with
-/// coincident boundary faces connected (reference/stability.md §2: LOX Post's j = 0 / 75
-/// seam, multi-block interfaces), so rays cross seams instead of ending or
-/// re-entering there. Costs one seam detection (36 ms on LOX Post).
+/// The mesh to render a grid with: §3.1's cells and triangles with
+/// coincident boundary faces connected (reference/stability.md §2: LOX
+/// Post's j = 0 / 75 seam, multi-block interfaces), so rays cross seams
+/// instead of ending or re-entering there; the same as
+/// `PeelingMesh::with_seams`, which `render` and Table 1 call directly.
+/// Costs one seam detection (36 ms on LOX Post). `PeelingMesh::new` leaves
+/// the seams open (a ray leaving through a seam face re-enters through the
+/// face that coincides with it, `rule::finish_segment`); it is what the
+/// checks that need no renderer call (convexity counts, the fuzz targets'
+/// mesh check), what the tests that compare open and connected seams
+/// render, and what many tests render on synthetic single blocks, which
+/// have no coincident boundary faces.
 pub fn mesh_for_rendering(grid: &CurvilinearGrid) -> PeelingMesh {
     PeelingMesh::with_seams(grid)
 }

@@ -7,7 +7,8 @@
 //! A pass draws in one of two ways ([`PassCount`]): one draw writing IDs and
 //! values into two colour attachments under one depth test (the default),
 //! or the paper's two passes, IDs then values, each with its own clear and
-//! readback (`--passes 2`). Both give the same bits (tests/render_passes.rs).
+//! readback (`--passes 2`). Both give the same bits and counts
+//! (tests/render_pipeline.rs, `each_drawing_option_gives_the_papers_bits`).
 //! A pass clears, draws and reads only inside its [`Region`] (the scissor
 //! box of the live rays, set by the peeling loop; the whole target by
 //! default): pixels outside keep what the last pass there left.

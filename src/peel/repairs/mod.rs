@@ -1,7 +1,7 @@
 //! The repairs: what the peeling loop does on top of Figure 6's rules so
 //! that it finishes on real grids. None is in the paper; each module's doc
 //! names the failure it repairs and the measurement that shows it
-//! (reference/stability.md, docs/departures.md).
+//! (reference/stability.md).
 //!
 //! | repair (`--repairs`) | failure                                        | module           |
 //! |----------------------|------------------------------------------------|------------------|
