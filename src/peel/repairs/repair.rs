@@ -1,7 +1,7 @@
 //! The interface of the repairs: [`Repair`], the stages it works in, and
 //! what they see ([`Iteration`]) and share ([`Shared`], [`RepairLog`]).
-//! Apart from the list (`repairs`, which names every repair), so that the
-//! repairs import it and it imports none of them.
+//! Kept apart from the list (`repairs`, which names every repair), so
+//! that the repairs import it and it imports none of them.
 
 use super::repass::RepassBuffers;
 use crate::error::Result;
@@ -25,10 +25,10 @@ pub struct Iteration<'a, 'i, 'f> {
     pub summary: &'a mut PeelSummary,
 }
 
-/// One repair (see the module table). Every method has a default that does
-/// nothing; a repair overrides the stages it works in. Per iteration the
-/// list runs the stages in this order, each over the repairs in list
-/// order (`RepairList::ORDER`):
+/// One repair (see the table of `repairs`). Every method has a default
+/// that does nothing; a repair overrides the stages it works in. Per
+/// iteration the list runs the stages in this order, each over the
+/// repairs in list order (`RepairList::ORDER`):
 ///
 /// 1. [`Repair::take`], per ray that row 17 left waiting, in ray order:
 ///    the first repair that takes the ray handles it (the rays the rule
