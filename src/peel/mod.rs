@@ -13,11 +13,24 @@
 //! |           | the static vertex buffer and per-pass index lists | [`geometry`] |
 //! | —         | the repairs, on top of the rules (not in the paper) | [`repairs`] |
 //!
-//! Shared types (frame constants, buffers, counts, bounds) are in
-//! [`state`], per-ray state in [`rays`], the options of a frame (repairs,
-//! drawing pipeline, shortcuts) in [`options`]. Arrows point one way: `core`
-//! uses `repairs`, `rule`, `entry`; `repairs` use `rule`; everything uses
-//! `state`; nothing imports `core` or this module.
+//! Shared types (frame constants, row 17's steps and hooks, buffers,
+//! counts) are in [`state`], per-ray state in [`rays`], the options of a
+//! frame (repairs, drawing pipeline, shortcuts) in [`options`]. Arrows
+//! point one way; each file imports only files of the layers above it (a
+//! `use` grep of every file of `peel/`):
+//!
+//! 1. `pass_state`, `geometry`, `rle`, `limits` (none of `peel`);
+//! 2. `rays` (→ `rle`), `options` (→ `pass_state`), `passes` (→ `geometry`,
+//!    `pass_state`);
+//! 3. `state` (→ `geometry`, `options`, `passes`, `rays`, `rle`);
+//! 4. `rule` (→ `passes`, `rays`, `rle`, `state`), `entry`;
+//! 5. `bands` (→ `rule`, …);
+//! 6. `repairs`: `filtered`, then `repass` (→ `filtered`, `rule`), then
+//!    `repair` (the interface, → `repass`), then the repairs (→ `repair`,
+//!    `cpu_step`, `filtered`, `repass`, `rule`), then the list (`repairs`
+//!    itself, → every repair);
+//! 7. `core` (→ `repairs`, `rule`, `bands`, `entry`, …);
+//! 8. this module (→ `core`, …); nothing in `peel` imports it or `core`.
 //!
 //! Not in the paper, and needed on every real dataset ([`repairs`]): the
 //! rasteriser hands a pixel centre within 1/256 px of a shared edge to
@@ -27,7 +40,7 @@
 //! tied rays' own cells, break wait cycles, take an exact CPU step where
 //! the GL cannot move a ray, bound every wait, and (optionally) find every
 //! re-entry; `RepairSet` selects them, `RepairSet::NONE` is the paper. With
-//! the watchdog the loop is bounded by [`state::iteration_bound`] (an error
+//! the watchdog the loop is bounded by [`iteration_bound`] (an error
 //! past it, never a hang; see reference/stability.md).
 //!
 //! Work a given scene does not need is left out, exactly (the image does
@@ -52,12 +65,13 @@ pub mod rle;
 pub mod rule;
 pub mod state;
 
+pub use options::RepairKind;
 pub use options::{Pipeline, RepairSet, Shortcuts};
 pub use pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 pub use rays::{RayState, RayStatus};
-pub use repairs::RepairKind;
+pub use repairs::watchdog::{iteration_bound, watchdog_waits};
 pub use state::Step;
-pub use state::{iteration_bound, watchdog_waits, IterationView, LoopEnd, PeelSummary};
+pub use state::{IterationView, LoopEnd, PeelSummary};
 
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, FrameStats, Image};
@@ -68,7 +82,7 @@ use geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
 use glam::{DVec3, Mat4};
 use passes::GridPasses;
 use rays::Rays;
-use repairs::Repairs;
+use repairs::RepairList;
 use rle::ImageRle;
 use state::{FrameView, FrameWork, LoopBuffers, PeelInputs};
 use std::time::{Duration, Instant};
@@ -92,9 +106,10 @@ pub struct PeelingRenderer {
     rays: Rays,
     rle: ImageRle,
     shortcuts: Shortcuts,
-    /// The repairs a frame runs, and their scratch.
+    /// The repairs a frame runs (the list is configured from the set at the
+    /// start of every frame), and their scratch.
     repair_set: RepairSet,
-    repairs: Repairs,
+    repairs: RepairList,
     record_paths: bool,
     max_iterations: Option<usize>,
     last_summary: PeelSummary,
@@ -102,10 +117,18 @@ pub struct PeelingRenderer {
     non_convex: Vec<u32>,
 }
 
-/// The mesh every render path should use: §3.1's cells and triangles with
-/// coincident boundary faces connected (reference/stability.md §2: LOX Post's j = 0 / 75
-/// seam, multi-block interfaces), so rays cross seams instead of ending or
-/// re-entering there. Costs one seam detection (36 ms on LOX Post).
+/// The mesh to render a grid with: §3.1's cells and triangles with
+/// coincident boundary faces connected (reference/stability.md §2: LOX
+/// Post's j = 0 / 75 seam, multi-block interfaces), so rays cross seams
+/// instead of ending or re-entering there; the same as
+/// `PeelingMesh::with_seams`, which `render` and Table 1 call directly.
+/// Costs one seam detection (36 ms on LOX Post). `PeelingMesh::new` leaves
+/// the seams open (a ray leaving through a seam face re-enters through the
+/// face that coincides with it, `rule::finish_segment`); it is what the
+/// checks that need no renderer call (convexity counts, the fuzz targets'
+/// mesh check), what the tests that compare open and connected seams
+/// render, and what many tests render on synthetic single blocks, which
+/// have no coincident boundary faces.
 pub fn mesh_for_rendering(grid: &CurvilinearGrid) -> PeelingMesh {
     PeelingMesh::with_seams(grid)
 }
@@ -163,7 +186,7 @@ impl PeelingRenderer {
             rle: ImageRle::default(),
             shortcuts: Shortcuts::default(),
             repair_set: RepairSet::default(),
-            repairs: Repairs::default(),
+            repairs: RepairList::default(),
             record_paths: false,
             non_convex: crate::preprocess::convexity::classify(
                 grid,
@@ -175,7 +198,7 @@ impl PeelingRenderer {
             )
             .non_convex,
             last_summary: PeelSummary::default(),
-            // None: the stated bound `state::iteration_bound`.
+            // None: the stated bound `repairs::watchdog::iteration_bound`.
             max_iterations: None,
             mesh,
         })
@@ -230,16 +253,16 @@ impl PeelingRenderer {
     }
     /// Lowers the iteration bound (past it a frame fails with an error, or,
     /// without the watchdog, stops: `LoopEnd::Bound`); the default is the
-    /// stated bound `state::iteration_bound`.
+    /// stated bound `repairs::watchdog::iteration_bound`.
     pub fn set_max_iterations(&mut self, n: usize) {
         self.max_iterations = Some(n);
     }
     /// The iteration bound of this grid (stability.md §5).
     pub fn iteration_bound(&self) -> usize {
-        let bound = state::iteration_bound(
+        let bound = iteration_bound(
             self.mesh.cell_count(),
             self.hull.len(),
-            state::watchdog_waits(self.grid.cell_dims()),
+            watchdog_waits(self.grid.cell_dims()),
         );
         self.max_iterations.map_or(bound, |m| m.min(bound))
     }
@@ -444,6 +467,9 @@ impl PeelingRenderer {
             hull: &self.hull_list,
             all_cells: all_cells.as_ref(),
         };
+        // The repairs of this frame, and their hooks into row 17.
+        self.repairs.configure(self.repair_set);
+        let rule = self.repairs.begin_frame(config.reentry);
         let inputs = PeelInputs {
             grid: &self.grid,
             mesh: &self.mesh,
@@ -451,10 +477,9 @@ impl PeelingRenderer {
             pipeline: self.pipeline,
             pool: self.pool.as_ref(),
             tf,
-            repairs: self.repair_set,
+            rule,
             non_convex: &self.non_convex,
-            watchdog_waits: state::watchdog_waits(self.grid.cell_dims()),
-            all_reentries: self.repair_set.every_reentry && config.reentry,
+            watchdog_waits: watchdog_waits(self.grid.cell_dims()),
             hull: &self.hull_list,
             iteration_bound: self.iteration_bound(),
             max_segments: state::max_segments(self.mesh.cell_count(), self.hull.len()),

@@ -30,15 +30,106 @@
 //! (`preprocess::tetra`): on the paper's data no cell is non-convex at the
 //! default tolerance, so the tetrahedral GL path would never run, and a ray
 //! needs the CPU step only in the iterations where the GL shows it a face
-//! behind it.
+//! behind it. The rays of rule C are held back from row 17 by this repair's
+//! hook ([`behind`]); without it they advance as the paper says. The step
+//! itself, counted, is [`exact_steps`] (the one loop that counts it).
 
-use crate::peel::rays::{RayMut, RayStatus};
-use crate::peel::rule::{finish_segment, Step};
-use crate::peel::state::{FrameView, PeelInputs};
+use super::repair::{Iteration, Repair, Shared};
+use crate::peel::options::RepairKind;
+use crate::peel::rays::{RayMut, RayState, RayStatus, Rays};
+use crate::peel::rule::finish_segment;
+use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};
 use crate::preprocess::TRIANGLES_PER_CELL;
 use crate::raycast::barycentric_value;
 use crate::raycast::cells::CellSpace;
 use crate::raycast::watertight::RaySpace;
+
+/// The repair (see the module comment).
+pub struct CpuStep;
+
+impl Repair for CpuStep {
+    fn kind(&self) -> RepairKind {
+        RepairKind::CpuStep
+    }
+
+    fn hook_rule(&mut self, _reentry: bool, rule: &mut RayRule) {
+        rule.hold_back(behind);
+    }
+
+    /// Rule C: a ray behind takes the exact CPU step at once.
+    fn take(&mut self, r: u32, step: Step, it: &mut Iteration, sh: &mut Shared) -> bool {
+        if step != Step::Behind {
+            return false;
+        }
+        let taken = step_exactly(it, sh, r, RepairKind::CpuStep);
+        it.summary.cpu_steps += taken;
+        true
+    }
+
+    /// Rule B: it backs the re-passes.
+    fn steps_exactly(&self) -> bool {
+        true
+    }
+}
+
+/// This repair's hold on row 17 (rule C, stability.md §5): the own cell's
+/// exit shows *in front of* the ray's position in a non-convex cell (a cell
+/// re-entered, §3.3): the GL cannot move the ray on; the exact CPU step
+/// does (`Step::Behind`).
+pub fn behind(
+    exit: OwnExit,
+    ray: &RayState,
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+) -> Option<Step> {
+    (exit.depth + view.depth_tolerance < ray.depth
+        && input.non_convex.binary_search(&ray.cell).is_ok())
+    .then_some(Step::Behind)
+}
+
+/// What the exact CPU steps of some rays did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ExactSteps {
+    /// Steps taken (one per ray).
+    pub taken: usize,
+    /// Rays moved on.
+    pub advanced: usize,
+    /// Rays for which it found no exit (given up).
+    pub given_up: usize,
+}
+
+/// The exact CPU step (`cpu_step`) for each ray of `targets`, in order,
+/// counted; `moved(r)` for each ray it advanced.
+pub fn exact_steps(
+    view: &FrameView<'_>,
+    input: &PeelInputs<'_>,
+    rays: &mut Rays,
+    targets: impl IntoIterator<Item = u32>,
+    mut moved: impl FnMut(u32),
+) -> ExactSteps {
+    let mut n = ExactSteps::default();
+    for r in targets {
+        n.taken += 1;
+        if cpu_step(view, input, rays.get_mut(r)) == Step::Advanced {
+            n.advanced += 1;
+            moved(r);
+        } else {
+            n.given_up += 1;
+        }
+    }
+    n
+}
+
+/// The exact CPU step for ray `r`, ordered by `kind` (rule C, or the
+/// watchdog's rule D), counted: moved (and logged) or given up. Returns the
+/// steps taken (1).
+pub fn step_exactly(it: &mut Iteration, sh: &mut Shared, r: u32, kind: RepairKind) -> usize {
+    let log = &mut sh.log;
+    let n = exact_steps(&it.work.view, it.input, it.rays, [r], |r| log.push(r, kind));
+    sh.repaired += n.advanced;
+    it.summary.stuck_rays += n.given_up;
+    n.taken
+}
 
 /// Advances one ray by one exact segment (`Step::Advanced`). A ray whose
 /// line misses its cell is looked for in the 26 cells around it, then in
@@ -129,22 +220,21 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, target: RayMut<'_>
     let Some((tri, t, bary)) = found else {
         // No cell holds the ray: its line has left the grid there (a
         // grazing ray the rasteriser kept one face too long). It leaves as
-        // through the hull (its re-entry, if any, is still ahead), counted.
+        // through the hull, where it is (its re-entry, if any, is still
+        // ahead; or the hull exit of the repair that takes them), counted.
         let ray = &mut *target.state;
         ray.ended_off_grid = true;
         ray.waited = 0;
-        match ray.reentry.take() {
-            Some(re) if !input.all_reentries && re.distance > ray.distance => {
+        match (input.rule.hull_exit, ray.reentry.take()) {
+            (Some(leave), _) => leave(ray, ray.distance, ray.depth),
+            (None, Some(re)) if re.distance > ray.distance => {
                 ray.cell = re.triangle / TRIANGLES_PER_CELL;
                 ray.entered_through = re.triangle;
                 ray.distance = re.distance;
                 ray.depth = re.depth;
                 ray.value = re.value;
             }
-            _ => {
-                ray.status = RayStatus::Exited;
-                ray.seeking_entry = input.all_reentries;
-            }
+            (None, _) => ray.status = RayStatus::Exited,
         }
         return Step::Advanced;
     };
