@@ -16,8 +16,10 @@
 //! Under each row, the median fast frame's CPU seconds per thread kind
 //! (`thread_cpu`: the drawing thread's GL calls, llvmpipe's raster
 //! threads, the ray stepping, and the cores it kept busy), and the same
-//! frame with its exit passes in `BANDS` bands of rows (`peel::bands`, off
-//! by default), with its time: the overlap on and off.
+//! frame drawn as one pass per iteration on one GL context (the fast
+//! frame's default draws the iterations of 3,000 active cells or more in
+//! 2 bands on 2 contexts, `peel::band_contexts`), with its time: the
+//! overlap on and off.
 //!
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
@@ -35,8 +37,6 @@ use curvipeel::scene::{CameraSpec, TransferFunction};
 use std::path::PathBuf;
 
 const FRAMES: usize = 3;
-/// Bands of the banded fast frame.
-const BANDS: usize = 4;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -115,10 +115,11 @@ fn main() {
             renderer.set_pipeline(Pipeline::LITERAL);
             let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
             renderer.set_pipeline(Pipeline {
-                bands: BANDS,
+                bands: 1,
+                gl_contexts: 1,
                 ..Pipeline::default()
             });
-            let (banded, _, _, banded_stats) = frames(&mut renderer, &config, &tf);
+            let (one_pass, _, _, one_pass_stats) = frames(&mut renderer, &config, &tf);
             renderer.set_pipeline(Pipeline::default());
             let (fast, fast_gl, fast_cpu, stats) = frames(&mut renderer, &config, &tf);
 
@@ -163,10 +164,10 @@ fn main() {
                 stats.thread_cpu.describe()
             );
             println!(
-                "{:<16} | fast, {BANDS} bands: {:.1} ms; {}",
+                "{:<16} | fast, one pass on one context: {:.1} ms; {}",
                 "",
-                1e3 * banded,
-                banded_stats.thread_cpu.describe()
+                1e3 * one_pass,
+                one_pass_stats.thread_cpu.describe()
             );
         }
     }

@@ -112,7 +112,11 @@ fn broken_links(file: &Path, markdown: &str) -> Vec<String> {
             Some((p, a)) => (p, Some(a)),
             None => (target.as_str(), None),
         };
-        let resolved = if path.is_empty() { file.to_path_buf() } else { dir.join(path) };
+        let resolved = if path.is_empty() {
+            file.to_path_buf()
+        } else {
+            dir.join(path)
+        };
         if !resolved.exists() {
             broken.push(format!(
                 "{}:{line}: link to {target}: expected a file at {}, found none",
@@ -150,7 +154,11 @@ fn documents() -> Vec<PathBuf> {
         .filter(|p| p.extension().is_some_and(|e| e == "md"))
         .collect();
     md.sort();
-    assert!(!md.is_empty(), "{}: expected markdown files, found none", docs.display());
+    assert!(
+        !md.is_empty(),
+        "{}: expected markdown files, found none",
+        docs.display()
+    );
     files.extend(md);
     files
 }
@@ -167,8 +175,15 @@ fn every_relative_link_in_readme_and_docs_resolves() {
     }
     // The README alone links docs/ a dozen times: finding almost no link
     // means the parser broke, not that the docs are clean.
-    assert!(checked >= 20, "expected at least 20 links in README.md and docs/, found {checked}");
-    assert!(broken.is_empty(), "links that lead nowhere:\n{}", broken.join("\n"));
+    assert!(
+        checked >= 20,
+        "expected at least 20 links in README.md and docs/, found {checked}"
+    );
+    assert!(
+        broken.is_empty(),
+        "links that lead nowhere:\n{}",
+        broken.join("\n")
+    );
 }
 
 #[test]
@@ -189,7 +204,11 @@ fn readme_is_short_enough_for_a_newcomer() {
 fn the_checker_reports_broken_links_and_only_those() {
     let dir = std::env::temp_dir().join(format!("readme_links_{}", std::process::id()));
     fs::create_dir_all(dir.join("docs")).unwrap();
-    fs::write(dir.join("docs/there.md"), "# Title\n\n## A section, with punctuation: §3.1\n").unwrap();
+    fs::write(
+        dir.join("docs/there.md"),
+        "# Title\n\n## A section, with punctuation: §3.1\n",
+    )
+    .unwrap();
     let page = dir.join("README.md");
     let text = "\
 [good](docs/there.md) and [good anchor](docs/there.md#a-section-with-punctuation-31)
@@ -209,5 +228,8 @@ fn the_checker_reports_broken_links_and_only_those() {
     assert!(joined.contains("docs/not_there.md"), "{joined}");
     assert!(joined.contains("docs/none.png"), "{joined}");
     assert!(joined.contains("#no-such-heading"), "{joined}");
-    assert!(!joined.contains("code_only") && !joined.contains("fenced"), "{joined}");
+    assert!(
+        !joined.contains("code_only") && !joined.contains("fenced"),
+        "{joined}"
+    );
 }

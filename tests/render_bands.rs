@@ -57,6 +57,7 @@ fn check_bands(
     renderer.set_threads(Some(1)).unwrap();
     renderer.set_pipeline(Pipeline {
         bands: 1,
+        gl_contexts: 1,
         ..Pipeline::default()
     });
     let (plain, plain_stats) = renderer
@@ -72,6 +73,8 @@ fn check_bands(
         renderer.set_pipeline(Pipeline {
             bands,
             gl_contexts,
+            // Every iteration in bands, however few its active cells.
+            band_cells: 0,
             ..Pipeline::default()
         });
         let (image, stats) = renderer
@@ -124,5 +127,84 @@ fn bands_give_the_bits_of_one_pass_on_the_stress_cases() {
         banded * 2 > cases.len(),
         "only {banded} of {} stress cases were drawn in bands",
         cases.len()
+    );
+}
+
+/// The default fast frame draws in 2 bands on 2 GL contexts exactly the
+/// iterations whose render list holds `Pipeline::band_cells` active cells
+/// or more, and gives the one pass's bits. At 160² Neghip's middle
+/// iterations hold more than 3,000 active cells and its first and last
+/// fewer, so both branches are taken in one frame.
+#[test]
+fn the_default_bands_only_the_large_iterations() {
+    let grid = datasets::load(Dataset::Neghip, &common::data()).unwrap_or_else(|e| panic!("{e}"));
+    let p = preset(PresetKind::from_dataset_name(Dataset::Neghip.key()), &grid);
+    let mut renderer =
+        PeelingRenderer::new(&grid, mesh_for_rendering(&grid)).unwrap_or_else(|e| panic!("{e}"));
+    let mut config = FrameConfig::new(160, 160, p.camera);
+    config.integration.sample_distance = p.sample_distance;
+    renderer.set_pipeline(Pipeline {
+        bands: 1,
+        gl_contexts: 1,
+        ..Pipeline::default()
+    });
+    let (plain, plain_stats) = renderer.render(&config, &p.transfer).unwrap();
+    let default = Pipeline::default();
+    assert!(default.banded() && default.gl_contexts == 2 && default.band_cells > 0);
+    renderer.set_pipeline(default);
+    let mut large = 0;
+    let mut small = 0;
+    let (image, stats) = renderer
+        .render_observed(&config, &p.transfer, &mut |it| {
+            if it.active_cells.len() >= default.band_cells {
+                large += 1;
+            } else {
+                small += 1;
+            }
+        })
+        .unwrap();
+    assert_eq!(
+        differing_pixels(&plain, &image),
+        0,
+        "default bands: pixels differ"
+    );
+    assert_eq!(
+        counts(&plain_stats),
+        counts(&stats),
+        "default bands: counts"
+    );
+    assert!(
+        large > 0 && small > 0,
+        "{large} large, {small} small iterations: pick another size"
+    );
+    // A banded iteration draws at most `bands` passes, fewer only where
+    // its live rays span too few rows for two bands (not at 160²).
+    assert_eq!(
+        stats.peel.band_passes,
+        2 * large,
+        "{large} large iterations"
+    );
+}
+
+/// A grid with fewer cells than an iteration must draw to be banded never
+/// starts the second context, and the statistics say so.
+#[test]
+fn a_small_grid_skips_the_second_context_and_says_so() {
+    let case = curvipeel::harness::stress::cases(32)
+        .into_iter()
+        .find(|c| c.grid.cell_count() < Pipeline::default().band_cells)
+        .expect("a stress case with fewer than 3,000 cells");
+    let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
+        .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+    let (_, stats) = renderer.render(&case.config, &case.tf).unwrap();
+    assert_eq!(stats.peel.band_passes, 0, "{}", case.name);
+    assert!(
+        stats
+            .skipped
+            .iter()
+            .any(|s| s.contains("exit passes in bands on 2 GL contexts")),
+        "{}: {:?}",
+        case.name,
+        stats.skipped
     );
 }

@@ -26,9 +26,12 @@ pub struct PipelineArgs {
     /// Split each iteration's exit pass into at most N bands of rows, the rays of one band stepped while the next is drawn (1: one pass; needs the CPU cull and one draw per pass). Never changes the image.
     #[arg(long, value_name = "N")]
     pub bands: Option<usize>,
-    /// Draw the bands with N GL contexts, each but the first on a thread of its own, so their vertex work and binning run side by side (1: one context draws every band; with N > 1 and no --bands, N bands). Never changes the image.
+    /// Draw the bands with N GL contexts, each but the first on a thread of its own, so their vertex work and binning run side by side (1: one context draws every band; without --bands, N bands). With --bands or --gl-contexts every iteration is drawn in bands; the default (2 bands on 2 contexts) only iterations with at least --band-cells active cells. Never changes the image.
     #[arg(long, value_name = "N")]
     pub gl_contexts: Option<usize>,
+    /// Draw an iteration in bands only when its render list holds at least N active cells (0: every iteration; default 3000, or 0 with --bands / --gl-contexts).
+    #[arg(long, value_name = "N")]
+    pub band_cells: Option<usize>,
 }
 
 fn on_off(flag: &str, value: &str) -> Result<bool> {
@@ -75,18 +78,25 @@ impl PipelineArgs {
         }
         match self.bands {
             Some(0) => return Err(Error::argument("--bands", "a band count ≥ 1", "0")),
-            Some(n) => pipeline.bands = n,
+            Some(n) => {
+                pipeline.bands = n;
+                pipeline.band_cells = 0;
+            }
             None => {}
         }
         match self.gl_contexts {
             Some(0) => return Err(Error::argument("--gl-contexts", "a context count ≥ 1", "0")),
             Some(n) => {
                 pipeline.gl_contexts = n;
+                pipeline.band_cells = 0;
                 if self.bands.is_none() {
-                    pipeline.bands = pipeline.bands.max(n);
+                    pipeline.bands = n.max(1);
                 }
             }
             None => {}
+        }
+        if let Some(n) = self.band_cells {
+            pipeline.band_cells = n;
         }
         Ok((pipeline, method))
     }
@@ -105,7 +115,8 @@ mod tests {
             ..Default::default()
         };
         let (p, _) = two.resolve().unwrap();
-        assert_eq!((p.gl_contexts, p.bands), (2, 2));
+        // Asked for explicitly: every iteration in bands.
+        assert_eq!((p.gl_contexts, p.bands, p.band_cells), (2, 2, 0));
         let given = PipelineArgs {
             gl_contexts: Some(2),
             bands: Some(5),

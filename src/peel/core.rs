@@ -276,9 +276,10 @@ fn build_render_list(
         .bounding_region(width)
         .expect("the render list is not empty, so some ray is active");
     // The same list in bands of the pass's rows (each band's triangles:
-    // those that may touch its rows), when the pipeline draws in bands.
+    // those that may touch its rows), when the pipeline draws in bands and
+    // the list is large enough to pay for a pass per band.
     buffers.bands.clear();
-    if input.pipeline.banded() {
+    if input.pipeline.banded() && buffers.active_cells.len() >= input.pipeline.band_cells {
         let rows = if input.pipeline.scissor {
             region
         } else {

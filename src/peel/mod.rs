@@ -425,6 +425,15 @@ impl PeelingRenderer {
         } else {
             true
         };
+        if self.pipeline.banded() && self.pipeline.gl_contexts > 1 && !self.band_contexts_needed() {
+            skipped.push(format!(
+                "exit passes in bands on {} GL contexts: the grid has {} cells, fewer than the {} \
+                 active cells from which an iteration is drawn in bands",
+                self.pipeline.gl_contexts,
+                self.geometry.cell_count(),
+                self.pipeline.band_cells
+            ));
+        }
         let all_cells_entry = inside || !s.hull_entry_when_outside;
         if !all_cells_entry {
             skipped.push(
@@ -604,11 +613,19 @@ impl PeelingRenderer {
         self.prepare_band_contexts(config)
     }
 
+    /// Whether some iteration may be drawn in bands by more than one GL
+    /// context: no render list can hold more cells than the grid has.
+    fn band_contexts_needed(&self) -> bool {
+        self.pipeline.banded()
+            && self.pipeline.gl_contexts > 1
+            && self.geometry.cell_count() >= self.pipeline.band_cells
+    }
+
     /// The other GL contexts of a banded pipeline (`Pipeline::gl_contexts`),
     /// started on first use, each with the static vertex buffer, and given
     /// the frame's target: set-up, outside the frame.
     fn prepare_band_contexts(&mut self, config: &FrameConfig) -> Result<()> {
-        let wanted = if self.pipeline.banded() {
+        let wanted = if self.band_contexts_needed() {
             self.pipeline.gl_contexts.max(1) - 1
         } else {
             0

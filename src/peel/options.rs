@@ -70,6 +70,11 @@ pub struct Pipeline {
     /// context on a thread of its own (`peel::band_contexts`), so their
     /// vertex work and binning run side by side. Only with `bands` > 1.
     pub gl_contexts: usize,
+    /// An iteration is drawn in bands only when its render list holds at
+    /// least this many active cells (0: every iteration); a smaller draw
+    /// does not pay for a pass per band. A grid with fewer cells never
+    /// starts the other contexts.
+    pub band_cells: usize,
 }
 
 impl Default for Pipeline {
@@ -79,16 +84,26 @@ impl Default for Pipeline {
             cpu_cull: true,
             scissor: true,
             bands: DEFAULT_BANDS,
-            gl_contexts: 1,
+            gl_contexts: DEFAULT_BANDS,
+            band_cells: DEFAULT_BAND_CELLS,
         }
     }
 }
 
-/// The fast pipeline's bands per iteration: 1, one pass. Measured on and
-/// off on the three datasets (docs/performance.md), bands cost 3–10 % more
-/// CPU (per-band passes, tiles cut by band boundaries) and gained no wall
-/// time on the shared 2-core machine; `render --bands N` turns them on.
-pub const DEFAULT_BANDS: usize = 1;
+/// The fast pipeline's bands per iteration, and the GL contexts drawing
+/// them: two, each band on its own context (docs/performance.md, "Two GL
+/// contexts": on one context bands only add a pass's overhead per band; on
+/// two, Neghip's frame is 15–19 % shorter at 256² and 512², LOX Post's and
+/// Blunt Fin's within the noise).
+pub const DEFAULT_BANDS: usize = 2;
+
+/// The fast pipeline draws in bands from this many active cells in an
+/// iteration's render list. Measured at 256² (docs/performance.md): from
+/// 2,000 cells Neghip's frame is 20 % shorter and LOX Post's 19 iterations
+/// above 2,000 cells gain nothing (a little slower); from 3,000 Neghip keeps
+/// its gain (218 band passes) and LOX Post draws no band; from 4,000 Neghip
+/// gains less. Blunt Fin's iterations never reach 2,000.
+pub const DEFAULT_BAND_CELLS: usize = 3_000;
 
 impl Pipeline {
     /// The paper's drawing: two passes per iteration, every triangle of
@@ -99,6 +114,7 @@ impl Pipeline {
         scissor: false,
         bands: 1,
         gl_contexts: 1,
+        band_cells: 0,
     };
 
     /// Whether the exit passes are drawn in bands (see `bands`).
@@ -110,10 +126,15 @@ impl Pipeline {
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
         let bands = if self.banded() {
             format!(
-                ", {} bands (rays of one stepped while the next is drawn){}",
+                ", {} bands (rays of one stepped while the next is drawn){}{}",
                 self.bands,
                 if self.gl_contexts > 1 {
                     format!(" on {} GL contexts", self.gl_contexts)
+                } else {
+                    String::new()
+                },
+                if self.band_cells > 0 {
+                    format!(" from {} active cells", self.band_cells)
                 } else {
                     String::new()
                 }
