@@ -18,6 +18,7 @@
 //! the one pass over the whole region writes. Every ray reads only its own
 //! pixel and changes only itself; the bands' steps are joined in ray order.
 
+use super::band_contexts::BandContext;
 use super::geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
 use super::pass_state::PassState;
 use super::passes::{BandReadback, GridPasses, Readback};
@@ -148,6 +149,7 @@ pub struct BandedPass<'a, 'i> {
 /// go to `steps`, in ray order, as `rule::step_all_rays` leaves them.
 pub fn draw_and_step(
     passes: &mut GridPasses,
+    others: &mut [BandContext],
     b: BandedPass<'_, '_>,
     rays: &mut Rays,
     gl_time: &mut Clock,
@@ -181,7 +183,6 @@ pub fn draw_and_step(
     // Bands b with b mod K ≠ 0 go to the other contexts (K contexts in all,
     // `band_contexts`): sent first, so they draw while this thread draws
     // its own bands.
-    let mut others = std::mem::take(&mut passes.band_contexts);
     let contexts = others.len() + 1;
     let sent = timed(gl_time, || -> Result<()> {
         for (b, (band, list)) in bands.iter().zip(lists).enumerate() {
@@ -197,10 +198,9 @@ pub fn draw_and_step(
         Ok(())
     });
     if let Err(e) = sent {
-        for other in &mut others {
+        for other in others.iter_mut() {
             other.drain();
         }
-        passes.band_contexts = others;
         return Err(e);
     }
     let start = bands[0].y * width;
@@ -265,10 +265,9 @@ pub fn draw_and_step(
         Ok(())
     });
     passes.set_region(None);
-    for other in &mut others {
+    for other in others.iter_mut() {
         other.drain();
     }
-    passes.band_contexts = others;
     passes.ids = ids;
     passes.depth = depth;
     passes.values = values;

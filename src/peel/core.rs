@@ -14,6 +14,7 @@
 //!   (`render --literal`) the list is empty, row 17 has no hooks
 //!   (`RayRule::PAPER`), and this is the paper's method literally.
 
+use super::band_contexts::BandContext;
 use super::bands;
 use super::entry::{self, EntryLists, EntrySummary};
 use super::geometry::{ExitFaceCuller, ALL_TRIANGLES};
@@ -42,6 +43,9 @@ pub struct Peeler<'a, 'i> {
     pub buffers: &'a mut LoopBuffers,
     pub culler: &'a mut ExitFaceCuller,
     pub repairs: &'a mut RepairList,
+    /// The other GL contexts that draw bands (`band_contexts`; empty: the
+    /// passes' own context draws every band).
+    pub band_contexts: &'a mut [BandContext],
 }
 
 /// One frame, Figure 6 rows 01–19.
@@ -59,6 +63,7 @@ pub fn figure6(
         buffers,
         culler,
         repairs,
+        band_contexts,
     } = p;
     // Rows 01–07 (§3.2): back-face culling, the hull shaded with IDs and
     // with data values (GL_LESS), IDs, depth and values read: every ray's
@@ -147,6 +152,7 @@ pub fn figure6(
             let gl_before = work.gl_time.wall;
             let advanced = bands::draw_and_step(
                 passes,
+                band_contexts,
                 bands::BandedPass {
                     input,
                     view: &work.view,

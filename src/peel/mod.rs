@@ -24,7 +24,8 @@
 //!    `pass_state`);
 //! 3. `state` (→ `geometry`, `options`, `passes`, `rays`, `rle`);
 //! 4. `rule` (→ `passes`, `rays`, `rle`, `state`), `entry`;
-//! 5. `bands` (→ `rule`, …);
+//! 5. `band_contexts` (→ `geometry`, `pass_state`, `passes`), then `bands`
+//!    (→ `band_contexts`, `rule`, …);
 //! 6. `repairs`: `filtered`, then `repass` (→ `filtered`, `rule`), then
 //!    `repair` (the interface, → `repass`), then the repairs (→ `repair`,
 //!    `cpu_step`, `filtered`, `repass`, `rule`), then the list (`repairs`
@@ -95,6 +96,8 @@ pub struct PeelingRenderer {
     bounds: Bounds,
     origin: DVec3,
     passes: GridPasses,
+    /// The other GL contexts of a banded pipeline (`band_contexts`).
+    band_contexts: Vec<band_contexts::BandContext>,
     geometry: StaticGeometry,
     culler: ExitFaceCuller,
     pipeline: Pipeline,
@@ -171,6 +174,7 @@ impl PeelingRenderer {
             origin: bounds.center(),
             bounds,
             passes,
+            band_contexts: Vec::new(),
             geometry,
             culler: ExitFaceCuller::default(),
             pipeline: Pipeline::default(),
@@ -501,6 +505,7 @@ impl PeelingRenderer {
             buffers: &mut self.buffers,
             culler: &mut self.culler,
             repairs: &mut self.repairs,
+            band_contexts: &mut self.band_contexts,
         };
         let (entry, peel) = core::figure6(peeler, lists, &mut work, observer)?;
         if entry.rays == 0 {
@@ -630,18 +635,18 @@ impl PeelingRenderer {
         } else {
             0
         };
-        self.passes.band_contexts.truncate(wanted);
-        while self.passes.band_contexts.len() < wanted {
-            let index = self.passes.band_contexts.len() + 1;
+        self.band_contexts.truncate(wanted);
+        while self.band_contexts.len() < wanted {
+            let index = self.band_contexts.len() + 1;
             let cells = self.geometry.cell_count() as u32;
             let context = band_contexts::BandContext::start(
                 index,
                 self.geometry.vertices_of(0..cells),
                 self.passes.scalar_range,
             )?;
-            self.passes.band_contexts.push(context);
+            self.band_contexts.push(context);
         }
-        for context in &mut self.passes.band_contexts {
+        for context in &mut self.band_contexts {
             context.prepare(
                 config.width,
                 config.height,

@@ -215,9 +215,6 @@ pub struct GridPasses {
     /// Last value readback, de-normalised to scalar units.
     pub values: Vec<f32>,
     byte_scratch: Vec<u8>,
-    /// The other GL contexts that draw bands of the exit passes
-    /// (`Pipeline::gl_contexts`; empty: this one draws every band).
-    pub band_contexts: Vec<super::band_contexts::BandContext>,
 }
 
 impl GridPasses {
@@ -366,7 +363,6 @@ impl GridPasses {
                 depth: Vec::new(),
                 values: Vec::new(),
                 byte_scratch: Vec::new(),
-                band_contexts: Vec::new(),
                 context,
             })
         }
