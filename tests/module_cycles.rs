@@ -174,3 +174,138 @@ fn test_code_is_left_out_of_the_graph() {
         "{kept}"
     );
 }
+
+/// `text` with its `//` comments (doc comments too) removed, line by line.
+fn without_comments(text: &str) -> String {
+    text.lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The first path segments named after each `prefix` in `code`: `a` of
+/// `prefix a::b`, and `a`, `b` of `prefix {a::x, b}` (a use tree's group).
+fn names_after(code: &str, prefix: &str) -> Vec<String> {
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (at, _) in code.match_indices(prefix) {
+        // `super::super::x` seen from `super::`: not this prefix's name.
+        if code[..at].ends_with("super::") {
+            continue;
+        }
+        let rest = code[at + prefix.len()..].trim_start();
+        if let Some(group) = rest.strip_prefix('{') {
+            // Top-level items of the group: split at commas of depth 0.
+            let mut depth = 0usize;
+            let mut item_start = 0;
+            for (i, c) in group.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => {
+                        out.push(ident(group[item_start..i].trim_start()));
+                        break;
+                    }
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        out.push(ident(group[item_start..i].trim_start()));
+                        item_start = i + 1;
+                    }
+                    _ => {}
+                }
+            }
+        } else {
+            out.push(ident(rest));
+        }
+    }
+    out.retain(|n| !n.is_empty() && n != "super");
+    out
+}
+
+/// The files of `src/peel` (and `repairs/` as one) import one another one
+/// way, as `peel/mod.rs`'s module doc lists the layers: a file names a
+/// sibling through `super::` or `crate::peel::`; a name that is no sibling
+/// (a re-export) is an arrow to `peel/mod.rs`.
+#[test]
+fn the_files_of_peel_import_one_another_one_way() {
+    let peel = src().join("peel");
+    let mut nodes = BTreeSet::new();
+    for entry in std::fs::read_dir(&peel).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        if path.is_dir() || path.extension().is_some_and(|e| e == "rs") {
+            nodes.insert(name);
+        }
+    }
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut files = Vec::new();
+    rust_files(&peel, &mut files);
+    for path in files {
+        let in_repairs = path.parent().unwrap().ends_with("repairs");
+        let node = if in_repairs {
+            "repairs".to_string()
+        } else {
+            path.file_stem().unwrap().to_string_lossy().into_owned()
+        };
+        let code = without_comments(&without_tests(&std::fs::read_to_string(&path).unwrap()));
+        let mut named = names_after(&code, "crate::peel::");
+        named.extend(names_after(
+            &code,
+            if in_repairs {
+                "super::super::"
+            } else {
+                "super::"
+            },
+        ));
+        let arrows = graph.entry(node.clone()).or_default();
+        for name in named {
+            let target = if nodes.contains(&name) {
+                name
+            } else {
+                "mod".to_string()
+            };
+            if target != node {
+                arrows.insert(target);
+            }
+        }
+    }
+    // It read the arrows it is about: the core uses the rule and the repairs.
+    assert!(
+        graph["core"].contains("rule") && graph["core"].contains("repairs"),
+        "the peel graph was not read: {graph:?}"
+    );
+    // Kahn's algorithm: whatever is left after peeling off the files that
+    // import nothing left is on a cycle.
+    let mut left: BTreeMap<String, BTreeSet<String>> = graph.clone();
+    loop {
+        let free: Vec<String> = left
+            .iter()
+            .filter(|(_, to)| to.iter().all(|t| !left.contains_key(t)))
+            .map(|(n, _)| n.clone())
+            .collect();
+        if free.is_empty() {
+            break;
+        }
+        for n in free {
+            left.remove(&n);
+        }
+    }
+    assert!(
+        left.is_empty(),
+        "files of src/peel on an import cycle (file -> files it names): {left:?}"
+    );
+}
+
+/// The use-tree reading finds names in groups and paths, not in `super::super`.
+#[test]
+fn use_trees_are_read_by_their_first_segments() {
+    let code = "use super::{geometry::{A, B}, rays::Rays, state};\nuse super::rule;\nlet x = super::super::core::f();";
+    assert_eq!(
+        names_after(code, "super::"),
+        vec!["geometry", "rays", "state", "rule"]
+    );
+    assert_eq!(names_after(code, "super::super::"), vec!["core"]);
+}
