@@ -116,7 +116,7 @@ fn bands_give_the_bits_of_one_pass_on_the_stress_cases() {
     for case in &cases {
         let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
             .unwrap_or_else(|e| panic!("{}: {e}", case.name));
-        renderer.set_all_reentries(case.all_reentries);
+        renderer.set_every_reentry(case.every_reentry);
         if check_bands(&case.name, &mut renderer, &case.config, &case.tf) > 0 {
             banded += 1;
         }

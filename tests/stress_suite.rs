@@ -59,7 +59,7 @@ fn the_serpentine_needs_every_reentry() {
         .iter_mut()
         .find(|c| c.name.starts_with("serpentine"))
         .expect("the serpentine case");
-    case.all_reentries = false;
+    case.every_reentry = false;
     let row = stress::run_case(case);
     println!(
         "serpentine with one re-entry: max |d| = {:.3e}",

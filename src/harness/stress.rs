@@ -29,7 +29,7 @@ pub struct StressCase {
     pub config: FrameConfig,
     pub tf: TransferFunction,
     /// GL: every re-entry by the hull entry peel (the every-reentry repair).
-    pub all_reentries: bool,
+    pub every_reentry: bool,
     /// Which entries the reference integrates (the GL's pair, or all).
     pub reference_reentry: Reentry,
     /// Largest allowed |GL − reference| of one RGBA channel.
@@ -149,7 +149,7 @@ fn case(
         mesh,
         config,
         tf,
-        all_reentries: false,
+        every_reentry: false,
         reference_reentry: Reentry::GlSingle,
         max_abs,
         why,
@@ -220,7 +220,7 @@ pub fn cases(size: usize) -> Vec<StressCase> {
         STIFF,
         "rays cross folds: leave and re-enter the same cell",
     );
-    sc.all_reentries = true;
+    sc.every_reentry = true;
     sc.reference_reentry = Reentry::All;
     out.push(sc);
 
@@ -277,7 +277,7 @@ pub fn cases(size: usize) -> Vec<StressCase> {
         WELL_CONDITIONED,
         "every entry interval found by the hull entry peel",
     );
-    sc.all_reentries = true;
+    sc.every_reentry = true;
     sc.reference_reentry = Reentry::All;
     out.push(sc);
 
@@ -363,7 +363,7 @@ pub fn cases(size: usize) -> Vec<StressCase> {
         STIFF,
         "wait cycle: re-pass, then CPU step",
     );
-    sc.all_reentries = true;
+    sc.every_reentry = true;
     sc.reference_reentry = Reentry::All;
     out.push(sc);
 
@@ -526,7 +526,7 @@ pub fn render_gl(
         &case.grid,
         PeelingMesh::with_seam_mode(&case.grid, case.mesh.seam_mode()),
     )?;
-    gl.set_all_reentries(case.all_reentries);
+    gl.set_every_reentry(case.every_reentry);
     let (image, stats) = gl.render(&case.config, &case.tf)?;
     Ok((image, gl, stats))
 }

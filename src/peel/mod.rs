@@ -273,7 +273,7 @@ impl PeelingRenderer {
     /// Find every re-entry by peeling the hull's front faces in depth order
     /// (the every-re-entry repair; off by default: §3.2's single GREATER
     /// re-entry and the paper's schedule).
-    pub fn set_all_reentries(&mut self, on: bool) {
+    pub fn set_every_reentry(&mut self, on: bool) {
         self.repair_set.every_reentry = on;
     }
     /// Cells classified non-convex at the default tolerance (sorted).
