@@ -205,48 +205,18 @@ mod tests {
     use std::sync::Mutex;
     use std::time::Instant;
 
-    /// The spinning tests run one at a time: each snapshot sees every thread
-    /// of the process, and two spinners share the cores.
+    /// Held by `spin_a_thread_named`.
     static SPINNING: Mutex<()> = Mutex::new(());
 
-    /// A thread of another GL context (`peel::band_contexts`) that spins
-    /// counts as GL calls, not as ray work or other.
-    #[test]
-    fn a_spinning_gl_context_thread_is_counted_as_gl_calls() {
+    /// The CPU seconds per class over 250 ms in which a thread named `name`
+    /// spins for 150 ms (one spinner at a time: each snapshot sees every
+    /// thread of the process, and two spinners would share the cores).
+    fn spin_a_thread_named(name: String) -> ThreadCpu {
         let _one_at_a_time = SPINNING.lock().unwrap_or_else(|e| e.into_inner());
         let before = Snapshot::now();
         let started = Instant::now();
         std::thread::Builder::new()
-            .name(format!("{GL_CONTEXT_THREAD_PREFIX}1"))
-            .spawn(|| {
-                let t = Instant::now();
-                let mut x = 0u64;
-                while t.elapsed() < Duration::from_millis(150) {
-                    x = std::hint::black_box(x.wrapping_mul(31).wrapping_add(7));
-                }
-                std::thread::sleep(Duration::from_millis(200));
-                x
-            })
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(250));
-        let cpu = Snapshot::now().since(&before, Duration::ZERO, started.elapsed());
-        // As the ray thread's test: a third of the 150 ms, at most its wall.
-        assert!(
-            cpu.gl_calls_s > 0.05 && cpu.gl_calls_s < 0.3,
-            "GL context thread CPU {cpu:?}"
-        );
-        assert!(cpu.other_s < 0.05, "counted as other: {cpu:?}");
-    }
-
-    /// A thread that spins counts its CPU time in its own class, and the
-    /// calling thread's clock advances while it works: the clocks are real.
-    #[test]
-    fn a_spinning_ray_thread_is_counted_as_ray_work() {
-        let _one_at_a_time = SPINNING.lock().unwrap_or_else(|e| e.into_inner());
-        let before = Snapshot::now();
-        let started = Instant::now();
-        std::thread::Builder::new()
-            .name(format!("{RAY_THREAD_PREFIX}0"))
+            .name(name)
             .spawn(|| {
                 let t = Instant::now();
                 let mut x = 0u64;
@@ -259,7 +229,27 @@ mod tests {
             })
             .unwrap();
         std::thread::sleep(Duration::from_millis(250));
-        let cpu = Snapshot::now().since(&before, Duration::ZERO, started.elapsed());
+        Snapshot::now().since(&before, Duration::ZERO, started.elapsed())
+    }
+
+    /// A thread of another GL context (`peel::band_contexts`) that spins
+    /// counts as GL calls, not as ray work or other.
+    #[test]
+    fn a_spinning_gl_context_thread_is_counted_as_gl_calls() {
+        let cpu = spin_a_thread_named(format!("{GL_CONTEXT_THREAD_PREFIX}1"));
+        // As the ray thread's test: a third of the 150 ms, at most its wall.
+        assert!(
+            cpu.gl_calls_s > 0.05 && cpu.gl_calls_s < 0.3,
+            "GL context thread CPU {cpu:?}"
+        );
+        assert!(cpu.other_s < 0.05, "counted as other: {cpu:?}");
+    }
+
+    /// A thread that spins counts its CPU time in its own class, and the
+    /// calling thread's clock advances while it works: the clocks are real.
+    #[test]
+    fn a_spinning_ray_thread_is_counted_as_ray_work() {
+        let cpu = spin_a_thread_named(format!("{RAY_THREAD_PREFIX}0"));
         // 150 ms of spinning; a loaded machine may deschedule it, so ask for
         // a third of it, and no more than its wall time.
         assert!(

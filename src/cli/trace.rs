@@ -4,7 +4,7 @@
 use super::common::{repair_set, InputArgs};
 use curvipeel::frame::FrameConfig;
 use curvipeel::harness::trace::{self, page, walkthrough};
-use curvipeel::scene::input::{load_scene, parse_size, Scene, ViewInput};
+use curvipeel::scene::input::{check_zoom, load_scene, parse_size, Scene, ViewInput};
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
 use curvipeel::{Error, Result};
@@ -96,13 +96,7 @@ fn parse_pixel(s: &str) -> Result<(usize, usize)> {
 /// The synthetic warped grid of `--grid` with the generic preset's view.
 fn synthetic_scene(args: &SceneArgs) -> Result<Scene> {
     let (width, height) = parse_size(&args.size)?;
-    if !(args.zoom > 0.0 && args.zoom.is_finite()) {
-        return Err(Error::argument(
-            "--zoom",
-            "a finite factor > 0",
-            format!("{}", args.zoom),
-        ));
-    }
+    check_zoom(args.zoom)?;
     let cells = parse_cells(args.grid.as_deref().unwrap_or("3x3x3"))?;
     let grid = walkthrough::example_grid(cells);
     let p = presets::preset(PresetKind::Generic, &grid);

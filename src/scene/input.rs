@@ -319,16 +319,23 @@ pub fn table1_view(input: &GridInput) -> Option<View> {
     View::ALL.into_iter().find(|v| v.dataset_key() == name)
 }
 
+/// `--zoom`: a finite factor > 0.
+pub fn check_zoom(zoom: f64) -> Result<()> {
+    if zoom > 0.0 && zoom.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::argument(
+            "--zoom",
+            "a finite factor > 0",
+            format!("{zoom}"),
+        ))
+    }
+}
+
 /// Grid, camera, transfer function and size from the shared flags.
 pub fn load_scene(input: &GridInput, view: &ViewInput) -> Result<Scene> {
     let (width, height) = parse_size(&view.size)?;
-    if !(view.zoom > 0.0 && view.zoom.is_finite()) {
-        return Err(Error::argument(
-            "--zoom",
-            "a finite factor > 0",
-            format!("{}", view.zoom),
-        ));
-    }
+    check_zoom(view.zoom)?;
     for (flag, v) in [("--azimuth", view.azimuth), ("--elevation", view.elevation)] {
         if !v.is_finite() {
             return Err(Error::argument(
