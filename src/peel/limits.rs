@@ -131,6 +131,32 @@ pub fn available_memory_bytes() -> Option<u64> {
     })
 }
 
+/// Why another GL context for the exit passes' bands (`peel::band_contexts`:
+/// its own copy of the static vertex buffer, 12 × 16 B per cell, and its own
+/// target, about `BYTES_PER_PIXEL` per pixel) is not started: it would take
+/// more than half of the memory `available`. The context only saves time,
+/// so it never takes what the frame itself may need. `None`: it fits (or
+/// nothing is known).
+pub fn band_context_shortfall(
+    cells: usize,
+    width: usize,
+    height: usize,
+    available: Option<u64>,
+) -> Option<String> {
+    let need = (cells as u64)
+        .saturating_mul(VERTEX_BUFFER_BYTES_PER_CELL)
+        .saturating_add((width as u64 * height as u64).saturating_mul(BYTES_PER_PIXEL));
+    let avail = available?;
+    (need > avail / 2).then(|| {
+        format!(
+            "its vertex buffer and target ({:.2} GiB) would take more than half of the {:.1} GiB \
+             of memory available",
+            gib(need),
+            gib(avail)
+        )
+    })
+}
+
 fn gib(bytes: u64) -> f64 {
     bytes as f64 / (1u64 << 30) as f64
 }
@@ -153,6 +179,18 @@ mod tests {
             max_fragment_shader_storage_blocks: 16,
             subpixel_bits: 8,
         }
+    }
+
+    /// A second context is started only within half of what is available.
+    #[test]
+    fn a_band_context_takes_at_most_half_the_memory() {
+        // 10⁶ cells: 183 MiB of vertices; 512²: 32 MiB of target.
+        let need = 1_000_000 * VERTEX_BUFFER_BYTES_PER_CELL + 512 * 512 * BYTES_PER_PIXEL;
+        assert!(band_context_shortfall(1_000_000, 512, 512, Some(2 * need)).is_none());
+        let short = band_context_shortfall(1_000_000, 512, 512, Some(2 * need - 1))
+            .expect("one byte short of twice the need");
+        assert!(short.contains("more than half"), "{short}");
+        assert!(band_context_shortfall(1_000_000, 512, 512, None).is_none());
     }
 
     #[test]

@@ -98,6 +98,9 @@ pub struct PeelingRenderer {
     passes: GridPasses,
     /// The other GL contexts of a banded pipeline (`band_contexts`).
     band_contexts: Vec<band_contexts::BandContext>,
+    /// Why they were not started for this frame's size, when memory is
+    /// short (`limits::band_context_shortfall`); said in `skipped`.
+    band_contexts_left_out: Option<String>,
     geometry: StaticGeometry,
     culler: ExitFaceCuller,
     pipeline: Pipeline,
@@ -175,6 +178,7 @@ impl PeelingRenderer {
             bounds,
             passes,
             band_contexts: Vec::new(),
+            band_contexts_left_out: None,
             geometry,
             culler: ExitFaceCuller::default(),
             pipeline: Pipeline::default(),
@@ -438,6 +442,12 @@ impl PeelingRenderer {
                 self.pipeline.band_cells
             ));
         }
+        if let Some(why) = &self.band_contexts_left_out {
+            skipped.push(format!(
+                "exit passes in bands on {} GL contexts: {why}",
+                self.pipeline.gl_contexts
+            ));
+        }
         let all_cells_entry = inside || !s.hull_entry_when_outside;
         if !all_cells_entry {
             skipped.push(
@@ -630,11 +640,27 @@ impl PeelingRenderer {
     /// started on first use, each with the static vertex buffer, and given
     /// the frame's target: set-up, outside the frame.
     fn prepare_band_contexts(&mut self, config: &FrameConfig) -> Result<()> {
-        let wanted = if self.band_contexts_needed() {
+        self.band_contexts_left_out = None;
+        let mut wanted = if self.band_contexts_needed() {
             self.pipeline.gl_contexts.max(1) - 1
         } else {
             0
         };
+        // Each context started counts: one that is already there holds its
+        // memory, a new one would take it.
+        let more = wanted.saturating_sub(self.band_contexts.len());
+        if more > 0 {
+            let available = limits::available_memory_bytes().map(|a| a / more as u64);
+            if let Some(why) = limits::band_context_shortfall(
+                self.geometry.cell_count(),
+                config.width,
+                config.height,
+                available,
+            ) {
+                self.band_contexts_left_out = Some(why);
+                wanted = 0;
+            }
+        }
         self.band_contexts.truncate(wanted);
         while self.band_contexts.len() < wanted {
             let index = self.band_contexts.len() + 1;
