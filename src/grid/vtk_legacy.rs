@@ -220,18 +220,9 @@ impl Reader<'_> {
                         return Err(self.error("LOOKUP_TABLE after SCALARS", lt));
                     }
                     let _table = self.line();
-                    let values = self.values(
-                        comps.checked_mul(tuples_here).unwrap_or(usize::MAX),
-                        &ty,
-                        &name,
-                    )?;
-                    self.maybe_metadata();
+                    let array = self.array(name, comps, tuples_here, &ty)?;
                     if section_points {
-                        point_arrays.push(Array {
-                            name,
-                            components: comps,
-                            values,
-                        });
+                        point_arrays.push(array);
                     }
                 }
                 "VECTORS" | "NORMALS" | "TENSORS" | "TEXTURE_COORDINATES" => {
@@ -242,18 +233,9 @@ impl Reader<'_> {
                         _ => 3,
                     };
                     let ty = self.need_word("the array type")?;
-                    let values = self.values(
-                        comps.checked_mul(tuples_here).unwrap_or(usize::MAX),
-                        &ty,
-                        &name,
-                    )?;
-                    self.maybe_metadata();
+                    let array = self.array(name, comps, tuples_here, &ty)?;
                     if section_points {
-                        point_arrays.push(Array {
-                            name,
-                            components: comps,
-                            values,
-                        });
+                        point_arrays.push(array);
                     }
                 }
                 other => return Err(self.error(
@@ -274,6 +256,22 @@ impl Reader<'_> {
     }
 
     /// 5.1 writes a METADATA block after an array (ended by an empty line).
+    /// An attribute array's `tuples` × `components` values of type `ty`,
+    /// and the METADATA block that may follow them.
+    fn array(&mut self, name: String, components: usize, tuples: usize, ty: &str) -> Result<Array> {
+        let values = self.values(
+            components.checked_mul(tuples).unwrap_or(usize::MAX),
+            ty,
+            &name,
+        )?;
+        self.maybe_metadata();
+        Ok(Array {
+            name,
+            components,
+            values,
+        })
+    }
+
     fn maybe_metadata(&mut self) {
         let save = self.at;
         match self.word() {
