@@ -70,7 +70,8 @@ pub fn band_regions(region: Region, bands: usize, out: &mut Vec<Region>) {
 
 /// Row 11 in bands: into `lists[b]`, the triangles of `cells` (the render
 /// list's cells in its order, with the cull's masks) that may touch band
-/// b's rows.
+/// b's rows; each list built on the pool's threads
+/// (`TriangleList::fill_cells_masked`).
 pub fn build_band_lists(
     geometry: &StaticGeometry,
     culler: &ExitFaceCuller,
@@ -79,19 +80,15 @@ pub fn build_band_lists(
     lists: &mut Vec<TriangleList>,
 ) {
     lists.resize_with(bands.len(), TriangleList::default);
-    for list in lists.iter_mut() {
-        list.clear();
-    }
-    for &cell in cells {
-        let mask = culler.mask(cell);
-        if mask == 0 {
-            continue;
-        }
-        for (band, list) in bands.iter().zip(lists.iter_mut()) {
-            if culler.touches_rows(cell, band.y, band.y + band.height) {
-                list.push_cell_masked(geometry, cell, mask);
+    for (band, list) in bands.iter().zip(lists.iter_mut()) {
+        let (first, end) = (band.y, band.y + band.height);
+        list.fill_cells_masked(geometry, cells, |cell| {
+            if culler.touches_rows(cell, first, end) {
+                culler.mask(cell)
+            } else {
+                0
             }
-        }
+        });
     }
 }
 

@@ -31,6 +31,7 @@ use super::state::{
 use crate::error::Result;
 use crate::gl::Region;
 use crate::preprocess::TRIANGLES_PER_CELL;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// What the loop works on: the GL passes, the rays and their RLE, and the
@@ -137,7 +138,16 @@ pub fn figure6(
         // cells' triangles less those the CPU cull knows no ray can see,
         // and the live rays' box (the scissor).
         let region = timed(&mut work.cpu_time, || {
-            build_render_list(input, rle, buffers, culler, &mut summary, width, height)
+            build_render_list(
+                input,
+                rle,
+                buffers,
+                culler,
+                &mut summary,
+                width,
+                height,
+                observer.is_some(),
+            )
         });
         summary.pass_pixels += if input.pipeline.scissor {
             region.pixel_count()
@@ -250,7 +260,10 @@ pub fn figure6(
 /// Row 11 (rows 07/18 → 12): the render list's triangles as indices into
 /// the static vertex buffer, without those the CPU cull knows no ray can
 /// see (`Pipeline::cpu_cull`); returns the bounding box of the live rays
-/// (the scissor region).
+/// (the scissor region). An iteration drawn in bands gets only the bands'
+/// lists, and the whole list as well where `whole_list` (an observer shows
+/// it).
+#[allow(clippy::too_many_arguments)]
 fn build_render_list(
     input: &PeelInputs<'_>,
     rle: &ImageRle,
@@ -259,28 +272,14 @@ fn build_render_list(
     summary: &mut PeelSummary,
     width: usize,
     height: usize,
+    whole_list: bool,
 ) -> Region {
-    if input.pipeline.cpu_cull {
-        in_pool(input.pool, || {
-            culler.prepare(input.geometry, &buffers.active_cells)
-        });
-    }
-    buffers.list.clear();
-    for &cell in &buffers.active_cells {
-        buffers.drawn[cell as usize] = true;
-        let mask = if input.pipeline.cpu_cull {
-            culler.mask(cell)
-        } else {
-            ALL_TRIANGLES
-        };
-        buffers.list.push_cell_masked(input.geometry, cell, mask);
-    }
-    summary.drawn_triangles += buffers.list.triangle_count();
-    summary.culled_triangles +=
-        TRIANGLES_PER_CELL as usize * buffers.active_cells.len() - buffers.list.triangle_count();
     let region = rle
         .bounding_region(width)
         .expect("the render list is not empty, so some ray is active");
+    for &cell in &buffers.active_cells {
+        buffers.drawn[cell as usize] = true;
+    }
     // The same list in bands of the pass's rows (each band's triangles:
     // those that may touch its rows), when the pipeline draws in bands and
     // the list is large enough to pay for a pass per band.
@@ -292,15 +291,43 @@ fn build_render_list(
             Region::whole(width, height)
         };
         bands::band_regions(rows, input.pipeline.bands, &mut buffers.bands);
-        if buffers.bands.len() > 1 {
-            bands::build_band_lists(
-                input.geometry,
-                culler,
-                &buffers.active_cells,
-                &buffers.bands,
-                &mut buffers.band_lists,
-            );
-        }
     }
+    let banded = buffers.bands.len() > 1;
+    let LoopBuffers {
+        active_cells,
+        list,
+        bands,
+        band_lists,
+        ..
+    } = buffers;
+    let cpu_cull = input.pipeline.cpu_cull;
+    let triangles = in_pool(input.pool, || {
+        if cpu_cull {
+            culler.prepare(input.geometry, active_cells);
+        }
+        let culler = &*culler;
+        let mask = |cell: u32| {
+            if cpu_cull {
+                culler.mask(cell)
+            } else {
+                ALL_TRIANGLES
+            }
+        };
+        list.clear();
+        if banded {
+            bands::build_band_lists(input.geometry, culler, active_cells, bands, band_lists);
+        }
+        if !banded || whole_list {
+            list.fill_cells_masked(input.geometry, active_cells, mask);
+            list.triangle_count()
+        } else {
+            active_cells
+                .par_iter()
+                .map(|&cell| mask(cell).count_ones() as usize)
+                .sum()
+        }
+    });
+    summary.drawn_triangles += triangles;
+    summary.culled_triangles += TRIANGLES_PER_CELL as usize * active_cells.len() - triangles;
     region
 }

@@ -258,11 +258,68 @@ impl TriangleList {
         }
     }
 
+    /// The list of `cells`' triangles, in the cells' order, each cell with
+    /// the triangles of its `mask` (what `push_cell_masked` gives one cell
+    /// after the other), built on the pool's threads: the cells' triangle
+    /// counts place each chunk of cells at its own stretch of the list, so
+    /// the list is the same on any number of threads.
+    pub fn fill_cells_masked(
+        &mut self,
+        geometry: &StaticGeometry,
+        cells: &[u32],
+        mask: impl Fn(u32) -> u16 + Sync,
+    ) {
+        self.indices.clear();
+        if cells.len() <= FILL_CHUNK_CELLS {
+            for &cell in cells {
+                self.push_cell_masked(geometry, cell, mask(cell));
+            }
+            return;
+        }
+        let counts: Vec<usize> = cells
+            .par_chunks(FILL_CHUNK_CELLS)
+            .map(|chunk| chunk.iter().map(|&c| mask(c).count_ones() as usize).sum())
+            .collect();
+        self.indices.resize(3 * counts.iter().sum::<usize>(), 0);
+        let mut stretches = Vec::with_capacity(counts.len());
+        let mut rest = &mut self.indices[..];
+        for &triangles in &counts {
+            let (stretch, after) = std::mem::take(&mut rest).split_at_mut(3 * triangles);
+            stretches.push(stretch);
+            rest = after;
+        }
+        cells
+            .par_chunks(FILL_CHUNK_CELLS)
+            .zip(stretches)
+            .for_each(|(chunk, out)| {
+                let mut at = 0;
+                for &cell in chunk {
+                    let mask = mask(cell);
+                    let hand = geometry.handedness[cell as usize] as usize;
+                    let first = cell * TRIANGLES_PER_CELL;
+                    for (rel, tri) in geometry.local[hand].iter().enumerate() {
+                        if mask & (1 << rel) != 0 {
+                            out[at..at + 3].copy_from_slice(&[
+                                first + tri[0] as u32,
+                                first + tri[1] as u32,
+                                first + tri[2] as u32,
+                            ]);
+                            at += 3;
+                        }
+                    }
+                }
+            });
+    }
+
     /// Bytes held (capacity), for `FrameStats::memory_mb`.
     pub fn bytes(&self) -> usize {
         4 * self.indices.capacity()
     }
 }
+
+/// Cells per task of `TriangleList::fill_cells_masked` (a list of fewer is
+/// built on the calling thread: a task costs a few microseconds).
+const FILL_CHUNK_CELLS: usize = 2048;
 
 /// A mask with all twelve triangles of a cell.
 pub const ALL_TRIANGLES: u16 = (1 << TRIANGLES_PER_CELL) - 1;
@@ -426,11 +483,16 @@ impl ExitFaceCuller {
         for (rel, tri) in geometry.corners[hand].iter().enumerate() {
             let [a, b, c] = tri.map(|k| window[k as usize]);
             let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-            let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
-                + (c[0] - b[0]).hypot(c[1] - b[1])
-                + (a[0] - c[0]).hypot(a[1] - c[1]);
-            if twice_area > CULL_MARGIN_PER_PERIMETER * perimeter
-                || misses_every_pixel_centre(a, b, c)
+            // The perimeter only where the area can exceed its margin: a
+            // back face (twice_area ≤ 0) never does, and the three hypot
+            // calls are most of the mask's cost.
+            let surely_front = twice_area > 0.0 && {
+                let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
+                    + (c[0] - b[0]).hypot(c[1] - b[1])
+                    + (a[0] - c[0]).hypot(a[1] - c[1]);
+                twice_area > CULL_MARGIN_PER_PERIMETER * perimeter
+            };
+            if surely_front || misses_every_pixel_centre(a, b, c)
             {
                 mask &= !(1 << rel);
             }
@@ -576,5 +638,45 @@ mod tests {
             0,
             "−X faces the eye: removed ({mask:012b})"
         );
+    }
+
+    /// The parallel list is the serial one: the same triangles in the same
+    /// order (the draw order decides equal-depth ties, so any difference
+    /// would change the image), over more than three chunks of cells, with
+    /// masks that vary from cell to cell (empty ones included), for left-
+    /// and right-handed cells.
+    #[test]
+    fn list_built_in_parallel_equals_the_serial_one() {
+        for mirror in [false, true] {
+            let mut g = synthetic::warped(32, 16, 15, 0.1);
+            if mirror {
+                g = synthetic::mirrored_x(&g);
+            }
+            let m = PeelingMesh::new(&g);
+            let geometry = StaticGeometry::new(&g, &m);
+            assert!(m.cell_count() > 3 * FILL_CHUNK_CELLS);
+            // Every other cell, backwards, as a render list need not be sorted.
+            let cells: Vec<u32> = (0..m.cell_count() as u32).rev().step_by(2).collect();
+            let mask = |cell: u32| (cell.wrapping_mul(2_654_435_761) >> 7) as u16 & ALL_TRIANGLES;
+            let mut serial = TriangleList::default();
+            for &cell in &cells {
+                serial.push_cell_masked(&geometry, cell, mask(cell));
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(3)
+                .build()
+                .unwrap();
+            let mut parallel = TriangleList::default();
+            pool.install(|| parallel.fill_cells_masked(&geometry, &cells, mask));
+            assert!(serial.triangle_count() > 0);
+            assert_eq!(parallel.indices, serial.indices, "mirror {mirror}");
+            // A short list takes the serial path; the same again.
+            parallel.fill_cells_masked(&geometry, &cells[..10], mask);
+            serial.clear();
+            for &cell in &cells[..10] {
+                serial.push_cell_masked(&geometry, cell, mask(cell));
+            }
+            assert_eq!(parallel.indices, serial.indices);
+        }
     }
 }
