@@ -276,6 +276,74 @@ pub struct PeelSummary {
     pub band_passes: usize,
 }
 
+/// The wall seconds of the calling thread in each part of the peeling
+/// loop (Figure 6 rows 10–19), summed over a frame's iterations (entry and
+/// set-up not included). The parts run one after another: while one runs
+/// on the calling thread alone (the active cells, the repairs' own work,
+/// the RLE, the GL calls of a draw), the other core has only what that
+/// part gives it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct LoopPhases {
+    /// Rows 07/18: the cells the active rays hold (calling thread).
+    pub active_cells_s: f64,
+    /// Row 11: the CPU cull and the render list or the bands' lists (on
+    /// the ray threads).
+    pub render_list_s: f64,
+    /// Rows 12–16 of the iterations drawn in one pass: upload, draw,
+    /// readback (the calling thread, then llvmpipe's raster threads).
+    pub draw_s: f64,
+    /// Row 17 of those iterations: the ray steps (ray threads).
+    pub step_s: f64,
+    /// Rows 12–17 of the iterations drawn in bands, where the draw of one
+    /// band and the steps of another run side by side (`peel::bands`).
+    pub bands_s: f64,
+    /// The repairs: their per-ray work, the wait-cycle search and the
+    /// re-passes (calling thread, re-passes on the GL).
+    pub repairs_s: f64,
+    /// §3.2's RLE update (calling thread).
+    pub rle_s: f64,
+}
+
+impl LoopPhases {
+    pub fn total_s(&self) -> f64 {
+        self.active_cells_s
+            + self.render_list_s
+            + self.draw_s
+            + self.step_s
+            + self.bands_s
+            + self.repairs_s
+            + self.rle_s
+    }
+
+    pub fn add(&self, o: &LoopPhases) -> LoopPhases {
+        LoopPhases {
+            active_cells_s: self.active_cells_s + o.active_cells_s,
+            render_list_s: self.render_list_s + o.render_list_s,
+            draw_s: self.draw_s + o.draw_s,
+            step_s: self.step_s + o.step_s,
+            bands_s: self.bands_s + o.bands_s,
+            repairs_s: self.repairs_s + o.repairs_s,
+            rle_s: self.rle_s + o.rle_s,
+        }
+    }
+
+    /// One line: each part's wall seconds.
+    pub fn describe(&self) -> String {
+        format!(
+            "active cells {:.3} s, render list {:.3} s, draw {:.3} s, steps {:.3} s, bands \
+             (drawn and stepped together) {:.3} s, repairs {:.3} s, RLE {:.3} s = {:.3} s",
+            self.active_cells_s,
+            self.render_list_s,
+            self.draw_s,
+            self.step_s,
+            self.bands_s,
+            self.repairs_s,
+            self.rle_s,
+            self.total_s()
+        )
+    }
+}
+
 /// Which renderer made a frame; in the JSON as `"peel (GL)"` or
 /// `"cpu-reference"`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -346,6 +414,9 @@ pub struct FrameStats {
     /// The frame's CPU seconds per part: the drawing thread's GL calls,
     /// llvmpipe's raster threads, the ray stepping, other threads.
     pub thread_cpu: crate::thread_cpu::ThreadCpu,
+    /// The calling thread's wall seconds per part of the loop (rows
+    /// 10–19): where the frame runs one part at a time.
+    pub loop_phases: LoopPhases,
     /// The algorithm's own data structures (Table 1 "Memory [MB]").
     pub memory_mb: f64,
     pub peak_rss_mb: f64,

@@ -129,3 +129,21 @@ fn zero_frames_is_refused_naming_the_flag() {
     .expect("refused");
     assert!(e.to_string().contains("--frames"), "{e}");
 }
+
+/// `--profile`'s loop parts are laps of one clock inside the frame's: they
+/// add up to no more than the frame's wall time, and to most of it (96 %
+/// was measured on a 32² frame; 50 % leaves the entry passes and the
+/// set-up room on a loaded machine, and still catches a lap that is never
+/// timed, the draw or the steps, or one counted twice). A frame of one-pass iterations (this grid is
+/// far below `--band-cells`) has draw and step time and no band time.
+#[test]
+fn the_loop_parts_add_up_to_most_of_the_frame() {
+    let out = run(&shell_job(32)).unwrap();
+    let p = out.stats.loop_phases;
+    let total = out.stats.total_s;
+    assert!(p.total_s() <= total, "{p:?} over {total} s");
+    assert!(p.total_s() >= 0.5 * total, "{p:?} of {total} s");
+    assert!(p.draw_s > 0.0 && p.step_s > 0.0 && p.active_cells_s > 0.0, "{p:?}");
+    assert_eq!(p.bands_s, 0.0, "{p:?}");
+    assert_eq!(out.profiles[0].1, p);
+}

@@ -25,7 +25,7 @@ use super::repairs::{watchdog, Iteration, RepairList};
 use super::rle::ImageRle;
 use super::rule;
 use super::state::{
-    in_pool, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, Observer, PeelInputs,
+    in_pool, lap, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, Observer, PeelInputs,
     PeelSummary,
 };
 use crate::error::Result;
@@ -106,11 +106,14 @@ pub fn figure6(
     // Row 10: do {
     loop {
         let active_before = rle.active_rays();
+        // The loop's parts are timed lap by lap (`FrameStats::loop_phases`).
+        let mut phase_start = Instant::now();
         // Row 18 of the previous iteration (row 07 before the first): the
         // render list is every cell some ray still holds on to.
         timed(&mut work.cpu_time, || {
             buffers.collect_active_cells(rays, rle)
         });
+        lap(&mut work.phases.active_cells_s, &mut phase_start);
         // Row 19: } while (render-list is not empty).
         if buffers.active_cells.is_empty() {
             break;
@@ -149,6 +152,7 @@ pub fn figure6(
                 observer.is_some(),
             )
         });
+        lap(&mut work.phases.render_list_s, &mut phase_start);
         summary.pass_pixels += if input.pipeline.scissor {
             region.pixel_count()
         } else {
@@ -178,6 +182,7 @@ pub fn figure6(
             work.cpu_time.wall += started
                 .elapsed()
                 .saturating_sub(work.gl_time.wall - gl_before);
+            lap(&mut work.phases.bands_s, &mut phase_start);
             advanced
         } else {
             // Rows 12–16, front-face culling since row 08: render the list
@@ -194,15 +199,18 @@ pub fn figure6(
                 passes.set_region(None);
                 drawn
             })?;
+            lap(&mut work.phases.draw_s, &mut phase_start);
             // Row 17: perform volume integration: every ray of the RLE that sees
             // its own cell's exit integrates up to it and moves on; the others
             // wait (`rule`).
-            timed(&mut work.cpu_time, || {
+            let advanced = timed(&mut work.cpu_time, || {
                 let readback = passes.readback();
                 in_pool(input.pool, || {
                     rule::step_all_rays(&readback, &work.view, input, rays, rle, &mut buffers.steps)
                 })
-            })
+            });
+            lap(&mut work.phases.step_s, &mut phase_start);
+            advanced
         };
         // Not in the paper: the repairs, for the rays the rule leaves
         // waiting for ever (none with `RepairSet::NONE`).
@@ -218,12 +226,14 @@ pub fn figure6(
             },
             advanced,
         )?;
+        lap(&mut work.phases.repairs_s, &mut phase_start);
         // §3.2: "The RLE is updated for every pixel that is completed
         // during peeling." Here, after the repairs, which finish rays too,
         // and before row 18 collects the cells of the rays left.
         timed(&mut work.cpu_time, || {
             rle.retain(|r| rays.rays[r as usize].is_active())
         });
+        lap(&mut work.phases.rle_s, &mut phase_start);
         // Not in the paper: no ray moved, finished or was given up, so the
         // next iteration would be this one again, for ever. Stop, and say
         // so. (With the watchdog waits are counted, so the state changes:

@@ -471,6 +471,7 @@ impl PeelingRenderer {
             },
             gl_time: state::Clock::default(),
             cpu_time: state::Clock::default(),
+            phases: Default::default(),
         };
 
         // Rows 01–19: `core::figure6`.
@@ -577,6 +578,7 @@ impl PeelingRenderer {
             Duration::from_secs_f64(stats.total_s),
         );
         stats.cores_used = stats.thread_cpu.cores_used;
+        stats.loop_phases = work.phases;
         stats.finish_percentages();
         stats.cpu_threads = state::in_pool(self.pool.as_ref(), rayon::current_num_threads);
         stats.gl_threads = crate::frame::llvmpipe_threads();

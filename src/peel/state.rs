@@ -14,7 +14,7 @@ use super::options::{Pipeline, RepairKind};
 use super::passes::Readback;
 use super::rays::{RayState, Rays};
 use super::rle::ImageRle;
-use crate::frame::Image;
+use crate::frame::{Image, LoopPhases};
 use crate::gl::Region;
 use crate::grid::CurvilinearGrid;
 use crate::integrate::IntegrationSettings;
@@ -106,6 +106,16 @@ pub struct FrameWork<'a> {
     pub gl_time: Clock,
     /// Integration, list building and RLE time.
     pub cpu_time: Clock,
+    /// The loop's parts, in wall seconds (`FrameStats::loop_phases`).
+    pub phases: LoopPhases,
+}
+
+/// Adds the wall time since `*lap` to `phase` and starts the next lap.
+#[inline]
+pub fn lap(phase: &mut f64, lap: &mut Instant) {
+    let now = Instant::now();
+    *phase += (now - *lap).as_secs_f64();
+    *lap = now;
 }
 
 /// The wall time of a part of the frame, and the calling thread's CPU time

@@ -24,7 +24,9 @@ mod tests;
 pub use truth::{describe_reentry, reentry_rule};
 
 use crate::error::{Error, Result};
-use crate::frame::{DepthFormat, FrameConfig, FrameSeries, FrameStats, Image, ValueFormat};
+use crate::frame::{
+    DepthFormat, FrameConfig, FrameSeries, FrameStats, Image, LoopPhases, ValueFormat,
+};
 use crate::grid::CurvilinearGrid;
 use crate::integrate::IntegrationMethod;
 use crate::metrics;
@@ -115,7 +117,7 @@ pub struct RenderOutcome {
     pub truth: Option<Image>,
     /// Each frame's CPU seconds per thread kind (GL renderer; empty for
     /// the CPU reference).
-    pub profiles: Vec<ThreadCpu>,
+    pub profiles: Vec<(ThreadCpu, LoopPhases)>,
     /// §3.1's outer cells (the entry passes' render list), for the second
     /// reading of Table 1's rendered cells.
     pub outer_cells: usize,
@@ -167,7 +169,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
             let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
             // The warm-up ran in the first frame's prepare.
             stats.setup.warmup_s = renderer.gl_setup().warmup_s;
-            let mut profiles = vec![stats.thread_cpu];
+            let mut profiles = vec![(stats.thread_cpu, stats.loop_phases)];
             if job.frames > 1 {
                 let mut later = Vec::with_capacity(job.frames - 1);
                 let mut turned = config.clone();
@@ -175,7 +177,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
                     turned.camera = turned.camera.azimuth(job.azimuth_step);
                     let frame = renderer.render(&turned, &scene.transfer)?.1;
                     later.push(frame.total_s);
-                    profiles.push(frame.thread_cpu);
+                    profiles.push((frame.thread_cpu, frame.loop_phases));
                 }
                 stats.frames = Some(FrameSeries::new(stats.total_s, later));
             }

@@ -4,21 +4,26 @@
 //! time per thread kind. Each function returns the lines, newline-ended.
 
 use crate::error::Result;
-use crate::frame::{FrameStats, Renderer};
+use crate::frame::{FrameStats, LoopPhases, Renderer};
 use crate::grid::CurvilinearGrid;
 use crate::published::{self, View};
 use crate::thread_cpu::ThreadCpu;
 use std::fmt::Write;
 
-/// `--profile`: each frame's CPU seconds per thread kind, and their sum.
-pub fn profile(frames: &[ThreadCpu]) -> String {
+/// `--profile`: each frame's CPU seconds per thread kind and the calling
+/// thread's wall seconds per part of the loop, and their sums.
+pub fn profile(frames: &[(ThreadCpu, LoopPhases)]) -> String {
     let mut out = String::new();
-    for (i, p) in frames.iter().enumerate() {
-        let _ = writeln!(out, "profile frame {i:<3} {}", p.describe());
+    for (i, (cpu, phases)) in frames.iter().enumerate() {
+        let _ = writeln!(out, "profile frame {i:<3} {}", cpu.describe());
+        let _ = writeln!(out, "        loop      {}", phases.describe());
     }
-    if frames.len() > 1 {
-        let sum = frames[1..].iter().fold(frames[0], |a, b| a.add(b));
-        let _ = writeln!(out, "profile all {:<4} {}", frames.len(), sum.describe());
+    if let Some((first, rest)) = frames.split_first().filter(|(_, rest)| !rest.is_empty()) {
+        let (cpu, phases) = rest
+            .iter()
+            .fold(*first, |(c, p), (c2, p2)| (c.add(c2), p.add(p2)));
+        let _ = writeln!(out, "profile all {:<4} {}", frames.len(), cpu.describe());
+        let _ = writeln!(out, "        loop      {}", phases.describe());
     }
     out
 }
