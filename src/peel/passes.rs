@@ -492,7 +492,8 @@ impl GridPasses {
     /// The cell filter of the re-passes: with `Some`, the following passes
     /// keep at each filtered pixel (cell ≠ `NO_TRIANGLE`) only the fragments
     /// of that cell lying beyond its depth floor (window depth strictly
-    /// greater); `None` restores ordinary passes.
+    /// greater); `None` restores ordinary passes. Only the rows of the
+    /// pass's region are uploaded: no pixel outside it is drawn.
     pub fn set_cell_filter(&mut self, filter: Option<CellFilter<'_>>) -> Result<()> {
         let gl = self.context.gl();
         let Some(CellFilter { cells, floors }) = filter else {
@@ -508,8 +509,10 @@ impl GridPasses {
                 floors.len()
             )));
         }
+        let rows = self.region(target);
+        let texels = rows.y * w..(rows.y + rows.height) * w;
         // SAFETY: both slices hold w·h 4-byte texels, the textures' size and
-        // formats.
+        // formats, and the rows uploaded lie inside them.
         unsafe {
             gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
             for (unit, tex, format, ty, bytes) in [
@@ -518,14 +521,14 @@ impl GridPasses {
                     self.held_cells,
                     glow::RED_INTEGER,
                     glow::UNSIGNED_INT,
-                    as_bytes(cells),
+                    as_bytes(&cells[texels.clone()]),
                 ),
                 (
                     glow::TEXTURE1,
                     self.depth_floor,
                     glow::RED,
                     glow::FLOAT,
-                    as_bytes(floors),
+                    as_bytes(&floors[texels.clone()]),
                 ),
             ] {
                 gl.active_texture(unit);
@@ -534,9 +537,9 @@ impl GridPasses {
                     glow::TEXTURE_2D,
                     0,
                     0,
-                    0,
+                    rows.y as i32,
                     w as i32,
-                    h as i32,
+                    rows.height as i32,
                     format,
                     ty,
                     glow::PixelUnpackData::Slice(Some(bytes)),

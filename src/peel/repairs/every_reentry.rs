@@ -145,7 +145,7 @@ pub fn peel_next_entries(
     outcome.peeled = seekers.len();
     timed(&mut work.cpu_time, || {
         filter.fill(
-            passes.ids.len(),
+            (work.view.camera.width, work.view.camera.height),
             work.view.depth_tolerance,
             seekers.iter().map(|&r| &rays.rays[r as usize]),
             |_| ANY_CELL,

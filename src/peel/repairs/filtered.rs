@@ -5,7 +5,7 @@
 //! beyond the floor; unfiltered pixels see the list as drawn.
 
 use crate::error::Result;
-use crate::gl::NO_TRIANGLE;
+use crate::gl::{Region, NO_TRIANGLE};
 use crate::peel::geometry::TriangleList;
 use crate::peel::pass_state::PassState;
 use crate::peel::passes::{CellFilter, GridPasses};
@@ -22,6 +22,10 @@ pub const ANY_CELL: u32 = 0xFFFF_FFFE;
 pub struct PixelFilter {
     held: Vec<u32>,
     floors: Vec<f32>,
+    /// The bounding box of the filtered pixels: the only pixels read after
+    /// the pass, so the only ones it clears, draws, reads and uploads
+    /// (`None`: none filtered, the whole target).
+    region: Option<Region>,
 }
 
 impl PixelFilter {
@@ -35,19 +39,33 @@ impl PixelFilter {
     /// image is unfiltered.
     pub fn fill<'r>(
         &mut self,
-        pixels: usize,
+        (width, height): (usize, usize),
         depth_tolerance: f32,
         rays: impl Iterator<Item = &'r RayState>,
         held: impl Fn(&RayState) -> u32,
     ) {
+        let pixels = width * height;
         self.held.clear();
         self.held.resize(pixels, NO_TRIANGLE);
         self.floors.clear();
         self.floors.resize(pixels, -1.0);
+        let (mut lo, mut hi) = ([usize::MAX; 2], [0usize; 2]);
         for ray in rays {
-            self.held[ray.pixel as usize] = held(ray);
-            self.floors[ray.pixel as usize] = ray.depth + depth_tolerance;
+            let pixel = ray.pixel as usize;
+            self.held[pixel] = held(ray);
+            self.floors[pixel] = ray.depth + depth_tolerance;
+            let xy = [pixel % width, pixel / width];
+            for k in 0..2 {
+                lo[k] = lo[k].min(xy[k]);
+                hi[k] = hi[k].max(xy[k]);
+            }
         }
+        self.region = (lo[0] <= hi[0]).then(|| Region {
+            x: lo[0],
+            y: lo[1],
+            width: hi[0] - lo[0] + 1,
+            height: hi[1] - lo[1] + 1,
+        });
     }
 
     /// Uploads `list` and draws it with `state` (the ID pass, and the value
@@ -64,11 +82,17 @@ impl PixelFilter {
             cells: &self.held,
             floors: &self.floors,
         };
-        timed(&mut work.gl_time, || -> Result<()> {
+        // Only the filtered pixels are read after the pass, and each
+        // pixel's result depends on its own fragments only: their box is
+        // drawn as the whole target would draw it.
+        passes.set_region(self.region);
+        let drawn = timed(&mut work.gl_time, || -> Result<()> {
             passes.upload(list)?;
             passes.set_cell_filter(Some(filter))?;
             passes.pass(&work.view.view_projection, state, work.view.need_values)?;
             passes.set_cell_filter(None)
-        })
+        });
+        passes.set_region(None);
+        drawn
     }
 }

@@ -72,7 +72,7 @@ impl RepassBuffers {
                 self.list.push_cell(input.geometry, cell);
             }
             self.filter.fill(
-                passes.ids.len(),
+                (work.view.camera.width, work.view.camera.height),
                 work.view.depth_tolerance,
                 targets.iter().map(|&r| &rays.rays[r as usize]),
                 |ray| ray.cell,
