@@ -374,13 +374,83 @@ fn misses_every_pixel_centre(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
     (0..2).any(|axis| {
         let lo = a[axis].min(b[axis]).min(c[axis]) - PIXEL_CENTRE_MARGIN;
         let hi = a[axis].max(b[axis]).max(c[axis]) + PIXEL_CENTRE_MARGIN;
-        (hi - 0.5).floor() < (lo - 0.5).ceil()
+        floor(hi - 0.5) < ceil(lo - 0.5)
     })
+}
+
+/// Below this magnitude every f64 converts to i64 and back exactly
+/// (2^52: from there on every f64 is an integer).
+const EXACT_INTEGER_RANGE: f64 = 4_503_599_627_370_496.0;
+
+/// `x.floor()` without a libm call where |x| < 2^52 (the baseline x86-64
+/// target has no rounding instruction, and the cull takes up to 48 floors
+/// and ceilings per cell); the same value but for the sign of a zero,
+/// which comparisons ignore.
+#[inline]
+fn floor(x: f64) -> f64 {
+    if x.abs() < EXACT_INTEGER_RANGE {
+        let truncated = x as i64 as f64;
+        if truncated > x {
+            truncated - 1.0
+        } else {
+            truncated
+        }
+    } else {
+        x.floor()
+    }
+}
+
+/// `x.ceil()` as [`floor`] is `x.floor()`.
+#[inline]
+fn ceil(x: f64) -> f64 {
+    if x.abs() < EXACT_INTEGER_RANGE {
+        let truncated = x as i64 as f64;
+        if truncated < x {
+            truncated + 1.0
+        } else {
+            truncated
+        }
+    } else {
+        x.ceil()
+    }
 }
 
 /// Twice the signed window area above which a triangle counts as surely
 /// front-facing, per pixel of its perimeter (see [`ExitFaceCuller`]).
 pub const CULL_MARGIN_PER_PERIMETER: f64 = 1.0 / 64.0;
+
+/// Whether `twice_area > CULL_MARGIN_PER_PERIMETER · perimeter` of the
+/// window triangle a, b, c, the perimeter summed from three `hypot`s:
+/// decided without them where the sides' cheap bounds settle it. Each
+/// side's length lies between max(|dx|, |dy|) and |dx| + |dy|, and the
+/// computed sums are within 1e-15 of the exact ones (a few roundings), so
+/// with a relative slack of 1e-9 a decision from the bounds is the one the
+/// hypot sum gives, bit for bit; only a triangle whose area lies between
+/// the two bounds' margins takes the three hypot calls (they were most of
+/// a cell mask's cost).
+fn exceeds_cull_margin(twice_area: f64, a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
+    const SLACK: f64 = 1e-9;
+    let sides = [
+        [b[0] - a[0], b[1] - a[1]],
+        [c[0] - b[0], c[1] - b[1]],
+        [a[0] - c[0], a[1] - c[1]],
+    ];
+    let (mut longest_sum, mut taxicab_sum) = (0.0, 0.0);
+    for [dx, dy] in sides {
+        longest_sum += dx.abs().max(dy.abs());
+        taxicab_sum += dx.abs() + dy.abs();
+    }
+    if twice_area > CULL_MARGIN_PER_PERIMETER * taxicab_sum * (1.0 + SLACK) {
+        return true;
+    }
+    if twice_area <= CULL_MARGIN_PER_PERIMETER * longest_sum * (1.0 - SLACK) {
+        return false;
+    }
+    let perimeter = sides[0][0].hypot(sides[0][1])
+        + sides[1][0].hypot(sides[1][1])
+        + sides[2][0].hypot(sides[2][1]);
+    twice_area > CULL_MARGIN_PER_PERIMETER * perimeter
+}
 
 impl ExitFaceCuller {
     /// Starts a frame: the view-projection the GL uses and the target size.
@@ -483,15 +553,7 @@ impl ExitFaceCuller {
         for (rel, tri) in geometry.corners[hand].iter().enumerate() {
             let [a, b, c] = tri.map(|k| window[k as usize]);
             let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-            // The perimeter only where the area can exceed its margin: a
-            // back face (twice_area ≤ 0) never does, and the three hypot
-            // calls are most of the mask's cost.
-            let surely_front = twice_area > 0.0 && {
-                let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
-                    + (c[0] - b[0]).hypot(c[1] - b[1])
-                    + (a[0] - c[0]).hypot(a[1] - c[1]);
-                twice_area > CULL_MARGIN_PER_PERIMETER * perimeter
-            };
+            let surely_front = twice_area > 0.0 && exceeds_cull_margin(twice_area, a, b, c);
             if surely_front || misses_every_pixel_centre(a, b, c)
             {
                 mask &= !(1 << rel);
@@ -678,5 +740,91 @@ mod tests {
             }
             assert_eq!(parallel.indices, serial.indices);
         }
+    }
+
+    /// The bounds' shortcut decides every triangle as the three hypot
+    /// calls do: random triangles of 1e-3 to 1e3 px, and slivers built to
+    /// lie at the margin itself (twice their area within 1e-6 of
+    /// `CULL_MARGIN_PER_PERIMETER` · perimeter, where the shortcut must
+    /// fall back to hypot). Threshold: exact agreement, since any
+    /// difference would change which triangles the GL gets.
+    #[test]
+    fn cull_margin_shortcut_agrees_with_the_hypot_sum() {
+        let direct = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+            let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
+                + (c[0] - b[0]).hypot(c[1] - b[1])
+                + (a[0] - c[0]).hypot(a[1] - c[1]);
+            (twice_area, twice_area > CULL_MARGIN_PER_PERIMETER * perimeter)
+        };
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut near, mut fallbacks) = (0, 0);
+        for k in 0..200_000 {
+            let scale = 10f64.powf(6.0 * uniform() - 3.0);
+            let mut point = || [100.0 + scale * uniform(), 100.0 + scale * uniform()];
+            let (a, b, mut c) = (point(), point(), point());
+            if k % 2 == 1 {
+                // c above the midpoint of ab at the height that puts twice
+                // the area at the margin, times 1 ± 1e-6.
+                let ab = (b[0] - a[0]).hypot(b[1] - a[1]);
+                if ab == 0.0 {
+                    continue;
+                }
+                let normal = [-(b[1] - a[1]) / ab, (b[0] - a[0]) / ab];
+                // twice area = ab·h, perimeter ≈ 2·ab for a low sliver.
+                let h = CULL_MARGIN_PER_PERIMETER * 2.0 * ab / ab
+                    * (1.0 + 1e-6 * (2.0 * uniform() - 1.0));
+                let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+                c = [mid[0] + h * normal[0], mid[1] + h * normal[1]];
+                near += 1;
+            }
+            let (twice_area, expected) = direct(a, b, c);
+            if twice_area <= 0.0 {
+                continue;
+            }
+            let longest: f64 = [[a, b], [b, c], [c, a]]
+                .iter()
+                .map(|[p, q]| (q[0] - p[0]).abs().max((q[1] - p[1]).abs()))
+                .sum();
+            if twice_area > CULL_MARGIN_PER_PERIMETER * longest * (1.0 - 1e-9) {
+                fallbacks += 1;
+            }
+            assert_eq!(
+                exceeds_cull_margin(twice_area, a, b, c),
+                expected,
+                "{a:?} {b:?} {c:?}"
+            );
+        }
+        assert!(near > 90_000 && fallbacks > 1000, "{near} {fallbacks}");
+    }
+
+    /// The cull's floor and ceiling are libm's (compared with `==`, for
+    /// which −0 = 0): integers, halves, values a rounding step from an
+    /// integer, both signs, the edges of the exact range and past it,
+    /// infinities and NaN.
+    #[test]
+    fn floor_and_ceil_are_libms() {
+        let mut values = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e300, -1e300];
+        values.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE]);
+        for e in [EXACT_INTEGER_RANGE, 2.0 * EXACT_INTEGER_RANGE] {
+            for v in [e, e - 0.5, e - 1.0, e + 1.0] {
+                values.extend([v, -v]);
+            }
+        }
+        for k in -600..600 {
+            let x = k as f64 * 0.37;
+            values.extend([x, x.floor(), x.next_up(), x.floor().next_down()]);
+        }
+        for x in values {
+            assert!(floor(x) == x.floor(), "floor {x}: {}", floor(x));
+            assert!(ceil(x) == x.ceil(), "ceil {x}: {}", ceil(x));
+        }
+        assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
     }
 }
