@@ -321,11 +321,39 @@ pub struct GlContext {
     _not_send: PhantomData<*const ()>,
 }
 
+/// A context's EGL share group, named so that a context made in another
+/// thread can join it ([`GlContext::sharing`]): the contexts of a group
+/// share buffers, textures and programs (not vertex arrays or
+/// framebuffers).
+#[derive(Clone, Copy, Debug)]
+pub struct ShareGroup(usize);
+
+// SAFETY: the EGLContext handle is an opaque name that EGL accepts from any
+// thread as eglCreateContext's share_context; it is never made current or
+// dereferenced through this type.
+unsafe impl Send for ShareGroup {}
+
 impl GlContext {
     /// Creates a GL 4.5 core context and makes it current in this thread.
     /// Fails with [`Error::GlUnavailable`] (naming the Debian packages) when
     /// EGL or the Mesa driver is missing.
     pub fn new() -> Result<GlContext> {
+        GlContext::create(None)
+    }
+
+    /// As [`GlContext::new`], in `group`'s share group: the objects of the
+    /// context that named it are this one's too. That context must outlive
+    /// this one's use of them.
+    pub fn sharing(group: ShareGroup) -> Result<GlContext> {
+        GlContext::create(Some(group))
+    }
+
+    /// This context's share group, for [`GlContext::sharing`].
+    pub fn share_group(&self) -> ShareGroup {
+        ShareGroup(self.context.as_ptr() as usize)
+    }
+
+    fn create(group: Option<ShareGroup>) -> Result<GlContext> {
         let d = display()?;
         // eglBindAPI is per thread (the default is OpenGL ES): bind desktop
         // GL in every thread that creates or makes current a context.
@@ -341,9 +369,11 @@ impl GlContext {
             egl::CONTEXT_OPENGL_CORE_PROFILE_BIT,
             egl::NONE,
         ];
+        // SAFETY: the handle came from `share_group` of a live context.
+        let share = group.map(|g| unsafe { egl::Context::from_ptr(g.0 as egl::EGLContext) });
         let context = d
             .egl
-            .create_context(d.display, d.config, None, &attribs)
+            .create_context(d.display, d.config, share, &attribs)
             .map_err(|e| {
                 Error::Gl(format!(
                     "eglCreateContext(GL 4.5 core) on {}: {e}",

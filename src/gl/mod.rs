@@ -7,6 +7,6 @@ pub mod context;
 pub mod framebuffer;
 pub mod shader;
 
-pub use context::{check_gl, GlContext, GlInfo, DEBIAN_PACKAGES};
+pub use context::{check_gl, GlContext, GlInfo, ShareGroup, DEBIAN_PACKAGES};
 pub use framebuffer::{Attachment, OffscreenTarget, Region, NO_TRIANGLE};
 pub use shader::Program;

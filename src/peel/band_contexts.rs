@@ -5,8 +5,9 @@
 //! triangle setup and binning; with one context that work is serial,
 //! however many bands an iteration is cut into (`bands`). A
 //! [`BandContext`] is a thread of its own that owns a second context with
-//! the same programs, the same static vertex buffer (its own copy of it) and
-//! the same target formats; it draws and reads the bands it is sent while
+//! the same programs, the same static vertex buffer (shared: the context is
+//! made in the first one's EGL share group, so the vertices are not copied)
+//! and the same target formats; it draws and reads the bands it is sent while
 //! the calling thread draws the others, so the two threads' GL work runs
 //! side by side.
 //!
@@ -15,9 +16,9 @@
 //! (`GridPasses::pass_band`) on the same driver; which context draws it
 //! does not enter. `tests/render_bands.rs` checks it frame by frame.
 
-use super::geometry::{TriangleList, Vertex};
+use super::geometry::TriangleList;
 use super::pass_state::{PassCount, PassState};
-use super::passes::{BandReadback, GridPasses};
+use super::passes::{BandReadback, GridPasses, SharedVertices};
 use crate::error::{Error, Result};
 use crate::frame::{DepthFormat, ValueFormat};
 use crate::gl::Region;
@@ -68,17 +69,16 @@ pub struct BandContext {
 }
 
 impl BandContext {
-    /// Starts context `index` (1, 2, …) with its own copy of the static
-    /// vertex buffer `vertices` (the vertex layout of `GridPasses::new`).
-    pub fn start(index: usize, vertices: Vec<Vertex>, scalar_range: (f32, f32)) -> Result<Self> {
+    /// Starts context `index` (1, 2, …) in the share group of the context
+    /// whose static vertex buffer is `vertices` (which must outlive it).
+    pub fn start(index: usize, vertices: SharedVertices, scalar_range: (f32, f32)) -> Result<Self> {
         let (requests, inbox) = channel::<Request>();
         let (outbox, replies) = channel::<Reply>();
         let thread = std::thread::Builder::new()
             .name(format!("{GL_CONTEXT_THREAD_PREFIX}{index}"))
             .spawn(move || {
                 // The context is made, used and dropped in this thread only.
-                let passes = GridPasses::from_vertices(&vertices, scalar_range);
-                drop(vertices);
+                let passes = GridPasses::sharing(vertices, scalar_range);
                 let mut passes = match passes {
                     Ok(p) => {
                         let _ = outbox.send(Reply::Prepared(Ok(())));

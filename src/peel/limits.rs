@@ -131,25 +131,34 @@ pub fn available_memory_bytes() -> Option<u64> {
     })
 }
 
+/// Bytes per active cell of a band's list, at most: 12 triangles of three
+/// 4-byte indices, once in the job sent to the context and once in its GL
+/// index buffer.
+pub const BAND_LIST_BYTES_PER_CELL: u64 = 2 * 12 * 3 * 4;
+
 /// Why another GL context for the exit passes' bands (`peel::band_contexts`:
-/// its own copy of the static vertex buffer, 12 × 16 B per cell, and its own
-/// target, about `BYTES_PER_PIXEL` per pixel) is not started: it would take
-/// more than half of the memory `available`. The context only saves time,
-/// so it never takes what the frame itself may need. `None`: it fits (or
-/// nothing is known).
+/// the static vertex buffer is shared, not copied; its own target, about
+/// `BYTES_PER_PIXEL` per pixel, and its band lists, at most
+/// `BAND_LIST_BYTES_PER_CELL` per active cell, and no more cells are active
+/// than the grid has or the image has pixels: each holds a ray) is not
+/// started: it would take more than half of the memory `available`. The
+/// context only saves time, so it never takes what the frame itself may
+/// need. `None`: it fits (or nothing is known).
 pub fn band_context_shortfall(
     cells: usize,
     width: usize,
     height: usize,
     available: Option<u64>,
 ) -> Option<String> {
+    let pixels = width as u64 * height as u64;
     let need = (cells as u64)
-        .saturating_mul(VERTEX_BUFFER_BYTES_PER_CELL)
-        .saturating_add((width as u64 * height as u64).saturating_mul(BYTES_PER_PIXEL));
+        .min(pixels)
+        .saturating_mul(BAND_LIST_BYTES_PER_CELL)
+        .saturating_add(pixels.saturating_mul(BYTES_PER_PIXEL));
     let avail = available?;
     (need > avail / 2).then(|| {
         format!(
-            "its vertex buffer and target ({:.2} GiB) would take more than half of the {:.1} GiB \
+            "its target and band lists ({:.2} GiB) would take more than half of the {:.1} GiB \
              of memory available",
             gib(need),
             gib(avail)
@@ -184,13 +193,19 @@ mod tests {
     /// A second context is started only within half of what is available.
     #[test]
     fn a_band_context_takes_at_most_half_the_memory() {
-        // 10⁶ cells: 183 MiB of vertices; 512²: 32 MiB of target.
-        let need = 1_000_000 * VERTEX_BUFFER_BYTES_PER_CELL + 512 * 512 * BYTES_PER_PIXEL;
+        // 10⁶ cells, 512²: at most 262,144 active cells (one per pixel),
+        // 72 MiB of band lists, and 32 MiB of target; no vertices.
+        let pixels = 512 * 512;
+        let need = pixels * (BAND_LIST_BYTES_PER_CELL + BYTES_PER_PIXEL);
         assert!(band_context_shortfall(1_000_000, 512, 512, Some(2 * need)).is_none());
         let short = band_context_shortfall(1_000_000, 512, 512, Some(2 * need - 1))
             .expect("one byte short of twice the need");
         assert!(short.contains("more than half"), "{short}");
         assert!(band_context_shortfall(1_000_000, 512, 512, None).is_none());
+        // Fewer cells than pixels: the cells bound the lists.
+        let need = 1000 * BAND_LIST_BYTES_PER_CELL + pixels * BYTES_PER_PIXEL;
+        assert!(band_context_shortfall(1000, 512, 512, Some(2 * need)).is_none());
+        assert!(band_context_shortfall(1000, 512, 512, Some(2 * need - 1)).is_some());
     }
 
     #[test]

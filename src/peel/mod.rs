@@ -95,9 +95,11 @@ pub struct PeelingRenderer {
     mesh: PeelingMesh,
     bounds: Bounds,
     origin: DVec3,
-    passes: GridPasses,
-    /// The other GL contexts of a banded pipeline (`band_contexts`).
+    /// The other GL contexts of a banded pipeline (`band_contexts`), in
+    /// the share group of `passes`' context: declared first, so they are
+    /// dropped (their threads joined) before it.
     band_contexts: Vec<band_contexts::BandContext>,
+    passes: GridPasses,
     /// Why they were not started for this frame's size, when memory is
     /// short (`limits::band_context_shortfall`); said in `skipped`.
     band_contexts_left_out: Option<String>,
@@ -666,10 +668,9 @@ impl PeelingRenderer {
         self.band_contexts.truncate(wanted);
         while self.band_contexts.len() < wanted {
             let index = self.band_contexts.len() + 1;
-            let cells = self.geometry.cell_count() as u32;
             let context = band_contexts::BandContext::start(
                 index,
-                self.geometry.vertices_of(0..cells),
+                self.passes.shared_vertices(),
                 self.passes.scalar_range,
             )?;
             self.band_contexts.push(context);

@@ -23,7 +23,7 @@ use super::geometry::{StaticGeometry, TriangleList, Vertex};
 use super::pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 use crate::error::{Error, Result};
 use crate::frame::{DepthFormat, ValueFormat};
-use crate::gl::{check_gl, Attachment, GlContext, OffscreenTarget, Program, Region};
+use crate::gl::{check_gl, Attachment, GlContext, OffscreenTarget, Program, Region, ShareGroup};
 use crate::grid::CurvilinearGrid;
 use glam::Mat4;
 use glow::HasContext;
@@ -186,6 +186,23 @@ pub struct GlSetupTimes {
 /// The GL side of the renderer: one context, the programs, the static
 /// vertex buffer and the per-pass index buffer, the offscreen target, and
 /// the CPU copies of the last readbacks.
+/// Where a context's static vertex buffer comes from.
+enum VertexSource<'f> {
+    /// A buffer of this many bytes, written by the closure while bound to
+    /// ARRAY_BUFFER.
+    New(u64, Box<dyn FnOnce(&GlContext) -> Result<()> + 'f>),
+    /// Another context's, in a context of its share group.
+    Shared(SharedVertices),
+}
+
+/// A context's static vertex buffer as another thread names it to share it
+/// (`GridPasses::shared_vertices`, `GridPasses::sharing`).
+#[derive(Clone, Copy, Debug)]
+pub struct SharedVertices {
+    group: ShareGroup,
+    buffer: glow::Buffer,
+}
+
 pub struct GridPasses {
     context: GlContext,
     /// Indexed by `usize::from(cell_filter)`: ordinary, filtered.
@@ -194,6 +211,9 @@ pub struct GridPasses {
     id_value_program: [PassProgram; 2],
     vao: glow::VertexArray,
     vertex_buffer: glow::Buffer,
+    /// False for a context that shares another's (`GridPasses::sharing`):
+    /// that one deletes it.
+    owns_vertex_buffer: bool,
     index_buffer: glow::Buffer,
     target: Option<OffscreenTarget>,
     /// Per pixel: the cell filter (R32UI; NO_TRIANGLE = unfiltered).
@@ -233,7 +253,7 @@ impl GridPasses {
         // whole buffer is 366 MiB, a chunk 12 MiB (benches/scale).
         let cells = geometry.cell_count() as u32;
         let bytes = geometry.cell_count() as u64 * std::mem::size_of::<Vertex>() as u64 * 12;
-        GridPasses::with_vertex_buffer(bytes, grid.scalar_range(), |context| {
+        let fill = move |context: &GlContext| {
             let mut first = 0u32;
             while first < cells {
                 let end = cells.min(first.saturating_add(UPLOAD_CHUNK_CELLS));
@@ -249,14 +269,34 @@ impl GridPasses {
                 first = end;
             }
             Ok(())
-        })
+        };
+        GridPasses::with_vertex_buffer(
+            VertexSource::New(bytes, Box::new(fill)),
+            grid.scalar_range(),
+        )
+    }
+
+    /// A context of `shared`'s share group with its static vertex buffer:
+    /// programs, vertex array, index buffer and targets of its own, the
+    /// vertices not copied (the band contexts). The context that made the
+    /// buffer must outlive this one.
+    pub fn sharing(shared: SharedVertices, scalar_range: (f32, f32)) -> Result<GridPasses> {
+        GridPasses::with_vertex_buffer(VertexSource::Shared(shared), scalar_range)
+    }
+
+    /// This context's static vertex buffer, for [`GridPasses::sharing`].
+    pub fn shared_vertices(&self) -> SharedVertices {
+        SharedVertices {
+            group: self.context.share_group(),
+            buffer: self.vertex_buffer,
+        }
     }
 
     /// As `new`, with any vertex buffer (the GL tests draw rectangles): the
     /// triangle ID of a triangle is its provoking (last) vertex's index.
     pub fn from_vertices(vertices: &[Vertex], scalar_range: (f32, f32)) -> Result<GridPasses> {
         let bytes = as_bytes(vertices);
-        GridPasses::with_vertex_buffer(bytes.len() as u64, scalar_range, |context| {
+        let fill = |context: &GlContext| {
             // SAFETY: the vertex buffer is bound to ARRAY_BUFFER and holds these bytes.
             unsafe {
                 context
@@ -264,19 +304,23 @@ impl GridPasses {
                     .buffer_sub_data_u8_slice(glow::ARRAY_BUFFER, 0, bytes)
             };
             check_gl(context.gl(), "static vertex buffer upload")
-        })
+        };
+        GridPasses::with_vertex_buffer(
+            VertexSource::New(bytes.len() as u64, Box::new(fill)),
+            scalar_range,
+        )
     }
 
-    /// Creates the context and programs, allocates a vertex buffer of
-    /// `bytes` (a failed allocation is an error naming the size) and lets
-    /// `fill` write it while it is bound to ARRAY_BUFFER.
-    fn with_vertex_buffer(
-        bytes: u64,
-        scalar_range: (f32, f32),
-        fill: impl FnOnce(&GlContext) -> Result<()>,
-    ) -> Result<GridPasses> {
+    /// Creates the context and programs and the static vertex buffer: a new
+    /// one (a failed allocation is an error naming the size) that its
+    /// closure writes while it is bound to ARRAY_BUFFER, or another
+    /// context's, in a context of its share group.
+    fn with_vertex_buffer(source: VertexSource<'_>, scalar_range: (f32, f32)) -> Result<GridPasses> {
         let started = Instant::now();
-        let context = GlContext::new()?;
+        let context = match &source {
+            VertexSource::New(..) => GlContext::new()?,
+            VertexSource::Shared(shared) => GlContext::sharing(shared.group)?,
+        };
         let context_s = started.elapsed().as_secs_f64();
         let started = Instant::now();
         let gl = context.gl();
@@ -311,18 +355,29 @@ impl GridPasses {
                 .create_vertex_array()
                 .map_err(|e| Error::Gl(format!("glCreateVertexArrays: {e}")))?;
             gl.bind_vertex_array(Some(vao));
-            let vertex_buffer = gl
-                .create_buffer()
-                .map_err(|e| Error::Gl(format!("glCreateBuffers: {e}")))?;
-            gl.bind_buffer(glow::ARRAY_BUFFER, Some(vertex_buffer));
-            context.buffer_data(
-                glow::ARRAY_BUFFER,
-                bytes,
-                None,
-                glow::STATIC_DRAW,
-                "the static vertex buffer (12 vertices of 16 B per cell)",
-            )?;
-            fill(&context)?;
+            let (vertex_buffer, owns_vertex_buffer) = match source {
+                VertexSource::New(bytes, fill) => {
+                    let buffer = gl
+                        .create_buffer()
+                        .map_err(|e| Error::Gl(format!("glCreateBuffers: {e}")))?;
+                    gl.bind_buffer(glow::ARRAY_BUFFER, Some(buffer));
+                    context.buffer_data(
+                        glow::ARRAY_BUFFER,
+                        bytes,
+                        None,
+                        glow::STATIC_DRAW,
+                        "the static vertex buffer (12 vertices of 16 B per cell)",
+                    )?;
+                    fill(&context)?;
+                    (buffer, true)
+                }
+                // The name is the share group's: the same storage, bound
+                // in this context's own vertex array.
+                VertexSource::Shared(shared) => {
+                    gl.bind_buffer(glow::ARRAY_BUFFER, Some(shared.buffer));
+                    (shared.buffer, false)
+                }
+            };
             gl.enable_vertex_attrib_array(0);
             gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, stride, 0);
             gl.enable_vertex_attrib_array(1);
@@ -343,6 +398,7 @@ impl GridPasses {
                 id_value_program,
                 vao,
                 vertex_buffer,
+                owns_vertex_buffer,
                 index_buffer,
                 target: None,
                 held_cells: None,
@@ -830,7 +886,9 @@ impl Drop for GridPasses {
             }
             // SAFETY: objects created by this GridPasses.
             unsafe {
-                gl.delete_buffer(self.vertex_buffer);
+                if self.owns_vertex_buffer {
+                    gl.delete_buffer(self.vertex_buffer);
+                }
                 gl.delete_buffer(self.index_buffer);
                 gl.delete_vertex_array(self.vao);
                 for p in self
