@@ -231,7 +231,9 @@ pub fn figure6(
         // during peeling." Here, after the repairs, which finish rays too,
         // and before row 18 collects the cells of the rays left.
         timed(&mut work.cpu_time, || {
-            rle.retain(|r| rays.rays[r as usize].is_active())
+            in_pool(input.pool, || {
+                rle.retain_in_parallel(|r| rays.rays[r as usize].is_active())
+            })
         });
         lap(&mut work.phases.rle_s, &mut phase_start);
         // Not in the paper: no ray moved, finished or was given up, so the

@@ -10,12 +10,50 @@
 
 /// One run of active rays.
 use crate::gl::Region;
+use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Run {
     pub pixel: u32,
     pub ray: u32,
     pub len: u32,
+}
+
+/// `retain_in_parallel` keeps the rays on the calling thread below this
+/// many active rays (a task costs a few microseconds) …
+const PARALLEL_RETAIN_RAYS: usize = 16_384;
+
+/// … and above it gives each task this many runs.
+const RUNS_PER_TASK: usize = 256;
+
+/// Into `out`: the rays of `runs` for which `keep` holds, as runs (split
+/// where a ray is dropped); returns how many.
+fn retain_runs(runs: &[Run], keep: &mut impl FnMut(u32) -> bool, out: &mut Vec<Run>) -> usize {
+    let mut active = 0;
+    for r in runs {
+        let mut open: Option<Run> = None;
+        for k in 0..r.len {
+            if keep(r.ray + k) {
+                active += 1;
+                match &mut open {
+                    Some(o) => o.len += 1,
+                    None => {
+                        open = Some(Run {
+                            pixel: r.pixel + k,
+                            ray: r.ray + k,
+                            len: 1,
+                        })
+                    }
+                }
+            } else if let Some(o) = open.take() {
+                out.push(o);
+            }
+        }
+        if let Some(o) = open {
+            out.push(o);
+        }
+    }
+    active
 }
 
 /// The encoded set of active rays.
@@ -82,29 +120,32 @@ impl ImageRle {
     /// were; no allocation once the scratch buffer has grown.
     pub fn retain(&mut self, mut keep: impl FnMut(u32) -> bool) {
         self.scratch.clear();
+        self.active = retain_runs(&self.runs, &mut keep, &mut self.scratch);
+        std::mem::swap(&mut self.runs, &mut self.scratch);
+    }
+
+    /// As [`ImageRle::retain`], on the pool's threads where the rays are
+    /// many: each chunk of runs keeps its rays into runs of its own, joined
+    /// in order, so the runs are the same on any number of threads (a run
+    /// never spans two chunks).
+    pub fn retain_in_parallel(&mut self, keep: impl Fn(u32) -> bool + Sync) {
+        if self.active < PARALLEL_RETAIN_RAYS {
+            return self.retain(keep);
+        }
+        let kept: Vec<(Vec<Run>, usize)> = self
+            .runs
+            .par_chunks(RUNS_PER_TASK)
+            .map(|chunk| {
+                let mut out = Vec::with_capacity(chunk.len());
+                let active = retain_runs(chunk, &mut &keep, &mut out);
+                (out, active)
+            })
+            .collect();
+        self.scratch.clear();
         self.active = 0;
-        for r in &self.runs {
-            let mut open: Option<Run> = None;
-            for k in 0..r.len {
-                if keep(r.ray + k) {
-                    self.active += 1;
-                    match &mut open {
-                        Some(o) => o.len += 1,
-                        None => {
-                            open = Some(Run {
-                                pixel: r.pixel + k,
-                                ray: r.ray + k,
-                                len: 1,
-                            })
-                        }
-                    }
-                } else if let Some(o) = open.take() {
-                    self.scratch.push(o);
-                }
-            }
-            if let Some(o) = open {
-                self.scratch.push(o);
-            }
+        for (runs, active) in kept {
+            self.scratch.extend(runs);
+            self.active += active;
         }
         std::mem::swap(&mut self.runs, &mut self.scratch);
     }
@@ -241,5 +282,34 @@ mod tests {
         );
         rle.rebuild(std::iter::empty());
         assert_eq!(rle.bounding_region(10), None);
+    }
+
+    /// On the pool's threads the runs are the serial ones: 40,000 rays in
+    /// runs of 1 to 12 pixels (far more than one task's runs), with every
+    /// third and every seventh ray dropped, then all but a few.
+    #[test]
+    fn retain_in_parallel_equals_retain() {
+        let mut pixels = Vec::new();
+        let mut pixel = 0u32;
+        while pixels.len() < 40_000 {
+            let len = 1 + (pixel % 12);
+            pixels.extend(pixel..pixel + len);
+            pixel += len + 1 + pixel % 3;
+        }
+        let (mut serial, mut parallel) = (ImageRle::default(), ImageRle::default());
+        serial.rebuild(pixels.iter().copied());
+        parallel.rebuild(pixels.iter().copied());
+        assert!(parallel.active_rays() >= PARALLEL_RETAIN_RAYS);
+        assert!(parallel.runs().len() > 4 * RUNS_PER_TASK);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        for keep in [|r: u32| r % 3 != 0 && r % 7 != 0, |r: u32| r % 5000 == 1] {
+            serial.retain(keep);
+            pool.install(|| parallel.retain_in_parallel(keep));
+            assert_eq!(parallel.runs(), serial.runs());
+            assert_eq!(parallel.active_rays(), serial.active_rays());
+        }
     }
 }

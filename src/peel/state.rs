@@ -176,23 +176,25 @@ pub struct PeelInputs<'a> {
 }
 
 /// The cells of a set of rays, each once, sorted: the render list of rows
-/// 07/18 and of the re-passes. The per-cell stamps make it O(rays).
+/// 07/18 and of the re-passes. One bit per cell: setting the rays' bits
+/// both removes duplicates and sorts, and reading them back clears them,
+/// O(rays + the span of their cells / 64).
 #[derive(Default)]
 pub struct CellSet {
-    /// Per cell: the `epoch` of the collection that last listed it.
-    stamp: Vec<u32>,
-    epoch: u32,
+    /// Bit c % 64 of word c / 64: cell c is in the set being collected
+    /// (every bit clear between collections).
+    words: Vec<u64>,
 }
 
 impl CellSet {
     pub fn bytes(&self) -> usize {
-        4 * self.stamp.capacity()
+        8 * self.words.capacity()
     }
 
     fn start_frame(&mut self, cells: usize) {
-        if self.stamp.len() != cells {
-            self.stamp = vec![0; cells];
-            self.epoch = 0;
+        let words = cells.div_ceil(64);
+        if self.words.len() != words {
+            self.words = vec![0; words];
         }
     }
 
@@ -200,20 +202,25 @@ impl CellSet {
     /// increasing ID order (a fixed draw order keeps equal-depth ties
     /// deterministic).
     pub fn collect(&mut self, all: &Rays, rays: impl Iterator<Item = u32>, out: &mut Vec<u32>) {
-        if self.epoch == u32::MAX {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.epoch = 0;
-        }
-        self.epoch += 1;
         out.clear();
+        let (mut first, mut last) = (usize::MAX, 0);
         for r in rays {
             let cell = all.rays[r as usize].cell as usize;
-            if self.stamp[cell] != self.epoch {
-                self.stamp[cell] = self.epoch;
-                out.push(cell as u32);
+            let word = cell / 64;
+            self.words[word] |= 1 << (cell % 64);
+            first = first.min(word);
+            last = last.max(word);
+        }
+        if first > last {
+            return;
+        }
+        for (word, bits) in self.words[first..=last].iter_mut().enumerate() {
+            let mut bits = std::mem::take(bits);
+            while bits != 0 {
+                out.push(((first + word) * 64) as u32 + bits.trailing_zeros());
+                bits &= bits - 1;
             }
         }
-        out.sort_unstable();
     }
 }
 
@@ -360,4 +367,46 @@ impl Default for RayRule {
 /// hold.
 pub fn max_segments(cells: usize, hull_triangles: usize) -> usize {
     6 * cells + hull_triangles
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bit set gives what sorting and de-duplicating the rays' cells
+    /// gives, for any subset of the rays, and leaves nothing behind for the
+    /// next collection (cells at both ends of the grid, repeats, a ray
+    /// subset in any order).
+    #[test]
+    fn cell_set_is_the_sorted_distinct_cells() {
+        let cells = 1000;
+        let mut rays = Rays::default();
+        rays.clear(false);
+        let mut state = 12345u32;
+        for pixel in 0..600 {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            let cell = match pixel {
+                0 => 0,
+                1 => cells - 1,
+                _ => (state >> 8) % cells,
+            };
+            rays.push(RayState::entering(pixel, cell, 0.0, 0.0, 0.0));
+        }
+        let mut set = CellSet::default();
+        set.start_frame(cells as usize);
+        let mut out = Vec::new();
+        for subset in [
+            (0..600).collect::<Vec<u32>>(),
+            (0..600).rev().step_by(7).collect(),
+            vec![],
+            vec![5, 5, 5],
+        ] {
+            set.collect(&rays, subset.iter().copied(), &mut out);
+            let mut expected: Vec<u32> = subset.iter().map(|&r| rays.rays[r as usize].cell).collect();
+            expected.sort_unstable();
+            expected.dedup();
+            assert_eq!(out, expected);
+            assert!(set.words.iter().all(|&w| w == 0), "bits left behind");
+        }
+    }
 }
