@@ -57,8 +57,9 @@ pub fn step_pieces(
 ) -> (usize, Vec<(u32, Step)>) {
     // Contiguous runs folded per thread, then joined left to right: the
     // order of the rays is kept whatever the split.
-    pieces
+    cut_pieces(pieces)
         .into_par_iter()
+        .with_max_len(PIECES_PER_TASK)
         .fold(
             || (0usize, Vec::new()),
             |(mut advanced, mut others), (first, states, paths)| {
@@ -80,6 +81,38 @@ pub fn step_pieces(
                 (a + b, left)
             },
         )
+}
+
+/// Row 17's rays are cut into pieces of at most this many rays, and a
+/// task steps at most `PIECES_PER_TASK` pieces. A ray's step costs from a
+/// pixel read (a waiting ray) to an integration through every piece of the
+/// transfer function, and rayon's own split of a few long runs into a few
+/// halves left one thread with most of them: measured on LOX Post's
+/// Table 1 view at 512², 2 threads stepped only 15 % faster than one.
+const RAYS_PER_PIECE: usize = 64;
+const PIECES_PER_TASK: usize = 8;
+
+/// `pieces` cut into pieces of at most `RAYS_PER_PIECE` rays, in order.
+fn cut_pieces(pieces: Vec<RunPiece<'_>>) -> Vec<RunPiece<'_>> {
+    let mut out = Vec::with_capacity(pieces.len());
+    for (mut first, mut states, mut paths) in pieces {
+        while states.len() > RAYS_PER_PIECE {
+            let (head, rest) = std::mem::take(&mut states).split_at_mut(RAYS_PER_PIECE);
+            let (head_paths, rest_paths) = match paths.take() {
+                Some(p) => {
+                    let (a, b) = p.split_at_mut(RAYS_PER_PIECE);
+                    (Some(a), Some(b))
+                }
+                None => (None, None),
+            };
+            out.push((first, head, head_paths));
+            first += RAYS_PER_PIECE as u32;
+            states = rest;
+            paths = rest_paths;
+        }
+        out.push((first, states, paths));
+    }
+    out
 }
 
 /// Row 17 for one ray from the last readbacks (`ids/depth/values`): if it
@@ -232,4 +265,45 @@ pub fn finish_segment(
         },
     }
     Step::Advanced
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cutting keeps every ray, in order, with its path, and no piece is
+    /// longer than `RAYS_PER_PIECE`: a run of 150 rays from ray 10 becomes
+    /// 64 + 64 + 22, a short run stays whole.
+    #[test]
+    fn pieces_are_cut_in_order() {
+        let mut rays = Rays::default();
+        rays.clear(true);
+        for pixel in 0..200 {
+            rays.push(RayState::entering(pixel, pixel, 0.0, 0.0, 0.0));
+        }
+        let runs = [
+            crate::peel::rle::Run {
+                pixel: 10,
+                ray: 10,
+                len: 150,
+            },
+            crate::peel::rle::Run {
+                pixel: 170,
+                ray: 170,
+                len: 5,
+            },
+        ];
+        let pieces = cut_pieces(rays.split_runs(&runs));
+        let shape: Vec<(u32, usize, u32)> = pieces
+            .iter()
+            .map(|(first, states, paths)| {
+                assert_eq!(paths.as_ref().map(|p| p.len()), Some(states.len()));
+                (*first, states.len(), states[0].pixel)
+            })
+            .collect();
+        assert_eq!(
+            shape,
+            vec![(10, 64, 10), (74, 64, 74), (138, 22, 138), (170, 5, 170)]
+        );
+    }
 }
