@@ -143,7 +143,10 @@ fn the_loop_parts_add_up_to_most_of_the_frame() {
     let total = out.stats.total_s;
     assert!(p.total_s() <= total, "{p:?} over {total} s");
     assert!(p.total_s() >= 0.5 * total, "{p:?} of {total} s");
-    assert!(p.draw_s > 0.0 && p.step_s > 0.0 && p.active_cells_s > 0.0, "{p:?}");
+    assert!(
+        p.draw_s > 0.0 && p.step_s > 0.0 && p.active_cells_s > 0.0,
+        "{p:?}"
+    );
     assert_eq!(p.bands_s, 0.0, "{p:?}");
     assert_eq!(out.profiles[0].1, p);
 }

@@ -245,16 +245,8 @@ impl TriangleList {
     /// Adds the triangles `r` of `cell` whose bit `1 << r` is set in `mask`.
     #[inline]
     pub fn push_cell_masked(&mut self, geometry: &StaticGeometry, cell: u32, mask: u16) {
-        let hand = geometry.handedness[cell as usize] as usize;
-        let first = cell * TRIANGLES_PER_CELL;
-        for (rel, tri) in geometry.local[hand].iter().enumerate() {
-            if mask & (1 << rel) != 0 {
-                self.indices.extend_from_slice(&[
-                    first + tri[0] as u32,
-                    first + tri[1] as u32,
-                    first + tri[2] as u32,
-                ]);
-            }
+        for triangle in masked_triangles(geometry, cell, mask) {
+            self.indices.extend_from_slice(&triangle);
         }
     }
 
@@ -294,18 +286,9 @@ impl TriangleList {
             .for_each(|(chunk, out)| {
                 let mut at = 0;
                 for &cell in chunk {
-                    let mask = mask(cell);
-                    let hand = geometry.handedness[cell as usize] as usize;
-                    let first = cell * TRIANGLES_PER_CELL;
-                    for (rel, tri) in geometry.local[hand].iter().enumerate() {
-                        if mask & (1 << rel) != 0 {
-                            out[at..at + 3].copy_from_slice(&[
-                                first + tri[0] as u32,
-                                first + tri[1] as u32,
-                                first + tri[2] as u32,
-                            ]);
-                            at += 3;
-                        }
+                    for triangle in masked_triangles(geometry, cell, mask(cell)) {
+                        out[at..at + 3].copy_from_slice(&triangle);
+                        at += 3;
                     }
                 }
             });
@@ -315,6 +298,23 @@ impl TriangleList {
     pub fn bytes(&self) -> usize {
         4 * self.indices.capacity()
     }
+}
+
+/// The three vertex indices of each triangle r of `cell` whose bit
+/// `1 << r` is set in `mask`, in the cell's triangle order.
+#[inline]
+fn masked_triangles(
+    geometry: &StaticGeometry,
+    cell: u32,
+    mask: u16,
+) -> impl Iterator<Item = [u32; 3]> + '_ {
+    let hand = geometry.handedness[cell as usize] as usize;
+    let first = cell * TRIANGLES_PER_CELL;
+    geometry.local[hand]
+        .iter()
+        .enumerate()
+        .filter(move |&(rel, _)| mask & (1 << rel) != 0)
+        .map(move |(_, tri)| tri.map(|copy| first + copy as u32))
 }
 
 /// Cells per task of `TriangleList::fill_cells_masked` (a list of fewer is
@@ -554,8 +554,7 @@ impl ExitFaceCuller {
             let [a, b, c] = tri.map(|k| window[k as usize]);
             let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
             let surely_front = twice_area > 0.0 && exceeds_cull_margin(twice_area, a, b, c);
-            if surely_front || misses_every_pixel_centre(a, b, c)
-            {
+            if surely_front || misses_every_pixel_centre(a, b, c) {
                 mask &= !(1 << rel);
             }
         }
@@ -755,7 +754,10 @@ mod tests {
             let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
                 + (c[0] - b[0]).hypot(c[1] - b[1])
                 + (a[0] - c[0]).hypot(a[1] - c[1]);
-            (twice_area, twice_area > CULL_MARGIN_PER_PERIMETER * perimeter)
+            (
+                twice_area,
+                twice_area > CULL_MARGIN_PER_PERIMETER * perimeter,
+            )
         };
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut uniform = move || {

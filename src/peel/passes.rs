@@ -315,7 +315,10 @@ impl GridPasses {
     /// one (a failed allocation is an error naming the size) that its
     /// closure writes while it is bound to ARRAY_BUFFER, or another
     /// context's, in a context of its share group.
-    fn with_vertex_buffer(source: VertexSource<'_>, scalar_range: (f32, f32)) -> Result<GridPasses> {
+    fn with_vertex_buffer(
+        source: VertexSource<'_>,
+        scalar_range: (f32, f32),
+    ) -> Result<GridPasses> {
         let started = Instant::now();
         let context = match &source {
             VertexSource::New(..) => GlContext::new()?,

@@ -402,7 +402,8 @@ mod tests {
             vec![5, 5, 5],
         ] {
             set.collect(&rays, subset.iter().copied(), &mut out);
-            let mut expected: Vec<u32> = subset.iter().map(|&r| rays.rays[r as usize].cell).collect();
+            let mut expected: Vec<u32> =
+                subset.iter().map(|&r| rays.rays[r as usize].cell).collect();
             expected.sort_unstable();
             expected.dedup();
             assert_eq!(out, expected);
