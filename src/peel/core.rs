@@ -111,7 +111,7 @@ pub fn figure6(
         // Row 18 of the previous iteration (row 07 before the first): the
         // render list is every cell some ray still holds on to.
         timed(&mut work.cpu_time, || {
-            buffers.collect_active_cells(rays, rle)
+            in_pool(input.pool, || buffers.collect_active_cells(rays, rle))
         });
         lap(&mut work.phases.active_cells_s, &mut phase_start);
         // Row 19: } while (render-list is not empty).

@@ -13,7 +13,7 @@ use super::geometry::{StaticGeometry, TriangleList};
 use super::options::{Pipeline, RepairKind};
 use super::passes::Readback;
 use super::rays::{RayState, Rays};
-use super::rle::ImageRle;
+use super::rle::{ImageRle, Run};
 use crate::frame::{Image, LoopPhases};
 use crate::gl::Region;
 use crate::grid::CurvilinearGrid;
@@ -22,6 +22,8 @@ use crate::preprocess::PeelingMesh;
 use crate::scene::{Camera, TransferFunction};
 use crate::thread_cpu::calling_thread_cpu;
 use glam::Mat4;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 pub use crate::frame::{LoopEnd, PeelSummary};
@@ -182,9 +184,16 @@ pub struct PeelInputs<'a> {
 #[derive(Default)]
 pub struct CellSet {
     /// Bit c % 64 of word c / 64: cell c is in the set being collected
-    /// (every bit clear between collections).
-    words: Vec<u64>,
+    /// (every bit clear between collections). Atomic so that the ray
+    /// threads can set bits side by side ([`CellSet::collect_runs`]).
+    words: Vec<AtomicU64>,
 }
+
+/// Row 18 reads the cell of every active ray, a load from a ray's state
+/// each (120 bytes apart): below this many rays one thread does it, above
+/// it the pool's threads do, in pieces of `RAYS_PER_MARK` rays.
+const PARALLEL_COLLECT_RAYS: usize = 16_384;
+const RAYS_PER_MARK: u32 = 4096;
 
 impl CellSet {
     pub fn bytes(&self) -> usize {
@@ -194,7 +203,7 @@ impl CellSet {
     fn start_frame(&mut self, cells: usize) {
         let words = cells.div_ceil(64);
         if self.words.len() != words {
-            self.words = vec![0; words];
+            self.words = (0..words).map(|_| AtomicU64::new(0)).collect();
         }
     }
 
@@ -202,20 +211,59 @@ impl CellSet {
     /// increasing ID order (a fixed draw order keeps equal-depth ties
     /// deterministic).
     pub fn collect(&mut self, all: &Rays, rays: impl Iterator<Item = u32>, out: &mut Vec<u32>) {
-        out.clear();
         let (mut first, mut last) = (usize::MAX, 0);
         for r in rays {
             let cell = all.rays[r as usize].cell as usize;
             let word = cell / 64;
-            self.words[word] |= 1 << (cell % 64);
+            *self.words[word].get_mut() |= 1 << (cell % 64);
             first = first.min(word);
             last = last.max(word);
         }
+        self.take_bits(first, last, out);
+    }
+
+    /// As [`CellSet::collect`] for the rays of `runs`, which hold `count`
+    /// rays: on the calling thread's rayon pool where they are many. A bit
+    /// set twice is set, so the set, and the sorted list read from it, is
+    /// the same on any number of threads.
+    pub fn collect_runs(&mut self, all: &Rays, runs: &[Run], count: usize, out: &mut Vec<u32>) {
+        if count < PARALLEL_COLLECT_RAYS {
+            return self.collect(all, runs.iter().flat_map(|r| r.ray..r.ray + r.len), out);
+        }
+        let mut pieces = Vec::with_capacity(count / RAYS_PER_MARK as usize + runs.len());
+        for run in runs {
+            let end = run.ray + run.len;
+            pieces.extend((run.ray..end).step_by(RAYS_PER_MARK as usize).map(|first| {
+                first..(first + RAYS_PER_MARK).min(end)
+            }));
+        }
+        let words = &self.words;
+        let (first, last) = pieces
+            .into_par_iter()
+            .map(|piece| {
+                let (mut first, mut last) = (usize::MAX, 0);
+                for r in piece {
+                    let cell = all.rays[r as usize].cell as usize;
+                    let word = cell / 64;
+                    words[word].fetch_or(1 << (cell % 64), Ordering::Relaxed);
+                    first = first.min(word);
+                    last = last.max(word);
+                }
+                (first, last)
+            })
+            .reduce(|| (usize::MAX, 0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
+        self.take_bits(first, last, out);
+    }
+
+    /// Into `out`, in increasing order: the cells of words `first..=last`,
+    /// whose bits are cleared (none where `first > last`).
+    fn take_bits(&mut self, first: usize, last: usize, out: &mut Vec<u32>) {
+        out.clear();
         if first > last {
             return;
         }
         for (word, bits) in self.words[first..=last].iter_mut().enumerate() {
-            let mut bits = std::mem::take(bits);
+            let mut bits = std::mem::take(bits.get_mut());
             while bits != 0 {
                 out.push(((first + word) * 64) as u32 + bits.trailing_zeros());
                 bits &= bits - 1;
@@ -261,8 +309,10 @@ impl LoopBuffers {
     }
 
     /// Rows 07/18: the cells held by the active rays.
+    /// On the calling thread's rayon pool where the rays are many.
     pub fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
-        self.cells.collect(rays, rle.rays(), &mut self.active_cells);
+        self.cells
+            .collect_runs(rays, rle.runs(), rle.active_rays(), &mut self.active_cells);
     }
 }
 
@@ -377,6 +427,49 @@ mod tests {
     /// gives, for any subset of the rays, and leaves nothing behind for the
     /// next collection (cells at both ends of the grid, repeats, a ray
     /// subset in any order).
+    /// The parallel collection is the serial one, bit for bit, on 1–3
+    /// threads, above its threshold (so the pool really splits the work)
+    /// and across runs cut at odd places.
+    #[test]
+    fn cell_set_from_runs_is_the_serial_set_on_any_thread_count() {
+        let cells = 50_000u32;
+        let count = 3 * PARALLEL_COLLECT_RAYS as u32;
+        let mut rays = Rays::default();
+        rays.clear(false);
+        let mut state = 777u32;
+        for pixel in 0..count {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            // Neighbouring rays hold nearby cells, as on a real image.
+            let cell = (pixel / 3 + (state >> 20) % 40) % cells;
+            rays.push(RayState::entering(pixel, cell, 0.0, 0.0, 0.0));
+        }
+        // Runs of 1 to 9,000 rays with gaps of 0 to 4 rays between them.
+        let mut runs = Vec::new();
+        let mut ray = 0u32;
+        while ray < count {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            let len = (1 + (state >> 8) % 9000).min(count - ray);
+            runs.push(Run { pixel: ray, ray, len });
+            ray += len + (state >> 4) % 5;
+        }
+        let in_runs: usize = runs.iter().map(|r| r.len as usize).sum();
+        assert!(in_runs >= PARALLEL_COLLECT_RAYS, "the test must take the parallel path");
+        let mut set = CellSet::default();
+        set.start_frame(cells as usize);
+        let mut serial = Vec::new();
+        set.collect(&rays, runs.iter().flat_map(|r| r.ray..r.ray + r.len), &mut serial);
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut parallel = Vec::new();
+            pool.install(|| set.collect_runs(&rays, &runs, in_runs, &mut parallel));
+            assert_eq!(parallel, serial, "{threads} threads");
+            assert!(
+                set.words.iter_mut().all(|w| *w.get_mut() == 0),
+                "bits left behind"
+            );
+        }
+    }
+
     #[test]
     fn cell_set_is_the_sorted_distinct_cells() {
         let cells = 1000;
@@ -407,7 +500,10 @@ mod tests {
             expected.sort_unstable();
             expected.dedup();
             assert_eq!(out, expected);
-            assert!(set.words.iter().all(|&w| w == 0), "bits left behind");
+            assert!(
+                set.words.iter_mut().all(|w| *w.get_mut() == 0),
+                "bits left behind"
+            );
         }
     }
 }

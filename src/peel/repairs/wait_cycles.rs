@@ -20,15 +20,13 @@
 
 use super::repair::{Iteration, Repair, Shared};
 use crate::peel::options::RepairKind;
-use crate::peel::rays::Rays;
 use crate::peel::state::{timed, Step};
 
 /// The repair (see the module comment), and its scratch.
 #[derive(Default)]
 pub struct WaitCycles {
-    /// (ray, cell it waits for) of this iteration's waits that no earlier
-    /// repair took.
-    waits: Vec<(u32, u32)>,
+    /// This iteration's waits that no earlier repair took.
+    waits: Vec<Wait>,
     graph: WaitGraph,
 }
 
@@ -37,12 +35,18 @@ impl Repair for WaitCycles {
         RepairKind::WaitCycle
     }
 
-    /// Records the waits (the edges of the wait-for graph).
-    fn take(&mut self, r: u32, step: Step, _it: &mut Iteration, _sh: &mut Shared) -> bool {
+    /// Records the waits (the edges of the wait-for graph), each with the
+    /// cell its ray holds: read here, where the earlier repairs have just
+    /// read the same ray, not later from a cold ray state.
+    fn take(&mut self, r: u32, step: Step, it: &mut Iteration, _sh: &mut Shared) -> bool {
         let Step::WaitsFor(cell) = step else {
             return false;
         };
-        self.waits.push((r, cell));
+        self.waits.push(Wait {
+            ray: r,
+            holds: it.rays.rays[r as usize].cell,
+            waits_for: cell,
+        });
         true
     }
 
@@ -51,7 +55,6 @@ impl Repair for WaitCycles {
         let queued = sh.queue.len();
         timed(&mut it.work.cpu_time, || {
             find_wait_cycles(
-                it.rays,
                 &it.buffers.active_cells,
                 &self.waits,
                 &mut self.graph,
@@ -66,8 +69,17 @@ impl Repair for WaitCycles {
     }
 
     fn bytes(&self) -> usize {
-        8 * self.waits.capacity() + self.graph.bytes()
+        std::mem::size_of::<Wait>() * self.waits.capacity() + self.graph.bytes()
     }
+}
+
+/// One wait: ray `ray`, in cell `holds`, waits for cell `waits_for` (an
+/// edge `holds` → `waits_for` of the wait-for graph).
+#[derive(Clone, Copy, Debug)]
+pub struct Wait {
+    pub ray: u32,
+    pub holds: u32,
+    pub waits_for: u32,
 }
 
 /// Scratch of [`find_wait_cycles`], reused from iteration to iteration.
@@ -108,12 +120,11 @@ impl WaitGraph {
 }
 
 /// Finds the waiting rays that lie on a cycle of waits (see the module
-/// comment) among `waits` ((ray, cell it waits for), both cells active) and
-/// appends them to `out`.
+/// comment) among `waits` (both cells of each active) and appends them to
+/// `out`, in the order of `waits`.
 pub fn find_wait_cycles(
-    rays: &Rays,
     active_cells: &[u32],
-    waits: &[(u32, u32)],
+    waits: &[Wait],
     g: &mut WaitGraph,
     out: &mut Vec<u32>,
 ) {
@@ -132,10 +143,10 @@ pub fn find_wait_cycles(
         g.node_of[c as usize] = i as u32;
     }
     g.edges.clear();
-    for &(r, to) in waits {
+    for wait in waits {
         g.edges.push((
-            g.node_of[rays.rays[r as usize].cell as usize],
-            g.node_of[to as usize],
+            g.node_of[wait.holds as usize],
+            g.node_of[wait.waits_for as usize],
         ));
     }
     // Edges c → d, as CSR.
@@ -217,10 +228,10 @@ pub fn find_wait_cycles(
         }
     }
     // Waits inside a component of two or more cells are on a cycle.
-    for (&(r, _), &(a, b)) in waits.iter().zip(&g.edges) {
+    for (wait, &(a, b)) in waits.iter().zip(&g.edges) {
         let c = g.component[a as usize];
         if c != UNSEEN && c == g.component[b as usize] && g.component_size[c as usize] >= 2 {
-            out.push(r);
+            out.push(wait.ray);
         }
     }
 }
@@ -228,34 +239,32 @@ pub fn find_wait_cycles(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::peel::rays::RayState;
 
     /// Cells 1 → 2 → 3 → 1 wait on each other (a cycle); 4 → 1 and 5 → 4
     /// wait behind it (a chain, not a cycle); 6 ↔ 7 is a second cycle.
-    /// Only the rays on the two cycles are picked.
+    /// Only the rays on the two cycles are picked, in the order of the waits.
     #[test]
     fn only_waits_on_a_cycle_are_picked() {
         let holds = [1u32, 2, 3, 4, 5, 6, 7];
         let waits_for = [2u32, 3, 1, 1, 4, 7, 6];
-        let mut rays = Rays::default();
-        rays.clear(false);
-        for (pixel, &cell) in holds.iter().enumerate() {
-            rays.push(RayState::entering(pixel as u32, cell, 0.0, 0.0, 0.0));
-        }
+        let wait = |ray: usize, waits_for: u32| Wait {
+            ray: ray as u32,
+            holds: holds[ray],
+            waits_for,
+        };
         let active = [1, 2, 3, 4, 5, 6, 7];
-        let waits: Vec<(u32, u32)> = waits_for
+        let waits: Vec<Wait> = waits_for
             .iter()
             .enumerate()
-            .map(|(r, &c)| (r as u32, c))
+            .map(|(r, &c)| wait(r, c))
             .collect();
         let (mut graph, mut picked) = (WaitGraph::default(), Vec::new());
-        find_wait_cycles(&rays, &active, &waits, &mut graph, &mut picked);
-        picked.sort();
+        find_wait_cycles(&active, &waits, &mut graph, &mut picked);
         assert_eq!(picked, vec![0, 1, 2, 5, 6]);
         // No cycle, nothing picked.
         picked.clear();
-        let waits = [(0, 2), (1, 3), (3, 1)];
-        find_wait_cycles(&rays, &active, &waits, &mut graph, &mut picked);
+        let waits = [wait(0, 2), wait(1, 3), wait(3, 1)];
+        find_wait_cycles(&active, &waits, &mut graph, &mut picked);
         assert!(picked.is_empty(), "{picked:?}");
     }
 }
