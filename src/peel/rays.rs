@@ -175,6 +175,28 @@ impl Rays {
         self.rays.is_empty()
     }
 
+    /// A hint to the CPU to bring ray `r`'s state (both cache lines it may
+    /// span) into cache ahead of its use; changes nothing else. For the
+    /// serial loops that visit the waiting rays, a few per cache line of
+    /// 120-byte states, which the hardware's stride prefetcher misses.
+    #[inline]
+    pub fn prefetch(&self, r: u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(ray) = self.rays.get(r as usize) {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let first = (ray as *const RayState).cast::<i8>();
+            let last = first.wrapping_add(std::mem::size_of::<RayState>() - 1);
+            // SAFETY: a prefetch is a hint, never a load: it cannot fault,
+            // and both addresses lie inside `ray`.
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(first);
+                _mm_prefetch::<_MM_HINT_T0>(last);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = r;
+    }
+
     /// Gives up on every active ray of `rle` (status Stuck, out of the
     /// RLE: the image keeps what each has); returns how many.
     pub fn give_up(&mut self, rle: &mut super::rle::ImageRle) -> usize {

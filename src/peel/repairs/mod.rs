@@ -169,7 +169,12 @@ impl RepairList {
         let steps = std::mem::take(&mut it.buffers.steps);
         let mut clock = std::mem::take(&mut it.work.cpu_time);
         timed(&mut clock, || {
-            for &(r, step) in &steps {
+            for (k, &(r, step)) in steps.iter().enumerate() {
+                // The states of the rays a few steps ahead are fetched
+                // while this one is handled (a hint; the same results).
+                if let Some(&(ahead, _)) = steps.get(k + PREFETCH_AHEAD) {
+                    it.rays.prefetch(ahead);
+                }
                 for repair in &mut self.list {
                     if repair.take(r, step, &mut it, sh) {
                         break;
@@ -194,6 +199,10 @@ impl RepairList {
         Ok(sh.repaired)
     }
 }
+
+/// How many waiting rays ahead stage 1 asks for a ray's state: enough to
+/// cover a memory load's latency with the few repairs' work per ray.
+const PREFETCH_AHEAD: usize = 16;
 
 /// Stage 3 of [`RepairList`]: the re-pass (`repass`) of the rays the edge ties and the
 /// wait cycles queued, their own cells drawn once. Filtered, a pixel shows
