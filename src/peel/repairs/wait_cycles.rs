@@ -88,7 +88,8 @@ pub struct WaitGraph {
     /// Per grid cell: its node (index in the active list); valid for the
     /// active cells of the current iteration only.
     node_of: Vec<u32>,
-    /// (from, to) node of every wait, in the order of the waits.
+    /// (from, to) node of every run of equal waits, in the order of the
+    /// waits.
     edges: Vec<(u32, u32)>,
     /// CSR adjacency over active-cell indices.
     start: Vec<u32>,
@@ -142,12 +143,17 @@ pub fn find_wait_cycles(
     for (i, &c) in active_cells.iter().enumerate() {
         g.node_of[c as usize] = i as u32;
     }
+    // One edge per run of equal waits: neighbouring pixels mostly hold the
+    // same cell and wait for the same cell, and a repeated edge changes no
+    // component (the waits are still judged one by one, below).
     g.edges.clear();
+    let mut previous = None;
     for wait in waits {
-        g.edges.push((
-            g.node_of[wait.holds as usize],
-            g.node_of[wait.waits_for as usize],
-        ));
+        let edge = (wait.holds, wait.waits_for);
+        if previous != Some(edge) {
+            g.edges.push((g.node_of[edge.0 as usize], g.node_of[edge.1 as usize]));
+            previous = Some(edge);
+        }
     }
     // Edges c → d, as CSR.
     g.start.clear();
@@ -227,10 +233,18 @@ pub fn find_wait_cycles(
             }
         }
     }
-    // Waits inside a component of two or more cells are on a cycle.
-    for (wait, &(a, b)) in waits.iter().zip(&g.edges) {
+    // Waits inside a component of two or more cells are on a cycle (and
+    // where there is no such component, none is).
+    if g.component_size.iter().all(|&size| size < 2) {
+        return;
+    }
+    for wait in waits {
+        let a = g.node_of[wait.holds as usize];
         let c = g.component[a as usize];
-        if c != UNSEEN && c == g.component[b as usize] && g.component_size[c as usize] >= 2 {
+        if c != UNSEEN
+            && c == g.component[g.node_of[wait.waits_for as usize] as usize]
+            && g.component_size[c as usize] >= 2
+        {
             out.push(wait.ray);
         }
     }
@@ -266,5 +280,19 @@ mod tests {
         let waits = [wait(0, 2), wait(1, 3), wait(3, 1)];
         find_wait_cycles(&active, &waits, &mut graph, &mut picked);
         assert!(picked.is_empty(), "{picked:?}");
+        // Repeated waits (neighbouring pixels: same cell, same wait), next
+        // to each other and apart, are each picked: ray 0's edge 1 → 2 three
+        // times, ray 3's chain edge 4 → 1 twice, then the cycle closed.
+        let waits = [
+            wait(0, 2),
+            wait(0, 2),
+            wait(3, 1),
+            wait(3, 1),
+            wait(1, 3),
+            wait(0, 2),
+            wait(2, 1),
+        ];
+        find_wait_cycles(&active, &waits, &mut graph, &mut picked);
+        assert_eq!(picked, vec![0, 0, 1, 0, 2]);
     }
 }
