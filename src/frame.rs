@@ -284,7 +284,8 @@ pub struct PeelSummary {
 /// part gives it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct LoopPhases {
-    /// Rows 07/18: the cells the active rays hold (calling thread).
+    /// Rows 07/18: the cells the active rays hold: row 07 read on the ray
+    /// threads, each row 18 read from the marks of the RLE update.
     pub active_cells_s: f64,
     /// Row 11: the CPU cull and the render list or the bands' lists (on
     /// the ray threads).
@@ -300,7 +301,8 @@ pub struct LoopPhases {
     /// The repairs: their per-ray work, the wait-cycle search and the
     /// re-passes (calling thread, re-passes on the GL).
     pub repairs_s: f64,
-    /// §3.2's RLE update (calling thread).
+    /// §3.2's RLE update, which also marks the cells of the rays left for
+    /// row 18 (on the ray threads where the rays are many).
     pub rle_s: f64,
 }
 

@@ -103,18 +103,19 @@ pub fn figure6(
         height,
         input.mesh.cell_count(),
     );
+    // Row 07, end: the first render list is every cell a ray entered.
+    let mut phase_start = Instant::now();
+    timed(&mut work.cpu_time, || {
+        in_pool(input.pool, || buffers.collect_active_cells(rays, rle))
+    });
+    lap(&mut work.phases.active_cells_s, &mut phase_start);
     // Row 10: do {
     loop {
         let active_before = rle.active_rays();
         // The loop's parts are timed lap by lap (`FrameStats::loop_phases`).
         let mut phase_start = Instant::now();
-        // Row 18 of the previous iteration (row 07 before the first): the
-        // render list is every cell some ray still holds on to.
-        timed(&mut work.cpu_time, || {
-            in_pool(input.pool, || buffers.collect_active_cells(rays, rle))
-        });
-        lap(&mut work.phases.active_cells_s, &mut phase_start);
-        // Row 19: } while (render-list is not empty).
+        // Row 19: } while (render-list is not empty), the list of row 07 or
+        // of the last iteration's row 18.
         if buffers.active_cells.is_empty() {
             break;
         }
@@ -228,11 +229,11 @@ pub fn figure6(
         )?;
         lap(&mut work.phases.repairs_s, &mut phase_start);
         // §3.2: "The RLE is updated for every pixel that is completed
-        // during peeling." Here, after the repairs, which finish rays too,
-        // and before row 18 collects the cells of the rays left.
+        // during peeling." Here, after the repairs, which finish rays too;
+        // the same pass marks the cells of the rays left for row 18.
         timed(&mut work.cpu_time, || {
             in_pool(input.pool, || {
-                rle.retain_in_parallel(|r| rays.rays[r as usize].is_active())
+                buffers.retain_active_marking_cells(rays, rle)
             })
         });
         lap(&mut work.phases.rle_s, &mut phase_start);
@@ -242,6 +243,8 @@ pub fn figure6(
         // it moves every waiting ray within W + 1 iterations.)
         let unchanged = advanced + repaired == 0 && rle.active_rays() == active_before;
         if unchanged && !rle.is_empty() && !repairs.bounds_every_wait() {
+            // The given-up rays' cells were marked: no render list follows.
+            buffers.cells.forget_marks();
             let unfinished_rays = rays.give_up(rle);
             summary.end = LoopEnd::NoProgress {
                 iteration: summary.iterations,
@@ -262,6 +265,10 @@ pub fn figure6(
                 end: summary.end,
             });
         }
+        // Row 18: render-list = the cells of the active rays (marked above).
+        phase_start = Instant::now();
+        timed(&mut work.cpu_time, || buffers.take_marked_cells());
+        lap(&mut work.phases.active_cells_s, &mut phase_start);
     }
     summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
     summary.cycled_rays = rays.rays.iter().filter(|r| r.cycled).count();

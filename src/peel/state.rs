@@ -205,6 +205,31 @@ impl CellSet {
         if self.words.len() != words {
             self.words = (0..words).map(|_| AtomicU64::new(0)).collect();
         }
+        self.forget_marks();
+    }
+
+    /// Puts `cell` in the set being marked (from any thread); the marks are
+    /// read by [`CellSet::take_marked`].
+    #[inline]
+    pub fn mark(&self, cell: u32) {
+        let (word, bit) = (&self.words[(cell / 64) as usize], 1u64 << (cell % 64));
+        // Most cells are held by several rays: the locked write only once.
+        if word.load(Ordering::Relaxed) & bit == 0 {
+            word.fetch_or(bit, Ordering::Relaxed);
+        }
+    }
+
+    /// Into `out`: the marked cells in increasing order; the marks are
+    /// cleared.
+    pub fn take_marked(&mut self, out: &mut Vec<u32>) {
+        self.take_bits(0, self.words.len().saturating_sub(1), out);
+    }
+
+    /// Clears every mark (a frame's start, and rays given up after marking).
+    pub fn forget_marks(&mut self) {
+        for word in &mut self.words {
+            *word.get_mut() = 0;
+        }
     }
 
     /// Into `out`: the cells held by `rays` (indices), each once, in
@@ -308,11 +333,36 @@ impl LoopBuffers {
         self.drawn.resize(cells, false);
     }
 
-    /// Rows 07/18: the cells held by the active rays.
-    /// On the calling thread's rayon pool where the rays are many.
+    /// Row 07: the cells held by the active rays, on the calling thread's
+    /// rayon pool where the rays are many.
     pub fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
         self.cells
             .collect_runs(rays, rle.runs(), rle.active_rays(), &mut self.active_cells);
+    }
+
+    /// §3.2's RLE update and the first half of row 18 in one pass over the
+    /// rays: the rays no longer active leave the RLE, and the cells of the
+    /// others are marked for the next render list
+    /// ([`LoopBuffers::take_marked_cells`]); on the calling thread's rayon
+    /// pool where the rays are many. The marks are the cells that
+    /// [`LoopBuffers::collect_active_cells`] would collect from the RLE
+    /// left behind, read while each ray's state is at hand.
+    pub fn retain_active_marking_cells(&mut self, rays: &Rays, rle: &mut ImageRle) {
+        let cells = &self.cells;
+        rle.retain_in_parallel(|r| {
+            let ray = &rays.rays[r as usize];
+            let active = ray.is_active();
+            if active {
+                cells.mark(ray.cell);
+            }
+            active
+        });
+    }
+
+    /// Row 18's second half: the marked cells, in increasing order, are the
+    /// next render list.
+    pub fn take_marked_cells(&mut self) {
+        self.cells.take_marked(&mut self.active_cells);
     }
 }
 
