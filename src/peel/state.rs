@@ -258,9 +258,11 @@ impl CellSet {
         let mut pieces = Vec::with_capacity(count / RAYS_PER_MARK as usize + runs.len());
         for run in runs {
             let end = run.ray + run.len;
-            pieces.extend((run.ray..end).step_by(RAYS_PER_MARK as usize).map(|first| {
-                first..(first + RAYS_PER_MARK).min(end)
-            }));
+            pieces.extend(
+                (run.ray..end)
+                    .step_by(RAYS_PER_MARK as usize)
+                    .map(|first| first..(first + RAYS_PER_MARK).min(end)),
+            );
         }
         let words = &self.words;
         let (first, last) = pieces
@@ -499,17 +501,31 @@ mod tests {
         while ray < count {
             state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
             let len = (1 + (state >> 8) % 9000).min(count - ray);
-            runs.push(Run { pixel: ray, ray, len });
+            runs.push(Run {
+                pixel: ray,
+                ray,
+                len,
+            });
             ray += len + (state >> 4) % 5;
         }
         let in_runs: usize = runs.iter().map(|r| r.len as usize).sum();
-        assert!(in_runs >= PARALLEL_COLLECT_RAYS, "the test must take the parallel path");
+        assert!(
+            in_runs >= PARALLEL_COLLECT_RAYS,
+            "the test must take the parallel path"
+        );
         let mut set = CellSet::default();
         set.start_frame(cells as usize);
         let mut serial = Vec::new();
-        set.collect(&rays, runs.iter().flat_map(|r| r.ray..r.ray + r.len), &mut serial);
+        set.collect(
+            &rays,
+            runs.iter().flat_map(|r| r.ray..r.ray + r.len),
+            &mut serial,
+        );
         for threads in 1..=3 {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             let mut parallel = Vec::new();
             pool.install(|| set.collect_runs(&rays, &runs, in_runs, &mut parallel));
             assert_eq!(parallel, serial, "{threads} threads");

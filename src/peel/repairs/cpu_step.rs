@@ -56,9 +56,13 @@ impl Repair for CpuStep {
         rule.hold_back(behind);
     }
 
+    fn takes(&self, step: Step) -> bool {
+        step == Step::Behind
+    }
+
     /// Rule C: a ray behind takes the exact CPU step at once.
     fn take(&mut self, r: u32, step: Step, it: &mut Iteration, sh: &mut Shared) -> bool {
-        if step != Step::Behind {
+        if !self.takes(step) {
             return false;
         }
         let taken = step_exactly(it, sh, r, RepairKind::CpuStep);

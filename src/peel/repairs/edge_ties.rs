@@ -52,9 +52,13 @@ impl Repair for EdgeTies {
         rule.hold_back(backward);
     }
 
+    fn takes(&self, step: Step) -> bool {
+        matches!(step, Step::Tie | Step::Blind | Step::Backward)
+    }
+
     /// The tied, blind and backward rays go to this iteration's re-pass.
     fn take(&mut self, r: u32, step: Step, it: &mut Iteration, sh: &mut Shared) -> bool {
-        if !matches!(step, Step::Tie | Step::Blind | Step::Backward) {
+        if !self.takes(step) {
             return false;
         }
         sh.queue_for_repass(r, RepairKind::EdgeTie);

@@ -31,7 +31,7 @@ use crate::peel::options::RepairKind;
 use crate::peel::pass_state::PassState;
 use crate::peel::passes::GridPasses;
 use crate::peel::rays::{RayState, RayStatus, Rays};
-use crate::peel::state::{timed, FrameWork, PeelInputs, RayRule};
+use crate::peel::state::{timed, FrameWork, PeelInputs, RayRule, Step};
 use crate::preprocess::TRIANGLES_PER_CELL;
 
 /// The repair (see the module comment), and its scratch.
@@ -48,6 +48,11 @@ pub struct EveryReentry {
 impl Repair for EveryReentry {
     fn kind(&self) -> RepairKind {
         RepairKind::EveryReentry
+    }
+
+    /// It takes no ray in stage 1.
+    fn takes(&self, _step: Step) -> bool {
+        false
     }
 
     fn hook_rule(&mut self, reentry: bool, rule: &mut RayRule) {

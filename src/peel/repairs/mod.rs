@@ -35,7 +35,7 @@ pub use super::options::{RepairKind, RepairSet};
 pub use repair::{Iteration, Repair, RepairLog, Shared};
 
 use super::rays::RayStatus;
-use super::state::{timed, RayRule};
+use super::state::{timed, RayRule, Step};
 use crate::error::Result;
 use cpu_step::{exact_steps, ExactSteps};
 use repass::Cells;
@@ -169,14 +169,27 @@ impl RepairList {
         let steps = std::mem::take(&mut it.buffers.steps);
         let mut clock = std::mem::take(&mut it.work.cpu_time);
         timed(&mut clock, || {
+            // Per kind of step, the repairs that may take it, in list order.
+            let offered_to = STEP_KINDS.map(|kind| {
+                let mut mask = 0u32;
+                for (i, repair) in self.list.iter().enumerate() {
+                    if repair.takes(kind) {
+                        mask |= 1 << i;
+                    }
+                }
+                mask
+            });
             for (k, &(r, step)) in steps.iter().enumerate() {
                 // The states of the rays a few steps ahead are fetched
                 // while this one is handled (a hint; the same results).
                 if let Some(&(ahead, _)) = steps.get(k + PREFETCH_AHEAD) {
                     it.rays.prefetch(ahead);
                 }
-                for repair in &mut self.list {
-                    if repair.take(r, step, &mut it, sh) {
+                let mut asked = offered_to[step_kind(step)];
+                while asked != 0 {
+                    let i = asked.trailing_zeros() as usize;
+                    asked &= asked - 1;
+                    if self.list[i].take(r, step, &mut it, sh) {
                         break;
                     }
                 }
@@ -197,6 +210,28 @@ impl RepairList {
             repair.after_repass(&mut it, sh)?;
         }
         Ok(sh.repaired)
+    }
+}
+
+/// One step of each kind (the payload aside), in [`step_kind`]'s order.
+const STEP_KINDS: [Step; 6] = [
+    Step::Advanced,
+    Step::WaitsFor(0),
+    Step::Tie,
+    Step::Blind,
+    Step::Behind,
+    Step::Backward,
+];
+
+/// `step`'s index in [`STEP_KINDS`].
+fn step_kind(step: Step) -> usize {
+    match step {
+        Step::Advanced => 0,
+        Step::WaitsFor(_) => 1,
+        Step::Tie => 2,
+        Step::Blind => 3,
+        Step::Behind => 4,
+        Step::Backward => 5,
     }
 }
 
@@ -275,6 +310,35 @@ mod tests {
             assert!(rule.hull_exit.is_none());
         }
         assert!(list.log().is_empty());
+    }
+
+    /// Stage 1 asks, per kind of step, exactly the repairs whose `take`
+    /// handles that kind, in list order: the ties, blind and backward rays
+    /// the edge ties first (then the watchdog, where the edge ties are
+    /// off), the rays behind the CPU step, the waits the watchdog and then
+    /// the cycle search; an advanced ray nobody. `STEP_KINDS` and
+    /// `step_kind` agree.
+    #[test]
+    fn stage_one_offers_each_kind_of_step_to_the_repairs_that_take_it() {
+        let all = RepairList::new(RepairSet::ALL);
+        let offered = |step: Step| -> Vec<&'static str> {
+            all.list
+                .iter()
+                .filter(|r| r.takes(step))
+                .map(|r| r.kind().name())
+                .collect()
+        };
+        assert!(offered(Step::Advanced).is_empty());
+        assert_eq!(offered(Step::WaitsFor(7)), ["watchdog", "wait-cycles"]);
+        for tied in [Step::Tie, Step::Blind, Step::Backward] {
+            assert_eq!(offered(tied), ["edge-ties", "watchdog"], "{tied:?}");
+        }
+        assert_eq!(offered(Step::Behind), ["cpu-step"]);
+        for (k, kind) in STEP_KINDS.iter().enumerate() {
+            assert_eq!(step_kind(*kind), k, "{kind:?}");
+        }
+        assert_eq!(step_kind(Step::WaitsFor(12345)), 1);
+        assert!(all.list.len() <= 32, "stage 1's masks are 32 bits");
     }
 
     /// The list runs in the stated order whatever the set, and each switch

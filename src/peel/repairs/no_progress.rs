@@ -21,7 +21,7 @@ use super::repair::{Iteration, Repair, Shared};
 use super::repass::Cells;
 use crate::error::Result;
 use crate::peel::options::RepairKind;
-use crate::peel::state::timed;
+use crate::peel::state::{timed, Step};
 
 /// The repair (see the module comment), and its scratch.
 #[derive(Default)]
@@ -33,6 +33,11 @@ pub struct NoProgress {
 impl Repair for NoProgress {
     fn kind(&self) -> RepairKind {
         RepairKind::NoProgress
+    }
+
+    /// It takes no ray in stage 1.
+    fn takes(&self, _step: Step) -> bool {
+        false
     }
 
     fn after_repass(&mut self, it: &mut Iteration, sh: &mut Shared) -> Result<()> {

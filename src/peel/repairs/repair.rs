@@ -53,6 +53,11 @@ pub trait Repair: Send {
     fn take(&mut self, _r: u32, _step: Step, _it: &mut Iteration, _sh: &mut Shared) -> bool {
         false
     }
+    /// Whether [`Repair::take`] may take a step of `step`'s kind (its
+    /// payload aside): where not, `take` returns false for it and changes
+    /// nothing, and stage 1 does not ask (the list asks this once per kind
+    /// and frame). No default: a repair says which rays it wants.
+    fn takes(&self, step: Step) -> bool;
 
     /// Stage 2, after every ray was offered.
     fn before_repass(&mut self, _it: &mut Iteration, _sh: &mut Shared) {}

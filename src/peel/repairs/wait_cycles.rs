@@ -35,6 +35,10 @@ impl Repair for WaitCycles {
         RepairKind::WaitCycle
     }
 
+    fn takes(&self, step: Step) -> bool {
+        matches!(step, Step::WaitsFor(_))
+    }
+
     /// Records the waits (the edges of the wait-for graph), each with the
     /// cell its ray holds: read here, where the earlier repairs have just
     /// read the same ray, not later from a cold ray state.
@@ -151,7 +155,8 @@ pub fn find_wait_cycles(
     for wait in waits {
         let edge = (wait.holds, wait.waits_for);
         if previous != Some(edge) {
-            g.edges.push((g.node_of[edge.0 as usize], g.node_of[edge.1 as usize]));
+            g.edges
+                .push((g.node_of[edge.0 as usize], g.node_of[edge.1 as usize]));
             previous = Some(edge);
         }
     }

@@ -33,14 +33,17 @@ impl Repair for Watchdog {
         RepairKind::Watchdog
     }
 
+    fn takes(&self, step: Step) -> bool {
+        matches!(
+            step,
+            Step::WaitsFor(_) | Step::Tie | Step::Blind | Step::Backward
+        )
+    }
+
     /// Every wait no earlier repair took is counted; an overdue one takes
     /// the exact CPU step (rule D).
     fn take(&mut self, r: u32, step: Step, it: &mut Iteration, sh: &mut Shared) -> bool {
-        if !matches!(
-            step,
-            Step::WaitsFor(_) | Step::Tie | Step::Blind | Step::Backward
-        ) || !overdue(&mut it.rays.rays[r as usize], it.input.watchdog_waits)
-        {
+        if !self.takes(step) || !overdue(&mut it.rays.rays[r as usize], it.input.watchdog_waits) {
             return false;
         }
         let taken = step_exactly(it, sh, r, RepairKind::Watchdog);
