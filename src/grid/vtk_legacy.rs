@@ -259,11 +259,7 @@ impl Reader<'_> {
     /// An attribute array's `tuples` × `components` values of type `ty`,
     /// and the METADATA block that may follow them.
     fn array(&mut self, name: String, components: usize, tuples: usize, ty: &str) -> Result<Array> {
-        let values = self.values(
-            components.checked_mul(tuples).unwrap_or(usize::MAX),
-            ty,
-            &name,
-        )?;
+        let values = self.values(components.saturating_mul(tuples), ty, &name)?;
         self.maybe_metadata();
         Ok(Array {
             name,

@@ -187,10 +187,13 @@ pub struct GlSetupTimes {
 /// vertex buffer and the per-pass index buffer, the offscreen target, and
 /// the CPU copies of the last readbacks.
 /// Where a context's static vertex buffer comes from.
+/// Writes the vertex buffer's bytes while it is bound to ARRAY_BUFFER.
+type WriteVertices<'f> = Box<dyn FnOnce(&GlContext) -> Result<()> + 'f>;
+
 enum VertexSource<'f> {
     /// A buffer of this many bytes, written by the closure while bound to
     /// ARRAY_BUFFER.
-    New(u64, Box<dyn FnOnce(&GlContext) -> Result<()> + 'f>),
+    New(u64, WriteVertices<'f>),
     /// Another context's, in a context of its share group.
     Shared(SharedVertices),
 }

@@ -305,7 +305,10 @@ mod tests {
             .num_threads(3)
             .build()
             .unwrap();
-        for keep in [|r: u32| r % 3 != 0 && r % 7 != 0, |r: u32| r % 5000 == 1] {
+        for keep in [
+            |r: u32| !r.is_multiple_of(3) && !r.is_multiple_of(7),
+            |r: u32| r % 5000 == 1,
+        ] {
             serial.retain(keep);
             pool.install(|| parallel.retain_in_parallel(keep));
             assert_eq!(parallel.runs(), serial.runs());

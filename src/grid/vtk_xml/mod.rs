@@ -68,7 +68,7 @@ impl<'a> XmlFile<'a> {
                     .rposition(|w| w == b"</AppendedData>")
                     .filter(|&e| e > underscore)
                     .unwrap_or(bytes.len());
-                let base64 = !find(tag, b"\"raw\"").is_some();
+                let base64 = find(tag, b"\"raw\"").is_none();
                 let mut xml = bytes[..=gt].to_vec();
                 xml.extend_from_slice(b"</AppendedData></VTKFile>");
                 let data = &bytes[underscore + 1..end];

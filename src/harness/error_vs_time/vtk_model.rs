@@ -111,7 +111,7 @@ fn lerp<T: Copy>(points: &[(f64, T)], x: f64, mix: impl Fn(T, T, f64) -> T) -> T
 /// i + j + k), then one per node of odd i + j + k with its edge neighbours.
 pub fn vtk_tets(parity: usize) -> [[usize; 4]; 5] {
     let even: Vec<usize> = (0..8usize)
-        .filter(|&n| (n.count_ones() as usize + parity) % 2 == 0)
+        .filter(|&n| (n.count_ones() as usize + parity).is_multiple_of(2))
         .collect();
     let odd: Vec<usize> = (0..8usize)
         .filter(|&n| (n.count_ones() as usize + parity) % 2 == 1)
