@@ -106,7 +106,7 @@ pub fn figure6(
     // Row 07, end: the first render list is every cell a ray entered.
     let mut phase_start = Instant::now();
     timed(&mut work.cpu_time, || {
-        in_pool(input.pool, || buffers.collect_active_cells(rays, rle))
+        buffers.collect_active_cells(rays, rle)
     });
     lap(&mut work.phases.active_cells_s, &mut phase_start);
     // Row 10: do {

@@ -183,13 +183,10 @@ pub struct GlSetupTimes {
     pub warmup_s: f64,
 }
 
-/// The GL side of the renderer: one context, the programs, the static
-/// vertex buffer and the per-pass index buffer, the offscreen target, and
-/// the CPU copies of the last readbacks.
-/// Where a context's static vertex buffer comes from.
 /// Writes the vertex buffer's bytes while it is bound to ARRAY_BUFFER.
 type WriteVertices<'f> = Box<dyn FnOnce(&GlContext) -> Result<()> + 'f>;
 
+/// Where a context's static vertex buffer comes from.
 enum VertexSource<'f> {
     /// A buffer of this many bytes, written by the closure while bound to
     /// ARRAY_BUFFER.
@@ -206,6 +203,9 @@ pub struct SharedVertices {
     buffer: glow::Buffer,
 }
 
+/// The GL side of the renderer: one context, the programs, the static
+/// vertex buffer and the per-pass index buffer, the offscreen target, and
+/// the CPU copies of the last readbacks.
 pub struct GridPasses {
     context: GlContext,
     /// Indexed by `usize::from(cell_filter)`: ordinary, filtered.

@@ -13,7 +13,7 @@ use super::geometry::{StaticGeometry, TriangleList};
 use super::options::{Pipeline, RepairKind};
 use super::passes::Readback;
 use super::rays::{RayState, Rays};
-use super::rle::{ImageRle, Run};
+use super::rle::ImageRle;
 use crate::frame::{Image, LoopPhases};
 use crate::gl::Region;
 use crate::grid::CurvilinearGrid;
@@ -22,7 +22,6 @@ use crate::preprocess::PeelingMesh;
 use crate::scene::{Camera, TransferFunction};
 use crate::thread_cpu::calling_thread_cpu;
 use glam::Mat4;
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -185,15 +184,9 @@ pub struct PeelInputs<'a> {
 pub struct CellSet {
     /// Bit c % 64 of word c / 64: cell c is in the set being collected
     /// (every bit clear between collections). Atomic so that the ray
-    /// threads can set bits side by side ([`CellSet::collect_runs`]).
+    /// threads can set bits side by side ([`CellSet::mark`]).
     words: Vec<AtomicU64>,
 }
-
-/// Row 18 reads the cell of every active ray, a load from a ray's state
-/// each (120 bytes apart): below this many rays one thread does it, above
-/// it the pool's threads do, in pieces of `RAYS_PER_MARK` rays.
-const PARALLEL_COLLECT_RAYS: usize = 16_384;
-const RAYS_PER_MARK: u32 = 4096;
 
 impl CellSet {
     pub fn bytes(&self) -> usize {
@@ -244,41 +237,6 @@ impl CellSet {
             first = first.min(word);
             last = last.max(word);
         }
-        self.take_bits(first, last, out);
-    }
-
-    /// As [`CellSet::collect`] for the rays of `runs`, which hold `count`
-    /// rays: on the calling thread's rayon pool where they are many. A bit
-    /// set twice is set, so the set, and the sorted list read from it, is
-    /// the same on any number of threads.
-    pub fn collect_runs(&mut self, all: &Rays, runs: &[Run], count: usize, out: &mut Vec<u32>) {
-        if count < PARALLEL_COLLECT_RAYS {
-            return self.collect(all, runs.iter().flat_map(|r| r.ray..r.ray + r.len), out);
-        }
-        let mut pieces = Vec::with_capacity(count / RAYS_PER_MARK as usize + runs.len());
-        for run in runs {
-            let end = run.ray + run.len;
-            pieces.extend(
-                (run.ray..end)
-                    .step_by(RAYS_PER_MARK as usize)
-                    .map(|first| first..(first + RAYS_PER_MARK).min(end)),
-            );
-        }
-        let words = &self.words;
-        let (first, last) = pieces
-            .into_par_iter()
-            .map(|piece| {
-                let (mut first, mut last) = (usize::MAX, 0);
-                for r in piece {
-                    let cell = all.rays[r as usize].cell as usize;
-                    let word = cell / 64;
-                    words[word].fetch_or(1 << (cell % 64), Ordering::Relaxed);
-                    first = first.min(word);
-                    last = last.max(word);
-                }
-                (first, last)
-            })
-            .reduce(|| (usize::MAX, 0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
         self.take_bits(first, last, out);
     }
 
@@ -335,11 +293,10 @@ impl LoopBuffers {
         self.drawn.resize(cells, false);
     }
 
-    /// Row 07: the cells held by the active rays, on the calling thread's
-    /// rayon pool where the rays are many.
+    /// Row 07: the cells held by the active rays (once a frame; every
+    /// later render list comes from the RLE update's marks).
     pub fn collect_active_cells(&mut self, rays: &Rays, rle: &ImageRle) {
-        self.cells
-            .collect_runs(rays, rle.runs(), rle.active_rays(), &mut self.active_cells);
+        self.cells.collect(rays, rle.rays(), &mut self.active_cells);
     }
 
     /// §3.2's RLE update and the first half of row 18 in one pass over the
@@ -474,64 +431,58 @@ pub fn max_segments(cells: usize, hull_triangles: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::peel::rays::RayStatus;
 
     /// The bit set gives what sorting and de-duplicating the rays' cells
     /// gives, for any subset of the rays, and leaves nothing behind for the
     /// next collection (cells at both ends of the grid, repeats, a ray
     /// subset in any order).
-    /// The parallel collection is the serial one, bit for bit, on 1–3
-    /// threads, above its threshold (so the pool really splits the work)
-    /// and across runs cut at odd places.
+    /// The RLE update's marks are the cells that row 07's collection finds
+    /// in the RLE it leaves, and that RLE is the serial update's, on 1–3
+    /// threads, with enough rays (3 · 16,384) that the pool splits the work.
     #[test]
-    fn cell_set_from_runs_is_the_serial_set_on_any_thread_count() {
+    fn marks_of_the_rle_update_are_the_cells_of_the_rays_left() {
         let cells = 50_000u32;
-        let count = 3 * PARALLEL_COLLECT_RAYS as u32;
+        let count = 3 * 16_384u32;
         let mut rays = Rays::default();
         rays.clear(false);
         let mut state = 777u32;
-        for pixel in 0..count {
+        for ray in 0..count {
             state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
-            // Neighbouring rays hold nearby cells, as on a real image.
-            let cell = (pixel / 3 + (state >> 20) % 40) % cells;
-            rays.push(RayState::entering(pixel, cell, 0.0, 0.0, 0.0));
+            // Neighbouring rays hold nearby cells, as on a real image; one
+            // in five has finished; every 97th pixel has no ray.
+            let cell = (ray / 3 + (state >> 20) % 40) % cells;
+            let mut r = RayState::entering(ray + ray / 97, cell, 0.0, 0.0, 0.0);
+            if (state >> 8) % 5 == 0 {
+                r.status = RayStatus::Exited;
+            }
+            rays.push(r);
         }
-        // Runs of 1 to 9,000 rays with gaps of 0 to 4 rays between them.
-        let mut runs = Vec::new();
-        let mut ray = 0u32;
-        while ray < count {
-            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
-            let len = (1 + (state >> 8) % 9000).min(count - ray);
-            runs.push(Run {
-                pixel: ray,
-                ray,
-                len,
-            });
-            ray += len + (state >> 4) % 5;
-        }
-        let in_runs: usize = runs.iter().map(|r| r.len as usize).sum();
-        assert!(
-            in_runs >= PARALLEL_COLLECT_RAYS,
-            "the test must take the parallel path"
-        );
+        let pixels: Vec<u32> = rays.rays.iter().map(|r| r.pixel).collect();
+        let mut serial_rle = ImageRle::default();
+        serial_rle.rebuild(pixels.iter().copied());
+        serial_rle.retain(|r| rays.rays[r as usize].is_active());
+        let mut expected = Vec::new();
         let mut set = CellSet::default();
         set.start_frame(cells as usize);
-        let mut serial = Vec::new();
-        set.collect(
-            &rays,
-            runs.iter().flat_map(|r| r.ray..r.ray + r.len),
-            &mut serial,
-        );
+        set.collect(&rays, serial_rle.rays(), &mut expected);
+        assert!(expected.len() > 1000, "the test needs many distinct cells");
         for threads in 1..=3 {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            let mut parallel = Vec::new();
-            pool.install(|| set.collect_runs(&rays, &runs, in_runs, &mut parallel));
-            assert_eq!(parallel, serial, "{threads} threads");
+            let mut buffers = LoopBuffers::default();
+            buffers.start_frame(cells as usize);
+            let mut rle = ImageRle::default();
+            rle.rebuild(pixels.iter().copied());
+            pool.install(|| buffers.retain_active_marking_cells(&rays, &mut rle));
+            assert_eq!(rle.runs(), serial_rle.runs(), "{threads} threads");
+            buffers.take_marked_cells();
+            assert_eq!(buffers.active_cells, expected, "{threads} threads");
             assert!(
-                set.words.iter_mut().all(|w| *w.get_mut() == 0),
-                "bits left behind"
+                buffers.cells.words.iter_mut().all(|w| *w.get_mut() == 0),
+                "marks left behind"
             );
         }
     }

@@ -56,7 +56,7 @@ pub trait Repair: Send {
     /// Whether [`Repair::take`] may take a step of `step`'s kind (its
     /// payload aside): where not, `take` returns false for it and changes
     /// nothing, and stage 1 does not ask (the list asks this once per kind
-    /// and frame). No default: a repair says which rays it wants.
+    /// and iteration). No default: a repair says which rays it wants.
     fn takes(&self, step: Step) -> bool;
 
     /// Stage 2, after every ray was offered.
