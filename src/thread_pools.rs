@@ -6,8 +6,10 @@
 //!
 //! `render --threads N` sizes both from N ([`PoolSizes::for_threads`]);
 //! without it `LP_NUM_THREADS` and `RAYON_NUM_THREADS` are honoured where
-//! set, and the machine's cores size the rest. The image never depends on
-//! either size (tests/determinism_threads.rs).
+//! set, and the machine's cores size the rest ([`PoolSizes::for_machine`]:
+//! one raster thread more than cores; the command line applies it as its
+//! first step). The image never depends on either size
+//! (tests/determinism_threads.rs).
 
 use crate::error::{Error, Result};
 use crate::thread_cpu::RAY_THREAD_PREFIX;
@@ -41,10 +43,28 @@ impl PoolSizes {
         PoolSizes { raster: n, rays: n }
     }
 
+    /// The pools where neither `--threads` nor the environment sizes them:
+    /// a ray thread per core and one raster thread more. llvmpipe cuts a
+    /// pass into 64×64 tiles of uneven work and the drawing thread waits
+    /// for the last of them; a spare raster thread keeps both cores busy
+    /// while one tile lags. Measured on the 2-core VM, alternately, the
+    /// kit's views at 256² (docs/performance.md): 3 raster threads against
+    /// 2 shortened the frame in 10 of 11 paired rounds of Blunt Fin, 9 of
+    /// 11 of LOX Post and 6 of 8 of Neghip, by 1–22 % in the runs'
+    /// medians; at 512² the two were within the noise; 4 were no better
+    /// than 2.
+    pub fn for_machine() -> PoolSizes {
+        let n = cores();
+        PoolSizes {
+            raster: n + 1,
+            rays: n,
+        }
+    }
+
     /// `LP_NUM_THREADS` and `RAYON_NUM_THREADS` where set (as Mesa and
-    /// rayon read them), else `for_threads(cores())`.
+    /// rayon read them), else [`PoolSizes::for_machine`]'s.
     pub fn from_environment() -> PoolSizes {
-        let default = PoolSizes::for_threads(cores());
+        let default = PoolSizes::for_machine();
         PoolSizes {
             raster: env_count("LP_NUM_THREADS").unwrap_or(default.raster),
             rays: env_count("RAYON_NUM_THREADS")
@@ -91,6 +111,9 @@ mod tests {
         assert!(one.raster >= 1 && one.rays >= 1, "{one:?}");
         let two = PoolSizes::for_threads(2);
         assert!(two.rays >= 2 && two.raster >= 2, "{two:?}");
+        let machine = PoolSizes::for_machine();
+        assert_eq!(machine.rays, cores());
+        assert_eq!(machine.raster, cores() + 1);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The same inputs give the same image bits on any thread count: llvmpipe's
 //! raster threads (`LP_NUM_THREADS` = 1, 2, 4, read when the context is
 //! made, so each run is a process of its own) crossed with the threads that
-//! step the rays (`RAYON_NUM_THREADS` = 1, 2). The frame statistics say how
+//! step the rays (`RAYON_NUM_THREADS` = 1, 2), and the command line's own
+//! pools where neither is set. The frame statistics say how
 //! many threads of each kind really ran, so a variable the renderer ignored
 //! would fail here rather than pass unnoticed.
 
@@ -16,20 +17,36 @@ struct Run {
 }
 
 fn render(dataset: &str, size: &str, lp: usize, rayon: usize, dir: &Path) -> Run {
-    let png = dir.join(format!("{dataset}-lp{lp}-rayon{rayon}.png"));
-    let json = dir.join(format!("{dataset}-lp{lp}-rayon{rayon}.json"));
-    let out = Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+    render_with(dataset, size, Some((lp, rayon)), dir)
+}
+
+/// `pools`: (LP_NUM_THREADS, RAYON_NUM_THREADS), or neither set (the
+/// command line's default pools).
+fn render_with(dataset: &str, size: &str, pools: Option<(usize, usize)>, dir: &Path) -> Run {
+    let name = match pools {
+        Some((lp, rayon)) => format!("{dataset}-lp{lp}-rayon{rayon}"),
+        None => format!("{dataset}-default-pools"),
+    };
+    let png = dir.join(format!("{name}.png"));
+    let json = dir.join(format!("{name}.json"));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_curvipeel"));
+    command
         .args(["render", "--dataset", dataset, "--size", size, "--out"])
         .arg(&png)
         .arg("--stats")
-        .arg(&json)
-        .env("LP_NUM_THREADS", lp.to_string())
-        .env("RAYON_NUM_THREADS", rayon.to_string())
-        .output()
-        .expect("the curvipeel binary runs");
+        .arg(&json);
+    match pools {
+        Some((lp, rayon)) => command
+            .env("LP_NUM_THREADS", lp.to_string())
+            .env("RAYON_NUM_THREADS", rayon.to_string()),
+        None => command
+            .env_remove("LP_NUM_THREADS")
+            .env_remove("RAYON_NUM_THREADS"),
+    };
+    let out = command.output().expect("the curvipeel binary runs");
     assert!(
         out.status.success(),
-        "render {dataset} LP_NUM_THREADS={lp} RAYON_NUM_THREADS={rayon}: {}",
+        "render {name}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     let pixels = image::open(&png)
@@ -106,4 +123,23 @@ fn blunt_fin_has_the_same_bits_on_1_2_4_raster_threads_and_1_2_ray_threads() {
 #[test]
 fn lox_post_with_reentry_has_the_same_bits_at_the_extremes() {
     check("post", "64", &[(1, 1), (4, 2), (2, 1)]);
+}
+
+/// Without `LP_NUM_THREADS` and `RAYON_NUM_THREADS` the command line sizes
+/// the pools itself: a ray thread per core and one raster thread more
+/// (`PoolSizes::for_machine`, measured in docs/performance.md), and the
+/// image is the same bits as on one thread of each.
+#[test]
+fn the_default_pools_are_a_ray_thread_per_core_and_one_raster_thread_more() {
+    let dir = common::scratch_dir("determinism_default_pools");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let single = render("bluntfin", "96", 1, 1, &dir);
+    let default = render_with("bluntfin", "96", None, &dir);
+    assert_eq!(default.stats["cpu_threads"], cores, "ray threads");
+    assert_eq!(default.stats["gl_threads"], cores + 1, "raster threads");
+    assert!(
+        default.pixels == single.pixels,
+        "the default pools' image differs from one thread's (images in {})",
+        dir.display()
+    );
 }

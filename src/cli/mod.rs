@@ -73,6 +73,9 @@ enum Command {
 
 pub fn run() -> curvipeel::Result<()> {
     let cli = Cli::parse();
+    // Before any thread or GL context: the pools' sizes where the
+    // environment does not give them (`render --threads N` overrides).
+    curvipeel::thread_pools::PoolSizes::from_environment().apply()?;
     match cli.command {
         Command::Render(a) => render::run(*a),
         Command::Data(a) => data::run(a),

@@ -48,7 +48,7 @@ pub struct RenderArgs {
     /// Render this many frames in one process, each turned by --azimuth-step from the last; the statistics report the first frame and the median of the others (the image is the first frame's).
     #[arg(long, value_name = "N", default_value_t = 1)]
     frames: usize,
-    /// Threads for both pools of a frame: llvmpipe's raster threads (LP_NUM_THREADS) and the threads that step the rays (default: LP_NUM_THREADS and RAYON_NUM_THREADS where set, else sized for the machine's cores). The image does not depend on it.
+    /// Threads for both pools of a frame: llvmpipe's raster threads (LP_NUM_THREADS) and the threads that step the rays (default: LP_NUM_THREADS and RAYON_NUM_THREADS where set, else a ray thread per core and one raster thread more). The image does not depend on it.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Print where each frame's CPU time went, per thread: the drawing thread's GL calls (vertex processing, setup, binning), llvmpipe's raster threads, the ray stepping, and the cores used (also in --stats as cores_used and thread_cpu).
