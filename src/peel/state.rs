@@ -433,10 +433,6 @@ mod tests {
     use super::*;
     use crate::peel::rays::RayStatus;
 
-    /// The bit set gives what sorting and de-duplicating the rays' cells
-    /// gives, for any subset of the rays, and leaves nothing behind for the
-    /// next collection (cells at both ends of the grid, repeats, a ray
-    /// subset in any order).
     /// The RLE update's marks are the cells that row 07's collection finds
     /// in the RLE it leaves, and that RLE is the serial update's, on 1–3
     /// threads, with enough rays (3 · 16,384) that the pool splits the work.
@@ -487,6 +483,10 @@ mod tests {
         }
     }
 
+    /// The bit set gives what sorting and de-duplicating the rays' cells
+    /// gives, for any subset of the rays, and leaves nothing behind for the
+    /// next collection (cells at both ends of the grid, repeats, a ray
+    /// subset in any order).
     #[test]
     fn cell_set_is_the_sorted_distinct_cells() {
         let cells = 1000;
