@@ -171,6 +171,33 @@ impl FrameSeries {
     }
 }
 
+/// `render --replay`: the frame's GL part and CPU part each measured alone
+/// (`peel::replay`), medians over the rounds, beside the frame drawn one
+/// pass per iteration that was recorded for them. In that frame the two
+/// take turns; `frame_over_bound` is the job's frame (`total_s`) over the
+/// larger of the two: 1.0 would be a perfect overlap.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ReplayTimes {
+    pub rounds: usize,
+    /// The same frame, one pass per iteration on one GL context, not recorded.
+    pub one_pass_s: f64,
+    /// Every recorded upload, cell filter and pass drawn and read back
+    /// again, no ray work.
+    pub gl_alone_s: f64,
+    /// Figure 6 with every pass answered from the recording, no GL call.
+    pub cpu_alone_s: f64,
+    /// CPU seconds over wall seconds of each replay (median round's).
+    pub gl_alone_cores: f64,
+    pub cpu_alone_cores: f64,
+    /// The job's frame over max(gl_alone_s, cpu_alone_s).
+    pub frame_over_bound: f64,
+    /// The one-pass frame over the same bound.
+    pub one_pass_over_bound: f64,
+    /// Passes in the recording, and what it held.
+    pub passes: usize,
+    pub recording_mb: f64,
+}
+
 /// How the peeling loop ended. With every repair on it always finishes (or
 /// fails past its stated bound: a bug); with fewer (`render --literal`,
 /// `--repairs`) it may stop with rays that never finished, and says where.
@@ -445,6 +472,9 @@ pub struct FrameStats {
     pub error_max: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_s: Option<f64>,
+    /// `render --replay`: the GL part and the CPU part, each alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replay: Option<ReplayTimes>,
 }
 
 impl FrameStats {

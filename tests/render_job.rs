@@ -150,3 +150,41 @@ fn the_loop_parts_add_up_to_most_of_the_frame() {
     assert_eq!(p.bands_s, 0.0, "{p:?}");
     assert_eq!(out.profiles[0].1, p);
 }
+
+/// `replay_rounds` (`render --replay`): the statistics carry the frame's
+/// GL part and CPU part, each measured alone on a recording of the frame
+/// (the job itself fails where a replay is not the recorded frame bit for
+/// bit, `render::replay`), and the image and counts stay the frame's own.
+#[test]
+fn the_replays_measure_the_gl_part_and_the_cpu_part_alone() {
+    let plain = run(&shell_job(32)).unwrap();
+    let out = run(&RenderJob {
+        replay_rounds: 2,
+        ..shell_job(32)
+    })
+    .unwrap();
+    assert_eq!(plain.image, out.image);
+    assert_eq!(plain.stats.peel, out.stats.peel);
+    let r = out.stats.replay.expect("replay times");
+    assert_eq!(r.rounds, 2);
+    // An entry pass and one exit pass per iteration at least.
+    assert!(r.passes > out.stats.peel.iterations, "{r:?}");
+    assert!(
+        r.gl_alone_s > 0.0 && r.cpu_alone_s > 0.0 && r.one_pass_s > 0.0,
+        "{r:?}"
+    );
+    let bound = r.gl_alone_s.max(r.cpu_alone_s);
+    assert!(
+        (r.frame_over_bound - out.stats.total_s / bound).abs() < 1e-9,
+        "{r:?}"
+    );
+    assert!(plain.stats.replay.is_none());
+    let e = run(&RenderJob {
+        replay_rounds: 1,
+        renderer: RendererChoice::Reference(ReferenceMode::Exact),
+        ..shell_job(16)
+    });
+    // The reference has no GL part: the job ignores the rounds there (the
+    // CLI refuses --replay with --reference, tests/verify_cli.rs).
+    assert!(e.unwrap().stats.replay.is_none());
+}

@@ -243,3 +243,35 @@ fn the_reference_says_whose_counts_it_prints() {
         assert!(s["pipeline"].as_str().unwrap().contains(rule), "{s}");
     }
 }
+
+/// `render --replay`: the frame's GL and CPU parts, each alone, printed
+/// and in the stats JSON; zero rounds and the CPU reference (which has no
+/// GL part) are refused naming the flag, with a non-zero exit.
+#[test]
+fn render_with_the_replays() {
+    let dir = common::scratch_dir("verify_cli_replay");
+    let (png, stats) = (dir.join("r.png"), dir.join("r.json"));
+    let (png, stats) = (png.to_str().unwrap(), stats.to_str().unwrap());
+    let shell = ["--dataset", "shell", "--size", "32"];
+    let (ok, out, err) = curvipeel(&[
+        "render", "--replay", "--out", png, "--stats", stats, shell[0], shell[1], shell[2],
+        shell[3],
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("GL alone") && out.contains("CPU alone"),
+        "{out}"
+    );
+    let s = json(std::path::Path::new(stats));
+    assert_eq!(s["replay"]["rounds"], 1, "{s}");
+    assert!(s["replay"]["gl_alone_s"].as_f64().unwrap() > 0.0, "{s}");
+    assert!(s["replay"]["cpu_alone_s"].as_f64().unwrap() > 0.0, "{s}");
+    for extra in [&["--replay", "0"][..], &["--replay", "--reference"][..]] {
+        let mut args = vec!["render", "--out", png];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&shell);
+        let (ok, _, err) = curvipeel(&args);
+        assert!(!ok, "{extra:?} was accepted");
+        assert!(err.contains("--replay"), "{extra:?}: {err}");
+    }
+}

@@ -54,6 +54,9 @@ pub struct RenderArgs {
     /// Print where each frame's CPU time went, per thread: the drawing thread's GL calls (vertex processing, setup, binning), llvmpipe's raster threads, the ray stepping, and the cores used (also in --stats as cores_used and thread_cpu).
     #[arg(long)]
     profile: bool,
+    /// Measure the frame's GL part and CPU part each alone, R rounds: the first view recorded one pass per iteration, its GL calls made again with no ray work (GL alone), and its ray work answered from the recorded readbacks with no GL (CPU alone); printed beside the frame, and in --stats as replay.
+    #[arg(long, value_name = "R", num_args = 0..=1, default_missing_value = "1")]
+    replay: Option<usize>,
     /// Azimuth step between the frames of --frames (degrees, vtkCamera::Azimuth).
     #[arg(
         long,
@@ -110,6 +113,20 @@ pub struct RenderArgs {
     diff: Option<PathBuf>,
 }
 
+/// `--replay [R]`: the GL renderer only, R ≥ 1.
+fn replay_rounds(replay: Option<usize>, renderer: RendererChoice) -> Result<usize> {
+    match replay {
+        None => Ok(0),
+        Some(0) => Err(Error::argument("--replay", "a round count ≥ 1", "0")),
+        Some(_) if renderer != RendererChoice::Gl => Err(Error::argument(
+            "--replay",
+            "the GL renderer (the replays measure its GL and CPU parts)",
+            "--reference or --reference-exact",
+        )),
+        Some(rounds) => Ok(rounds),
+    }
+}
+
 fn depth_format(s: &str) -> Result<DepthFormat> {
     match s {
         "24" => Ok(DepthFormat::Depth24),
@@ -159,12 +176,16 @@ pub fn run(args: RenderArgs) -> Result<()> {
         reentry: !args.no_reentry,
         depth,
         values,
+        replay_rounds: replay_rounds(args.replay, renderer)?,
         ..RenderJob::new(input, args.view.to_input())
     };
     let outcome = render::run(&job)?;
     let stats = &outcome.stats;
     if args.profile && !outcome.profiles.is_empty() {
         print!("{}", summary::profile(&outcome.profiles));
+    }
+    if let Some(replay) = &stats.replay {
+        print!("{}", summary::replay(stats.total_s, replay));
     }
     if let (Some(path), Some(truth)) = (&args.diff, &outcome.truth) {
         metrics::save_difference_png(&outcome.image, truth, DEFAULT_DIFF_GAIN, path)?;

@@ -62,6 +62,7 @@ pub mod pass_state;
 pub mod passes;
 pub mod rays;
 pub mod repairs;
+pub mod replay;
 pub mod rle;
 pub mod rule;
 pub mod state;
@@ -123,6 +124,9 @@ pub struct PeelingRenderer {
     last_summary: PeelSummary,
     /// Cells non-convex at the default tolerance (§3.3; rule C applies).
     non_convex: Vec<u32>,
+    /// The log the next frame's GL calls go to (`replay`: recorded, or
+    /// answered from a recording), handed to the passes for that frame.
+    pending_log: Option<replay::PassLog>,
 }
 
 /// The mesh to render a grid with: §3.1's cells and triangles with
@@ -210,6 +214,7 @@ impl PeelingRenderer {
             last_summary: PeelSummary::default(),
             // None: the stated bound `repairs::watchdog::iteration_bound`.
             max_iterations: None,
+            pending_log: None,
             mesh,
         })
     }
@@ -510,6 +515,10 @@ impl PeelingRenderer {
             iteration_bound: self.iteration_bound(),
             max_segments: state::max_segments(self.mesh.cell_count(), self.hull.len()),
         };
+        // A recorded or replayed frame's log goes to the passes for the
+        // loop only (set after `prepare_passes`: the warm-up draws are no
+        // part of the frame).
+        self.passes.set_log(self.pending_log.take());
         let peeler = core::Peeler {
             passes: &mut self.passes,
             input: &inputs,
@@ -520,7 +529,10 @@ impl PeelingRenderer {
             repairs: &mut self.repairs,
             band_contexts: &mut self.band_contexts,
         };
-        let (entry, peel) = core::figure6(peeler, lists, &mut work, observer)?;
+        let frame = core::figure6(peeler, lists, &mut work, observer);
+        // Back to the renderer, error or not.
+        self.pending_log = self.passes.take_log();
+        let (entry, peel) = frame?;
         if entry.rays == 0 {
             return Err(Error::argument(
                 "--camera",

@@ -21,6 +21,7 @@
 
 use super::geometry::{StaticGeometry, TriangleList, Vertex};
 use super::pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
+use super::replay::PassLog;
 use crate::error::{Error, Result};
 use crate::frame::{DepthFormat, ValueFormat};
 use crate::gl::{check_gl, Attachment, GlContext, OffscreenTarget, Program, Region, ShareGroup};
@@ -238,6 +239,9 @@ pub struct GridPasses {
     /// Last value readback, de-normalised to scalar units.
     pub values: Vec<f32>,
     byte_scratch: Vec<u8>,
+    /// While a frame is recorded or replayed (`replay`): what the GL calls
+    /// are kept in, or answered from.
+    pub(super) log: Option<PassLog>,
 }
 
 impl GridPasses {
@@ -425,6 +429,7 @@ impl GridPasses {
                 depth: Vec::new(),
                 values: Vec::new(),
                 byte_scratch: Vec::new(),
+                log: None,
                 context,
             })
         }
@@ -557,6 +562,13 @@ impl GridPasses {
     /// greater); `None` restores ordinary passes. Only the rows of the
     /// pass's region are uploaded: no pixel outside it is drawn.
     pub fn set_cell_filter(&mut self, filter: Option<CellFilter<'_>>) -> Result<()> {
+        if let Some(log) = &mut self.log {
+            log.cell_filter(self.region, filter.map(|f| (f.cells, f.floors)))?;
+            if log.serving() {
+                self.cell_filter = filter.is_some();
+                return Ok(());
+            }
+        }
         let gl = self.context.gl();
         let Some(CellFilter { cells, floors }) = filter else {
             self.cell_filter = false;
@@ -626,8 +638,19 @@ impl GridPasses {
     /// Uploads the index list of the following passes with glBufferData
     /// (Figure 6 rows 2, 7, 18: the render list).
     pub fn upload(&mut self, list: &TriangleList) -> Result<()> {
+        self.upload_indices(&list.indices)
+    }
+
+    /// As `upload`, from the indices themselves (the GL replay's uploads).
+    pub(crate) fn upload_indices(&mut self, indices: &[u32]) -> Result<()> {
+        self.uploaded_triangles = indices.len() / 3;
+        if let Some(log) = &mut self.log {
+            log.upload(indices)?;
+            if log.serving() {
+                return Ok(());
+            }
+        }
         let gl = self.context.gl();
-        self.uploaded_triangles = list.triangle_count();
         if self.uploaded_triangles == 0 {
             return Ok(());
         }
@@ -636,7 +659,7 @@ impl GridPasses {
             gl.bind_vertex_array(Some(self.vao));
             gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(self.index_buffer));
         }
-        let bytes = as_bytes(&list.indices);
+        let bytes = as_bytes(indices);
         self.context.buffer_data(
             glow::ELEMENT_ARRAY_BUFFER,
             bytes.len() as u64,
@@ -789,8 +812,39 @@ impl GridPasses {
         Ok(())
     }
 
-    /// The one draw/read sequence behind every pass.
+    /// The one draw/read sequence behind every pass; while a frame is
+    /// replayed from a recording, the recorded readbacks instead (no GL),
+    /// and while one is recorded, the readbacks kept as well (`replay`).
     fn draw_and_read(&mut self, vp: &Mat4, state: PassState, attachment: Attachment) -> Result<()> {
+        let (region, filtered) = (self.region, self.cell_filter);
+        if let Some(log) = self.log.as_mut().filter(|log| log.serving()) {
+            let buffers = (&mut self.ids, &mut self.depth, &mut self.values);
+            return log.serve_pass(vp, state, attachment, region, filtered, buffers);
+        }
+        self.gl_draw_and_read(vp, state, attachment)?;
+        if let Some(log) = &mut self.log {
+            let buffers = (&self.ids[..], &self.depth[..], &self.values[..]);
+            log.record_pass(vp, state, attachment, region, filtered, buffers);
+        }
+        Ok(())
+    }
+
+    /// A recorded pass drawn and read again (the GL replay).
+    pub(crate) fn replay_pass(
+        &mut self,
+        vp: &Mat4,
+        state: PassState,
+        attachment: Attachment,
+    ) -> Result<()> {
+        self.gl_draw_and_read(vp, state, attachment)
+    }
+
+    fn gl_draw_and_read(
+        &mut self,
+        vp: &Mat4,
+        state: PassState,
+        attachment: Attachment,
+    ) -> Result<()> {
         let normalise = self.target()?.value_format == ValueFormat::Unorm8;
         let program = match attachment {
             Attachment::Ids => &self.id_program,
@@ -834,6 +888,11 @@ impl GridPasses {
         region: Region,
         out: BandReadback<'_>,
     ) -> Result<()> {
+        if self.log.is_some() {
+            return Err(Error::Gl(
+                "a recorded or replayed frame is drawn one pass per iteration, not in bands".into(),
+            ));
+        }
         let normalise = self.target()?.value_format == ValueFormat::Unorm8;
         let attachment = if values {
             Attachment::Both

@@ -449,7 +449,7 @@ mod tests {
             // in five has finished; every 97th pixel has no ray.
             let cell = (ray / 3 + (state >> 20) % 40) % cells;
             let mut r = RayState::entering(ray + ray / 97, cell, 0.0, 0.0, 0.0);
-            if (state >> 8) % 5 == 0 {
+            if (state >> 8).is_multiple_of(5) {
                 r.status = RayStatus::Exited;
             }
             rays.push(r);

@@ -15,6 +15,7 @@
 //! - the reference follows the re-entry rule of the GL run it stands for
 //!   ([`reentry_rule`]).
 
+pub mod replay;
 pub mod summary;
 mod truth;
 
@@ -79,6 +80,10 @@ pub struct RenderJob {
     pub reentry: bool,
     pub depth: DepthFormat,
     pub values: ValueFormat,
+    /// With the GL renderer: this many rounds of the frame's GL part and
+    /// CPU part, each alone on a recording of the first view ([`replay`];
+    /// `FrameStats::replay`); 0: none.
+    pub replay_rounds: usize,
 }
 
 impl RenderJob {
@@ -103,6 +108,7 @@ impl RenderJob {
             reentry: true,
             depth: DepthFormat::Depth24,
             values: ValueFormat::R32F,
+            replay_rounds: 0,
         }
     }
 }
@@ -180,6 +186,15 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
                     profiles.push((frame.thread_cpu, frame.loop_phases));
                 }
                 stats.frames = Some(FrameSeries::new(stats.total_s, later));
+            }
+            if job.replay_rounds > 0 {
+                stats.replay = Some(replay::measure(
+                    &mut renderer,
+                    &config,
+                    &scene.transfer,
+                    job.replay_rounds,
+                    stats.total_s,
+                )?);
             }
             if let Some(truth) = &truth {
                 let e = metrics::compare(&image, &truth.image)?;

@@ -28,6 +28,26 @@ pub fn profile(frames: &[(ThreadCpu, LoopPhases)]) -> String {
     out
 }
 
+/// `render --replay`: the frame beside its GL and CPU parts, each alone.
+pub fn replay(frame_s: f64, r: &crate::frame::ReplayTimes) -> String {
+    let mut out = String::new();
+    let _ =
+        writeln!(
+        out,
+        "replay           {} round(s), {} passes recorded ({:.0} MB), medians: GL alone {:.3} s \
+         ({:.2} cores), CPU alone {:.3} s ({:.2} cores)",
+        r.rounds, r.passes, r.recording_mb, r.gl_alone_s, r.gl_alone_cores, r.cpu_alone_s,
+        r.cpu_alone_cores
+    );
+    let _ = writeln!(
+        out,
+        "                 frame {frame_s:.3} s = {:.2} × max(GL alone, CPU alone); one pass per \
+         iteration {:.3} s = {:.2} ×",
+        r.frame_over_bound, r.one_pass_s, r.one_pass_over_bound
+    );
+    out
+}
+
 /// The scalar the frame shows; for a grid without a solution, the line
 /// that says so and which geometric scalar stands in.
 pub fn scalar(grid: &CurvilinearGrid) -> String {

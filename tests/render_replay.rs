@@ -1,0 +1,178 @@
+//! The frame's GL part and CPU part, each replayed alone from a recording
+//! of the frame (`peel::replay`, `render --replay`), are the recorded
+//! frame's own work: the GL replay reads back the recorded bits in every
+//! pass, and Figure 6 answered from the recording (no GL call) gives the
+//! recorded image and counts, bit for bit. Checked on Blunt Fin, LOX Post
+//! and Neghip with and without re-entry and on every stress case (which
+//! between them run every repair, the filtered re-passes included), and
+//! a replay that asks for other passes than were recorded is refused.
+//!
+//! Needs EGL + Mesa and the datasets: fails loudly when either is missing.
+
+mod common;
+
+use curvipeel::frame::{FrameConfig, FrameStats, Image};
+use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
+use curvipeel::scene::presets::{preset, PresetKind};
+use curvipeel::scene::TransferFunction;
+
+/// 64² keeps each dataset's three frames (recorded, GL replay, CPU replay)
+/// around a second in the test profile and still leaves thousands of rays
+/// and over a hundred iterations on Neghip.
+const SIZE: usize = 64;
+
+fn differing_pixels(a: &Image, b: &Image) -> usize {
+    a.rgba
+        .iter()
+        .zip(&b.rgba)
+        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+        .count()
+}
+
+fn counts(s: &FrameStats) -> [usize; 9] {
+    [
+        s.peel.iterations,
+        s.peel.rendered_cells,
+        s.peel.distinct_cells,
+        s.rays,
+        s.peel.edge_tie_rays,
+        s.peel.edge_tie_passes,
+        s.peel.deadlocked_rays,
+        s.peel.cpu_steps,
+        s.peel.watchdog_steps,
+    ]
+}
+
+/// Records `config`, replays its GL calls (every pass's readbacks compared
+/// with the recorded ones) and its CPU work; returns the passes recorded
+/// and the re-passes the frame drew.
+fn check_replays(
+    name: &str,
+    renderer: &mut PeelingRenderer,
+    config: &FrameConfig,
+    tf: &TransferFunction,
+) -> (usize, usize) {
+    // The renderer's default pipeline draws large iterations in bands; the
+    // recording is one pass per iteration, and must give the same bits.
+    renderer.set_pipeline(Pipeline::default());
+    let (plain, plain_stats) = renderer
+        .render(config, tf)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (recorded, recorded_stats, recording) = renderer
+        .record_frame(config, tf)
+        .unwrap_or_else(|e| panic!("{name}: recording: {e}"));
+    assert_eq!(
+        differing_pixels(&plain, &recorded),
+        0,
+        "{name}: the recorded frame's pixels"
+    );
+    assert_eq!(
+        counts(&plain_stats),
+        counts(&recorded_stats),
+        "{name}: the recorded frame's counts"
+    );
+    let passes = recording.pass_count();
+    // One entry pass at least, and one exit pass per iteration.
+    assert!(
+        passes > recorded_stats.peel.iterations,
+        "{name}: {passes} passes recorded for {} iterations",
+        recorded_stats.peel.iterations
+    );
+    let gl = renderer
+        .replay_gl(config, &recording, true)
+        .unwrap_or_else(|e| panic!("{name}: GL replay: {e}"));
+    assert_eq!(gl.passes, passes, "{name}: GL replay's passes");
+    assert_eq!(gl.differing_passes, 0, "{name}: GL replay read other bits");
+    let (answered, answered_stats) = renderer
+        .render_from_recording(config, tf, recording)
+        .unwrap_or_else(|e| panic!("{name}: CPU replay: {e}"));
+    assert_eq!(
+        differing_pixels(&plain, &answered),
+        0,
+        "{name}: the CPU replay's pixels"
+    );
+    assert_eq!(
+        counts(&plain_stats),
+        counts(&answered_stats),
+        "{name}: the CPU replay's counts"
+    );
+    (passes, plain_stats.peel.edge_tie_passes)
+}
+
+#[test]
+fn replays_are_the_recorded_frame_on_the_datasets() {
+    for dataset in [Dataset::BluntFin, Dataset::Post, Dataset::Neghip] {
+        let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
+        let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
+        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
+            .unwrap_or_else(|e| panic!("{e}"));
+        for reentry in [true, false] {
+            let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
+            config.integration.sample_distance = p.sample_distance;
+            config.reentry = reentry;
+            check_replays(
+                &format!("{dataset}, re-entry {reentry}"),
+                &mut renderer,
+                &config,
+                &p.transfer,
+            );
+        }
+    }
+}
+
+#[test]
+fn replays_are_the_recorded_frame_on_the_stress_cases() {
+    let mut repassed = 0;
+    let cases = curvipeel::harness::stress::cases(48);
+    for case in &cases {
+        let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
+            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        renderer.set_every_reentry(case.every_reentry);
+        let (_, repasses) = check_replays(&case.name, &mut renderer, &case.config, &case.tf);
+        if repasses > 0 {
+            repassed += 1;
+        }
+    }
+    // The filtered re-passes (a cell filter uploaded, then a pass) must be
+    // among what was recorded and replayed.
+    assert!(
+        repassed > 0,
+        "no stress case drew a re-pass: the cell filter went untested"
+    );
+}
+
+/// A recording answers only the frame it was made of: asked for another
+/// view, the replay stops with an error, and a recording of one size is
+/// refused for another.
+#[test]
+fn a_replay_of_another_frame_is_refused() {
+    let grid = datasets::load(Dataset::BluntFin, &common::data()).unwrap_or_else(|e| panic!("{e}"));
+    let p = preset(PresetKind::BluntFin, &grid);
+    let mut renderer =
+        PeelingRenderer::new(&grid, mesh_for_rendering(&grid)).unwrap_or_else(|e| panic!("{e}"));
+    let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
+    config.integration.sample_distance = p.sample_distance;
+    let (_, _, recording) = renderer.record_frame(&config, &p.transfer).unwrap();
+    let mut turned = config.clone();
+    turned.camera = turned.camera.azimuth(10.0);
+    let err = renderer
+        .render_from_recording(&turned, &p.transfer, recording)
+        .expect_err("a recording served to another view");
+    assert!(
+        err.to_string().contains("replay of a recorded frame"),
+        "unexpected error: {err}"
+    );
+    let (_, _, recording) = renderer.record_frame(&config, &p.transfer).unwrap();
+    let larger = FrameConfig::new(SIZE + 1, SIZE, p.camera);
+    let err = renderer
+        .render_from_recording(&larger, &p.transfer, recording)
+        .expect_err("a recording served at another size");
+    assert!(
+        err.to_string().contains("recorded at 64x64"),
+        "unexpected error: {err}"
+    );
+    // The renderer is whole again after a refused replay.
+    let (_, stats) = renderer.render(&config, &p.transfer).unwrap();
+    assert!(stats.peel.iterations > 0);
+}
