@@ -189,10 +189,17 @@ pub struct ReplayTimes {
     /// CPU seconds over wall seconds of each replay (median round's).
     pub gl_alone_cores: f64,
     pub cpu_alone_cores: f64,
-    /// The job's frame over max(gl_alone_s, cpu_alone_s).
+    /// The job's frame (the median of its later frames with `--frames`,
+    /// else the first) over max(gl_alone_s, cpu_alone_s).
+    pub frame_s: f64,
     pub frame_over_bound: f64,
     /// The one-pass frame over the same bound.
     pub one_pass_over_bound: f64,
+    /// The two parts' CPU seconds over the machine's cores: no overlap of
+    /// the same work can take less wall time (the target's bound,
+    /// max(GL alone, CPU alone), assumes the cores for both at once).
+    pub cores: usize,
+    pub cpu_seconds_floor_s: f64,
     /// Passes in the recording, and what it held.
     pub passes: usize,
     pub recording_mb: f64,

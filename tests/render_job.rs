@@ -174,8 +174,17 @@ fn the_replays_measure_the_gl_part_and_the_cpu_part_alone() {
         "{r:?}"
     );
     let bound = r.gl_alone_s.max(r.cpu_alone_s);
+    // The job's frame (one frame: its first), over the larger part.
+    assert_eq!(r.frame_s, out.stats.total_s);
     assert!(
-        (r.frame_over_bound - out.stats.total_s / bound).abs() < 1e-9,
+        (r.frame_over_bound - r.frame_s / bound).abs() < 1e-9,
+        "{r:?}"
+    );
+    // The floor is both parts' CPU seconds shared over the cores.
+    let cpu_seconds = r.gl_alone_s * r.gl_alone_cores + r.cpu_alone_s * r.cpu_alone_cores;
+    assert!(r.cores >= 1 && r.cpu_seconds_floor_s > 0.0, "{r:?}");
+    assert!(
+        (r.cpu_seconds_floor_s - cpu_seconds / r.cores as f64).abs() < 1e-9,
         "{r:?}"
     );
     assert!(plain.stats.replay.is_none());

@@ -185,7 +185,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         print!("{}", summary::profile(&outcome.profiles));
     }
     if let Some(replay) = &stats.replay {
-        print!("{}", summary::replay(stats.total_s, replay));
+        print!("{}", summary::replay(replay));
     }
     if let (Some(path), Some(truth)) = (&args.diff, &outcome.truth) {
         metrics::save_difference_png(&outcome.image, truth, DEFAULT_DIFF_GAIN, path)?;

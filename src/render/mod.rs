@@ -193,7 +193,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
                     &config,
                     &scene.transfer,
                     job.replay_rounds,
-                    stats.total_s,
+                    stats.frames.as_ref().map_or(stats.total_s, |f| f.median_s),
                 )?);
             }
             if let Some(truth) = &truth {

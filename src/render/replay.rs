@@ -20,7 +20,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// `rounds` rounds of the replays of `config`; `frame_s` is the job's own
-/// frame, which `frame_over_bound` divides.
+/// frame (the median of its later frames, if any), which
+/// `frame_over_bound` divides.
 pub fn measure(
     renderer: &mut PeelingRenderer,
     config: &FrameConfig,
@@ -76,6 +77,8 @@ pub fn measure(
     let (cpu_alone_s, cpu_alone_cores) = pick(&cpu_alone);
     let one_pass_s = median(one_pass);
     let bound = gl_alone_s.max(cpu_alone_s);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cpu_seconds = gl_alone_s * gl_alone_cores + cpu_alone_s * cpu_alone_cores;
     Ok(ReplayTimes {
         rounds: rounds.max(1),
         one_pass_s,
@@ -83,10 +86,13 @@ pub fn measure(
         cpu_alone_s,
         gl_alone_cores,
         cpu_alone_cores,
+        frame_s,
         frame_over_bound: frame_s / bound,
         one_pass_over_bound: one_pass_s / bound,
         passes,
         recording_mb,
+        cores,
+        cpu_seconds_floor_s: cpu_seconds / cores as f64,
     })
 }
 

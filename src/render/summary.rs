@@ -29,7 +29,7 @@ pub fn profile(frames: &[(ThreadCpu, LoopPhases)]) -> String {
 }
 
 /// `render --replay`: the frame beside its GL and CPU parts, each alone.
-pub fn replay(frame_s: f64, r: &crate::frame::ReplayTimes) -> String {
+pub fn replay(r: &crate::frame::ReplayTimes) -> String {
     let mut out = String::new();
     let _ =
         writeln!(
@@ -41,9 +41,17 @@ pub fn replay(frame_s: f64, r: &crate::frame::ReplayTimes) -> String {
     );
     let _ = writeln!(
         out,
-        "                 frame {frame_s:.3} s = {:.2} × max(GL alone, CPU alone); one pass per \
+        "                 frame {:.3} s = {:.2} × max(GL alone, CPU alone); one pass per \
          iteration {:.3} s = {:.2} ×",
-        r.frame_over_bound, r.one_pass_s, r.one_pass_over_bound
+        r.frame_s, r.frame_over_bound, r.one_pass_s, r.one_pass_over_bound
+    );
+    let _ = writeln!(
+        out,
+        "                 both parts' CPU seconds over {} cores {:.3} s (no overlap of this work \
+         is shorter): the frame is {:.2} × that",
+        r.cores,
+        r.cpu_seconds_floor_s,
+        r.frame_s / r.cpu_seconds_floor_s
     );
     out
 }
