@@ -189,6 +189,10 @@ pub struct ReplayTimes {
     /// CPU seconds over wall seconds of each replay (median round's).
     pub gl_alone_cores: f64,
     pub cpu_alone_cores: f64,
+    /// The CPU replay's loop parts (median round's): where the ray work
+    /// goes with no GL beside it (its `draw_s` is the recorded passes
+    /// handed over, no GL).
+    pub cpu_alone_phases: LoopPhases,
     /// The job's frame (the median of its later frames with `--frames`,
     /// else the first) over max(gl_alone_s, cpu_alone_s).
     pub frame_s: f64,

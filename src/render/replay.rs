@@ -66,15 +66,17 @@ pub fn measure(
                 "the frame answered from the recording gave another image",
             ));
         }
-        cpu_alone.push((cpu_stats.total_s, cpu_stats.cores_used));
+        cpu_alone.push((
+            cpu_stats.total_s,
+            cpu_stats.cores_used,
+            cpu_stats.loop_phases,
+        ));
     }
-    let pick = |v: &[(f64, f64)]| {
-        let mut v = v.to_vec();
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-        v[v.len() / 2]
-    };
-    let (gl_alone_s, gl_alone_cores) = pick(&gl_alone);
-    let (cpu_alone_s, cpu_alone_cores) = pick(&cpu_alone);
+    // The median round of each replay, by its time.
+    gl_alone.sort_by(|a, b| a.0.total_cmp(&b.0));
+    cpu_alone.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (gl_alone_s, gl_alone_cores) = gl_alone[gl_alone.len() / 2];
+    let (cpu_alone_s, cpu_alone_cores, cpu_alone_phases) = cpu_alone[cpu_alone.len() / 2];
     let one_pass_s = median(one_pass);
     let bound = gl_alone_s.max(cpu_alone_s);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -86,6 +88,7 @@ pub fn measure(
         cpu_alone_s,
         gl_alone_cores,
         cpu_alone_cores,
+        cpu_alone_phases,
         frame_s,
         frame_over_bound: frame_s / bound,
         one_pass_over_bound: one_pass_s / bound,

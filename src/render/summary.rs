@@ -47,6 +47,11 @@ pub fn replay(r: &crate::frame::ReplayTimes) -> String {
     );
     let _ = writeln!(
         out,
+        "                 CPU alone's loop {}",
+        r.cpu_alone_phases.describe()
+    );
+    let _ = writeln!(
+        out,
         "                 both parts' CPU seconds over {} cores {:.3} s (no overlap of this work \
          is shorter): the frame is {:.2} × that",
         r.cores,
