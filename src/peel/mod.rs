@@ -12,6 +12,7 @@
 //! |           | their GL state (culling, depth test, fill)        | [`pass_state`] |
 //! |           | the static vertex buffer and per-pass index lists | [`geometry`] |
 //! | —         | the repairs, on top of the rules (not in the paper) | [`repairs`] |
+//! | —         | a frame's GL part and CPU part, each alone        | [`replay`]   |
 //!
 //! Shared types (frame constants, row 17's steps and hooks, buffers,
 //! counts) are in [`state`], per-ray state in [`rays`], the options of a
@@ -20,8 +21,9 @@
 //! `use` grep of every file of `peel/`):
 //!
 //! 1. `pass_state`, `geometry`, `rle`, `limits` (none of `peel`);
+//!    `pass_log` (→ `pass_state`);
 //! 2. `rays` (→ `rle`), `options` (→ `pass_state`), `passes` (→ `geometry`,
-//!    `pass_state`);
+//!    `pass_state`, `pass_log`);
 //! 3. `state` (→ `geometry`, `options`, `passes`, `rays`, `rle`);
 //! 4. `rule` (→ `passes`, `rays`, `rle`, `state`), `entry`;
 //! 5. `band_contexts` (→ `geometry`, `pass_state`, `passes`), then `bands`
@@ -31,7 +33,10 @@
 //!    `cpu_step`, `filtered`, `repass`, `rule`), then the list (`repairs`
 //!    itself, → every repair);
 //! 7. `core` (→ `repairs`, `rule`, `bands`, `entry`, …);
-//! 8. this module (→ `core`, …); nothing in `peel` imports it or `core`.
+//! 8. this module (→ `core`, …); nothing in `peel` imports `core`;
+//! 9. `replay` (→ this module, `passes`, `pass_log`): the renderer's
+//!    recorded frame and its replays, GL alone and CPU alone; the only
+//!    file that imports this one.
 //!
 //! Not in the paper, and needed on every real dataset ([`repairs`]): the
 //! rasteriser hands a pixel centre within 1/256 px of a shared edge to
@@ -58,6 +63,7 @@ pub mod entry;
 pub mod geometry;
 pub mod limits;
 pub mod options;
+pub mod pass_log;
 pub mod pass_state;
 pub mod passes;
 pub mod rays;
@@ -126,7 +132,7 @@ pub struct PeelingRenderer {
     non_convex: Vec<u32>,
     /// The log the next frame's GL calls go to (`replay`: recorded, or
     /// answered from a recording), handed to the passes for that frame.
-    pending_log: Option<replay::PassLog>,
+    pending_log: Option<pass_log::PassLog>,
 }
 
 /// The mesh to render a grid with: §3.1's cells and triangles with

@@ -20,8 +20,8 @@
 //! at the eye); the requested culling, depth test and polygon mode.
 
 use super::geometry::{StaticGeometry, TriangleList, Vertex};
+use super::pass_log::PassLog;
 use super::pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
-use super::replay::PassLog;
 use crate::error::{Error, Result};
 use crate::frame::{DepthFormat, ValueFormat};
 use crate::gl::{check_gl, Attachment, GlContext, OffscreenTarget, Program, Region, ShareGroup};

@@ -1,0 +1,324 @@
+//! The log of a frame's GL calls (`replay`): while a frame is recorded,
+//! `GridPasses` keeps every index upload, cell filter and pass, with whole
+//! copies of the three readback buffers after each pass; while one is
+//! replayed for its CPU work, it answers each call from the recording, in
+//! order, and makes none. A call that is not the one recorded at its place
+//! is an error naming the call, never an answer from the wrong pass.
+
+use super::pass_state::PassState;
+use crate::error::{Error, Result};
+use crate::gl::{Attachment, Region};
+use glam::Mat4;
+
+/// One GL call of a recorded frame that changes what a pass reads back.
+pub(crate) enum PassEvent {
+    /// `GridPasses::upload`: the render list's indices.
+    Upload(Vec<u32>),
+    /// `GridPasses::set_cell_filter` under `region`: the re-passes' cells
+    /// and depth floors (whole images), or `None` to end filtering.
+    CellFilter {
+        region: Option<Region>,
+        filter: Option<(Vec<u32>, Vec<f32>)>,
+    },
+    /// A draw and its readbacks, and the three readback buffers as they
+    /// were after it.
+    Pass(RecordedPass),
+}
+
+pub(crate) struct RecordedPass {
+    pub(crate) view_projection: Mat4,
+    pub(crate) state: PassState,
+    pub(crate) attachment: Attachment,
+    pub(crate) region: Option<Region>,
+    pub(crate) filtered: bool,
+    pub(crate) ids: Vec<u32>,
+    pub(crate) depth: Vec<f32>,
+    pub(crate) values: Vec<f32>,
+}
+
+impl RecordedPass {
+    /// Whether a pass asked for now is the one recorded here.
+    fn matches(
+        &self,
+        vp: &Mat4,
+        state: PassState,
+        attachment: Attachment,
+        region: Option<Region>,
+        filtered: bool,
+    ) -> bool {
+        self.view_projection == *vp
+            && self.state == state
+            && self.attachment == attachment
+            && self.region == region
+            && self.filtered == filtered
+    }
+}
+
+/// A frame's GL calls in order, with what each pass read back.
+#[derive(Default)]
+pub struct PassRecording {
+    pub(crate) events: Vec<PassEvent>,
+    /// The frame's size, which every readback buffer has.
+    pub(crate) width: usize,
+    pub(crate) height: usize,
+}
+
+impl PassRecording {
+    /// The passes recorded (draws with readbacks).
+    pub fn pass_count(&self) -> usize {
+        self.events
+            .iter()
+            .filter(|e| matches!(e, PassEvent::Pass(_)))
+            .count()
+    }
+
+    /// Bytes held: readback copies, index lists, cell filters.
+    pub fn bytes(&self) -> usize {
+        self.events
+            .iter()
+            .map(|e| match e {
+                PassEvent::Upload(indices) => 4 * indices.len(),
+                PassEvent::CellFilter { filter, .. } => {
+                    filter.as_ref().map_or(0, |(c, f)| 4 * (c.len() + f.len()))
+                }
+                PassEvent::Pass(p) => 4 * (p.ids.len() + p.depth.len() + p.values.len()),
+            })
+            .sum()
+    }
+}
+
+/// What `GridPasses` does with its GL calls while a log is set.
+pub(crate) enum PassLog {
+    /// Make every call, and keep it (and each pass's readbacks).
+    Recording(PassRecording),
+    /// Make none: answer each call from the recording, in order.
+    Serving {
+        recording: PassRecording,
+        next: usize,
+    },
+}
+
+fn diverged(what: &str, index: usize) -> Error {
+    Error::Gl(format!(
+        "replay of a recorded frame: GL call {index} asked for {what}, which is not what the \
+         recorded frame did there (a different view, transfer function or pipeline?)"
+    ))
+}
+
+impl PassLog {
+    /// Keeps an upload (recording) or checks it against the recording.
+    pub(crate) fn upload(&mut self, indices: &[u32]) -> Result<()> {
+        match self {
+            PassLog::Recording(r) => {
+                r.events.push(PassEvent::Upload(indices.to_vec()));
+                Ok(())
+            }
+            PassLog::Serving { recording, next } => {
+                let index = *next;
+                *next += 1;
+                match recording.events.get(index) {
+                    Some(PassEvent::Upload(recorded)) if recorded.len() == indices.len() => Ok(()),
+                    _ => Err(diverged("an upload", index)),
+                }
+            }
+        }
+    }
+
+    pub(crate) fn cell_filter(
+        &mut self,
+        region: Option<Region>,
+        filter: Option<(&[u32], &[f32])>,
+    ) -> Result<()> {
+        match self {
+            PassLog::Recording(r) => {
+                r.events.push(PassEvent::CellFilter {
+                    region,
+                    filter: filter.map(|(c, f)| (c.to_vec(), f.to_vec())),
+                });
+                Ok(())
+            }
+            PassLog::Serving { recording, next } => {
+                let index = *next;
+                *next += 1;
+                match recording.events.get(index) {
+                    Some(PassEvent::CellFilter {
+                        region: r,
+                        filter: f,
+                    }) if *r == region && f.is_some() == filter.is_some() => Ok(()),
+                    _ => Err(diverged("a cell filter", index)),
+                }
+            }
+        }
+    }
+
+    /// Whether the calls are only answered (no GL).
+    pub(crate) fn serving(&self) -> bool {
+        matches!(self, PassLog::Serving { .. })
+    }
+
+    /// Recording: keeps a copy of the readbacks a pass just left.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn record_pass(
+        &mut self,
+        vp: &Mat4,
+        state: PassState,
+        attachment: Attachment,
+        region: Option<Region>,
+        filtered: bool,
+        buffers: (&[u32], &[f32], &[f32]),
+    ) {
+        if let PassLog::Recording(r) = self {
+            r.events.push(PassEvent::Pass(RecordedPass {
+                view_projection: *vp,
+                state,
+                attachment,
+                region,
+                filtered,
+                ids: buffers.0.to_vec(),
+                depth: buffers.1.to_vec(),
+                values: buffers.2.to_vec(),
+            }));
+        }
+    }
+
+    /// Serving: the recorded readbacks of the next pass swapped into
+    /// `buffers` (the recording is used up by one replay).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn serve_pass(
+        &mut self,
+        vp: &Mat4,
+        state: PassState,
+        attachment: Attachment,
+        region: Option<Region>,
+        filtered: bool,
+        buffers: (&mut Vec<u32>, &mut Vec<f32>, &mut Vec<f32>),
+    ) -> Result<()> {
+        let PassLog::Serving { recording, next } = self else {
+            return Ok(());
+        };
+        let index = *next;
+        *next += 1;
+        match recording.events.get_mut(index) {
+            Some(PassEvent::Pass(p)) if p.matches(vp, state, attachment, region, filtered) => {
+                std::mem::swap(buffers.0, &mut p.ids);
+                std::mem::swap(buffers.1, &mut p.depth);
+                std::mem::swap(buffers.2, &mut p.values);
+                Ok(())
+            }
+            _ => Err(diverged("a pass", index)),
+        }
+    }
+
+    /// Serving: every recorded call was asked for.
+    pub(crate) fn finish(&self) -> Result<()> {
+        match self {
+            PassLog::Serving { recording, next } if *next != recording.events.len() => {
+                Err(Error::Gl(format!(
+                    "replay of a recorded frame: the frame made {next} of the recording's {} GL \
+                     calls and finished",
+                    recording.events.len()
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pass(region: Option<Region>, ids: Vec<u32>) -> PassEvent {
+        PassEvent::Pass(RecordedPass {
+            view_projection: Mat4::IDENTITY,
+            state: PassState::EXIT,
+            attachment: Attachment::Both,
+            region,
+            filtered: false,
+            depth: vec![0.5; ids.len()],
+            values: vec![1.0; ids.len()],
+            ids,
+        })
+    }
+
+    fn serving(events: Vec<PassEvent>) -> PassLog {
+        PassLog::Serving {
+            recording: PassRecording {
+                events,
+                width: 2,
+                height: 1,
+            },
+            next: 0,
+        }
+    }
+
+    #[test]
+    fn a_served_pass_hands_over_the_recorded_readbacks() {
+        let mut log = serving(vec![
+            PassEvent::Upload(vec![0, 1, 2]),
+            pass(None, vec![7, 9]),
+        ]);
+        let (mut ids, mut depth, mut values) = (vec![0; 2], vec![0.0; 2], vec![0.0; 2]);
+        log.upload(&[5, 6, 7]).unwrap();
+        log.serve_pass(
+            &Mat4::IDENTITY,
+            PassState::EXIT,
+            Attachment::Both,
+            None,
+            false,
+            (&mut ids, &mut depth, &mut values),
+        )
+        .unwrap();
+        assert_eq!(ids, [7, 9]);
+        assert_eq!(depth, [0.5, 0.5]);
+        assert_eq!(values, [1.0, 1.0]);
+        log.finish().unwrap();
+    }
+
+    #[test]
+    fn a_replay_that_asks_for_other_passes_stops_with_an_error() {
+        let region = Some(Region {
+            x: 0,
+            y: 0,
+            width: 1,
+            height: 1,
+        });
+        let (mut ids, mut depth, mut values) = (vec![0; 2], vec![0.0; 2], vec![0.0; 2]);
+        // Another region than recorded.
+        let mut log = serving(vec![pass(None, vec![7, 9])]);
+        let asked = log.serve_pass(
+            &Mat4::IDENTITY,
+            PassState::EXIT,
+            Attachment::Both,
+            region,
+            false,
+            (&mut ids, &mut depth, &mut values),
+        );
+        assert!(asked
+            .unwrap_err()
+            .to_string()
+            .contains("GL call 0 asked for a pass"));
+        assert_eq!(ids, [0, 0], "nothing was handed over");
+        // Another camera.
+        let mut log = serving(vec![pass(None, vec![7, 9])]);
+        let other = Mat4::from_scale(glam::Vec3::splat(2.0));
+        let asked = log.serve_pass(
+            &other,
+            PassState::EXIT,
+            Attachment::Both,
+            None,
+            false,
+            (&mut ids, &mut depth, &mut values),
+        );
+        assert!(asked.is_err());
+        // An upload where a pass was recorded, and a frame that ends early.
+        let mut log = serving(vec![pass(None, vec![7, 9])]);
+        assert!(log.upload(&[0, 1, 2]).is_err());
+        let log = serving(vec![PassEvent::Upload(vec![0, 1, 2])]);
+        assert!(log
+            .finish()
+            .unwrap_err()
+            .to_string()
+            .contains("made 0 of the recording's 1"));
+    }
+}
