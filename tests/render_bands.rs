@@ -12,7 +12,8 @@
 
 mod common;
 
-use curvipeel::frame::{FrameConfig, FrameStats, Image};
+use common::{differing_pixels, frame_counts as counts};
+use curvipeel::frame::FrameConfig;
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
 use curvipeel::scene::presets::{preset, PresetKind};
@@ -20,30 +21,6 @@ use curvipeel::scene::presets::{preset, PresetKind};
 /// 96² keeps a frame of each dataset well under a second in the test
 /// profile and still gives the three bands of 32 rows below thousands of rays.
 const SIZE: usize = 96;
-
-fn differing_pixels(a: &Image, b: &Image) -> usize {
-    a.rgba
-        .iter()
-        .zip(&b.rgba)
-        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
-        .count()
-}
-
-fn counts(s: &FrameStats) -> [usize; 11] {
-    [
-        s.peel.iterations,
-        s.peel.rendered_cells,
-        s.peel.distinct_cells,
-        s.rays,
-        s.peel.edge_tie_rays,
-        s.peel.edge_tie_passes,
-        s.peel.deadlocked_rays,
-        s.peel.cpu_steps,
-        s.peel.watchdog_steps,
-        s.peel.stuck_rays,
-        s.peel.cycled_rays,
-    ]
-}
 
 /// One pass per iteration on 1 ray thread, then 2 bands on 1 ray thread
 /// and 3 and 7 bands on 2, on one GL context, and 2 and 3 bands on two

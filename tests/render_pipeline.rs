@@ -11,7 +11,8 @@
 
 mod common;
 
-use curvipeel::frame::{FrameConfig, FrameStats, Image, ValueFormat};
+use common::differing_pixels;
+use curvipeel::frame::{FrameConfig, FrameStats, ValueFormat};
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::integrate::IntegrationMethod;
 use curvipeel::metrics;
@@ -32,14 +33,6 @@ fn setup(dataset: Dataset) -> (PeelingRenderer, FrameConfig, TransferFunction) {
     let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
     config.integration.sample_distance = p.sample_distance;
     (renderer, config, p.transfer)
-}
-
-fn differing_pixels(a: &Image, b: &Image) -> usize {
-    a.rgba
-        .iter()
-        .zip(&b.rgba)
-        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
-        .count()
 }
 
 fn counts(s: &FrameStats) -> (usize, usize, usize, usize, usize) {

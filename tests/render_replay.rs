@@ -11,7 +11,8 @@
 
 mod common;
 
-use curvipeel::frame::{FrameConfig, FrameStats, Image};
+use common::{differing_pixels, frame_counts as counts};
+use curvipeel::frame::FrameConfig;
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
 use curvipeel::scene::presets::{preset, PresetKind};
@@ -21,28 +22,6 @@ use curvipeel::scene::TransferFunction;
 /// around a second in the test profile and still leaves thousands of rays
 /// and over a hundred iterations on Neghip.
 const SIZE: usize = 64;
-
-fn differing_pixels(a: &Image, b: &Image) -> usize {
-    a.rgba
-        .iter()
-        .zip(&b.rgba)
-        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
-        .count()
-}
-
-fn counts(s: &FrameStats) -> [usize; 9] {
-    [
-        s.peel.iterations,
-        s.peel.rendered_cells,
-        s.peel.distinct_cells,
-        s.rays,
-        s.peel.edge_tie_rays,
-        s.peel.edge_tie_passes,
-        s.peel.deadlocked_rays,
-        s.peel.cpu_steps,
-        s.peel.watchdog_steps,
-    ]
-}
 
 /// Records `config`, replays its GL calls (every pass's readbacks compared
 /// with the recorded ones) and its CPU work; returns the passes recorded

@@ -25,33 +25,22 @@ pub(crate) enum PassEvent {
     Pass(RecordedPass),
 }
 
-pub(crate) struct RecordedPass {
+/// What a pass's readbacks depend on besides the uploaded list and the
+/// cell filter: a pass asked for in a replay must be the recorded one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PassKey {
     pub(crate) view_projection: Mat4,
     pub(crate) state: PassState,
     pub(crate) attachment: Attachment,
     pub(crate) region: Option<Region>,
     pub(crate) filtered: bool,
+}
+
+pub(crate) struct RecordedPass {
+    pub(crate) key: PassKey,
     pub(crate) ids: Vec<u32>,
     pub(crate) depth: Vec<f32>,
     pub(crate) values: Vec<f32>,
-}
-
-impl RecordedPass {
-    /// Whether a pass asked for now is the one recorded here.
-    fn matches(
-        &self,
-        vp: &Mat4,
-        state: PassState,
-        attachment: Attachment,
-        region: Option<Region>,
-        filtered: bool,
-    ) -> bool {
-        self.view_projection == *vp
-            && self.state == state
-            && self.attachment == attachment
-            && self.region == region
-            && self.filtered == filtered
-    }
 }
 
 /// A frame's GL calls in order, with what each pass read back.
@@ -157,23 +146,10 @@ impl PassLog {
     }
 
     /// Recording: keeps a copy of the readbacks a pass just left.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn record_pass(
-        &mut self,
-        vp: &Mat4,
-        state: PassState,
-        attachment: Attachment,
-        region: Option<Region>,
-        filtered: bool,
-        buffers: (&[u32], &[f32], &[f32]),
-    ) {
+    pub(crate) fn record_pass(&mut self, key: PassKey, buffers: (&[u32], &[f32], &[f32])) {
         if let PassLog::Recording(r) = self {
             r.events.push(PassEvent::Pass(RecordedPass {
-                view_projection: *vp,
-                state,
-                attachment,
-                region,
-                filtered,
+                key,
                 ids: buffers.0.to_vec(),
                 depth: buffers.1.to_vec(),
                 values: buffers.2.to_vec(),
@@ -183,14 +159,9 @@ impl PassLog {
 
     /// Serving: the recorded readbacks of the next pass swapped into
     /// `buffers` (the recording is used up by one replay).
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn serve_pass(
         &mut self,
-        vp: &Mat4,
-        state: PassState,
-        attachment: Attachment,
-        region: Option<Region>,
-        filtered: bool,
+        key: PassKey,
         buffers: (&mut Vec<u32>, &mut Vec<f32>, &mut Vec<f32>),
     ) -> Result<()> {
         let PassLog::Serving { recording, next } = self else {
@@ -199,7 +170,7 @@ impl PassLog {
         let index = *next;
         *next += 1;
         match recording.events.get_mut(index) {
-            Some(PassEvent::Pass(p)) if p.matches(vp, state, attachment, region, filtered) => {
+            Some(PassEvent::Pass(p)) if p.key == key => {
                 std::mem::swap(buffers.0, &mut p.ids);
                 std::mem::swap(buffers.1, &mut p.depth);
                 std::mem::swap(buffers.2, &mut p.values);
@@ -230,15 +201,21 @@ mod tests {
 
     fn pass(region: Option<Region>, ids: Vec<u32>) -> PassEvent {
         PassEvent::Pass(RecordedPass {
-            view_projection: Mat4::IDENTITY,
-            state: PassState::EXIT,
-            attachment: Attachment::Both,
-            region,
-            filtered: false,
+            key: key(&Mat4::IDENTITY, region),
             depth: vec![0.5; ids.len()],
             values: vec![1.0; ids.len()],
             ids,
         })
+    }
+
+    fn key(view_projection: &Mat4, region: Option<Region>) -> PassKey {
+        PassKey {
+            view_projection: *view_projection,
+            state: PassState::EXIT,
+            attachment: Attachment::Both,
+            region,
+            filtered: false,
+        }
     }
 
     fn serving(events: Vec<PassEvent>) -> PassLog {
@@ -261,11 +238,7 @@ mod tests {
         let (mut ids, mut depth, mut values) = (vec![0; 2], vec![0.0; 2], vec![0.0; 2]);
         log.upload(&[5, 6, 7]).unwrap();
         log.serve_pass(
-            &Mat4::IDENTITY,
-            PassState::EXIT,
-            Attachment::Both,
-            None,
-            false,
+            key(&Mat4::IDENTITY, None),
             (&mut ids, &mut depth, &mut values),
         )
         .unwrap();
@@ -287,11 +260,7 @@ mod tests {
         // Another region than recorded.
         let mut log = serving(vec![pass(None, vec![7, 9])]);
         let asked = log.serve_pass(
-            &Mat4::IDENTITY,
-            PassState::EXIT,
-            Attachment::Both,
-            region,
-            false,
+            key(&Mat4::IDENTITY, region),
             (&mut ids, &mut depth, &mut values),
         );
         assert!(asked
@@ -302,14 +271,7 @@ mod tests {
         // Another camera.
         let mut log = serving(vec![pass(None, vec![7, 9])]);
         let other = Mat4::from_scale(glam::Vec3::splat(2.0));
-        let asked = log.serve_pass(
-            &other,
-            PassState::EXIT,
-            Attachment::Both,
-            None,
-            false,
-            (&mut ids, &mut depth, &mut values),
-        );
+        let asked = log.serve_pass(key(&other, None), (&mut ids, &mut depth, &mut values));
         assert!(asked.is_err());
         // An upload where a pass was recorded, and a frame that ends early.
         let mut log = serving(vec![pass(None, vec![7, 9])]);

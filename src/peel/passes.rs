@@ -20,7 +20,7 @@
 //! at the eye); the requested culling, depth test and polygon mode.
 
 use super::geometry::{StaticGeometry, TriangleList, Vertex};
-use super::pass_log::PassLog;
+use super::pass_log::{PassKey, PassLog};
 use super::pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 use crate::error::{Error, Result};
 use crate::frame::{DepthFormat, ValueFormat};
@@ -816,15 +816,21 @@ impl GridPasses {
     /// replayed from a recording, the recorded readbacks instead (no GL),
     /// and while one is recorded, the readbacks kept as well (`replay`).
     fn draw_and_read(&mut self, vp: &Mat4, state: PassState, attachment: Attachment) -> Result<()> {
-        let (region, filtered) = (self.region, self.cell_filter);
+        let key = PassKey {
+            view_projection: *vp,
+            state,
+            attachment,
+            region: self.region,
+            filtered: self.cell_filter,
+        };
         if let Some(log) = self.log.as_mut().filter(|log| log.serving()) {
             let buffers = (&mut self.ids, &mut self.depth, &mut self.values);
-            return log.serve_pass(vp, state, attachment, region, filtered, buffers);
+            return log.serve_pass(key, buffers);
         }
         self.gl_draw_and_read(vp, state, attachment)?;
         if let Some(log) = &mut self.log {
             let buffers = (&self.ids[..], &self.depth[..], &self.values[..]);
-            log.record_pass(vp, state, attachment, region, filtered, buffers);
+            log.record_pass(key, buffers);
         }
         Ok(())
     }

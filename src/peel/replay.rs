@@ -146,8 +146,8 @@ impl PeelingRenderer {
                     )?
                 }
                 PassEvent::Pass(p) => {
-                    passes.set_region(p.region);
-                    passes.replay_pass(&p.view_projection, p.state, p.attachment)?;
+                    passes.set_region(p.key.region);
+                    passes.replay_pass(&p.key.view_projection, p.key.state, p.key.attachment)?;
                 }
             }
             gl_cpu += calling_thread_cpu().saturating_sub(cpu);
@@ -186,9 +186,10 @@ fn same_readbacks(passes: &GridPasses, recorded: &RecordedPass) -> bool {
             .map(|v| v.to_bits())
             .eq(b.iter().map(|v| v.to_bits()))
     };
-    let ids_and_depth = recorded.attachment == Attachment::Values
+    let ids_and_depth = recorded.key.attachment == Attachment::Values
         || (passes.ids == recorded.ids && bits(&passes.depth, &recorded.depth));
-    let values = recorded.attachment == Attachment::Ids || bits(&passes.values, &recorded.values);
+    let values =
+        recorded.key.attachment == Attachment::Ids || bits(&passes.values, &recorded.values);
     ids_and_depth && values
 }
 

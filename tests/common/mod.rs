@@ -5,6 +5,7 @@
 pub mod http;
 
 use curvipeel::data::DataLookup;
+use curvipeel::frame::{FrameStats, Image};
 use curvipeel::grid::datasets::Dataset;
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -77,4 +78,32 @@ pub fn scratch_dir(test: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("create scratch dir");
     d
+}
+
+/// Pixels whose RGBA bits differ between two images of one size (the
+/// renderer's options, pools and replays must leave every bit).
+pub fn differing_pixels(a: &Image, b: &Image) -> usize {
+    a.rgba
+        .iter()
+        .zip(&b.rgba)
+        .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+        .count()
+}
+
+/// A frame's schedule and repair counts: what two frames of the same
+/// schedule share exactly.
+pub fn frame_counts(s: &FrameStats) -> [usize; 11] {
+    [
+        s.peel.iterations,
+        s.peel.rendered_cells,
+        s.peel.distinct_cells,
+        s.rays,
+        s.peel.edge_tie_rays,
+        s.peel.edge_tie_passes,
+        s.peel.deadlocked_rays,
+        s.peel.cpu_steps,
+        s.peel.watchdog_steps,
+        s.peel.stuck_rays,
+        s.peel.cycled_rays,
+    ]
 }
