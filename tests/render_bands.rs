@@ -68,42 +68,24 @@ fn check_bands(
 
 #[test]
 fn bands_give_the_bits_of_one_pass_on_the_datasets() {
-    for dataset in [Dataset::BluntFin, Dataset::Post, Dataset::Neghip] {
-        let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
-        let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
-        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
-            .unwrap_or_else(|e| panic!("{e}"));
-        for reentry in [true, false] {
-            let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
-            config.integration.sample_distance = p.sample_distance;
-            config.reentry = reentry;
-            let name = format!("{dataset}, re-entry {reentry}");
-            let passes = check_bands(&name, &mut renderer, &config, &p.transfer);
-            // Every dataset's live rays span more than 2 bands of 16 rows
-            // in most iterations at 96², so the banded frames drew bands.
-            assert!(passes > 0, "{name}: no iteration was drawn in bands");
-        }
-    }
+    common::each_dataset_frame(SIZE, |name, renderer, config, tf| {
+        let passes = check_bands(name, renderer, config, tf);
+        // Every dataset's live rays span more than 2 bands of 16 rows
+        // in most iterations at 96², so the banded frames drew bands.
+        assert!(passes > 0, "{name}: no iteration was drawn in bands");
+    });
 }
 
 #[test]
 fn bands_give_the_bits_of_one_pass_on_the_stress_cases() {
-    let mut banded = 0;
-    let cases = curvipeel::harness::stress::cases(64);
-    for case in &cases {
-        let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
-            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
-        renderer.set_every_reentry(case.every_reentry);
-        if check_bands(&case.name, &mut renderer, &case.config, &case.tf) > 0 {
-            banded += 1;
-        }
-    }
+    let (banded, cases) = common::count_stress_cases(64, |renderer, case| {
+        check_bands(&case.name, renderer, &case.config, &case.tf) > 0
+    });
     // Most cases fill more than 32 of the 64 rows; a handful (the single
     // cell, the long thin grid) may not, and draw one pass.
     assert!(
-        banded * 2 > cases.len(),
-        "only {banded} of {} stress cases were drawn in bands",
-        cases.len()
+        banded * 2 > cases,
+        "only {banded} of {cases} stress cases were drawn in bands"
     );
 }
 

@@ -81,38 +81,17 @@ fn check_replays(
 
 #[test]
 fn replays_are_the_recorded_frame_on_the_datasets() {
-    for dataset in [Dataset::BluntFin, Dataset::Post, Dataset::Neghip] {
-        let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
-        let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
-        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
-            .unwrap_or_else(|e| panic!("{e}"));
-        for reentry in [true, false] {
-            let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
-            config.integration.sample_distance = p.sample_distance;
-            config.reentry = reentry;
-            check_replays(
-                &format!("{dataset}, re-entry {reentry}"),
-                &mut renderer,
-                &config,
-                &p.transfer,
-            );
-        }
-    }
+    common::each_dataset_frame(SIZE, |name, renderer, config, tf| {
+        check_replays(name, renderer, config, tf);
+    });
 }
 
 #[test]
 fn replays_are_the_recorded_frame_on_the_stress_cases() {
-    let mut repassed = 0;
-    let cases = curvipeel::harness::stress::cases(48);
-    for case in &cases {
-        let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
-            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
-        renderer.set_every_reentry(case.every_reentry);
-        let (_, repasses) = check_replays(&case.name, &mut renderer, &case.config, &case.tf);
-        if repasses > 0 {
-            repassed += 1;
-        }
-    }
+    let (repassed, _) = common::count_stress_cases(48, |renderer, case| {
+        let (_, repasses) = check_replays(&case.name, renderer, &case.config, &case.tf);
+        repasses > 0
+    });
     // The filtered re-passes (a cell filter uploaded, then a pass) must be
     // among what was recorded and replayed.
     assert!(

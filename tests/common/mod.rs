@@ -5,8 +5,11 @@
 pub mod http;
 
 use curvipeel::data::DataLookup;
-use curvipeel::frame::{FrameStats, Image};
+use curvipeel::frame::{FrameConfig, FrameStats, Image};
 use curvipeel::grid::datasets::Dataset;
+use curvipeel::peel::{mesh_for_rendering, PeelingRenderer};
+use curvipeel::scene::presets::{preset, PresetKind};
+use curvipeel::scene::TransferFunction;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -106,4 +109,47 @@ pub fn frame_counts(s: &FrameStats) -> [usize; 11] {
         s.peel.stuck_rays,
         s.peel.cycled_rays,
     ]
+}
+
+/// Calls `check` with a renderer and the preset view of Blunt Fin, LOX
+/// Post and Neghip at `size`², each with and without re-entry, named
+/// "dataset, re-entry on/off".
+pub fn each_dataset_frame(
+    size: usize,
+    mut check: impl FnMut(&str, &mut PeelingRenderer, &FrameConfig, &TransferFunction),
+) {
+    for dataset in [Dataset::BluntFin, Dataset::Post, Dataset::Neghip] {
+        let grid =
+            curvipeel::grid::datasets::load(dataset, &data()).unwrap_or_else(|e| panic!("{e}"));
+        let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
+        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
+            .unwrap_or_else(|e| panic!("{e}"));
+        for reentry in [true, false] {
+            let mut config = FrameConfig::new(size, size, p.camera);
+            config.integration.sample_distance = p.sample_distance;
+            config.reentry = reentry;
+            let name = format!("{dataset}, re-entry {reentry}");
+            check(&name, &mut renderer, &config, &p.transfer);
+        }
+    }
+}
+
+/// Calls `check` with a renderer of each stress case
+/// (`harness::stress::cases(size)`, the every-reentry repair as the case
+/// sets it) and the case; returns how many cases `check` counted (true).
+pub fn count_stress_cases(
+    size: usize,
+    mut check: impl FnMut(&mut PeelingRenderer, &curvipeel::harness::stress::StressCase) -> bool,
+) -> (usize, usize) {
+    let cases = curvipeel::harness::stress::cases(size);
+    let mut counted = 0;
+    for case in &cases {
+        let mut renderer = PeelingRenderer::new(&case.grid, mesh_for_rendering(&case.grid))
+            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        renderer.set_every_reentry(case.every_reentry);
+        if check(&mut renderer, case) {
+            counted += 1;
+        }
+    }
+    (counted, cases.len())
 }
