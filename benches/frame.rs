@@ -21,6 +21,10 @@
 //! 2 bands on 2 contexts, `peel::band_contexts`), with its time: the
 //! overlap on and off.
 //!
+//! Last under each row: the frame's GL part and CPU part each alone, one
+//! replay each of a recording of the one-pass frame (`peel::replay`,
+//! `render --replay`), and the frames over the larger of the two.
+//!
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
 //! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
@@ -168,6 +172,30 @@ fn main() {
                 "",
                 1e3 * one_pass,
                 one_pass_stats.thread_cpu.describe()
+            );
+            // GL alone and CPU alone (`peel::replay`): the one-pass frame
+            // recorded, its GL calls made again with no ray work, its ray
+            // work answered from the recording with no GL.
+            let (_, _, recording) = renderer
+                .record_frame(&config, &tf)
+                .unwrap_or_else(|e| fail("recording frame", e));
+            let gl_alone = renderer
+                .replay_gl(&config, &recording, false)
+                .unwrap_or_else(|e| fail("GL replay", e));
+            let (_, cpu_alone) = renderer
+                .render_from_recording(&config, &tf, recording)
+                .unwrap_or_else(|e| fail("CPU replay", e));
+            let bound = gl_alone.seconds.max(cpu_alone.total_s);
+            println!(
+                "{:<16} | GL alone {:.1} ms ({:.2} cores), CPU alone {:.1} ms ({:.2} cores): \
+                 fast / max {:.2}, one pass / max {:.2}",
+                "",
+                1e3 * gl_alone.seconds,
+                gl_alone.thread_cpu.cores_used,
+                1e3 * cpu_alone.total_s,
+                cpu_alone.cores_used,
+                fast / bound,
+                one_pass / bound
             );
         }
     }
