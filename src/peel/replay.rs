@@ -20,10 +20,11 @@
 //! either way (`tests/render_bands.rs`).
 //!
 //! Each pass keeps whole copies of the three readback buffers (12 bytes a
-//! pixel; LOX Post at 512², 150 passes: about 470 MB) and each upload its
-//! indices. A replay that asks for other passes than were recorded (a
+//! pixel) and each upload its indices: LOX Post at 512², 230 passes, holds
+//! 871 MB. A replay that asks for other passes than were recorded (a
 //! different view, transfer function or pipeline) stops with an error at
 //! the first pass that differs; it never renders from the wrong readbacks.
+
 pub use super::pass_log::PassRecording;
 use super::pass_log::{PassEvent, PassLog, RecordedPass};
 use super::passes::GridPasses;
