@@ -50,6 +50,35 @@ pub struct PassRecording {
     /// The frame's size, which every readback buffer has.
     pub(crate) width: usize,
     pub(crate) height: usize,
+    /// Bytes the recording may hold (`None`: no bound), and holds.
+    pub(crate) budget_bytes: Option<u64>,
+    pub(crate) held_bytes: u64,
+}
+
+impl PassRecording {
+    /// Counts `bytes` more against the budget: a recording that would not
+    /// fit is an error naming the flag, not a process the system kills.
+    fn keep(&mut self, bytes: usize) -> Result<()> {
+        self.held_bytes += bytes as u64;
+        match self.budget_bytes {
+            Some(budget) if self.held_bytes > budget => Err(Error::argument(
+                "--replay",
+                format!(
+                    "a recording of the frame within {} MB, three quarters of the memory \
+                     available (a smaller --size, or fewer passes)",
+                    budget >> 20
+                ),
+                format!(
+                    "{} MB held after {} GL calls of a {}x{} frame, and more to come",
+                    self.held_bytes >> 20,
+                    self.events.len(),
+                    self.width,
+                    self.height
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 impl PassRecording {
@@ -99,6 +128,7 @@ impl PassLog {
     pub(crate) fn upload(&mut self, indices: &[u32]) -> Result<()> {
         match self {
             PassLog::Recording(r) => {
+                r.keep(4 * indices.len())?;
                 r.events.push(PassEvent::Upload(indices.to_vec()));
                 Ok(())
             }
@@ -120,6 +150,7 @@ impl PassLog {
     ) -> Result<()> {
         match self {
             PassLog::Recording(r) => {
+                r.keep(filter.map_or(0, |(c, f)| 4 * (c.len() + f.len())))?;
                 r.events.push(PassEvent::CellFilter {
                     region,
                     filter: filter.map(|(c, f)| (c.to_vec(), f.to_vec())),
@@ -146,8 +177,13 @@ impl PassLog {
     }
 
     /// Recording: keeps a copy of the readbacks a pass just left.
-    pub(crate) fn record_pass(&mut self, key: PassKey, buffers: (&[u32], &[f32], &[f32])) {
+    pub(crate) fn record_pass(
+        &mut self,
+        key: PassKey,
+        buffers: (&[u32], &[f32], &[f32]),
+    ) -> Result<()> {
         if let PassLog::Recording(r) = self {
+            r.keep(4 * (buffers.0.len() + buffers.1.len() + buffers.2.len()))?;
             r.events.push(PassEvent::Pass(RecordedPass {
                 key,
                 ids: buffers.0.to_vec(),
@@ -155,6 +191,7 @@ impl PassLog {
                 values: buffers.2.to_vec(),
             }));
         }
+        Ok(())
     }
 
     /// Serving: the recorded readbacks of the next pass swapped into
@@ -224,9 +261,38 @@ mod tests {
                 events,
                 width: 2,
                 height: 1,
+                ..Default::default()
             },
             next: 0,
         }
+    }
+
+    /// A recording stops, naming the flag, at the first call that would
+    /// take it past its budget: here a pass of 2 pixels (24 bytes of
+    /// readbacks) after an upload of 3 indices (12 bytes), within 30.
+    #[test]
+    fn a_recording_past_its_memory_budget_is_an_error() {
+        let mut log = PassLog::Recording(PassRecording {
+            width: 2,
+            height: 1,
+            budget_bytes: Some(30),
+            ..Default::default()
+        });
+        log.upload(&[0, 1, 2]).unwrap();
+        let (ids, depth, values) = (vec![7u32; 2], vec![0.5f32; 2], vec![1.0f32; 2]);
+        let err = log
+            .record_pass(key(&Mat4::IDENTITY, None), (&ids, &depth, &values))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("--replay") && err.contains("2x1 frame"),
+            "{err}"
+        );
+        // Without a budget (no /proc/meminfo) the same pass is kept.
+        let mut log = PassLog::Recording(PassRecording::default());
+        log.upload(&[0, 1, 2]).unwrap();
+        log.record_pass(key(&Mat4::IDENTITY, None), (&ids, &depth, &values))
+            .unwrap();
     }
 
     #[test]

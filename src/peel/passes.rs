@@ -830,7 +830,7 @@ impl GridPasses {
         self.gl_draw_and_read(vp, state, attachment)?;
         if let Some(log) = &mut self.log {
             let buffers = (&self.ids[..], &self.depth[..], &self.values[..]);
-            log.record_pass(key, buffers);
+            log.record_pass(key, buffers)?;
         }
         Ok(())
     }

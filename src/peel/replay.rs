@@ -25,6 +25,7 @@
 //! different view, transfer function or pipeline) stops with an error at
 //! the first pass that differs; it never renders from the wrong readbacks.
 
+use super::limits;
 pub use super::pass_log::PassRecording;
 use super::pass_log::{PassEvent, PassLog, RecordedPass};
 use super::passes::GridPasses;
@@ -68,6 +69,7 @@ impl PeelingRenderer {
         let recording = PassRecording {
             width: config.width,
             height: config.height,
+            budget_bytes: limits::available_memory_bytes().map(|a| a / 4 * 3),
             ..Default::default()
         };
         let (image, stats, log) = self.render_logged(config, tf, PassLog::Recording(recording))?;
