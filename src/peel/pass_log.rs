@@ -79,9 +79,7 @@ impl PassRecording {
             _ => Ok(()),
         }
     }
-}
 
-impl PassRecording {
     /// The passes recorded (draws with readbacks).
     pub fn pass_count(&self) -> usize {
         self.events
@@ -90,18 +88,10 @@ impl PassRecording {
             .count()
     }
 
-    /// Bytes held: readback copies, index lists, cell filters.
+    /// Bytes held: readback copies, index lists, cell filters (counted
+    /// as each is kept).
     pub fn bytes(&self) -> usize {
-        self.events
-            .iter()
-            .map(|e| match e {
-                PassEvent::Upload(indices) => 4 * indices.len(),
-                PassEvent::CellFilter { filter, .. } => {
-                    filter.as_ref().map_or(0, |(c, f)| 4 * (c.len() + f.len()))
-                }
-                PassEvent::Pass(p) => 4 * (p.ids.len() + p.depth.len() + p.values.len()),
-            })
-            .sum()
+        self.held_bytes as usize
     }
 }
 

@@ -100,20 +100,42 @@ impl PeelingRenderer {
         Ok((image, stats))
     }
 
+    /// The frame a recording is made of, not recorded: `render` drawn one
+    /// pass per iteration on one context (the replays' comparison).
+    pub fn render_one_pass(
+        &mut self,
+        config: &FrameConfig,
+        tf: &TransferFunction,
+    ) -> Result<(Image, FrameStats)> {
+        let (image, stats, _) = self.render_with_log(config, tf, None)?;
+        Ok((image, stats))
+    }
+
     fn render_logged(
         &mut self,
         config: &FrameConfig,
         tf: &TransferFunction,
         log: PassLog,
     ) -> Result<(Image, FrameStats, PassLog)> {
+        let (image, stats, log) = self.render_with_log(config, tf, Some(log))?;
+        Ok((image, stats, log.expect("render_impl hands the log back")))
+    }
+
+    /// `render` in the recorded pipeline, its GL calls going to `log`.
+    fn render_with_log(
+        &mut self,
+        config: &FrameConfig,
+        tf: &TransferFunction,
+        log: Option<PassLog>,
+    ) -> Result<(Image, FrameStats, Option<PassLog>)> {
         let pipeline = self.pipeline;
         self.pipeline = self.recorded_pipeline();
-        self.pending_log = Some(log);
+        self.pending_log = log;
         let frame = self.render(config, tf);
         self.pipeline = pipeline;
         let log = self.pending_log.take();
         let (image, stats) = frame?;
-        Ok((image, stats, log.expect("render_impl hands the log back")))
+        Ok((image, stats, log))
     }
 
     /// The GL alone: every call of `recording` made again, in order, timed

@@ -11,7 +11,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, Image, ReplayTimes};
-use crate::peel::{PeelingRenderer, Pipeline};
+use crate::peel::PeelingRenderer;
 use crate::scene::TransferFunction;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -29,20 +29,14 @@ pub fn measure(
     rounds: usize,
     frame_s: f64,
 ) -> Result<ReplayTimes> {
-    let pipeline = renderer.pipeline();
+    let rounds = rounds.max(1);
     let mut one_pass = Vec::new();
     let mut gl_alone = Vec::new();
     let mut cpu_alone = Vec::new();
     let (mut passes, mut recording_mb) = (0, 0.0);
-    for _ in 0..rounds.max(1) {
-        renderer.set_pipeline(Pipeline {
-            bands: 1,
-            gl_contexts: 1,
-            ..pipeline
-        });
-        let frame = renderer.render(config, tf);
-        renderer.set_pipeline(pipeline);
-        let (image, stats) = frame?;
+    let mut cores = 1;
+    for _ in 0..rounds {
+        let (image, stats) = renderer.render_one_pass(config, tf)?;
         one_pass.push(stats.total_s);
         let (recorded_image, _, recording) = renderer.record_frame(config, tf)?;
         if !same_bits(&recorded_image, &image) {
@@ -60,6 +54,7 @@ pub fn measure(
             )));
         }
         gl_alone.push((gl.seconds, gl.thread_cpu.cores_used));
+        cores = gl.thread_cpu.cores;
         let (cpu_image, cpu_stats) = renderer.render_from_recording(config, tf, recording)?;
         if !same_bits(&cpu_image, &image) {
             return Err(replay_error(
@@ -79,10 +74,9 @@ pub fn measure(
     let (cpu_alone_s, cpu_alone_cores, cpu_alone_phases) = cpu_alone[cpu_alone.len() / 2];
     let one_pass_s = median(one_pass);
     let bound = gl_alone_s.max(cpu_alone_s);
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let cpu_seconds = gl_alone_s * gl_alone_cores + cpu_alone_s * cpu_alone_cores;
     Ok(ReplayTimes {
-        rounds: rounds.max(1),
+        rounds,
         one_pass_s,
         gl_alone_s,
         cpu_alone_s,
@@ -107,12 +101,8 @@ fn replay_error(what: &str) -> Error {
 
 /// The same image, bit for bit.
 fn same_bits(a: &Image, b: &Image) -> bool {
-    let bits = |i: &Image| {
-        i.rgba
-            .iter()
-            .flatten()
-            .map(|v| v.to_bits())
-            .collect::<Vec<_>>()
-    };
-    (a.width, a.height) == (b.width, b.height) && bits(a) == bits(b)
+    fn bits(i: &Image) -> impl Iterator<Item = u32> + '_ {
+        i.rgba.iter().flatten().map(|v| v.to_bits())
+    }
+    (a.width, a.height) == (b.width, b.height) && bits(a).eq(bits(b))
 }
