@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{differing_pixels, frame_counts as counts};
+use common::assert_same_frame;
 use curvipeel::frame::FrameConfig;
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
@@ -59,8 +59,7 @@ fn check_bands(
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let what =
             format!("{name}, {bands} bands on {gl_contexts} GL contexts, {threads} ray threads");
-        assert_eq!(differing_pixels(&plain, &image), 0, "{what}: pixels differ");
-        assert_eq!(counts(&plain_stats), counts(&stats), "{what}: counts");
+        assert_same_frame(&what, (&plain, &plain_stats), (&image, &stats));
         banded_passes += stats.peel.band_passes;
     }
     banded_passes
@@ -122,16 +121,7 @@ fn the_default_bands_only_the_large_iterations() {
             }
         })
         .unwrap();
-    assert_eq!(
-        differing_pixels(&plain, &image),
-        0,
-        "default bands: pixels differ"
-    );
-    assert_eq!(
-        counts(&plain_stats),
-        counts(&stats),
-        "default bands: counts"
-    );
+    assert_same_frame("default bands", (&plain, &plain_stats), (&image, &stats));
     assert!(
         large > 0 && small > 0,
         "{large} large, {small} small iterations: pick another size"

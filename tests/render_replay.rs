@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{differing_pixels, frame_counts as counts};
+use common::assert_same_frame;
 use curvipeel::frame::FrameConfig;
 use curvipeel::grid::datasets::{self, Dataset};
 use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
@@ -41,15 +41,11 @@ fn check_replays(
     let (recorded, recorded_stats, recording) = renderer
         .record_frame(config, tf)
         .unwrap_or_else(|e| panic!("{name}: recording: {e}"));
-    assert_eq!(
-        differing_pixels(&plain, &recorded),
-        0,
-        "{name}: the recorded frame's pixels"
-    );
-    assert_eq!(
-        counts(&plain_stats),
-        counts(&recorded_stats),
-        "{name}: the recorded frame's counts"
+    let plain = (&plain, &plain_stats);
+    assert_same_frame(
+        &format!("{name}: the recorded frame"),
+        plain,
+        (&recorded, &recorded_stats),
     );
     let passes = recording.pass_count();
     // One entry pass at least, and one exit pass per iteration.
@@ -66,15 +62,10 @@ fn check_replays(
     let (answered, answered_stats) = renderer
         .render_from_recording(config, tf, recording)
         .unwrap_or_else(|e| panic!("{name}: CPU replay: {e}"));
-    assert_eq!(
-        differing_pixels(&plain, &answered),
-        0,
-        "{name}: the CPU replay's pixels"
-    );
-    assert_eq!(
-        counts(&plain_stats),
-        counts(&answered_stats),
-        "{name}: the CPU replay's counts"
+    assert_same_frame(
+        &format!("{name}: the CPU replay"),
+        plain,
+        (&answered, &answered_stats),
     );
     (passes, plain_stats.peel.edge_tie_passes)
 }

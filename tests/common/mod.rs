@@ -93,6 +93,14 @@ pub fn differing_pixels(a: &Image, b: &Image) -> usize {
         .count()
 }
 
+/// Asserts that two frames are the same frame: every pixel's bits
+/// (threshold 0: the schedule and every image bit must be kept) and every
+/// schedule and repair count; `what` names the second frame.
+pub fn assert_same_frame(what: &str, a: (&Image, &FrameStats), b: (&Image, &FrameStats)) {
+    assert_eq!(differing_pixels(a.0, b.0), 0, "{what}: pixels differ");
+    assert_eq!(frame_counts(a.1), frame_counts(b.1), "{what}: counts");
+}
+
 /// A frame's schedule and repair counts: what two frames of the same
 /// schedule share exactly.
 pub fn frame_counts(s: &FrameStats) -> [usize; 11] {
