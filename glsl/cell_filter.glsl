@@ -5,9 +5,11 @@
 // keeps only that cell's fragments (Cell_ID = Triangle_ID / 12) beyond its
 // depth floor; 0xFFFFFFFF leaves the pixel unfiltered; 0xFFFFFFFE keeps any
 // cell beyond the floor (the hull entry peel).
+// The samplers read texture units 0 and 1 (set with glUniform1i after
+// linking: GLSL 3.30 has no layout(binding)).
 #if CELL_FILTER
-layout(binding = 0) uniform usampler2D u_held_cells;
-layout(binding = 1) uniform sampler2D u_depth_floor;
+uniform usampler2D u_held_cells;
+uniform sampler2D u_depth_floor;
 
 bool filtered_out(uint id) {
     ivec2 pixel = ivec2(gl_FragCoord.xy);

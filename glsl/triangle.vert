@@ -1,4 +1,4 @@
-#version 450 core
+#version 330 core
 // Every pass draws triangles of the static vertex buffer built once per grid
 // in pre-processing (§3.1): cell c owns the 12 vertices 12c … 12c+11, each a
 // copy of one cell corner (node position re-centred to f32, the node's

@@ -4,12 +4,13 @@
 // A = byte 3. (The ID comes from the provoking vertex's index, not from
 // gl_PrimitiveID: on llvmpipe, Mesa 22.3, gl_PrimitiveID without a geometry
 // shader is wrong for some triangles once face culling is on.)
-// Composed after glsl/cell_filter.glsl (see peel::passes).
+// Composed after glsl/id_encoding.glsl and glsl/cell_filter.glsl (see
+// peel::passes).
 flat in uint v_id;
 
 layout(location = 0) out vec4 o_id;
 
 void main() {
     DISCARD_FILTERED(v_id)
-    o_id = unpackUnorm4x8(v_id).zyxw;
+    o_id = encode_id(v_id);
 }

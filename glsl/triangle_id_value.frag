@@ -5,7 +5,8 @@
 // so the two readbacks describe the same triangle by construction. A test
 // (tests/render_passes.rs) checks that this gives the same bits as the
 // paper's two passes.
-// Composed after glsl/cell_filter.glsl (see peel::passes).
+// Composed after glsl/id_encoding.glsl and glsl/cell_filter.glsl (see
+// peel::passes).
 in float v_value;
 flat in uint v_id;
 
@@ -17,7 +18,7 @@ layout(location = 1) out vec4 o_value;
 
 void main() {
     DISCARD_FILTERED(v_id)
-    o_id = unpackUnorm4x8(v_id).zyxw;
+    o_id = encode_id(v_id);
     float v = u_normalise != 0 ? clamp((v_value - u_range.x) * u_range.y, 0.0, 1.0) : v_value;
     o_value = vec4(v, 0.0, 0.0, 1.0);
 }

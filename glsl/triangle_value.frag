@@ -3,7 +3,8 @@
 // the GL interpolates them across the triangle. Into R32F the value goes as
 // is; into an 8-bit target (a 2004 card's framebuffer) it is first
 // normalised to the scalar range [lo, hi].
-// Composed after glsl/cell_filter.glsl (see peel::passes).
+// Composed after glsl/id_encoding.glsl and glsl/cell_filter.glsl (see
+// peel::passes).
 in float v_value;
 flat in uint v_id;
 

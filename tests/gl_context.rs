@@ -57,28 +57,53 @@ impl Rects {
     }
 }
 
+/// The renderer asks EGL for its floor, OpenGL 3.3 core; Mesa gives its
+/// newest core version (4.5 on llvmpipe, 3.3 on softpipe), never less.
 #[test]
-fn context_is_gl_45_core_with_the_limits_the_renderer_needs() {
+fn context_is_at_least_gl_33_core_with_the_limits_the_renderer_needs() {
     let ctx = context();
     let info = ctx.info();
-    // We asked EGL for 4.5 core; Mesa's string starts "4.5 (Core Profile)".
     let mut numbers = info
         .version
         .split(|c: char| !c.is_ascii_digit())
         .filter(|s| !s.is_empty())
         .map(|s| s.parse::<u32>().unwrap());
     let (major, minor) = (numbers.next().unwrap(), numbers.next().unwrap());
-    assert!((major, minor) >= (4, 5), "GL_VERSION {}", info.version);
+    assert!((major, minor) >= (3, 3), "GL_VERSION {}", info.version);
     assert!(info.version.contains("Core"), "GL_VERSION {}", info.version);
-    // GL 4.5 (table 23.53) guarantees at least 16384 for both sizes and for
-    // each viewport dimension: anything smaller means a broken query.
-    assert!(info.max_renderbuffer_size >= 16384, "{info:?}");
+    assert_eq!(info.requested, "OpenGL 3.3 core");
+    // GL 3.3 (table 6.47) guarantees at least 1024 for the renderbuffer
+    // size and the viewport: anything smaller means a broken query. (Mesa
+    // gives 16384 on llvmpipe and softpipe.)
+    assert!(info.max_renderbuffer_size >= 1024, "{info:?}");
     assert!(
-        info.max_viewport_dims[0] >= 16384 && info.max_viewport_dims[1] >= 16384,
+        info.max_viewport_dims[0] >= 1024 && info.max_viewport_dims[1] >= 1024,
         "{info:?}"
     );
-    assert!(info.max_image_size() >= 16384);
+    assert!(info.max_image_size() >= 1024);
     assert!(!info.renderer.is_empty() && !info.vendor.is_empty());
+    // Only what the driver offers is used.
+    let (found, used) = (info.features_found, info.features_used);
+    assert!(found.texture_storage || !used.texture_storage, "{info:?}");
+    assert_eq!(ctx.features(), used);
+}
+
+/// A context the driver cannot give is an error that names the version
+/// asked and what the driver offers. No Mesa driver of this project's
+/// kind offers OpenGL 9.9 core (llvmpipe's newest is 4.5, softpipe's 3.3);
+/// the error must still report the driver's own version string.
+#[test]
+fn a_context_the_driver_cannot_give_names_the_version_and_the_offer() {
+    let e = curvipeel::gl::GlContext::with_version((9, 9))
+        .err()
+        .expect("no driver offers OpenGL 9.9")
+        .to_string();
+    eprintln!("{e}");
+    assert!(e.contains("OpenGL 9.9 core"), "{e}");
+    let info = context().info().clone();
+    assert!(e.contains("the driver offers: core profile up to"), "{e}");
+    assert!(e.contains(&info.version), "{e}");
+    assert!(e.contains(&info.renderer), "{e}");
 }
 
 /// Tests run in parallel threads: contexts must be creatable and usable
@@ -106,7 +131,7 @@ fn contexts_in_parallel_threads_all_render() {
     }
 }
 
-/// The ID encoding: unpackUnorm4x8(id).zyxw into RGBA8, read with
+/// The ID encoding (glsl/id_encoding.glsl) into RGBA8, read with
 /// glReadPixels(GL_BGRA, GL_UNSIGNED_BYTE) as little-endian u32, must give
 /// every ID back exactly, including IDs that use all four bytes; the clear
 /// colour reads back as NO_TRIANGLE. Each column is its own pass, drawn,

@@ -1,5 +1,7 @@
-//! Headless OpenGL 4.5 core on Mesa through EGL, no window, no X, no
-//! environment variables.
+//! Headless OpenGL on Mesa through EGL, no window, no X, no environment
+//! variables: an OpenGL 3.3 core context (the renderer's floor,
+//! `gl::info`), which drivers give as their newest core version (4.5 on
+//! llvmpipe, 3.3 on softpipe).
 //!
 //! There is **one EGL display per process**, kept in a `OnceLock` and never
 //! terminated: Mesa hands the same `EGLDisplay` to every caller of
@@ -19,6 +21,8 @@
 //! `eglGetDisplay(EGL_DEFAULT_DISPLAY)` is deliberately not tried: without X
 //! or Wayland it fails unless `EGL_PLATFORM=surfaceless` is set.
 
+use super::info::{GlFeatures, GlInfo, FLOOR};
+use super::rasterizer::Rasterizer;
 use crate::error::{Error, Result};
 use glow::HasContext;
 use khronos_egl as egl;
@@ -207,108 +211,7 @@ fn software_device(egl: &EglInstance) -> std::result::Result<*mut c_void, String
     ))
 }
 
-/// What the driver is and the limits the renderer relies on.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct GlInfo {
-    pub vendor: String,
-    pub renderer: String,
-    pub version: String,
-    pub shading_language_version: String,
-    /// Which EGL path gave the display.
-    pub platform: String,
-    /// Largest colour/depth renderbuffer side (bounds the image size).
-    pub max_renderbuffer_size: i32,
-    /// Largest viewport (width, height), also bounds the image size.
-    pub max_viewport_dims: [i32; 2],
-    pub max_texture_size: i32,
-    /// The triangle-ID list of one pass lives in a shader storage buffer.
-    pub max_shader_storage_block_size: i64,
-    pub max_fragment_shader_storage_blocks: i32,
-    /// Sub-pixel precision of the rasteriser (vertex snapping, §4.2 accuracy).
-    pub subpixel_bits: i32,
-}
-
-impl GlInfo {
-    /// Largest image side the renderer can honour.
-    pub fn max_image_size(&self) -> usize {
-        self.max_renderbuffer_size
-            .min(self.max_viewport_dims[0])
-            .min(self.max_viewport_dims[1])
-            .max(0) as usize
-    }
-
-    fn query(gl: &glow::Context, platform: &str) -> GlInfo {
-        // SAFETY: plain queries on the current context. GL_MAX_VIEWPORT_DIMS
-        // returns two values and goes through the slice variant: the scalar
-        // one writes past its single i32 (observed segfault, notes §4).
-        unsafe {
-            let mut viewport = [0i32; 2];
-            gl.get_parameter_i32_slice(glow::MAX_VIEWPORT_DIMS, &mut viewport);
-            let mut ssbo = [0i64; 1];
-            gl.get_parameter_i64_slice(glow::MAX_SHADER_STORAGE_BLOCK_SIZE, &mut ssbo);
-            GlInfo {
-                vendor: gl.get_parameter_string(glow::VENDOR),
-                renderer: gl.get_parameter_string(glow::RENDERER),
-                version: gl.get_parameter_string(glow::VERSION),
-                shading_language_version: gl.get_parameter_string(glow::SHADING_LANGUAGE_VERSION),
-                platform: platform.to_string(),
-                max_renderbuffer_size: gl.get_parameter_i32(glow::MAX_RENDERBUFFER_SIZE),
-                max_viewport_dims: viewport,
-                max_texture_size: gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE),
-                max_shader_storage_block_size: ssbo[0],
-                max_fragment_shader_storage_blocks: gl
-                    .get_parameter_i32(glow::MAX_FRAGMENT_SHADER_STORAGE_BLOCKS),
-                subpixel_bits: gl.get_parameter_i32(glow::SUBPIXEL_BITS),
-            }
-        }
-    }
-}
-
-impl std::fmt::Display for GlInfo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "GL_VENDOR                          {}", self.vendor)?;
-        writeln!(f, "GL_RENDERER                        {}", self.renderer)?;
-        writeln!(f, "GL_VERSION                         {}", self.version)?;
-        writeln!(
-            f,
-            "GL_SHADING_LANGUAGE_VERSION        {}",
-            self.shading_language_version
-        )?;
-        writeln!(f, "EGL display                        {}", self.platform)?;
-        writeln!(
-            f,
-            "GL_MAX_RENDERBUFFER_SIZE           {}",
-            self.max_renderbuffer_size
-        )?;
-        writeln!(
-            f,
-            "GL_MAX_VIEWPORT_DIMS               {} x {}",
-            self.max_viewport_dims[0], self.max_viewport_dims[1]
-        )?;
-        writeln!(
-            f,
-            "GL_MAX_TEXTURE_SIZE                {}",
-            self.max_texture_size
-        )?;
-        writeln!(
-            f,
-            "GL_MAX_SHADER_STORAGE_BLOCK_SIZE   {}",
-            self.max_shader_storage_block_size
-        )?;
-        writeln!(
-            f,
-            "GL_MAX_FRAGMENT_SHADER_STORAGE_BLOCKS {}",
-            self.max_fragment_shader_storage_blocks
-        )?;
-        write!(
-            f,
-            "GL_SUBPIXEL_BITS                   {}",
-            self.subpixel_bits
-        )
-    }
-}
-
-/// One GL 4.5 core context on the process-wide display, with the glow
+/// One GL core context (3.3 or newer) on the process-wide display, with the glow
 /// function table. Not `Send`: a context is current in one thread at a time,
 /// so it stays in the thread that made it (tests in parallel threads each
 /// make their own). Several contexts in one thread are fine: every user calls
@@ -334,18 +237,27 @@ pub struct ShareGroup(usize);
 unsafe impl Send for ShareGroup {}
 
 impl GlContext {
-    /// Creates a GL 4.5 core context and makes it current in this thread.
-    /// Fails with [`Error::GlUnavailable`] (naming the Debian packages) when
-    /// EGL or the Mesa driver is missing.
+    /// Creates a GL 3.3 (or newer) core context and makes it current in
+    /// this thread. Fails with [`Error::GlUnavailable`] (naming the Debian
+    /// packages) when EGL or the Mesa driver is missing, and with an error
+    /// naming the version asked and what the driver offers when it has no
+    /// such context.
     pub fn new() -> Result<GlContext> {
-        GlContext::create(None)
+        GlContext::create(None, FLOOR)
+    }
+
+    /// As [`GlContext::new`], asking for core `version` (major, minor)
+    /// instead of the floor: only for seeing what a driver refuses (the
+    /// renderer itself needs no more than 3.3).
+    pub fn with_version(version: (u32, u32)) -> Result<GlContext> {
+        GlContext::create(None, version)
     }
 
     /// As [`GlContext::new`], in `group`'s share group: the objects of the
     /// context that named it are this one's too. That context must outlive
     /// this one's use of them.
     pub fn sharing(group: ShareGroup) -> Result<GlContext> {
-        GlContext::create(Some(group))
+        GlContext::create(Some(group), FLOOR)
     }
 
     /// This context's share group, for [`GlContext::sharing`].
@@ -353,7 +265,7 @@ impl GlContext {
         ShareGroup(self.context.as_ptr() as usize)
     }
 
-    fn create(group: Option<ShareGroup>) -> Result<GlContext> {
+    fn create(group: Option<ShareGroup>, (major, minor): (u32, u32)) -> Result<GlContext> {
         let d = display()?;
         // eglBindAPI is per thread (the default is OpenGL ES): bind desktop
         // GL in every thread that creates or makes current a context.
@@ -362,9 +274,9 @@ impl GlContext {
             .map_err(|e| Error::Gl(format!("eglBindAPI(OPENGL): {e}")))?;
         let attribs = [
             egl::CONTEXT_MAJOR_VERSION,
-            4,
+            major as egl::Int,
             egl::CONTEXT_MINOR_VERSION,
-            5,
+            minor as egl::Int,
             egl::CONTEXT_OPENGL_PROFILE_MASK,
             egl::CONTEXT_OPENGL_CORE_PROFILE_BIT,
             egl::NONE,
@@ -376,29 +288,37 @@ impl GlContext {
             .create_context(d.display, d.config, share, &attribs)
             .map_err(|e| {
                 Error::Gl(format!(
-                    "eglCreateContext(GL 4.5 core) on {}: {e}",
-                    d.platform
+                    "eglCreateContext(OpenGL {major}.{minor} core) on {} failed ({e}); asked \
+                     for: OpenGL {major}.{minor} core profile; the driver offers: {}",
+                    d.platform,
+                    offered(d)
                 ))
             })?;
         d.egl
             .make_current(d.display, None, None, Some(context))
             .map_err(|e| Error::Gl(format!("eglMakeCurrent without surface: {e}")))?;
         // SAFETY: a context is current; the loader returns EGL's entry points.
-        let gl = unsafe {
-            glow::Context::from_loader_function(|name| {
-                d.egl
-                    .get_proc_address(name)
-                    .map_or(std::ptr::null(), |f| f as *const c_void)
-            })
+        let gl = unsafe { load_gl(d) };
+        let used = match GlFeatures::floor_forced() {
+            true => GlFeatures::FLOOR,
+            false => GlFeatures::offered(&gl),
         };
-        let info = GlInfo::query(&gl, d.platform);
-        Ok(GlContext {
+        let mut info = GlInfo::query(&gl, d.platform, used);
+        info.requested = format!("OpenGL {major}.{minor} core");
+        let made = GlContext {
             gl,
             context,
             display: d,
             info,
             _not_send: PhantomData,
-        })
+        };
+        Rasterizer::check_renderer(&made.info.renderer)?;
+        Ok(made)
+    }
+
+    /// The features past GL 3.3 this context uses (`gl::info`).
+    pub fn features(&self) -> GlFeatures {
+        self.info.features_used
     }
 
     /// Makes this context current in the calling thread (a no-op when it is).
@@ -532,6 +452,96 @@ impl GlContext {
                 gl_error_name(other)
             ))),
         }
+    }
+}
+
+/// glow's function table for the current context.
+///
+/// # Safety
+/// A context of `d` must be current in this thread.
+unsafe fn load_gl(d: &Display) -> glow::Context {
+    glow::Context::from_loader_function(|name| {
+        d.egl
+            .get_proc_address(name)
+            .map_or(std::ptr::null(), |f| f as *const c_void)
+    })
+}
+
+/// Core versions tried, newest first, to say what a driver offers.
+const CORE_VERSIONS: [(i32, i32); 10] = [
+    (4, 6),
+    (4, 5),
+    (4, 4),
+    (4, 3),
+    (4, 2),
+    (4, 1),
+    (4, 0),
+    (3, 3),
+    (3, 2),
+    (3, 1),
+];
+
+/// GL_VERSION and GL_RENDERER of a context made with `attribs`, made
+/// current for the two queries and destroyed; the thread's current
+/// context is restored. None where EGL refuses it.
+fn probe(d: &Display, attribs: &[egl::Int]) -> Option<(String, String)> {
+    let context = d
+        .egl
+        .create_context(d.display, d.config, None, attribs)
+        .ok()?;
+    let previous = d.egl.get_current_context();
+    let strings = d
+        .egl
+        .make_current(d.display, None, None, Some(context))
+        .ok()
+        .map(|()| {
+            // SAFETY: `context` is current in this thread.
+            let gl = unsafe { load_gl(d) };
+            // SAFETY: two string queries on the current context.
+            unsafe {
+                (
+                    gl.get_parameter_string(glow::VERSION),
+                    gl.get_parameter_string(glow::RENDERER),
+                )
+            }
+        });
+    let _ = d.egl.make_current(d.display, None, None, previous);
+    let _ = d.egl.destroy_context(d.display, context);
+    strings
+}
+
+/// What the driver offers where a core context was refused, for the
+/// error: its newest core context (the versions of [`CORE_VERSIONS`] tried
+/// in turn) and the context EGL's default attributes give.
+fn offered(d: &Display) -> String {
+    let core = CORE_VERSIONS.iter().find_map(|&(major, minor)| {
+        probe(
+            d,
+            &[
+                egl::CONTEXT_MAJOR_VERSION,
+                major,
+                egl::CONTEXT_MINOR_VERSION,
+                minor,
+                egl::CONTEXT_OPENGL_PROFILE_MASK,
+                egl::CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                egl::NONE,
+            ],
+        )
+    });
+    let default = probe(d, &[egl::NONE]);
+    let renderer = core
+        .as_ref()
+        .or(default.as_ref())
+        .map_or("?".to_string(), |(_, r)| r.clone());
+    match (core, default) {
+        (None, None) => "no desktop OpenGL context at all (eglCreateContext fails with \
+                         EGL's default attributes too)"
+            .into(),
+        (core, default) => format!(
+            "core profile up to {}, and {} with EGL's default attributes (renderer \"{renderer}\")",
+            core.map_or("none (3.1 or newer)".into(), |(v, _)| format!("\"{v}\"")),
+            default.map_or("nothing".into(), |(v, _)| format!("\"{v}\""))
+        ),
     }
 }
 

@@ -184,9 +184,8 @@ mod tests {
             max_renderbuffer_size: 16384,
             max_viewport_dims: [16384, 16384],
             max_texture_size: 16384,
-            max_shader_storage_block_size: 1 << 27,
-            max_fragment_shader_storage_blocks: 16,
             subpixel_bits: 8,
+            ..Default::default()
         }
     }
 

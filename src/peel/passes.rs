@@ -24,6 +24,7 @@ use super::pass_log::{PassKey, PassLog};
 use super::pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 use crate::error::{Error, Result};
 use crate::frame::{DepthFormat, ValueFormat};
+use crate::gl::texture::nearest_texture_2d;
 use crate::gl::{check_gl, Attachment, GlContext, OffscreenTarget, Program, Region, ShareGroup};
 use crate::grid::CurvilinearGrid;
 use glam::Mat4;
@@ -40,35 +41,6 @@ const UPLOAD_CHUNK_CELLS: u32 = 1 << 16;
 pub struct CellFilter<'a> {
     pub cells: &'a [u32],
     pub floors: &'a [f32],
-}
-
-/// A single-level, NEAREST-filtered 2D texture (integer textures need
-/// NEAREST to be complete).
-fn filter_texture(
-    gl: &glow::Context,
-    internal: u32,
-    width: usize,
-    height: usize,
-) -> Result<glow::Texture> {
-    // SAFETY: texture creation on the current context.
-    unsafe {
-        let tex = gl
-            .create_texture()
-            .map_err(|e| Error::Gl(format!("glCreateTextures: {e}")))?;
-        gl.bind_texture(glow::TEXTURE_2D, Some(tex));
-        gl.tex_storage_2d(glow::TEXTURE_2D, 1, internal, width as i32, height as i32);
-        gl.tex_parameter_i32(
-            glow::TEXTURE_2D,
-            glow::TEXTURE_MIN_FILTER,
-            glow::NEAREST as i32,
-        );
-        gl.tex_parameter_i32(
-            glow::TEXTURE_2D,
-            glow::TEXTURE_MAG_FILTER,
-            glow::NEAREST as i32,
-        );
-        Ok(tex)
-    }
 }
 
 fn as_bytes<T: Copy>(v: &[T]) -> &[u8] {
@@ -128,10 +100,12 @@ struct PassProgram {
 }
 
 impl PassProgram {
-    /// `fragment_main` is composed after the `#version` line and the shared
-    /// cell-filter block (`glsl/cell_filter.glsl`), with the filter compiled
-    /// in (`filter`, the re-passes) or out (ordinary passes: no discard, no
-    /// texture fetch, which keeps llvmpipe's fragment path short).
+    /// `fragment_main` is composed after the `#version` line (GLSL 3.30, the
+    /// floor: `gl::info`), the ID encoding (`glsl/id_encoding.glsl`) and the
+    /// shared cell-filter block (`glsl/cell_filter.glsl`), with the filter
+    /// compiled in (`filter`, the re-passes: its two samplers get texture
+    /// units 0 and 1 here) or out (ordinary passes: no discard, no texture
+    /// fetch, which keeps llvmpipe's fragment path short).
     fn new(
         gl: &glow::Context,
         name: &str,
@@ -140,8 +114,9 @@ impl PassProgram {
         filter: bool,
     ) -> Result<Self> {
         let fragment = format!(
-            "#version 450 core\n#define CELL_FILTER {}\n{}\n{}",
+            "#version 330 core\n#define CELL_FILTER {}\n{}\n{}\n{}",
             u8::from(filter),
+            include_str!("../../glsl/id_encoding.glsl"),
             include_str!("../../glsl/cell_filter.glsl"),
             fragment_main
         );
@@ -152,6 +127,18 @@ impl PassProgram {
             include_str!("../../glsl/triangle.vert"),
             &fragment,
         )?;
+        if filter {
+            // The units the passes bind the two cell-filter textures to
+            // (`use_program`); GLSL 3.30 has no layout(binding).
+            // SAFETY: uniforms of the linked program, set while it is bound.
+            unsafe {
+                gl.use_program(Some(program.program));
+                for (sampler, unit) in [("u_held_cells", 0), ("u_depth_floor", 1)] {
+                    gl.uniform_1_i32(Some(&program.uniform(gl, sampler)?), unit);
+                }
+                gl.use_program(None);
+            }
+        }
         Ok(PassProgram {
             view_projection: program.uniform(gl, "u_view_projection")?,
             // SAFETY: a query on a linked program.
@@ -514,8 +501,9 @@ impl GridPasses {
             unsafe { gl.delete_texture(tex) };
         }
         self.target = Some(OffscreenTarget::new(gl, width, height, depth, value)?);
-        self.held_cells = Some(filter_texture(gl, glow::R32UI, width, height)?);
-        self.depth_floor = Some(filter_texture(gl, glow::R32F, width, height)?);
+        let context = &self.context;
+        self.held_cells = Some(nearest_texture_2d(context, glow::R32UI, width, height)?);
+        self.depth_floor = Some(nearest_texture_2d(context, glow::R32F, width, height)?);
         check_gl(gl, "cell-filter textures")?;
         self.warm_up()?;
         self.setup.warmup_s = started.elapsed().as_secs_f64();
