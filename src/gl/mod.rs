@@ -1,5 +1,5 @@
-//! GL plumbing, kept apart from the algorithm: the headless EGL context
-//! ([`context`]) on OpenGL 3.3 core, what the driver offers past that and
+//! GL plumbing, kept apart from the algorithm: the process-wide EGL display
+//! ([`display`]), the headless context ([`context`]) on OpenGL 3.3 core, what the driver offers past that and
 //! what is used ([`info`]), Mesa's software rasteriser of choice
 //! ([`rasterizer`]), GLSL programs ([`shader`]), the re-passes' textures
 //! ([`texture`]) and the offscreen framebuffer with its readback helpers
@@ -7,6 +7,7 @@
 //! paper's triangle lists are in `peel::passes`.
 
 pub mod context;
+pub mod display;
 pub mod framebuffer;
 pub mod info;
 pub mod rasterizer;
