@@ -86,6 +86,26 @@ pub struct ViewArgs {
     pub size: String,
 }
 
+/// `--rasterizer llvmpipe|softpipe` on every command that renders: which
+/// of Mesa's software rasterisers draws (`gl::Rasterizer`), chosen before
+/// the first GL context, as `--threads` is.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct GlArgs {
+    /// Mesa's software rasteriser: llvmpipe, or softpipe (Mesa's reference rasteriser: its own triangle setup, one thread, several times slower). Default: the driver EGL gives (llvmpipe without a GPU). Sets GALLIUM_DRIVER and LIBGL_ALWAYS_SOFTWARE=1 before the first GL context.
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub rasterizer: Option<curvipeel::gl::Rasterizer>,
+}
+
+impl GlArgs {
+    /// Selects the rasteriser asked for (before any GL context).
+    pub fn apply(&self) -> Result<()> {
+        match self.rasterizer {
+            Some(r) => r.select(),
+            None => Ok(()),
+        }
+    }
+}
+
 /// `--seams on|off`: whether a block's coincident boundary faces (LOX
 /// Post's periodic j = 0 / 75 seam) are joined. A model choice, not a
 /// repair: `--literal` and `--repairs` leave it as it is.

@@ -37,6 +37,8 @@ pub struct ErrorVsTimeArgs {
     out: PathBuf,
     #[command(flatten)]
     seams: super::common::SeamArgs,
+    #[command(flatten)]
+    gl: super::common::GlArgs,
 }
 
 fn parse_factors(list: &str) -> Result<Vec<f64>> {
@@ -52,6 +54,7 @@ fn parse_factors(list: &str) -> Result<Vec<f64>> {
 }
 
 pub fn run(args: ErrorVsTimeArgs) -> Result<()> {
+    args.gl.apply()?;
     let study = Study {
         sizes: parse_sizes(&args.sizes)?,
         factors: parse_factors(&args.factors)?,

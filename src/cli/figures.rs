@@ -23,6 +23,8 @@ pub struct FigureArgs {
     pub out: PathBuf,
     #[command(flatten)]
     pub seams: super::common::SeamArgs,
+    #[command(flatten)]
+    pub gl: super::common::GlArgs,
 }
 
 #[derive(clap::Args)]
@@ -38,6 +40,7 @@ pub struct StepsArgs {
 }
 
 pub fn run_steps(args: StepsArgs) -> Result<()> {
+    args.common.gl.apply()?;
     let at = parse_at(&args.at)?;
     let view = view_of_dataset(&args.dataset, "--dataset")?;
     let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
@@ -80,6 +83,7 @@ pub struct Figure4Args {
 pub const FIGURE4_CAMERA: &str = include_str!("../../reference/views/figure4_bluntfin.json");
 
 pub fn run_figure4(args: Figure4Args) -> Result<()> {
+    args.common.gl.apply()?;
     let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let mut setup = ViewSetup::load(View::A, &dir)?.with_seams(args.common.seams.mode()?);
     setup.camera = match &args.camera {
@@ -137,6 +141,7 @@ pub struct Figure3Args {
 pub const FIGURE3_CAMERA: &str = include_str!("../../reference/views/figure3_post.json");
 
 pub fn run_figure3(args: Figure3Args) -> Result<()> {
+    args.common.gl.apply()?;
     let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let setup = ViewSetup::load(View::B, &dir)?.with_seams(args.common.seams.mode()?);
     let camera = match &args.camera {
@@ -182,6 +187,7 @@ pub struct Figure10Args {
 }
 
 pub fn run_figure10(args: Figure10Args) -> Result<()> {
+    args.common.gl.apply()?;
     let dir = datasets::DataLookup::from_flag(args.common.data_dir.as_deref());
     let out = &args.common.out;
     let panels = figures::figure10(&dir, args.common.size, args.common.seams.mode()?)?;

@@ -80,6 +80,8 @@ pub struct FitViewArgs {
     /// The periodic seam: on (joined), off (its faces on the hull, as in the paper) or both (the two searches side by side).
     #[arg(long, value_name = "on|off|both", default_value = "on")]
     pub seams: String,
+    #[command(flatten)]
+    pub rasterizer: super::common::GlArgs,
 }
 
 /// `--seams on|off|both`.
@@ -93,6 +95,7 @@ fn parse_seams(text: &str) -> Result<Vec<SeamMode>> {
 }
 
 pub fn run(args: FitViewArgs) -> Result<()> {
+    args.rasterizer.apply()?;
     let view = View::parse(&args.view)?;
     if view.is_stand_in() {
         return Err(Error::argument(

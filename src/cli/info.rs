@@ -8,9 +8,12 @@ pub struct InfoArgs {
     /// Print the information as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    gl: super::common::GlArgs,
 }
 
 pub fn run(args: InfoArgs) -> Result<()> {
+    args.gl.apply()?;
     let context = GlContext::new()?;
     let info = context.info();
     if args.json {

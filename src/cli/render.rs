@@ -39,6 +39,8 @@ pub struct RenderArgs {
     pipeline: PipelineArgs,
     #[command(flatten)]
     seams: super::common::SeamArgs,
+    #[command(flatten)]
+    gl: super::common::GlArgs,
     /// The paper's rules and nothing else (Figure 6, §3.3): no repair runs, the same as --repairs none. On real grids the waits then deadlock (rasteriser ties at shared edges): the loop stops at the first iteration in which no ray advances and reports how many rays never finished (exit status 0). Says nothing about drawing: add --pipeline paper for the paper's passes too.
     #[arg(long, conflicts_with = "repairs")]
     literal: bool,
@@ -170,6 +172,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         frames: args.frames,
         azimuth_step: args.azimuth_step,
         threads: args.threads,
+        rasterizer: args.gl.rasterizer,
         sample_distance: args.sample_distance,
         opacity_correction: !args.no_opacity_correction,
         termination: args.termination,

@@ -14,9 +14,12 @@ pub struct StressArgs {
     item: Option<u8>,
     #[command(flatten)]
     seams: super::common::SeamArgs,
+    #[command(flatten)]
+    gl: super::common::GlArgs,
 }
 
 pub fn run(args: StressArgs) -> Result<()> {
+    args.gl.apply()?;
     if args.size == 0 || args.size > 4096 {
         return Err(Error::argument(
             "--size",

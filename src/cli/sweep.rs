@@ -36,6 +36,8 @@ pub struct SweepArgs {
     /// Instead of Figure 12's panels: what leaving the seam open costs, per frame at the first size (GL seams on and off, each against the exact reference with the seam; rays ending at the seam) → seam_cost.csv.
     #[arg(long)]
     pub seam_cost: bool,
+    #[command(flatten)]
+    pub gl: super::common::GlArgs,
 }
 
 pub fn parse_sizes(s: &str) -> Result<Vec<usize>> {
@@ -51,6 +53,7 @@ pub fn parse_sizes(s: &str) -> Result<Vec<usize>> {
 }
 
 pub fn run(args: SweepArgs) -> Result<()> {
+    args.gl.apply()?;
     let sizes = parse_sizes(&args.sizes)?;
     let angles = sweep::angles(args.step)?;
     let keys: Vec<&str> = args.dataset.split(',').map(str::trim).collect();

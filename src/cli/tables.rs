@@ -56,11 +56,14 @@ pub struct Table1Args {
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub seams: super::common::SeamArgs,
+    #[command(flatten)]
+    pub gl: super::common::GlArgs,
 }
 
 /// Measures Table 1 (GL frame and exact reference per row) and prints it
 /// as Markdown beside the published values.
 pub fn run_table1(args: Table1Args) -> Result<()> {
+    args.gl.apply()?;
     let views = args
         .views
         .split(',')

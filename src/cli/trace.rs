@@ -44,6 +44,8 @@ pub struct SceneArgs {
     size: String,
     #[command(flatten)]
     pub seams: super::common::SeamArgs,
+    #[command(flatten)]
+    gl: super::common::GlArgs,
 }
 
 #[derive(clap::Args)]
@@ -124,6 +126,7 @@ fn synthetic_scene(args: &SceneArgs) -> Result<Scene> {
 
 /// The scene the flags name and its frame (the preset's sample distance).
 pub fn load(args: &SceneArgs) -> Result<(Scene, FrameConfig)> {
+    args.gl.apply()?;
     let view = ViewInput {
         camera: args.camera.clone(),
         azimuth: args.azimuth,

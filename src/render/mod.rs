@@ -72,6 +72,9 @@ pub struct RenderJob {
     /// Threads of both pools of a frame (`thread_pools`); `None`: the
     /// environment's or the machine's default.
     pub threads: Option<usize>,
+    /// Mesa's software rasteriser (`gl::Rasterizer`); `None`: the driver
+    /// EGL gives.
+    pub rasterizer: Option<crate::gl::Rasterizer>,
     /// Δs in world units; `None`: the scene preset's.
     pub sample_distance: Option<f64>,
     pub opacity_correction: bool,
@@ -102,6 +105,7 @@ impl RenderJob {
             frames: 1,
             azimuth_step: 0.0,
             threads: None,
+            rasterizer: None,
             sample_distance: None,
             opacity_correction: true,
             termination: 0.99,
@@ -134,11 +138,15 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     if job.frames == 0 {
         return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
     }
-    // Before any GL context: Mesa reads LP_NUM_THREADS once, at the display.
+    // Before any GL context: Mesa reads LP_NUM_THREADS and GALLIUM_DRIVER
+    // once, at the display.
     match job.threads {
         Some(0) => return Err(Error::argument("--threads", "a thread count ≥ 1", "0")),
         Some(n) => PoolSizes::for_threads(n).apply()?,
         None => {}
+    }
+    if let Some(r) = job.rasterizer {
+        r.select()?;
     }
     let read_started = Instant::now();
     let scene = load_scene(&job.input, &job.view)?;
