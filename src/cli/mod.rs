@@ -11,18 +11,19 @@ mod fuzz;
 mod info;
 mod pipeline;
 mod render;
+mod repeat;
 mod stress;
 pub(crate) mod sweep;
 mod tables;
 mod trace;
 mod view;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(
     name = "curvipeel",
-    version,
+    version = curvipeel::render::record::VERSION_AND_COMMIT,
     about = "Parallel peeling of curvilinear grids (Grimm et al. 2004) on headless OpenGL"
 )]
 struct Cli {
@@ -72,12 +73,14 @@ enum Command {
 }
 
 pub fn run() -> curvipeel::Result<()> {
-    let cli = Cli::parse();
+    // The matches stay: `render --stats` records every option from them.
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     // Before any thread or GL context: the pools' sizes where the
     // environment does not give them (`render --threads N` overrides).
     curvipeel::thread_pools::PoolSizes::from_environment().apply()?;
     match cli.command {
-        Command::Render(a) => render::run(*a),
+        Command::Render(a) => render::run(*a, matches.subcommand_matches("render")),
         Command::Data(a) => data::run(a),
         Command::Info(a) => info::run(a),
         Command::Table2(a) => tables::run_table2(a),

@@ -21,13 +21,16 @@
 //! every-reentry repair, the first only with --no-reentry.
 use super::common::{repair_set, InputArgs, ViewArgs};
 use super::pipeline::PipelineArgs;
+use clap::ArgMatches;
 use curvipeel::frame::{DepthFormat, ValueFormat};
 use curvipeel::metrics::{self, DEFAULT_DIFF_GAIN};
+use curvipeel::published::View;
 use curvipeel::reference::ReferenceMode;
+use curvipeel::render::record::{self, RunRecord};
 use curvipeel::render::{self, summary, RenderJob, RendererChoice};
 use curvipeel::scene::input::{self as scene_input, parse_size, table1_view};
 use curvipeel::{Error, Result};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -93,9 +96,12 @@ pub struct RenderArgs {
     /// Output image.
     #[arg(long, value_name = "F.png", default_value = "curvipeel.png")]
     out: PathBuf,
-    /// Also write the statistics as JSON.
+    /// Also write the statistics as JSON, with what repeats the run: the inputs and their sha256, camera, transfer function, every option, the GL driver, the crate's version and commit, the image's sha256 (see --repeat).
     #[arg(long, value_name = "F.json")]
     stats: Option<PathBuf>,
+    /// Render the run a --stats JSON records again (its options, inputs checked against their sha256) and say whether the image bits and every count are the same; exit status 1 if not. Only --out and --stats go with it (the image and statistics of the repeat are written only where asked).
+    #[arg(long, value_name = "STATS.json")]
+    repeat: Option<PathBuf>,
     /// Render with the CPU reference instead of GL (sampled exactly as the GL
     /// path samples; every re-entry integrated unless --no-reentry).
     #[arg(long, conflicts_with_all = ["reference_exact", "error"])]
@@ -113,6 +119,21 @@ pub struct RenderArgs {
     /// over RGBA × 16) here.
     #[arg(long, value_name = "F.png", requires = "error")]
     diff: Option<PathBuf>,
+}
+
+impl RenderArgs {
+    /// `--out` where the command line gives it (a repeat writes no image
+    /// unless asked).
+    pub(super) fn out_given(&self, matches: Option<&ArgMatches>) -> Option<&Path> {
+        matches
+            .is_some_and(|m| m.value_source("out") == Some(clap::parser::ValueSource::CommandLine))
+            .then_some(self.out.as_path())
+    }
+
+    /// `--stats`.
+    pub(super) fn stats_path(&self) -> Option<&Path> {
+        self.stats.as_deref()
+    }
 }
 
 /// `--replay [R]`: the GL renderer only, R ≥ 1.
@@ -145,7 +166,31 @@ fn value_format(s: &str) -> Result<ValueFormat> {
     }
 }
 
-pub fn run(args: RenderArgs) -> Result<()> {
+/// A Table 1 row rendered as the row is set up (or the flags that changed
+/// its setup), for the published values beside the frame.
+pub(super) type Table1Row = Option<(View, Vec<&'static str>)>;
+
+pub fn run(args: RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
+    if let Some(stats) = &args.repeat {
+        return super::repeat::run(stats, &args, matches);
+    }
+    let (job, row) = job_of(&args)?;
+    let outcome = render::run(&job)?;
+    report(
+        &args,
+        &job,
+        &outcome,
+        row,
+        Some(&args.out),
+        args.stats.as_deref(),
+        super::repeat::options_of(matches),
+    )?;
+    Ok(())
+}
+
+/// The job the flags describe (printing the stand-in notice when Blunt
+/// Fin cannot be had), and the Table 1 row it renders, if any.
+pub(super) fn job_of(args: &RenderArgs) -> Result<(RenderJob, Table1Row)> {
     let mut input = args.input.to_input();
     if let Some(notice) = scene_input::stand_in_when_data_unreachable(&mut input)? {
         println!("{notice}");
@@ -154,7 +199,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let values = value_format(&args.values)?;
     let (pipeline, method) = args.pipeline.resolve()?;
     let repairs = repair_set(args.literal, args.repairs.as_deref())?;
-    let row = table1_view(&input).map(|v| (v, flags_off_table1(&args)));
+    let row = table1_view(&input).map(|v| (v, flags_off_table1(args)));
     let renderer = if args.reference_exact {
         RendererChoice::Reference(ReferenceMode::Exact)
     } else if args.reference {
@@ -182,7 +227,21 @@ pub fn run(args: RenderArgs) -> Result<()> {
         replay_rounds: replay_rounds(args.replay, renderer)?,
         ..RenderJob::new(input, args.view.to_input())
     };
-    let outcome = render::run(&job)?;
+    Ok((job, row))
+}
+
+/// Prints what the frame gave, writes the image to `out` and the
+/// statistics with the run's record (`render::record`) to `stats` where
+/// asked, and returns that statistics JSON.
+pub(super) fn report(
+    args: &RenderArgs,
+    job: &RenderJob,
+    outcome: &render::RenderOutcome,
+    row: Table1Row,
+    out: Option<&Path>,
+    stats_path: Option<&Path>,
+    (options, given): super::repeat::Options,
+) -> Result<serde_json::Value> {
     let stats = &outcome.stats;
     if args.profile && !outcome.profiles.is_empty() {
         print!("{}", summary::profile(&outcome.profiles));
@@ -193,8 +252,13 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if let (Some(path), Some(truth)) = (&args.diff, &outcome.truth) {
         metrics::save_difference_png(&outcome.image, truth, DEFAULT_DIFF_GAIN, path)?;
     }
-    outcome.image.save_png(&args.out)?;
+    if let Some(out) = out {
+        outcome.image.save_png(out)?;
+    }
     print!("{}", summary::statistics(outcome.scene.grid.name(), stats));
+    if let Some(gl) = &outcome.gl {
+        println!("gl               {}, {}", gl.renderer, gl.version);
+    }
     print!("{}", summary::scalar(&outcome.scene.grid));
     if let Some((view, changed)) = row {
         print!(
@@ -202,16 +266,29 @@ pub fn run(args: RenderArgs) -> Result<()> {
             summary::beside_table1(view, &changed, stats, outcome.outer_cells)?
         );
     }
-    println!("image            {}", args.out.display());
+    if let Some(out) = out {
+        println!("image            {}", out.display());
+    }
     if let Some(path) = &args.diff {
         println!("difference image {}", path.display());
     }
-    if let Some(path) = &args.stats {
-        let json = serde_json::to_string_pretty(stats).expect("FrameStats serialises");
-        std::fs::write(path, json + "\n").map_err(|e| Error::io(path, e))?;
+    let record = RunRecord::new(
+        record::input_files(&job.input, &job.view)?,
+        outcome.scene.camera,
+        &outcome.scene.transfer,
+        &outcome.image,
+        out,
+        options,
+        given,
+        outcome.gl.clone(),
+    )?;
+    let json = record.stats_json(stats);
+    if let Some(path) = stats_path {
+        let text = serde_json::to_string_pretty(&json).expect("the statistics serialise");
+        std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))?;
         println!("statistics       {}", path.display());
     }
-    Ok(())
+    Ok(json)
 }
 
 /// The flags that make this frame differ from its Table 1 row's setup

@@ -15,6 +15,7 @@
 //! - the reference follows the re-entry rule of the GL run it stands for
 //!   ([`reentry_rule`]).
 
+pub mod record;
 pub mod replay;
 pub mod summary;
 mod truth;
@@ -131,6 +132,9 @@ pub struct RenderOutcome {
     /// §3.1's outer cells (the entry passes' render list), for the second
     /// reading of Table 1's rendered cells.
     pub outer_cells: usize,
+    /// The GL driver that drew (None for the CPU reference), for the
+    /// record of the run (`record`).
+    pub gl: Option<crate::gl::GlInfo>,
 }
 
 /// Loads the scene, renders the job's frames and measures what it asks.
@@ -159,6 +163,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     let outer_cells = mesh.lattice.outer_cell_count();
     // The re-entry rule of the GL run, for the reference that stands for it.
     let reentry = reentry_rule(&config, job.repairs);
+    let mut gl_info = None;
     let (image, mut stats, truth, profiles) = match job.renderer {
         RendererChoice::Reference(mode) => {
             let (image, stats) = truth::reference_frame(&scene, &mesh, &config, mode, reentry)?;
@@ -172,6 +177,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
             };
             let started = Instant::now();
             let mut renderer = PeelingRenderer::new(&scene.grid, mesh)?;
+            gl_info = Some(renderer.gl_info().clone());
             let gl = renderer.gl_setup();
             // The renderer's own pre-processing (static geometry, hull,
             // convexity): its construction less the GL set-up.
@@ -222,6 +228,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
         truth,
         profiles,
         outer_cells,
+        gl: gl_info,
     })
 }
 
