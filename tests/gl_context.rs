@@ -303,3 +303,12 @@ fn curvipeel_info_prints_the_driver_and_its_limits() {
         assert!(text.contains(key), "{key} missing: {text}");
     }
 }
+
+mod raster_support;
+
+/// What this process's rasteriser does with vertices and shared edges
+/// (tests/raster_support: llvmpipe here, softpipe in tests/softpipe.rs).
+#[test]
+fn the_rasteriser_snaps_and_breaks_ties_as_measured_and_is_watertight() {
+    raster_support::check_rasteriser_facts(context().info());
+}
