@@ -4,6 +4,8 @@
 //! Every test needs EGL + Mesa and fails loudly, naming the Debian packages
 //! (libegl1 libegl-mesa0 libgl1-mesa-dri), when they are missing.
 
+mod common;
+
 use curvipeel::frame::{DepthFormat, ValueFormat};
 use curvipeel::gl::{GlContext, Region, NO_TRIANGLE};
 use curvipeel::peel::geometry::{TriangleList, Vertex};
@@ -311,4 +313,54 @@ mod raster_support;
 #[test]
 fn the_rasteriser_snaps_and_breaks_ties_as_measured_and_is_watertight() {
     raster_support::check_rasteriser_facts(context().info());
+}
+
+/// The GL 3.3 fallbacks (`CURVIPEEL_GL_FLOOR=1`: glTexImage2D for the
+/// re-pass textures where the driver offers glTexStorage2D) give the same
+/// image bits and counts: Blunt Fin at 256², whose 7 re-passes sample
+/// those textures. `info` says the feature was found and not used.
+#[test]
+fn the_gl_33_fallbacks_give_the_same_bits() {
+    let dir = std::env::temp_dir().join(format!("curvipeel_gl_floor_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |floor: &str, name: &str| -> serde_json::Value {
+        let stats = dir.join(format!("{name}.json"));
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+            .args(["render", "--out"])
+            .arg(dir.join(format!("{name}.png")))
+            .arg("--stats")
+            .arg(&stats)
+            .env("CURVIPEEL_GL_FLOOR", floor)
+            .env("CURVIPEEL_DATA_DIR", common::data_dir())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap()
+    };
+    let (newest, floor) = (run("0", "newest"), run("1", "floor"));
+    assert_eq!(newest["gl"]["features_used"]["texture_storage"], true);
+    assert_eq!(floor["gl"]["features_used"]["texture_storage"], false);
+    assert!(
+        newest["edge_tie_passes"].as_u64().unwrap() > 0,
+        "re-passes ran"
+    );
+    assert_eq!(newest["image"]["sha256"], floor["image"]["sha256"]);
+    for count in curvipeel::render::record::COUNTS {
+        assert_eq!(newest[count], floor[count], "{count}");
+    }
+    let info = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .arg("info")
+        .env("CURVIPEEL_GL_FLOOR", "1")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        text.contains("found, not used (CURVIPEEL_GL_FLOOR)"),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

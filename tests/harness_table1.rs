@@ -138,6 +138,7 @@ fn table1_has_every_column_and_labels_the_stand_in() {
             reference_s: 0.0,
             seams: SeamMode::On,
             seam_rays: None,
+            gl: None,
         })
         .collect();
     let t = table1::table(&rows).unwrap();
@@ -156,4 +157,56 @@ fn table1_has_every_column_and_labels_the_stand_in() {
     let d = t.without_timings();
     assert_eq!(d.column("iterations").unwrap(), vec!["10"; 4]);
     assert_eq!(d.column("time_s").unwrap(), vec!["—"; 4]);
+}
+
+/// The regression mode on row (a) at Table 1's 256²: `--check` prints each
+/// count beside its recorded bound and the paper's value and exits 0;
+/// `--json` writes every count of the row, the published row and the
+/// check. The check refuses a size the counts were not recorded at.
+#[test]
+fn table1_check_and_json_for_row_a() {
+    let dir = common::scratch_dir("table1_check");
+    let json = dir.join("t1.json");
+    let out = run(&[
+        "table1",
+        "--views",
+        "a",
+        "--check",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let r = curvipeel::harness::check::table1_recorded().unwrap();
+    let a = r.rows.iter().find(|row| row.name == "a").unwrap();
+    let line = format!(
+        "check (a) iterations 75 within [{}, {}] around 75 recorded (paper 75)",
+        a.iterations.low, a.iterations.high
+    );
+    assert!(out.contains(&line), "{out}");
+    assert!(
+        out.contains("check (a) rendered cells 35623 within"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let row = &v["rows"][0];
+    for count in curvipeel::render::record::COUNTS {
+        assert!(row["stats"].get(count).is_some(), "{count} missing");
+    }
+    assert_eq!(row["stats"]["iterations"], 75);
+    assert_eq!(row["paper"]["iterations"], 75);
+    assert_eq!(row["check"][0]["within"], true);
+    assert_eq!(v["within_bounds"], true);
+    assert!(v["gl"]["renderer"].as_str().is_some());
+
+    let refused = Command::new(BIN)
+        .args(["table1", "--views", "a", "--check", "--size", "128"])
+        .env("CURVIPEEL_DATA_DIR", common::data_dir())
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("--check") && err.contains("--size 256"),
+        "{err}"
+    );
 }

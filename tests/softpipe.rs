@@ -4,7 +4,7 @@
 //! tests/raster_support), the same checks the suite makes on llvmpipe:
 //! Table 1's rows at 128² against the schedule oracle and the reference
 //! (tests/render_datasets.rs at 256²), Table 1 (a) at 256² against the
-//! paper's 75 iterations and the exact reference, the
+//! paper's 75 iterations and the exact reference, `table1 --check`, the
 //! stress cases (tests/stress_suite.rs), and the paper's literal waits
 //! (tests/render_properties.rs).
 //!
@@ -118,22 +118,56 @@ fn table1_d_at_128_agrees_with_the_oracle_and_the_reference() {
     row_agrees_with_the_oracle(View::D);
 }
 
-/// Table 1 (a) at the paper's 256² on softpipe: the paper's 75 iterations
-/// (llvmpipe takes 75 too), and the default closed-form frame within 1e-5
-/// RMSE of the exact reference (llvmpipe: 1.1e-6; what is left is the
-/// 24-bit depth of the segment ends; a missed or wrong segment costs a
-/// pixel ~1e-2, 6e-5 of RMSE over the 19,077 rays).
+/// Table 1 (a) at the paper's 256² on softpipe, through `table1 --check
+/// --rasterizer softpipe --json` (a process of its own): the paper's 75
+/// iterations (llvmpipe takes 75 too), both counts within the bounds
+/// recorded for both rasterisers (reference/table1_recorded.json: exit 0),
+/// and the default closed-form frame within 1e-5 RMSE of the exact
+/// reference (llvmpipe: 1.1e-6; what is left is the 24-bit depth of the
+/// segment ends; one missed segment costs its pixel ~1e-2, 6e-5 of RMSE
+/// over the 19,077 rays).
 #[test]
-fn table1_a_at_256_keeps_75_iterations_and_the_reference_within_1e_5() {
-    softpipe();
-    let setup = ViewSetup::load(View::A, &common::data()).unwrap();
-    let m = table1::measure(&setup, table1::SIZE).unwrap();
-    eprintln!(
-        "softpipe (a) at 256²: {} iterations, {} cells, rmse {:.2e}, max {:.2e}",
-        m.stats.peel.iterations, m.stats.peel.rendered_cells, m.error_rmse, m.error_max
+fn table1_a_at_256_keeps_75_iterations_its_bounds_and_the_reference_within_1e_5() {
+    let dir = common::scratch_dir("softpipe_table1");
+    let json = dir.join("t1.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args([
+            "table1",
+            "--views",
+            "a",
+            "--check",
+            "--rasterizer",
+            "softpipe",
+        ])
+        .arg("--json")
+        .arg(&json)
+        .env("CURVIPEEL_DATA_DIR", common::data_dir())
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
     );
-    assert_eq!(m.stats.peel.iterations, 75);
-    assert!(m.error_rmse < 1e-5, "{}", m.error_rmse);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("check (a) iterations 75 within"),
+        "{stdout}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["gl"]["rasterizer"], "softpipe", "{}", v["gl"]);
+    let row = &v["rows"][0];
+    eprintln!(
+        "softpipe (a) at 256²: {} iterations, {} cells, {} re-passes, rmse {}, max {}",
+        row["stats"]["iterations"],
+        row["stats"]["rendered_cells"],
+        row["stats"]["edge_tie_passes"],
+        row["error_rmse"],
+        row["error_max"]
+    );
+    assert_eq!(row["stats"]["iterations"], 75);
+    let rmse = row["error_rmse"].as_f64().unwrap();
+    assert!(rmse < 1e-5, "{rmse}");
 }
 
 /// Every stress case at 64² within its bounds on softpipe

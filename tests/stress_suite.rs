@@ -113,3 +113,34 @@ fn dented_interior_has_valleys_in_both_layers() {
     );
     assert_eq!(found, expected);
 }
+
+/// `stress --check` at the recorded size (96) exits 0: every case's
+/// iterations and rendered cells lie in the bounds of
+/// reference/stress_recorded.json (measured on llvmpipe and softpipe and
+/// on views turned 1–2°); at another size it refuses, naming it.
+#[test]
+fn stress_check_holds_at_the_recorded_size() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args(["stress", "--check"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let recorded = stress::cases(96).len();
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("check ")).count(),
+        2 * recorded,
+        "{text}"
+    );
+    assert!(!text.contains("OUTSIDE"), "{text}");
+    let refused = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args(["stress", "--check", "--size", "64", "--item", "7"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--size 96"));
+}

@@ -1,7 +1,8 @@
 //! `curvipeel table2` and `curvipeel table1`.
 use curvipeel::grid::datasets;
 use curvipeel::harness::report::{Index, Table};
-use curvipeel::harness::{table1, table2};
+use curvipeel::harness::{check, table1, table2};
+use curvipeel::preprocess::seams::SeamMode;
 use curvipeel::published::View;
 use curvipeel::Result;
 use std::path::PathBuf;
@@ -54,6 +55,12 @@ pub struct Table1Args {
     /// Also write table1.csv, table1.md, the frames and index.md into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Regression mode: exit 1 when a row's iterations or rendered cells leave the bound recorded around this project's value for its view (reference/table1_recorded.json: the spread over llvmpipe and softpipe and views 1–2° away), naming the row, the value and the bound; the paper's value is shown beside. Needs --size 256 and the seams on.
+    #[arg(long)]
+    pub check: bool,
+    /// Also write the table as JSON, every count of every row, the published row and the check beside it.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
     #[command(flatten)]
     pub seams: super::common::SeamArgs,
     #[command(flatten)]
@@ -70,6 +77,17 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
         .map(View::parse)
         .collect::<Result<Vec<_>>>()?;
     let data = datasets::DataLookup::from_flag(args.data_dir.as_deref());
+    let recorded = match args.check {
+        true if args.seams.mode()? == SeamMode::Off => {
+            return Err(curvipeel::Error::argument(
+                "--check",
+                "the seams on (the counts were recorded with the periodic seam joined)",
+                "--seams off",
+            ))
+        }
+        true => Some(check::table1_recorded()?.for_frame(args.size, 0.0, 0.0)?),
+        false => None,
+    };
     let mut rows = Vec::new();
     for &v in &views {
         let setup =
@@ -78,7 +96,7 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
         rows.push(table1::measure(&setup, args.size)?);
     }
     // Under its row, each row whose fitted view needs the seam off (fitted.json).
-    if args.seams.mode()? == curvipeel::preprocess::seams::SeamMode::On {
+    if args.seams.mode()? == SeamMode::On {
         let extra = table1::seams_off_rows(&views, &data, args.size)?;
         for m in extra {
             let at = rows
@@ -90,6 +108,29 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
     }
     let t = table1::table(&rows)?;
     print!("{}", t.to_markdown());
+    // The regression mode: each row of the recorded views (seams on).
+    let mut lines = Vec::new();
+    if let Some(recorded) = &recorded {
+        let paper = curvipeel::published::table1()?;
+        for m in rows.iter().filter(|m| m.seams == SeamMode::On) {
+            let p = paper.row(m.view)?;
+            lines.extend(recorded.check(
+                m.view.letter(),
+                m.stats.peel.iterations,
+                m.stats.peel.rendered_cells,
+                Some((p.iterations, p.rendered_cells)),
+            )?);
+        }
+        println!();
+        for line in &lines {
+            println!("{line}");
+        }
+    }
+    if let Some(path) = &args.json {
+        let json = table1::to_json(&rows, args.size, &lines)?;
+        let text = serde_json::to_string_pretty(&json).expect("the table serialises");
+        std::fs::write(path, text + "\n").map_err(|e| curvipeel::Error::io(path, e))?;
+    }
     if let Some(out) = &args.out {
         write_table(out, "table1", &t, "Table 1: statistics per view")?;
         let mut index = Index::new("Table 1: statistics per view");
@@ -101,7 +142,7 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
         }
         index.write(out)?;
     }
-    Ok(())
+    check::outcome(&lines)
 }
 
 #[derive(clap::Args)]

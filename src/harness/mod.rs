@@ -19,7 +19,9 @@
 //! - [`view`]: a window on the trace (X11, GLX), to step through a frame;
 //! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
 //! - [`fuzz`]: a seeded mutation fuzzer for every input format (`curvipeel fuzz`).
+//! - [`check`]: the regression mode of `table1 --check` and `stress --check`.
 
+pub mod check;
 pub mod error_vs_time;
 pub mod figures;
 pub mod fit_view;

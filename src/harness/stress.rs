@@ -46,6 +46,8 @@ pub struct StressRow {
     pub max_abs: f64,
     pub bound: f64,
     pub iterations: usize,
+    /// Table 1's "rendered cells": the cells drawn, summed over iterations.
+    pub rendered_cells: usize,
     pub iteration_bound: usize,
     /// The reference's longest path (cells crossed): iterations ≥ this.
     pub max_path: usize,
@@ -537,6 +539,7 @@ fn run_inner(case: &StressCase, row: &mut StressRow) -> crate::Result<()> {
     row.gl_s = t.elapsed().as_secs_f64();
     let s = gl.last_summary();
     row.iterations = stats.peel.iterations;
+    row.rendered_cells = stats.peel.rendered_cells;
     row.iteration_bound = gl.iteration_bound();
     row.cpu_steps = s.cpu_steps;
     row.repass_rays = stats.peel.edge_tie_rays + stats.peel.deadlocked_rays;
@@ -620,13 +623,14 @@ pub fn non_convex_counts(grid: &CurvilinearGrid) -> (usize, usize) {
 /// The table as text (one line per case, then the failures).
 pub fn table(rows: &[StressRow]) -> String {
     let mut s = format!(
-        "{:<2} {:<52} {:>9} {:>9} {:>8} {:>6} {:>6} {:>9} {:>6} {:>5} {:>5} {:>5} {:>7} {:>7}\n",
+        "{:<2} {:<52} {:>9} {:>9} {:>8} {:>6} {:>7} {:>6} {:>9} {:>6} {:>5} {:>5} {:>5} {:>7} {:>7}\n",
         "#",
         "case",
         "max|d|",
         "rmse",
         "bound",
         "iter",
+        "cells",
         "path",
         "bound",
         "repass",
@@ -639,13 +643,14 @@ pub fn table(rows: &[StressRow]) -> String {
     s = s.trim_end().to_string() + "  cyc/off\n";
     for r in rows {
         s += &format!(
-            "{:<2} {:<52} {:>9.2e} {:>9.2e} {:>8.1e} {:>6} {:>6} {:>9.1e} {:>6} {:>5} {:>5} {:>5} {:>7.3} {:>7.3}{}{}\n",
+            "{:<2} {:<52} {:>9.2e} {:>9.2e} {:>8.1e} {:>6} {:>7} {:>6} {:>9.1e} {:>6} {:>5} {:>5} {:>5} {:>7.3} {:>7.3}{}{}\n",
             r.item,
             r.name,
             r.max_abs,
             r.rmse,
             r.bound,
             r.iterations,
+            r.rendered_cells,
             r.max_path,
             r.iteration_bound as f64,
             r.repass_rays,

@@ -41,6 +41,8 @@ pub struct Table1Measurement {
     /// With the seam off: rays whose integrated run ends at the seam (the
     /// exact reference traced on the same mesh).
     pub seam_rays: Option<usize>,
+    /// The GL driver that drew the row.
+    pub gl: Option<crate::gl::GlInfo>,
 }
 
 /// Renders one row at `size`² (GL, then the exact reference). The error is
@@ -64,6 +66,7 @@ pub fn measure(setup: &ViewSetup, size: usize) -> Result<Table1Measurement> {
         SeamMode::Off => Some(seam_ray_count(setup, &mesh, &config)?),
     };
     let mut renderer = PeelingRenderer::new(&setup.grid, mesh)?;
+    let gl = Some(renderer.gl_info().clone());
     let (image, stats) = renderer.render(&config, &setup.transfer)?;
     let e = metrics::compare(&image, &exact.image)?;
     Ok(Table1Measurement {
@@ -76,6 +79,7 @@ pub fn measure(setup: &ViewSetup, size: usize) -> Result<Table1Measurement> {
         reference_s,
         seams: setup.seams,
         seam_rays,
+        gl,
     })
 }
 
@@ -233,6 +237,53 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
         }
     }
     Ok(t)
+}
+
+/// `table1 --json`: the table with every count of every row (the frame's
+/// `--stats` keys under `stats`), the published row beside it under
+/// `paper`, the GL driver, and the check lines of `--check` where given.
+pub fn to_json(
+    rows: &[Table1Measurement],
+    size: usize,
+    checks: &[super::check::CheckLine],
+) -> Result<serde_json::Value> {
+    let paper = published::table1()?;
+    let mut out = Vec::new();
+    for m in rows {
+        let row = match m.seams {
+            SeamMode::On => m.view.letter().to_string(),
+            SeamMode::Off => format!("{} (seams off)", m.view.letter()),
+        };
+        let label = format!("({})", m.view.letter());
+        out.push(serde_json::json!({
+            "view": m.view.letter(),
+            "row": row,
+            "label": m.label,
+            "seams": match m.seams { SeamMode::On => "on", SeamMode::Off => "off" },
+            "seam_rays": m.seam_rays,
+            "error_rmse": m.error_rmse,
+            "error_max": m.error_max,
+            "reference_s": m.reference_s,
+            "stats": m.stats,
+            "paper": paper.row(m.view)?,
+            "check": match m.seams {
+                SeamMode::On => checks.iter().filter(|c| c.row == label).collect::<Vec<_>>(),
+                SeamMode::Off => Vec::new(),
+            },
+        }));
+    }
+    Ok(serde_json::json!({
+        "table": "Table 1: statistics per view",
+        "size": size,
+        "curvipeel": {
+            "version": crate::render::record::VERSION,
+            "commit": crate::render::record::COMMIT,
+        },
+        "gl": rows.iter().find_map(|m| m.gl.clone()),
+        "rows": out,
+        "checked": !checks.is_empty(),
+        "within_bounds": checks.iter().all(|c| c.within),
+    }))
 }
 
 /// Measures every view of `views` at `size`², the data through `data`.
