@@ -19,6 +19,10 @@
 //! re-entry rule of the GL run it stands for: §3.2's first and farthest
 //! entries (the GL's GL_LESS / GL_GREATER pair), every entry with the
 //! every-reentry repair, the first only with --no-reentry.
+//!
+//! `--stats` writes the frame's statistics with what repeats the run
+//! (`render::record`); `--repeat STATS.json` renders that run again and
+//! compares (`cli::repeat`).
 use super::common::{repair_set, InputArgs, ViewArgs};
 use super::pipeline::PipelineArgs;
 use clap::ArgMatches;
