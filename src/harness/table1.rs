@@ -202,12 +202,16 @@ pub fn table(rows: &[Table1Measurement]) -> Result<Table> {
             "cpu_percent",
             "reference_s",
         ])?
-        .with_note(
-            "Measured on Mesa llvmpipe (software GL, 2 CPU cores); paper_* columns: GeForce4 4200 Go \
+        .with_note(format!(
+            "Measured on {} ({} CPU cores); paper_* columns: GeForce4 4200 Go \
              (reference/table1_published.json). error_*: RGBA of the GL frame against the exact CPU \
              reference (no sampling error), values in [0, 1]. Cameras and transfer functions: \
              reference/views, reference/tf (the paper publishes none).",
-        );
+            rows.iter()
+                .find_map(|m| m.gl.as_ref())
+                .map_or("the GL".to_string(), |gl| format!("{}, {}", gl.renderer, gl.version)),
+            crate::thread_pools::cores()
+        ));
     if rows.iter().any(|m| m.view.is_stand_in()) {
         t = t.with_note(
             "Row (c) is rendered on a SYNTHETIC STAND-IN of the Delta Wing (same node counts, \
