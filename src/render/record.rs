@@ -423,6 +423,36 @@ mod tests {
         );
     }
 
+    /// The record's keys only add to `--stats`: none of them is a key of
+    /// the frame's statistics (which other tools and tests read).
+    #[test]
+    fn the_record_adds_keys_and_replaces_none() {
+        let stats = serde_json::to_value(FrameStats::default()).unwrap();
+        let record = RunRecord::new(
+            Vec::new(),
+            CameraSpec::framing(&crate::grid::Bounds {
+                min: glam::DVec3::ZERO,
+                max: glam::DVec3::ONE,
+            }),
+            &TransferFunction::default_for_range(0.0, 1.0, 1.0, 1.0),
+            &Image::new(1, 1),
+            None,
+            BTreeMap::new(),
+            Vec::new(),
+            None,
+        )
+        .unwrap();
+        let keys = serde_json::to_value(&record).unwrap();
+        for key in keys.as_object().unwrap().keys() {
+            assert!(stats.get(key).is_none(), "{key} is a FrameStats key");
+        }
+        let merged = record.stats_json(&FrameStats::default());
+        assert_eq!(
+            merged.as_object().unwrap().len(),
+            stats.as_object().unwrap().len() + keys.as_object().unwrap().len()
+        );
+    }
+
     /// Image hashes see every bit: a one-ulp change of one channel moves it.
     #[test]
     fn the_image_hash_sees_one_ulp() {
