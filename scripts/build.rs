@@ -13,7 +13,8 @@
 //!
 //! The commit is HEAD's when the crate was built; uncommitted edits are not
 //! seen (the build script is re-run when HEAD or the branch it names moves,
-//! not on every edit).
+//! not on every edit). A new commit therefore rebuilds the crate's targets
+//! once, as a source change does.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
