@@ -327,7 +327,9 @@ pub const ALL_TRIANGLES: u16 = (1 << TRIANGLES_PER_CELL) - 1;
 /// The CPU cull of faces that cannot be any ray's exit (see module docs).
 /// It removes two kinds of triangles, each one the GL would draw nothing
 /// of: surely front-facing ones, and those that cover no pixel centre
-/// ([`misses_every_pixel_centre`]). (Triangles whose pixels hold no live
+/// ([`misses_every_pixel_centre`]: none in the bounding box;
+/// [`covers_no_pixel_centre`]: each centre of a small box outside an
+/// edge, or none inside the target). (Triangles whose pixels hold no live
 /// ray could go too, since a ray reads only its own pixel; measured, they
 /// are 0.3 % of the rest on the VTK views, not worth a per-iteration table.)
 ///
@@ -355,6 +357,9 @@ pub struct ExitFaceCuller {
     /// a corner at or behind the eye plane), which bands of rows it may
     /// touch.
     rows: Vec<[f32; 2]>,
+    /// Per cell: the window area (px²) of its kept back faces, the cost
+    /// model's estimate of the fragments it gives a pass.
+    areas: Vec<f32>,
     epoch: u32,
     scratch: Vec<u32>,
 }
@@ -376,6 +381,70 @@ fn misses_every_pixel_centre(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
         let hi = a[axis].max(b[axis]).max(c[axis]) + PIXEL_CENTRE_MARGIN;
         floor(hi - 0.5) < ceil(lo - 0.5)
     })
+}
+
+/// The most pixel centres [`covers_no_pixel_centre`] tests one by one; a
+/// triangle whose bounding box holds more is kept (it is larger than a few
+/// pixels, and the triangles that cover none are the tiny ones).
+const MAX_TESTED_CENTRES: i64 = 16;
+
+/// How far a window vertex may be from where the rasteriser puts it, per
+/// coordinate: four times the 1/512 px of snapping to 1/256 px, which also
+/// covers the f32 transformation (~1e-7 · 512 px).
+const VERTEX_SLACK: f64 = 1.0 / 128.0;
+
+/// Whether the triangle a, b, c (window coordinates, `twice_area` its
+/// signed doubled area) surely covers no pixel centre of the `width` ×
+/// `height` target: every centre (k + ½, l + ½) of its bounding box inside
+/// the target lies outside one of its edges by more than any snapping of
+/// the vertices can move that edge. With A, B moved by at most s per
+/// coordinate, the edge function (B − A) × (P − A) moves by at most
+/// s·(|B − A|₁ + 2·|P − A|₁) + 4s², and the orientation itself only when
+/// |twice_area| is within that of zero (such a sliver is kept). Where
+/// this holds the GL would rasterise nothing of the triangle: leaving it
+/// out changes no pixel. Tested only for bounding boxes of at most
+/// [`MAX_TESTED_CENTRES`] centres.
+fn covers_no_pixel_centre(
+    a: [f64; 2],
+    b: [f64; 2],
+    c: [f64; 2],
+    twice_area: f64,
+    width: f64,
+    height: f64,
+) -> bool {
+    let s = VERTEX_SLACK;
+    let l1 = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]).abs() + (q[1] - p[1]).abs();
+    if twice_area.abs() <= s * (l1(a, b) + 2.0 * l1(a, c)) + 4.0 * s * s {
+        return false;
+    }
+    let mut range = [(0i64, 0i64); 2];
+    for (axis, extent) in [width, height].into_iter().enumerate() {
+        let lo = a[axis].min(b[axis]).min(c[axis]) - PIXEL_CENTRE_MARGIN;
+        let hi = a[axis].max(b[axis]).max(c[axis]) + PIXEL_CENTRE_MARGIN;
+        if !(lo.is_finite() && hi.is_finite()) || hi - lo > MAX_TESTED_CENTRES as f64 {
+            return false;
+        }
+        // Centres k + ½ with lo ≤ k + ½ ≤ hi, inside the target.
+        let first = (ceil(lo - 0.5) as i64).max(0);
+        let last = (floor(hi - 0.5) as i64).min(extent as i64 - 1);
+        range[axis] = (first, last);
+    }
+    let [(x0, x1), (y0, y1)] = range;
+    if x1 < x0 || y1 < y0 {
+        return true;
+    }
+    if (x1 - x0 + 1) * (y1 - y0 + 1) > MAX_TESTED_CENTRES {
+        return false;
+    }
+    let sign = twice_area.signum();
+    let edges = [(a, b), (b, c), (c, a)];
+    let outside = |p: [f64; 2]| {
+        edges.iter().any(|&(e0, e1)| {
+            let edge = (e1[0] - e0[0]) * (p[1] - e0[1]) - (e1[1] - e0[1]) * (p[0] - e0[0]);
+            sign * edge < -(s * (l1(e0, e1) + 2.0 * l1(e0, p)) + 4.0 * s * s)
+        })
+    };
+    (y0..=y1).all(|y| (x0..=x1).all(|x| outside([x as f64 + 0.5, y as f64 + 0.5])))
 }
 
 /// Below this magnitude every f64 converts to i64 and back exactly
@@ -468,6 +537,7 @@ impl ExitFaceCuller {
             self.stamp = vec![0; cells];
             self.masks = vec![ALL_TRIANGLES; cells];
             self.rows = vec![[f32::NEG_INFINITY, f32::INFINITY]; cells];
+            self.areas = vec![0.0; cells];
             self.epoch = 0;
         }
         if self.epoch == u32::MAX {
@@ -489,15 +559,16 @@ impl ExitFaceCuller {
                 .copied()
                 .filter(|&c| self.stamp[c as usize] != epoch),
         );
-        let fresh: Vec<(u16, [f32; 2])> = self
+        let fresh: Vec<(u16, [f32; 2], f32)> = self
             .scratch
             .par_iter()
             .map(|&c| self.exit_mask(geometry, c))
             .collect();
-        for (&c, (m, rows)) in self.scratch.iter().zip(fresh) {
+        for (&c, (m, rows, area)) in self.scratch.iter().zip(fresh) {
             self.stamp[c as usize] = epoch;
             self.masks[c as usize] = m;
             self.rows[c as usize] = rows;
+            self.areas[c as usize] = area;
         }
     }
 
@@ -506,6 +577,13 @@ impl ExitFaceCuller {
     pub fn mask(&self, cell: u32) -> u16 {
         debug_assert_eq!(self.stamp[cell as usize], self.epoch);
         self.masks[cell as usize]
+    }
+
+    /// The window area in px² of `cell`'s kept back faces (after
+    /// `prepare`; 0 for a cell with a corner behind the eye).
+    #[inline]
+    pub fn area(&self, cell: u32) -> f32 {
+        self.areas[cell as usize]
     }
 
     /// Whether `cell` (after `prepare`) may cover a pixel centre of the
@@ -521,12 +599,12 @@ impl ExitFaceCuller {
         lo - margin <= end as f32 - 0.5 && hi + margin >= first as f32 + 0.5
     }
 
-    /// Bit r set: triangle r of `cell` may be an exit face (kept); and the
-    /// window y range of its corners.
-    fn exit_mask(&self, geometry: &StaticGeometry, cell: u32) -> (u16, [f32; 2]) {
+    /// Bit r set: triangle r of `cell` may be an exit face (kept); the
+    /// window y range of its corners; the window area of its back faces.
+    fn exit_mask(&self, geometry: &StaticGeometry, cell: u32) -> (u16, [f32; 2], f32) {
         let hand = geometry.handedness[cell as usize] as usize;
         let mut window = [[0.0f64; 2]; 8];
-        let everywhere = (ALL_TRIANGLES, [f32::NEG_INFINITY, f32::INFINITY]);
+        let everywhere = (ALL_TRIANGLES, [f32::NEG_INFINITY, f32::INFINITY], 0.0);
         for (corner, w) in window.iter_mut().enumerate() {
             let n = geometry.nodes[geometry.corner_node(cell, corner as u8)];
             let clip = self.window * DVec4::new(n[0] as f64, n[1] as f64, n[2] as f64, 1.0);
@@ -550,21 +628,28 @@ impl ExitFaceCuller {
         // (≤ 3e-5 px at 512 rows).
         let rows = [lo as f32 - 1e-3, hi as f32 + 1e-3];
         let mut mask = ALL_TRIANGLES;
+        let mut back_area = 0.0;
         for (rel, tri) in geometry.corners[hand].iter().enumerate() {
             let [a, b, c] = tri.map(|k| window[k as usize]);
             let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
             let surely_front = twice_area > 0.0 && exceeds_cull_margin(twice_area, a, b, c);
-            if surely_front || misses_every_pixel_centre(a, b, c) {
+            if surely_front
+                || misses_every_pixel_centre(a, b, c)
+                || covers_no_pixel_centre(a, b, c, twice_area, self.width, self.height)
+            {
                 mask &= !(1 << rel);
+            } else if twice_area < 0.0 {
+                back_area -= 0.5 * twice_area;
             }
         }
-        (mask, rows)
+        (mask, rows, back_area as f32)
     }
 
     pub fn bytes(&self) -> usize {
         4 * self.stamp.capacity()
             + 2 * self.masks.capacity()
             + 8 * self.rows.capacity()
+            + 4 * self.areas.capacity()
             + 4 * self.scratch.capacity()
     }
 }
@@ -657,6 +742,66 @@ mod tests {
             [10.0, 0.0],
             [0.0, 10.0]
         ));
+    }
+
+    /// A triangle said to cover no pixel centre covers none however its
+    /// vertices are snapped: 20,000 random triangles of 0.05–4 px, each
+    /// vertex moved by up to 1/512 px per coordinate (the rasteriser's
+    /// rounding to 1/256 px) 16 times and rounded to 1/256 px, counted
+    /// with every centre on an edge as covered (stricter than any fill
+    /// rule). Some must be found (the test can fail both ways).
+    #[test]
+    fn triangles_said_to_cover_no_centre_cover_none_when_snapped() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let covers = |t: [[f64; 2]; 3]| {
+            let area = (t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
+                - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]);
+            if area == 0.0 {
+                return false;
+            }
+            (0..12).any(|y| {
+                (0..12).any(|x| {
+                    let p = [x as f64 + 0.5, y as f64 + 0.5];
+                    (0..3).all(|i| {
+                        let (e0, e1) = (t[i], t[(i + 1) % 3]);
+                        let e = (e1[0] - e0[0]) * (p[1] - e0[1]) - (e1[1] - e0[1]) * (p[0] - e0[0]);
+                        e * area.signum() >= 0.0
+                    })
+                })
+            })
+        };
+        let mut dropped = 0;
+        for _ in 0..20_000 {
+            let size = 0.05 + 3.95 * next();
+            let centre = [4.0 + 4.0 * next(), 4.0 + 4.0 * next()];
+            let t = [0, 1, 2].map(|_| {
+                [
+                    centre[0] + size * (next() - 0.5),
+                    centre[1] + size * (next() - 0.5),
+                ]
+            });
+            let twice_area = (t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
+                - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]);
+            if !covers_no_pixel_centre(t[0], t[1], t[2], twice_area, 12.0, 12.0) {
+                continue;
+            }
+            dropped += 1;
+            for _ in 0..16 {
+                let snapped =
+                    t.map(|v| v.map(|x| ((x + (next() - 0.5) / 256.0) * 256.0).round() / 256.0));
+                assert!(
+                    !covers(snapped),
+                    "{t:?} snapped to {snapped:?} covers a centre"
+                );
+            }
+        }
+        assert!(dropped > 1_000, "only {dropped} of 20,000 found");
     }
 
     /// The cull keeps every triangle that faces away from the eye (an exit
