@@ -23,9 +23,10 @@
 //!    `c(p) − e^{−τ(q)} c(q) + c′ ∫ e^{−τ}`: only the smooth, bounded,
 //!    monotone J = ∫ e^{−τ} dt is left, and only where the colour varies.
 //!    [`EmissionRule::Gauss`] (the renderer's) takes J by the trapezoid
-//!    rule with endpoint-derivative correction when its a-priori bound is
-//!    below [`TRAPEZOID_TOLERANCE`] (short pieces: no evaluation beyond
-//!    the ends), else by 4-point Gauss–Legendre on sub-pieces cut so that
+//!    rule with one endpoint-derivative correction, or with two
+//!    (Euler–Maclaurin), when its a-priori bound is below
+//!    [`TRAPEZOID_TOLERANCE`] (short and smooth pieces: no evaluation
+//!    beyond the ends), else by 4-point Gauss–Legendre on sub-pieces cut so that
 //!    on each the optical depth and the relative change of u are at most
 //!    [`GAUSS_SUBPIECE_RHO`];
 //!    [`EmissionRule::Adaptive`] (the exact reference's) by adaptive Simpson
@@ -169,15 +170,21 @@ impl Piece {
         sum
     }
 
-    /// J by the trapezoid rule with its endpoint-derivative correction,
-    /// L/2·(T(0) + T(L)) + L²/12·(T′(0) − T′(L)) with T′ = −κT, which needs
-    /// no evaluation beyond the piece's ends — when its error bound allows.
-    /// The rule's error is L⁵/720 · T⁗(ξ), and with T = e^{−τ}, τ′ = κ,
-    /// T⁗ = T·(κ⁴ − 6κ²κ′ + 4κκ″ + 3κ′² − κ‴); for κ = −ln(u)/ℓ with u
-    /// linear, |κ⁽ʲ⁾| ≤ (j−1)!·|u′|ʲ/(u_minʲ ℓ) (j ≥ 1) and κ ≤ −ln(u_min)/ℓ.
-    /// The piece's colour error |c′|·|ΔJ| is then at most
-    /// max|Δc|·L⁴·B/720 with B the bound on |T⁗|; the rule is taken only
-    /// when that is below [`TRAPEZOID_TOLERANCE`], else `None`.
+    /// J by the trapezoid rule with its endpoint-derivative corrections
+    /// (Euler–Maclaurin), which need no evaluation beyond the piece's ends
+    /// (ln u and T there are known) — when an error bound allows, else
+    /// `None`. First with one correction,
+    /// L/2·(T(0) + T(L)) + L²/12·(T′(0) − T′(L)) with T′ = −κT, whose error
+    /// is L⁵/720 · T⁗(ξ); where that is not small enough, with the next one
+    /// too, + L⁴/720·(T‴(L) − T‴(0)) with T‴ = (−κ³ + 3κκ′ − κ″)T, whose
+    /// error is L⁷/30240 · T⁽⁶⁾(ξ). With T = e^{−τ}, τ′ = κ, T⁽ⁿ⁾ = T·Yₙ(−κ,
+    /// −κ′, …) (the complete Bell polynomial), so |T⁽ⁿ⁾| ≤ Yₙ(m₁, …, mₙ)
+    /// with m₁ = −ln(u_min)/ℓ ≥ κ and mⱼ = (j−2)!·|u′|ʲ⁻¹/(u_minʲ⁻¹ ℓ) ≥
+    /// |κ⁽ʲ⁻¹⁾| for κ = −ln(u)/ℓ with u linear. The piece's colour error
+    /// |c′|·|ΔJ| is then at most max|Δc| times the rule's bound over L; the
+    /// rule is taken only when that is below [`TRAPEZOID_TOLERANCE`]. (The
+    /// second rule replaces most pieces' 4·n Gauss evaluations, each an
+    /// ln_1p and an exp, by a few products.)
     fn transmittance_integral_corrected_trapezoid(&self, t_end: f64, steepest: f64) -> Option<f64> {
         let u_min = self.u0.min(self.u1);
         if u_min <= 0.0 {
@@ -186,16 +193,47 @@ impl Piece {
         let l = self.length;
         let du = (self.u1 - self.u0).abs() / l;
         let ell = self.unit_length;
-        let m1 = -u_min.ln() / ell;
+        // ln u_min is ln u0 or ln u1, each taken once per piece (the same
+        // bits as a second call: ln is a function).
+        let ln_u1 = (u_min.to_bits() != self.u0.to_bits()).then(|| self.u1.ln());
+        let ln_u_min = ln_u1.unwrap_or(self.ln_u0);
+        let m1 = -ln_u_min / ell;
         let r = du / u_min;
         let (m2, m3, m4) = (r / ell, r * r / ell, 2.0 * r * r * r / ell);
         let bound = m1.powi(4) + 6.0 * m1 * m1 * m2 + 4.0 * m1 * m3 + 3.0 * m2 * m2 + m4;
-        if steepest * l.powi(5) * bound / 720.0 > TRAPEZOID_TOLERANCE {
+        let kappa0 = -self.ln_u0 / ell;
+        if steepest * l.powi(5) * bound / 720.0 <= TRAPEZOID_TOLERANCE {
+            let kappa1 = -ln_u1.unwrap_or_else(|| self.u1.ln()) / ell;
+            return Some(0.5 * l * (1.0 + t_end) + l * l / 12.0 * (-kappa0 + kappa1 * t_end));
+        }
+        let (m5, m6) = (6.0 * r.powi(4) / ell, 24.0 * r.powi(5) / ell);
+        let bound6 = m1.powi(6)
+            + 15.0 * m1.powi(4) * m2
+            + 20.0 * m1.powi(3) * m3
+            + 45.0 * m1 * m1 * m2 * m2
+            + 15.0 * m1 * m1 * m4
+            + 60.0 * m1 * m2 * m3
+            + 15.0 * m2.powi(3)
+            + 6.0 * m1 * m5
+            + 15.0 * m2 * m4
+            + 10.0 * m3 * m3
+            + m6;
+        if !(steepest * l.powi(7) * bound6 / 30240.0 <= TRAPEZOID_TOLERANCE) {
             return None;
         }
-        let kappa0 = -self.ln_u0 / ell;
-        let kappa1 = -self.u1.ln() / ell;
-        Some(0.5 * l * (1.0 + t_end) + l * l / 12.0 * (-kappa0 + kappa1 * t_end))
+        let kappa1 = -ln_u1.unwrap_or_else(|| self.u1.ln()) / ell;
+        // κ′ = −u′/(u ℓ), κ″ = u′²/(u² ℓ) at both ends.
+        let slope = (self.u1 - self.u0) / l;
+        let third = |kappa: f64, u: f64, t: f64| {
+            let (k1, k2) = (-slope / (u * ell), slope * slope / (u * u * ell));
+            (-kappa * kappa * kappa + 3.0 * kappa * k1 - k2) * t
+        };
+        let (t3_start, t3_end) = (third(kappa0, self.u0, 1.0), third(kappa1, self.u1, t_end));
+        Some(
+            0.5 * l * (1.0 + t_end)
+                + l * l / 12.0 * (-kappa0 + kappa1 * t_end)
+                + l.powi(4) / 720.0 * (t3_end - t3_start),
+        )
     }
 
     /// J by adaptive Simpson to absolute `tol`.
@@ -329,7 +367,7 @@ pub fn integrate_segment(
         // extrapolated from the quarter points so that a step in the
         // table exactly at a cut cannot leak into the wrong piece.
         let (x1, x2) = (value_at(p + 0.25 * (q - p)), value_at(p + 0.75 * (q - p)));
-        let (a1, a2) = (tf.opacity(x1), tf.opacity(x2));
+        let ([a1, a2], [k1, k2]) = tf.lookup_pair(x1, x2);
         let ends = |f1: f64, f2: f64| ((1.5 * f1 - 0.5 * f2), (1.5 * f2 - 0.5 * f1));
         let (a_start, a_end) = ends(a1, a2);
         let (u0, u1) = (
@@ -339,7 +377,6 @@ pub fn integrate_segment(
         if u0 == 1.0 && u1 == 1.0 {
             return;
         }
-        let (k1, k2) = (tf.color(x1), tf.color(x2));
         let mut c0 = [0.0; 3];
         let mut c1 = [0.0; 3];
         for k in 0..3 {
@@ -484,6 +521,70 @@ mod tests {
         // piece, at most 3 pieces here: the map has 3 colour points) or the
         // Gauss rule: 3e-9 plus the adaptive rule's own 1e-12 and rounding.
         assert!(short_worst < 3.1e-9, "{short_worst:e}");
+    }
+
+    /// Where the endpoint rules take a piece, J is within their bound of
+    /// the adaptive rule's (tolerance 1e-13): 4,000 random pieces of
+    /// lengths 1e-3–3, opacities per unit length up to 0.99 over unit
+    /// lengths 1e-4–1, colour changes up to 1; |Δc|·|ΔJ|/L must stay below
+    /// TRAPEZOID_TOLERANCE (plus 1e-12 for the reference's own error and
+    /// rounding), and the two-correction rule must take some pieces the
+    /// one-correction rule leaves to Gauss.
+    #[test]
+    fn endpoint_rules_meet_their_bound() {
+        let mut seed = 0x1234_5678_9ABC_DEF1u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut second_rule, mut worst) = (0, 0.0f64);
+        for _ in 0..4000 {
+            let unit_length = 1e-4 * 1e4f64.powf(next());
+            let length = 1e-3 * 3e3f64.powf(next());
+            let (a0, a1) = (0.99 * next() * next(), 0.99 * next() * next());
+            let (u0, u1) = (1.0 - a0, 1.0 - a1);
+            let c0 = [next(), next(), next()];
+            let c1 = [next(), next(), next()];
+            let piece = Piece {
+                length,
+                u0,
+                u1,
+                c0,
+                c1,
+                unit_length,
+                ln_u0: u0.ln(),
+            };
+            let t_end = (-piece.depth(length)).exp();
+            let steepest = (0..3).fold(0.0f64, |m, k| m.max((c1[k] - c0[k]).abs() / length));
+            let Some(j) = piece.transmittance_integral_corrected_trapezoid(t_end, steepest) else {
+                continue;
+            };
+            let du = (u1 - u0).abs() / length;
+            let r = du / u0.min(u1);
+            let m1 = -u0.min(u1).ln() / unit_length;
+            let (m2, m3, m4) = (
+                r / unit_length,
+                r * r / unit_length,
+                2.0 * r * r * r / unit_length,
+            );
+            let one = m1.powi(4) + 6.0 * m1 * m1 * m2 + 4.0 * m1 * m3 + 3.0 * m2 * m2 + m4;
+            if steepest * length.powi(5) * one / 720.0 > TRAPEZOID_TOLERANCE {
+                second_rule += 1;
+            }
+            let exact = piece.transmittance_integral_adaptive(1e-13);
+            let e = steepest * (j - exact).abs();
+            worst = worst.max(e);
+            assert!(
+                e < TRAPEZOID_TOLERANCE + 1e-12,
+                "{e:e} at length {length}, u {u0} {u1}"
+            );
+        }
+        eprintln!(
+            "endpoint rules: worst colour error {worst:.2e}; second rule {second_rule} pieces"
+        );
+        assert!(second_rule > 100, "{second_rule}");
     }
 
     /// Zero-opacity ranges are skipped, whole or in part: a segment whose

@@ -122,11 +122,24 @@ impl CellLattice {
 
     /// Neighbour cell through relative triangle `rel` by the LUT, or `None`
     /// on the index boundary.
+    /// Row 17 asks this for every segment, so only the face's own axis
+    /// is decoded (one division and one remainder, not the three
+    /// coordinates and the whole table); the same answer as
+    /// `is_boundary_face` and `lut` (`lut_neighbor_agrees_with_the_lut`).
+    #[inline]
     pub fn lut_neighbor(&self, cell: u32, rel: u32) -> Option<u32> {
-        if self.is_boundary_face(cell, rel) {
-            None
+        let face = Face::of_relative(rel);
+        let stride = match face.axis {
+            0 => 1,
+            1 => self.cells[0],
+            _ => self.cells[0] * self.cells[1],
+        };
+        let c = cell as usize;
+        let along = (c / stride) % self.cells[face.axis];
+        if face.positive {
+            (along + 1 != self.cells[face.axis]).then(|| (c + stride) as u32)
         } else {
-            Some((cell as i64 + self.lut()[rel as usize]) as u32)
+            (along != 0).then(|| (c - stride) as u32)
         }
     }
 }
@@ -330,6 +343,7 @@ impl PeelingMesh {
     /// The LUT neighbour through `rel` (§3.1), except across a block's
     /// boundary: none on the lattice's boundary, and none from a block's
     /// cell into a void cell.
+    #[inline]
     fn block_neighbor(&self, cell: u32, rel: u32) -> Option<u32> {
         let n = self.lattice.lut_neighbor(cell, rel)?;
         if self.is_void_cell(n) && !self.is_void_cell(cell) {
@@ -355,6 +369,7 @@ impl PeelingMesh {
 
     /// Neighbour cell through a triangle: the LUT inside a block, the seam
     /// table on connected boundary faces, `None` on the outer hull.
+    #[inline]
     pub fn neighbor_cell(&self, triangle: u32) -> Option<u32> {
         let (cell, rel) = split_triangle_id(triangle);
         match self.block_neighbor(cell, rel) {
@@ -364,6 +379,7 @@ impl PeelingMesh {
     }
 
     /// Neighbour triangle (the same face seen from the other cell).
+    #[inline]
     pub fn neighbor_triangle(&self, triangle: u32) -> Option<u32> {
         let (cell, rel) = split_triangle_id(triangle);
         match self.block_neighbor(cell, rel) {
@@ -456,6 +472,18 @@ mod tests {
     fn lut_matches_paper_table() {
         let l = CellLattice::new([5, 4, 3]);
         assert_eq!(l.lut(), [-1, -1, -5, -5, -20, -20, 1, 1, 5, 5, 20, 20]);
+    }
+
+    #[test]
+    fn lut_neighbor_agrees_with_the_lut() {
+        let lattice = CellLattice::new([4, 3, 5]);
+        for cell in 0..lattice.cell_count() as u32 {
+            for rel in 0..TRIANGLES_PER_CELL {
+                let by_table = (!lattice.is_boundary_face(cell, rel))
+                    .then(|| (cell as i64 + lattice.lut()[rel as usize]) as u32);
+                assert_eq!(lattice.lut_neighbor(cell, rel), by_table, "{cell} {rel}");
+            }
+        }
     }
 
     #[test]

@@ -44,6 +44,33 @@ enum PresetFile {
 /// Piecewise-linear interpolation in a sorted (x, y) table, clamped at both ends.
 fn lerp_table<T: Copy>(points: &[(f64, T)], x: f64, mix: impl Fn(T, T, f64) -> T) -> T {
     let i = points.partition_point(|p| p.0 <= x);
+    lerp_in(points, i, x, mix)
+}
+
+/// `lerp_table` at `x1` and at `x2` with one search where both lie in the
+/// same interval of the table (the closed form's two quarter points of a
+/// piece always do): `i` is the interval of `x2` exactly when the points
+/// before it are ≤ `x2` and the one at it is not.
+#[inline]
+fn lerp_table_pair<T: Copy>(
+    points: &[(f64, T)],
+    x1: f64,
+    x2: f64,
+    mix: impl Fn(T, T, f64) -> T,
+) -> (T, T) {
+    let i = points.partition_point(|p| p.0 <= x1);
+    let same = (i == 0 || points[i - 1].0 <= x2) && (i == points.len() || !(points[i].0 <= x2));
+    let j = if same {
+        i
+    } else {
+        points.partition_point(|p| p.0 <= x2)
+    };
+    (lerp_in(points, i, x1, &mix), lerp_in(points, j, x2, &mix))
+}
+
+/// The interpolation of `lerp_table` once its interval `i` is known.
+#[inline]
+fn lerp_in<T: Copy>(points: &[(f64, T)], i: usize, x: f64, mix: impl Fn(T, T, f64) -> T) -> T {
     if i == 0 {
         return points[0].1;
     }
@@ -71,6 +98,21 @@ impl TransferFunction {
     /// Opacity per `unit_length` at scalar `v`.
     pub fn opacity(&self, v: f64) -> f64 {
         lerp_table(&self.opacity_points, v, |a, b, t| a + t * (b - a))
+    }
+
+    /// `opacity` and `color` at `v1` and at `v2`, the same bits, with one
+    /// search per table where both lie between the same control points.
+    #[inline]
+    pub fn lookup_pair(&self, v1: f64, v2: f64) -> ([f64; 2], [[f64; 3]; 2]) {
+        let (a1, a2) = lerp_table_pair(&self.opacity_points, v1, v2, |a, b, t| a + t * (b - a));
+        let (c1, c2) = lerp_table_pair(&self.rgb_points, v1, v2, |a, b, t| {
+            [
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]
+        });
+        ([a1, a2], [c1, c2])
     }
 
     /// Whether the opacity is zero everywhere (nothing to integrate).
@@ -244,6 +286,35 @@ fn check_sorted(path: &Path, what: &str, xs: impl Iterator<Item = f64>) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The pair lookup gives `opacity` and `color`'s bits at both values:
+    /// random pairs, pairs on control points, outside the range, across
+    /// intervals, and a table with a step (two points at one scalar).
+    #[test]
+    fn pair_lookup_is_the_single_lookups() {
+        let mut tf = TransferFunction::default_for_range(0.0, 2.0, 1.0, 0.5);
+        tf.opacity_points = vec![(0.0, 0.0), (0.7, 0.1), (0.7, 0.4), (2.0, 0.5)];
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pairs: Vec<(f64, f64)> = (0..2000)
+            .map(|_| (3.0 * next() - 0.5, 3.0 * next() - 0.5))
+            .collect();
+        for x in [0.0, 0.7, 1.0, 2.0] {
+            pairs.extend([(x, x), (x, x + 1e-12), (x - 1e-12, x), (x, 0.5), (1.5, x)]);
+        }
+        for (v1, v2) in pairs {
+            let ([a1, a2], [c1, c2]) = tf.lookup_pair(v1, v2);
+            assert_eq!(a1.to_bits(), tf.opacity(v1).to_bits(), "{v1}");
+            assert_eq!(a2.to_bits(), tf.opacity(v2).to_bits(), "{v2}");
+            assert_eq!(c1.map(f64::to_bits), tf.color(v1).map(f64::to_bits), "{v1}");
+            assert_eq!(c2.map(f64::to_bits), tf.color(v2).map(f64::to_bits), "{v2}");
+        }
+    }
 
     #[test]
     fn piecewise_linear_and_clamped() {
