@@ -312,6 +312,19 @@ pub struct PeelSummary {
     /// Exit passes drawn as bands of rows (`Pipeline::bands`; 0 when every
     /// iteration drew one pass).
     pub band_passes: usize,
+    /// The work counts of the cost model (`cost_model`): rays row 17
+    /// visited, summed over the iterations (every live ray of the RLE, each
+    /// iteration); segments integrated (every ray's cells exited) and the
+    /// pieces of the transfer function they were integrated in (closed
+    /// form; samples when sampled); and the exit passes' fragments, the
+    /// window area of the triangles drawn in px² (an estimate: their pixel
+    /// centres, not counted by the GL).
+    pub ray_visits: usize,
+    /// Exit passes drawn: one per iteration, one per band of a banded one.
+    pub exit_passes: usize,
+    pub segments: usize,
+    pub pieces: usize,
+    pub fragments: usize,
 }
 
 /// The wall seconds of the calling thread in each part of the peeling

@@ -24,6 +24,7 @@
 //! CLI (`src/cli/`, called from `main.rs`) only parses flags, calls these
 //! and prints. The README maps the paper to the code in more detail.
 
+pub mod cost_model;
 pub mod data;
 pub mod error;
 pub mod frame;

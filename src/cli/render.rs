@@ -229,6 +229,7 @@ pub(super) fn job_of(args: &RenderArgs) -> Result<(RenderJob, Table1Row)> {
         depth,
         values,
         replay_rounds: replay_rounds(args.replay, renderer)?,
+        cost_model: args.profile,
         ..RenderJob::new(input, args.view.to_input())
     };
     Ok((job, row))
@@ -249,6 +250,9 @@ pub(super) fn report(
     let stats = &outcome.stats;
     if args.profile && !outcome.profiles.is_empty() {
         print!("{}", summary::profile(&outcome.profiles));
+    }
+    if let Some(units) = &outcome.unit_costs {
+        print!("{}", summary::cost_models(units, &outcome.cost_models));
     }
     if let Some(replay) = &stats.replay {
         print!("{}", summary::replay(replay));

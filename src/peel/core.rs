@@ -138,6 +138,7 @@ pub fn figure6(
         }
         summary.iterations += 1;
         summary.rendered_cells += buffers.active_cells.len();
+        summary.ray_visits += active_before;
         // Row 11, `{`: the render list as the GL draws it, the active
         // cells' triangles less those the CPU cull knows no ray can see,
         // and the live rays' box (the scissor).
@@ -161,6 +162,7 @@ pub fn figure6(
         };
         // Rows 12–17 in bands of rows (`bands`): each band drawn and read
         // while the rays of the one before it are stepped; the same bits.
+        summary.exit_passes += buffers.bands.len().max(1);
         let advanced = if buffers.bands.len() > 1 {
             summary.band_passes += buffers.bands.len();
             let started = Instant::now();
@@ -272,6 +274,8 @@ pub fn figure6(
     }
     summary.distinct_cells = buffers.drawn.iter().filter(|&&d| d).count();
     summary.cycled_rays = rays.rays.iter().filter(|r| r.cycled).count();
+    summary.segments = rays.rays.iter().map(|r| r.visits as usize).sum();
+    summary.pieces = rays.rays.iter().map(|r| r.integral.samples as usize).sum();
     summary.off_grid_rays = rays.rays.iter().filter(|r| r.ended_off_grid).count();
     Ok((entry, summary))
 }
@@ -347,6 +351,10 @@ fn build_render_list(
         }
     });
     summary.drawn_triangles += triangles;
+    if cpu_cull {
+        let area: f64 = active_cells.iter().map(|&c| culler.area(c) as f64).sum();
+        summary.fragments += area as usize;
+    }
     summary.culled_triangles += TRIANGLES_PER_CELL as usize * active_cells.len() - triangles;
     region
 }

@@ -72,6 +72,7 @@ pub mod replay;
 pub mod rle;
 pub mod rule;
 pub mod state;
+pub mod unit_costs;
 
 pub use options::RepairKind;
 pub use options::{Pipeline, RepairSet, Shortcuts};

@@ -88,6 +88,10 @@ pub struct RenderJob {
     /// CPU part, each alone on a recording of the first view ([`replay`];
     /// `FrameStats::replay`); 0: none.
     pub replay_rounds: usize,
+    /// With the GL renderer: measure the cost model's unit costs alone
+    /// after the frames and model each frame (`cost_model`; `render
+    /// --profile`).
+    pub cost_model: bool,
 }
 
 impl RenderJob {
@@ -114,6 +118,7 @@ impl RenderJob {
             depth: DepthFormat::Depth24,
             values: ValueFormat::R32F,
             replay_rounds: 0,
+            cost_model: false,
         }
     }
 }
@@ -129,6 +134,10 @@ pub struct RenderOutcome {
     /// Each frame's CPU seconds per thread kind (GL renderer; empty for
     /// the CPU reference).
     pub profiles: Vec<(ThreadCpu, LoopPhases)>,
+    /// `RenderJob::cost_model`: the unit costs measured alone, and each
+    /// frame's model (empty without).
+    pub unit_costs: Option<crate::peel::unit_costs::UnitCosts>,
+    pub cost_models: Vec<crate::cost_model::FrameModel>,
     /// §3.1's outer cells (the entry passes' render list), for the second
     /// reading of Table 1's rendered cells.
     pub outer_cells: usize,
@@ -164,6 +173,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     // The re-entry rule of the GL run, for the reference that stands for it.
     let reentry = reentry_rule(&config, job.repairs);
     let mut gl_info = None;
+    let (mut unit_costs, mut cost_models) = (None, Vec::new());
     let (image, mut stats, truth, profiles) = match job.renderer {
         RendererChoice::Reference(mode) => {
             let (image, stats) = truth::reference_frame(&scene, &mesh, &config, mode, reentry)?;
@@ -190,6 +200,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
             // The warm-up ran in the first frame's prepare.
             stats.setup.warmup_s = renderer.gl_setup().warmup_s;
             let mut profiles = vec![(stats.thread_cpu, stats.loop_phases)];
+            let mut counts = vec![stats.peel];
             if job.frames > 1 {
                 let mut later = Vec::with_capacity(job.frames - 1);
                 let mut turned = config.clone();
@@ -198,8 +209,18 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
                     let frame = renderer.render(&turned, &scene.transfer)?.1;
                     later.push(frame.total_s);
                     profiles.push((frame.thread_cpu, frame.loop_phases));
+                    counts.push(frame.peel);
                 }
                 stats.frames = Some(FrameSeries::new(stats.total_s, later));
+            }
+            if job.cost_model {
+                let units = renderer.measure_unit_costs(&config, &scene.transfer)?;
+                cost_models = counts
+                    .iter()
+                    .zip(&profiles)
+                    .map(|(peel, (cpu, _))| crate::cost_model::model(peel, cpu, &units))
+                    .collect();
+                unit_costs = Some(units);
             }
             if job.replay_rounds > 0 {
                 stats.replay = Some(replay::measure(
@@ -227,6 +248,8 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
         stats,
         truth,
         profiles,
+        unit_costs,
+        cost_models,
         outer_cells,
         gl: gl_info,
     })

@@ -28,6 +28,23 @@ pub fn profile(frames: &[(ThreadCpu, LoopPhases)]) -> String {
     out
 }
 
+/// `--profile`: the cost model's unit costs, measured alone, and each
+/// frame's terms (`cost_model`).
+pub fn cost_models(
+    units: &crate::peel::unit_costs::UnitCosts,
+    models: &[crate::cost_model::FrameModel],
+) -> String {
+    let mut out = format!(
+        "cost model       {}\n",
+        crate::cost_model::describe_units(units)
+    );
+    for (i, m) in models.iter().enumerate() {
+        let _ = writeln!(out, "cost frame {i:<5}");
+        out.push_str(&m.describe("        "));
+    }
+    out
+}
+
 /// `render --replay`: the frame beside its GL and CPU parts, each alone.
 pub fn replay(r: &crate::frame::ReplayTimes) -> String {
     let mut out = String::new();
