@@ -10,7 +10,12 @@
 //! form takes the endpoint-corrected trapezoid rule on short pieces (f32
 //! bits of 20 stress frames move within its 1e-9 bound; no count moves),
 //! and the cyclic-overlap case's transfer function went from an invalid
-//! opacity 2 per unit length to 1 (its counts change with its image). Whether these images
+//! opacity 2 per unit length to 1 (its counts change with its image).
+//! Then the closed form's endpoint rule with two and three Euler–Maclaurin
+//! corrections where one is not enough (pieces that took 4-point Gauss
+//! before): 18 stress frames re-pinned, their f32 values moved by at most
+//! 2.98e-8 (two ulps; 3 to 150 values of 16,384 each, measured against
+//! the frames before), no count moved. Whether these images
 //! are *right* is what tests/render_datasets.rs, tests/stress_suite.rs and
 //! the reference tests check; this file only says they did not move. A
 //! deliberate change of an image must update its line here and say why in
@@ -117,72 +122,72 @@ const CLI_PINS: &[Pin] = &[
 const LIBRARY_PINS: &[Pin] = &[
     (
         "dented 4x4x1, dent 0.1 (8 non-convex)",
-        "4524d157a9b81d190ff99ef6072d108f37c9a9ad52e2a72c53c26a41af1480f2",
+        "aea5b93d331b10839eda9061172a18cb7ab1f79f0ac5575b431e26f1bf035514",
         [7, 64, 16, 1849, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "dented 4x4x1 grazing 4°, every re-entry",
-        "01c36fee292ba6ce13938f56dbcfed0e760d0176b92bdeac8d339980806bd566",
+        "ef047885796fa9866b6b1d082a370e7c7f65907d2c41d523289ab139e27f1b50",
         [6, 52, 16, 1996, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "dented_interior 4x4x2 dent 0.3, 8° elevation",
-        "714d87395102616bdbac617974fc73dca84db673799fdcbbf6542523840132c1",
+        "86e5e65220bb7035cf5207a59496d1be12b7ecf449ce24e50af63456a553b153",
         [13, 207, 32, 2120, 3, 5, 29, 0, 0, 0, 0, 0],
     ),
     (
         "dented_interior 4x4x2 dent 0.3, 60° elevation",
-        "7098fe5538825fd7138b0089592b0fee59e52045a70eb433250a124ec2aa72ae",
+        "e0dd572c7dcbb0beb009fef32d5642e66a8b104cd11e8dd5aca69d34c262dfa8",
         [8, 135, 32, 2090, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "o_grid 3x16x2 seam j=0/16",
-        "88207fdd7a53739bfae02180eb97c4250bac122f9f8cc29c12ac04e32e4a4430",
+        "9ea55da8dbfdb098527022b801a441a858b2a81bcb68e02d895358226cfc736c",
         [14, 608, 96, 1273, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "serpentine 5 layers (5 entries), every re-entry",
-        "985a3f17a20154b0d7d18bc52f07d52a3200caec64b9d79de31032ce02d75849",
+        "9c41bad3a001321f08258d619db6bd05ecb714ef0c79b3f3c7474e311313d05c",
         [10, 221, 98, 584, 1, 1, 0, 0, 0, 0, 0, 0],
     ),
     (
         "graded 60x2x2 ratio 1e6",
-        "770c0fad8b62bc931450498a71d96f5ca51b3d600d735a6a610ebac10d010423",
+        "9932d94c76082fde421d01f6822c0a0adeb50d7eed8327b02a40ca9a13861ae6",
         [62, 1087, 240, 1670, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "graded ratio 1e6, min_segment_length = diag/2^24",
-        "770c0fad8b62bc931450498a71d96f5ca51b3d600d735a6a610ebac10d010423",
+        "9932d94c76082fde421d01f6822c0a0adeb50d7eed8327b02a40ca9a13861ae6",
         [62, 1087, 240, 1670, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "graded ratio 1e6, min_segment_length = diag*1e-3",
-        "7e2e82d14cf4ceb044088c8413d2240f2acdda58d4c835ad70c3767b0b1c9b60",
+        "4e8e47d7b5afcd5b6c3890fd8188ab8923361c5436817aa4d2307704a7534983",
         [62, 1087, 240, 1670, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "zero_volume_layer",
-        "181849367616f6e8fdb638d2baafa2be72d99a5d4a5f98301104c16e4682c4be",
+        "2e9f42ff8605c2f671794381949ff5d4fd8d88793e35f264ba4837aaae39bf65",
         [7, 82, 27, 2146, 151, 1, 0, 0, 0, 0, 0, 0],
     ),
     (
         "o_grid collapsed axis r0=0",
-        "e00e7d6074a2bf72f327d8ee1d8d39e1577553b035d54a48555c057eb8bfe947",
+        "cd1dc19bdea32fcd578db463d944cde96d1036cc8cfe6bd914af7071848adc00",
         [14, 599, 96, 1424, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "folded (inverted cell): termination only",
-        "0c41b18eb085669d38f44b49f48a0da9e8a88a951f6247c0fbb2f0dbaa5bd072",
+        "afe57fb52494af38239b93345b2af2c09476954a749df4764f8705fcb1cc9f46",
         [9, 36, 3, 1477, 591, 9, 145, 282, 0, 0, 0, 42],
     ),
     (
         "cyclic_overlap (3 sticks)",
-        "f5f0020371d5e226d345e289eced818f02b7a04ce52294fa9cafe9163042b65c",
+        "268bc83d81aa8158be0b59eb7b93c3e05f1411ee919b381fbee78800fe10ff52",
         [4, 39, 19, 332, 0, 1, 25, 0, 0, 0, 0, 0],
     ),
     (
         "offset_tiny 1e6, cells 1e-3",
-        "557e391362bcc2c1da1d1d537b982d450cf05e5efc2e431982c4cef3b8a49ccd",
+        "69121fe0b4ae58b7f53cdd079c3730f1bbbaa1cfe5eb18e63c906d37f9148e47",
         [10, 198, 64, 1978, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
@@ -197,17 +202,17 @@ const LIBRARY_PINS: &[Pin] = &[
     ),
     (
         "axis-aligned ortho, pixel centres on vertices/edges/faces",
-        "8fb92d37e4ea3d62cbc16813e81b9b72e1acaa5ba9b30e7e1aab976c317e58db",
+        "b98cac785118b254ba95304b92ef38955110cb124bf795a23e3b4746bdca8b53",
         [6, 216, 216, 121, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "axis-aligned ortho, pixel centres on face interiors",
-        "5c0c0d68c52017f911dcff05f450959233875e968c8896edee6a837158e73e03",
+        "0b70bb0efe91795a1ccde16df3cbf527191c04e3950e4de2a15ad048f7195438",
         [6, 216, 216, 144, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (
         "grazing: warped 6^3 from 0.1° off the top",
-        "968a8adbfdc2cfa2177bda44c85a963f88583cadd7e9ed132627f3cb5789816e",
+        "0ab187c06f8f0e933e5ce5725900d941d94270bd8227cf0f7399df31d26d85ef",
         [10, 358, 216, 1681, 0, 0, 0, 1, 0, 0, 1, 0],
     ),
     (
@@ -222,7 +227,7 @@ const LIBRARY_PINS: &[Pin] = &[
     ),
     (
         "single cell",
-        "c215bce6152a663fd4bda2ec5ea51d788ca4d8f4435898e68f2be24a8b9b2110",
+        "85979469ae1f7dd8007129605c0dff67f9b691cfef094df1cbd75e09d2e09815",
         [1, 1, 1, 2169, 0, 0, 0, 0, 0, 0, 0, 0],
     ),
     (

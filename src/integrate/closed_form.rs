@@ -63,6 +63,33 @@ pub const GAUSS_SUBPIECE_RHO: f64 = 0.5;
 /// below the Gauss rule's own bound, so the stated bound is unchanged.
 pub const TRAPEZOID_TOLERANCE: f64 = 1e-9;
 
+/// The Euler–Maclaurin corrections the endpoint rule may take (the first
+/// is the corrected trapezoid rule), and B₂ₖ/(2k)! for k = 1..=4: the k-th
+/// correction's factor and, for k = p + 1, the error factor of p
+/// corrections (with L^(2p+3) and max |T^(2p+2)|).
+const EM_CORRECTIONS: usize = 3;
+const EM_COEFFICIENTS: [f64; 4] = [1.0 / 12.0, -1.0 / 720.0, 1.0 / 30240.0, -1.0 / 1209600.0];
+/// The derivatives of T needed: up to T^(2·EM_CORRECTIONS + 2).
+const EM_ORDER: usize = 2 * EM_CORRECTIONS + 3;
+
+/// T⁽ⁿ⁾ for n < EM_ORDER from T = `t` and T′ = g·T with g⁽ᵏ⁾ = `g[k]`:
+/// T⁽ⁿ⁺¹⁾ = Σₖ C(n, k) g⁽ᵏ⁾ T⁽ⁿ⁻ᵏ⁾ (Leibniz). With |g⁽ᵏ⁾| bounds and t = 1
+/// it gives bounds on |T⁽ⁿ⁾| (every term taken positive).
+fn leibniz(t: f64, g: &[f64; EM_ORDER]) -> [f64; EM_ORDER] {
+    let mut d = [0.0f64; EM_ORDER];
+    d[0] = t;
+    for n in 0..EM_ORDER - 1 {
+        let mut binomial = 1.0;
+        let mut sum = 0.0;
+        for k in 0..=n {
+            sum += binomial * g[k] * d[n - k];
+            binomial = binomial * (n - k) as f64 / (k + 1) as f64;
+        }
+        d[n + 1] = sum;
+    }
+    d
+}
+
 /// At most this many sub-pieces per piece (reached only where u nearly
 /// vanishes, i.e. opacity per unit length → 1, where e^{−τ} drops to 0 and
 /// J no longer depends on the rule).
@@ -176,15 +203,17 @@ impl Piece {
     /// `None`. First with one correction,
     /// L/2·(T(0) + T(L)) + L²/12·(T′(0) − T′(L)) with T′ = −κT, whose error
     /// is L⁵/720 · T⁗(ξ); where that is not small enough, with the next one
-    /// too, + L⁴/720·(T‴(L) − T‴(0)) with T‴ = (−κ³ + 3κκ′ − κ″)T, whose
-    /// error is L⁷/30240 · T⁽⁶⁾(ξ). With T = e^{−τ}, τ′ = κ, T⁽ⁿ⁾ = T·Yₙ(−κ,
+    /// or two too, − B₂ₖ/(2k)!·L²ᵏ·(T⁽²ᵏ⁻¹⁾(L) − T⁽²ᵏ⁻¹⁾(0)) (k = 2: + L⁴/720·
+    /// (T‴(L) − T‴(0)); k = 3: − L⁶/30240·(…)), whose error with p
+    /// corrections is |B₂ₚ₊₂|/(2p+2)!·L^(2p+3)·T^(2p+2)(ξ) (L⁷/30240 · T⁽⁶⁾,
+    /// L⁹/1209600 · T⁽⁸⁾). With T = e^{−τ}, τ′ = κ, T⁽ⁿ⁾ = T·Yₙ(−κ,
     /// −κ′, …) (the complete Bell polynomial), so |T⁽ⁿ⁾| ≤ Yₙ(m₁, …, mₙ)
     /// with m₁ = −ln(u_min)/ℓ ≥ κ and mⱼ = (j−2)!·|u′|ʲ⁻¹/(u_minʲ⁻¹ ℓ) ≥
     /// |κ⁽ʲ⁻¹⁾| for κ = −ln(u)/ℓ with u linear. The piece's colour error
     /// |c′|·|ΔJ| is then at most max|Δc| times the rule's bound over L; the
     /// rule is taken only when that is below [`TRAPEZOID_TOLERANCE`]. (The
-    /// second rule replaces most pieces' 4·n Gauss evaluations, each an
-    /// ln_1p and an exp, by a few products.)
+    /// further corrections replace most pieces' 4·n Gauss evaluations, each
+    /// an ln_1p and an exp, by a few dozen products.)
     fn transmittance_integral_corrected_trapezoid(&self, t_end: f64, steepest: f64) -> Option<f64> {
         let u_min = self.u0.min(self.u1);
         if u_min <= 0.0 {
@@ -206,34 +235,42 @@ impl Piece {
             let kappa1 = -ln_u1.unwrap_or_else(|| self.u1.ln()) / ell;
             return Some(0.5 * l * (1.0 + t_end) + l * l / 12.0 * (-kappa0 + kappa1 * t_end));
         }
-        let (m5, m6) = (6.0 * r.powi(4) / ell, 24.0 * r.powi(5) / ell);
-        let bound6 = m1.powi(6)
-            + 15.0 * m1.powi(4) * m2
-            + 20.0 * m1.powi(3) * m3
-            + 45.0 * m1 * m1 * m2 * m2
-            + 15.0 * m1 * m1 * m4
-            + 60.0 * m1 * m2 * m3
-            + 15.0 * m2.powi(3)
-            + 6.0 * m1 * m5
-            + 15.0 * m2 * m4
-            + 10.0 * m3 * m3
-            + m6;
-        if !(steepest * l.powi(7) * bound6 / 30240.0 <= TRAPEZOID_TOLERANCE) {
-            return None;
+        // More corrections: the bounds Bₙ ≥ |T⁽ⁿ⁾| by the recurrence of
+        // T′ = −κT (Leibniz), with |κ| ≤ m₁ and |κ⁽ᵏ⁾| ≤ (k−1)!·rᵏ/ℓ.
+        let mut kappa_bound = [0.0f64; EM_ORDER];
+        kappa_bound[0] = m1;
+        let mut factorial = 1.0;
+        for k in 1..EM_ORDER {
+            kappa_bound[k] = factorial * r.powi(k as i32) / ell;
+            factorial *= k as f64;
         }
-        let kappa1 = -ln_u1.unwrap_or_else(|| self.u1.ln()) / ell;
-        // κ′ = −u′/(u ℓ), κ″ = u′²/(u² ℓ) at both ends.
+        let bounds = leibniz(1.0, &kappa_bound);
+        let corrections = (2..=EM_CORRECTIONS).find(|&p| {
+            steepest * l.powi(2 * p as i32 + 3) * bounds[2 * p + 2] * EM_COEFFICIENTS[p].abs()
+                <= TRAPEZOID_TOLERANCE
+        })?;
+        let ln_u1 = ln_u1.unwrap_or_else(|| self.u1.ln());
+        // At each end: −κ⁽ᵏ⁾ = ln u/ℓ for k = 0, (−1)^(k−1)(k−1)!·(u′/u)ᵏ/ℓ
+        // after, and T⁽ⁿ⁾ from them.
         let slope = (self.u1 - self.u0) / l;
-        let third = |kappa: f64, u: f64, t: f64| {
-            let (k1, k2) = (-slope / (u * ell), slope * slope / (u * u * ell));
-            (-kappa * kappa * kappa + 3.0 * kappa * k1 - k2) * t
+        let ends = |u: f64, ln_u: f64, t: f64| {
+            let q = slope / u;
+            let mut g = [0.0f64; EM_ORDER];
+            g[0] = ln_u / ell;
+            let mut factorial = 1.0;
+            for (k, gk) in g.iter_mut().enumerate().skip(1) {
+                let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
+                *gk = sign * factorial * q.powi(k as i32) / ell;
+                factorial *= k as f64;
+            }
+            leibniz(t, &g)
         };
-        let (t3_start, t3_end) = (third(kappa0, self.u0, 1.0), third(kappa1, self.u1, t_end));
-        Some(
-            0.5 * l * (1.0 + t_end)
-                + l * l / 12.0 * (-kappa0 + kappa1 * t_end)
-                + l.powi(4) / 720.0 * (t3_end - t3_start),
-        )
+        let (d0, d1) = (ends(self.u0, self.ln_u0, 1.0), ends(self.u1, ln_u1, t_end));
+        let mut j = 0.5 * l * (1.0 + t_end);
+        for k in 1..=corrections {
+            j -= EM_COEFFICIENTS[k - 1] * l.powi(2 * k as i32) * (d1[2 * k - 1] - d0[2 * k - 1]);
+        }
+        Some(j)
     }
 
     /// J by adaptive Simpson to absolute `tol`.
