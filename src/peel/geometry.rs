@@ -399,7 +399,8 @@ const VERTEX_SLACK: f64 = 1.0 / 128.0;
 /// the target lies outside one of its edges by more than any snapping of
 /// the vertices can move that edge. With A, B moved by at most s per
 /// coordinate, the edge function (B − A) × (P − A) moves by at most
-/// s·(|B − A|₁ + 2·|P − A|₁) + 4s², and the orientation itself only when
+/// s·(|B − A|₁ + 2·|P − A|₁) + 4s² (|P − A|₁ bounded by the box's width
+/// plus height), and the orientation itself only when
 /// |twice_area| is within that of zero (such a sliver is kept). Where
 /// this holds the GL would rasterise nothing of the triangle: leaving it
 /// out changes no pixel. Tested only for bounding boxes of at most
@@ -413,12 +414,9 @@ fn covers_no_pixel_centre(
     height: f64,
 ) -> bool {
     let s = VERTEX_SLACK;
-    let l1 = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]).abs() + (q[1] - p[1]).abs();
-    if twice_area.abs() <= s * (l1(a, b) + 2.0 * l1(a, c)) + 4.0 * s * s {
-        return false;
-    }
     let mut range = [(0i64, 0i64); 2];
-    for (axis, extent) in [width, height].into_iter().enumerate() {
+    let mut extent = 0.0;
+    for (axis, size) in [width, height].into_iter().enumerate() {
         let lo = a[axis].min(b[axis]).min(c[axis]) - PIXEL_CENTRE_MARGIN;
         let hi = a[axis].max(b[axis]).max(c[axis]) + PIXEL_CENTRE_MARGIN;
         if !(lo.is_finite() && hi.is_finite()) || hi - lo > MAX_TESTED_CENTRES as f64 {
@@ -426,8 +424,9 @@ fn covers_no_pixel_centre(
         }
         // Centres k + ½ with lo ≤ k + ½ ≤ hi, inside the target.
         let first = (ceil(lo - 0.5) as i64).max(0);
-        let last = (floor(hi - 0.5) as i64).min(extent as i64 - 1);
+        let last = (floor(hi - 0.5) as i64).min(size as i64 - 1);
         range[axis] = (first, last);
+        extent += hi - lo;
     }
     let [(x0, x1), (y0, y1)] = range;
     if x1 < x0 || y1 < y0 {
@@ -436,15 +435,30 @@ fn covers_no_pixel_centre(
     if (x1 - x0 + 1) * (y1 - y0 + 1) > MAX_TESTED_CENTRES {
         return false;
     }
+    let l1 = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]).abs() + (q[1] - p[1]).abs();
+    if twice_area.abs() <= s * (l1(a, b) + 2.0 * l1(a, c)) + 4.0 * s * s {
+        return false;
+    }
+    // Every centre P of the box lies within `extent` (in the 1-norm) of
+    // every vertex, so each edge's slack is one number.
     let sign = twice_area.signum();
-    let edges = [(a, b), (b, c), (c, a)];
-    let outside = |p: [f64; 2]| {
-        edges.iter().any(|&(e0, e1)| {
-            let edge = (e1[0] - e0[0]) * (p[1] - e0[1]) - (e1[1] - e0[1]) * (p[0] - e0[0]);
-            sign * edge < -(s * (l1(e0, e1) + 2.0 * l1(e0, p)) + 4.0 * s * s)
-        })
-    };
-    (y0..=y1).all(|y| (x0..=x1).all(|x| outside([x as f64 + 0.5, y as f64 + 0.5])))
+    let edges = [(a, b), (b, c), (c, a)].map(|(e0, e1)| {
+        let slack = s * (l1(e0, e1) + 2.0 * extent) + 4.0 * s * s;
+        (e0, [e1[0] - e0[0], e1[1] - e0[1]], slack)
+    });
+    for y in y0..=y1 {
+        let py = y as f64 + 0.5;
+        for x in x0..=x1 {
+            let px = x as f64 + 0.5;
+            let outside = edges
+                .iter()
+                .any(|&(e0, d, slack)| sign * (d[0] * (py - e0[1]) - d[1] * (px - e0[0])) < -slack);
+            if !outside {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// Below this magnitude every f64 converts to i64 and back exactly
