@@ -25,14 +25,23 @@
 //! replay each of a recording of the one-pass frame (`peel::replay`,
 //! `render --replay`), and the frames over the larger of the two.
 //!
+//! Under those, the frame's cost model (`cost_model`): each term's work
+//! count, its unit cost measured alone and as realised in the frame, the
+//! floor the isolated costs give over the cores, the dominant term. After
+//! the datasets, synthetic warped grids of 10 k to 1 M cells (the fast
+//! frame and its model only). `CURVIPEEL_BENCH_QUICK=1`: the fast frame
+//! and its model only, everywhere.
+//!
 //! Each configuration: one warm-up frame, then the median of `FRAMES`.
 //! A benchmark prints numbers; it asserts nothing about speed. Run:
 //! `cargo bench --bench frame` (needs EGL + Mesa; the datasets are read as
 //! `render --dataset` reads them, through the data lookup: $CURVIPEEL_DATA_DIR or the user cache).
 
+use curvipeel::cost_model;
 use curvipeel::frame::{FrameConfig, FrameStats};
 use curvipeel::gl::Region;
 use curvipeel::grid::datasets::{self, Dataset};
+use curvipeel::grid::synthetic;
 use curvipeel::integrate::IntegrationMethod;
 use curvipeel::peel::geometry::TriangleList;
 use curvipeel::peel::{mesh_for_rendering, PeelingRenderer, Pipeline};
@@ -74,7 +83,52 @@ fn frames(
     )
 }
 
+/// The cost model of `stats` (the median fast frame), with the unit costs
+/// measured alone at `config`'s size.
+fn print_model(
+    r: &mut PeelingRenderer,
+    config: &FrameConfig,
+    tf: &TransferFunction,
+    stats: &FrameStats,
+) {
+    let units = r
+        .measure_unit_costs(config, tf)
+        .unwrap_or_else(|e| fail("unit costs", e));
+    println!(
+        "{:<16} | cost model: {}",
+        "",
+        cost_model::describe_units(&units)
+    );
+    print!(
+        "{}",
+        cost_model::of_frame(stats, &units).describe(&format!("{:<16} |   ", ""))
+    );
+}
+
+/// The fast frame and its cost model on synthetic warped grids of 10 k to
+/// 1 M cells at 256² (the generic preset: a framing view, a ramp).
+fn synthetic_grids() {
+    for n in [22usize, 37, 63, 100] {
+        let grid = synthetic::warped(n, n, n, 0.2);
+        let p = preset(PresetKind::Generic, &grid);
+        let mut renderer = PeelingRenderer::new(&grid, mesh_for_rendering(&grid))
+            .unwrap_or_else(|e| fail("renderer", e));
+        let mut config = FrameConfig::new(256, 256, p.camera);
+        config.integration.sample_distance = p.sample_distance;
+        let (fast, _, _, stats) = frames(&mut renderer, &config, &p.transfer);
+        println!(
+            "warped {n}³ ({} cells) 256 | fast {:.1} ms, {} iterations; {}",
+            grid.cell_count(),
+            1e3 * fast,
+            stats.peel.iterations,
+            stats.thread_cpu.describe()
+        );
+        print_model(&mut renderer, &config, &p.transfer, &stats);
+    }
+}
+
 fn main() {
+    let quick = std::env::var_os("CURVIPEEL_BENCH_QUICK").is_some();
     let views = std::env::var_os("CURVIPEEL_BENCH_VIEWS").map(PathBuf::from);
     let dir = datasets::DataLookup::from_flag(None);
     println!(
@@ -115,6 +169,20 @@ fn main() {
             config.integration.termination_opacity = termination;
             let mut literal_config = config.clone();
             literal_config.integration.method = IntegrationMethod::Sampled;
+            if quick {
+                renderer.set_pipeline(Pipeline::default());
+                let (fast, _, _, stats) = frames(&mut renderer, &config, &tf);
+                println!(
+                    "{:<10} {:>5} | fast {:.1} ms, {} iterations; {}",
+                    key,
+                    size,
+                    1e3 * fast,
+                    stats.peel.iterations,
+                    stats.thread_cpu.describe()
+                );
+                print_model(&mut renderer, &config, &tf, &stats);
+                continue;
+            }
 
             renderer.set_pipeline(Pipeline::LITERAL);
             let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
@@ -197,6 +265,8 @@ fn main() {
                 fast / bound,
                 one_pass / bound
             );
+            print_model(&mut renderer, &config, &tf, &stats);
         }
     }
+    synthetic_grids();
 }

@@ -56,8 +56,8 @@ fn error_vs_time_has_one_row_per_configuration_and_finite_errors() {
     let csv = Table::read_csv(&dir.join("error_vs_time.csv"), "csv").unwrap();
     assert_eq!(csv.header, error_vs_time::COLUMNS.to_vec());
     // 1 size: 2 sample distances × 3 formats sampled, 3 closed form, 2 of
-    // the paper's pipeline, 3 time-only knobs.
-    assert_eq!(csv.rows.len(), 2 * 3 + 3 + 2 + 3);
+    // the paper's pipeline, 3 time-only knobs, 5 previews.
+    assert_eq!(csv.rows.len(), 2 * 3 + 3 + 2 + 3 + 5);
     assert!(dir.join("error_vs_time_32.png").is_file());
     for p in &points {
         // Errors against the exact reference are finite and below 0.1 RMSE
@@ -87,8 +87,53 @@ fn error_vs_time_has_one_row_per_configuration_and_finite_errors() {
         .find(|p| p.curve == "sampled" && p.label == "×2 D24 R32F")
         .unwrap();
     assert!(coarse.rmse > closed.rmse, "{coarse:?} vs {closed:?}");
+    // So does a preview: a quarter of the pixels per side, upsampled, is
+    // further from the truth than the full frame.
+    let quarter = points
+        .iter()
+        .find(|p| p.curve == "preview" && p.label == "CF D24 R32F 1/4 px")
+        .unwrap();
+    assert!(quarter.rmse > closed.rmse, "{quarter:?} vs {closed:?}");
     // One sentence per size names what is dominated.
     let f = error_vs_time::findings("bf", &points);
     assert_eq!(f.len(), 1);
     assert!(f[0].contains("configurations are dominated"), "{}", f[0]);
+}
+
+/// `error-vs-time` takes any input `render` takes: a `.vts` grid (one of
+/// the VTK-written samples), seen through a zoomed preset camera with a
+/// transfer function file of its own, at one small size. Its table has
+/// every configuration, previews included, and is labelled with the grid.
+#[test]
+fn error_vs_time_takes_any_render_input() {
+    let dir = common::scratch_dir("error_vs_time_vts");
+    let tf = dir.join("tf.json");
+    std::fs::write(
+        &tf,
+        r#"{"RGBPoints": [0, 0.2, 0.3, 0.8, 1, 0.9, 0.2, 0.1], "Points": [0, 0, 0.5, 0, 1, 0.6, 0.5, 0]}"#,
+    )
+    .unwrap();
+    let vts = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/vts/b64_none_u32_le.vts"
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args(["error-vs-time", "--vts", vts, "--zoom", "1.2", "--tf"])
+        .arg(&tf)
+        .args(["--sizes", "16", "--factors", "2", "--frames", "2", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let csv = Table::read_csv(&dir.join("out/error_vs_time.csv"), "csv").unwrap();
+    assert_eq!(csv.rows.len(), 3 + 3 + 1 + 3 + 5, "{:?}", csv.rows);
+    assert!(stderr.contains("preview"), "{stderr}");
+    // A list of datasets goes only with Table 1's views.
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args(["error-vs-time", "--dataset", "bluntfin,post", "--zoom", "2"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--dataset"));
 }

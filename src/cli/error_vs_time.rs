@@ -1,20 +1,45 @@
 //! `curvipeel error-vs-time`: error against the exact reference and run
 //! time over the knobs that change the error (the paper's sampling over Δs,
 //! the closed form, value and depth formats, image size, the paper's
-//! pipeline) and those that change only the time.
+//! pipeline), the fast previews, and those that change only the time.
+//!
+//! What it looks at: Table 1's views of `--dataset LIST` (bluntfin, post,
+//! deltawing, neghip; Blunt Fin without any input flag), or any scene
+//! `render` reads (`--xyz/--q`, `--vts`, `--raw`, …, a named dataset with
+//! `--camera` and `--tf`), one at a time.
+use super::common::InputArgs;
 use super::sweep::parse_sizes;
 use curvipeel::grid::datasets;
-use curvipeel::harness::error_vs_time::{self, Study};
+use curvipeel::harness::error_vs_time::{self, Study, StudyScene};
 use curvipeel::harness::report::Index;
 use curvipeel::harness::views::{view_of_dataset, ViewSetup};
+use curvipeel::scene::input::{load_scene, ViewInput};
 use curvipeel::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct ErrorVsTimeArgs {
-    /// Datasets (each with its Table 1 view), comma-separated: bluntfin, post, deltawing (stand-in), neghip. With more than one, each goes to its own sub-folder of --out.
-    #[arg(long, value_name = "LIST", default_value = "bluntfin")]
-    dataset: String,
+    /// The grid, as `render` takes it. Without --camera, --tf, --azimuth, --elevation, --zoom or an input file, --dataset is a comma-separated list of Table 1 views (bluntfin, post, deltawing, neghip; default bluntfin), each in its own sub-folder of --out when there are several.
+    #[command(flatten)]
+    input: InputArgs,
+    /// Camera JSON in VTK's terms (as `render --camera`).
+    #[arg(long, value_name = "FILE")]
+    camera: Option<PathBuf>,
+    /// Rotate the camera about the view-up vector (degrees).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    azimuth: f64,
+    /// Rotate the camera up or down about the focal point (degrees).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    elevation: f64,
+    /// Zoom factor (> 1 magnifies).
+    #[arg(long, default_value_t = 1.0)]
+    zoom: f64,
+    /// Transfer function: a ParaView colormap preset JSON (as `render --tf`).
+    #[arg(long, value_name = "FILE")]
+    tf: Option<PathBuf>,
+    /// Global sample distance Δs in world units of the view (default: the preset's); the factors scale it.
+    #[arg(long, value_name = "D")]
+    sample_distance: Option<f64>,
     /// Image sizes, comma-separated.
     #[arg(long, value_name = "LIST", default_value = "128,256")]
     sizes: String,
@@ -24,8 +49,6 @@ pub struct ErrorVsTimeArgs {
     /// Frames per configuration in one process: the time is the median of those after the first (at least 2).
     #[arg(long, value_name = "N", default_value_t = 4)]
     frames: usize,
-    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
-    data_dir: Option<PathBuf>,
     /// A Python with `vtk` and `numpy`: also render VTK's Bunyk ray caster and projected tetrahedra on the same axes, and the reference of VTK's model at 256² (scripts/vtk_error_vs_time.py).
     #[arg(long, value_name = "PY")]
     vtk_python: Option<PathBuf>,
@@ -60,33 +83,100 @@ pub fn run(args: ErrorVsTimeArgs) -> Result<()> {
         factors: parse_factors(&args.factors)?,
         frames: args.frames,
     };
-    let keys: Vec<&str> = args.dataset.split(',').map(str::trim).collect();
-    let data = datasets::DataLookup::from_flag(args.data_dir.as_deref());
     let mut index = Index::new("Error against run time");
+    if let Some(scene) = any_scene(&args)? {
+        run_one(&args, &study, &scene, &args.out, "", &mut index)?;
+        index.write(&args.out)?;
+        return Ok(());
+    }
+    let list = args.input.dataset.as_deref().unwrap_or("bluntfin");
+    let keys: Vec<&str> = list.split(',').map(str::trim).collect();
+    let data = datasets::DataLookup::from_flag(args.input.data_dir.as_deref());
     for key in &keys {
         let view = view_of_dataset(key, "--dataset")?;
         let setup = ViewSetup::load(view, &data)?.with_seams(args.seams.mode()?);
+        let mut scene = StudyScene::from(&setup);
+        if let Some(d) = args.sample_distance {
+            scene.sample_distance = checked_sample_distance(d)?;
+        }
         let (dir, prefix) = if keys.len() > 1 {
             (args.out.join(key), format!("{key}/"))
         } else {
             (args.out.clone(), String::new())
         };
-        run_one(&args, &study, &setup, &dir, &prefix, &mut index)?;
+        run_one(&args, &study, &scene, &dir, &prefix, &mut index)?;
     }
     index.write(&args.out)?;
     Ok(())
+}
+
+fn checked_sample_distance(d: f64) -> Result<f64> {
+    if d > 0.0 && d.is_finite() {
+        Ok(d)
+    } else {
+        Err(Error::argument(
+            "--sample-distance",
+            "a sample distance > 0 in world units",
+            d.to_string(),
+        ))
+    }
+}
+
+/// The scene `render` would read from these flags, when they name one
+/// other than Table 1's views: an input file, or a camera, transfer
+/// function or turn of the view.
+fn any_scene(args: &ErrorVsTimeArgs) -> Result<Option<StudyScene>> {
+    let i = &args.input;
+    let files = [&i.xyz, &i.p3d, &i.raw, &i.vts, &i.vtk, &i.pvts];
+    let own_view = args.camera.is_some()
+        || args.tf.is_some()
+        || args.azimuth != 0.0
+        || args.elevation != 0.0
+        || args.zoom != 1.0;
+    if !own_view && files.iter().all(|f| f.is_none()) {
+        return Ok(None);
+    }
+    if i.dataset.as_deref().is_some_and(|d| d.contains(',')) {
+        return Err(Error::argument(
+            "--dataset",
+            "one dataset with --camera, --tf, --azimuth, --elevation or --zoom",
+            i.dataset.clone().unwrap_or_default(),
+        ));
+    }
+    let view = ViewInput {
+        camera: args.camera.clone(),
+        azimuth: args.azimuth,
+        elevation: args.elevation,
+        zoom: args.zoom,
+        tf: args.tf.clone(),
+        // The study's sizes are --sizes; the scene's own is not used.
+        size: "256".into(),
+    };
+    let scene = load_scene(&i.to_input(), &view)?;
+    let sample_distance = match args.sample_distance {
+        Some(d) => checked_sample_distance(d)?,
+        None => scene.sample_distance,
+    };
+    Ok(Some(StudyScene {
+        label: scene.grid.name().to_string(),
+        grid: scene.grid,
+        camera: scene.camera,
+        transfer: scene.transfer,
+        sample_distance,
+        seams: args.seams.mode()?,
+    }))
 }
 
 /// One dataset into `dir`, its section of the index with links under `prefix`.
 fn run_one(
     args: &ErrorVsTimeArgs,
     study: &Study,
-    setup: &ViewSetup,
+    setup: &StudyScene,
     dir: &std::path::Path,
     prefix: &str,
     index: &mut Index,
 ) -> Result<()> {
-    let label = setup.label();
+    let label = setup.label.clone();
     let vtk = args
         .vtk_python
         .as_ref()
@@ -98,7 +188,7 @@ fn run_one(
                 .unwrap_or_else(|| PathBuf::from(error_vs_time::vtk::SCRIPT)),
             work: dir.join("vtk"),
         });
-    let outcome = error_vs_time::sweep(setup, study, vtk.as_ref(), &mut |p| {
+    let outcome = error_vs_time::sweep(setup.clone(), study, vtk.as_ref(), &mut |p| {
         eprintln!(
             "{label} {}² {} {} {}: {:.3} s ({:.3}–{:.3}), rgb rmse {:.3e}",
             p.size,

@@ -88,6 +88,9 @@ pub struct RenderArgs {
         allow_negative_numbers = true
     )]
     termination: f64,
+    /// A fast preview, as VTK's ImageSampleDistance: render at 1/N of the pixels per side (same camera) and upsample bilinearly to --size. 1: the full frame. Its error is in error-vs-time's preview points.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    image_sample_distance: usize,
     /// Ignore re-entries (Figure 3(a)).
     #[arg(long)]
     no_reentry: bool,
@@ -230,6 +233,7 @@ pub(super) fn job_of(args: &RenderArgs) -> Result<(RenderJob, Table1Row)> {
         values,
         replay_rounds: replay_rounds(args.replay, renderer)?,
         cost_model: args.profile,
+        image_sample_distance: args.image_sample_distance,
         ..RenderJob::new(input, args.view.to_input())
     };
     Ok((job, row))
@@ -317,6 +321,7 @@ fn flags_off_table1(args: &RenderArgs) -> Vec<&'static str> {
         ("--no-opacity-correction", args.no_opacity_correction),
         ("--termination", args.termination != 0.99),
         ("--no-reentry", args.no_reentry),
+        ("--image-sample-distance", args.image_sample_distance != 1),
         ("--depth", args.depth != "24"),
         ("--values", !matches!(args.values.as_str(), "r32f" | "R32F")),
         ("--function", args.input.function.is_some()),

@@ -15,6 +15,7 @@
 //! - the reference follows the re-entry rule of the GL run it stands for
 //!   ([`reentry_rule`]).
 
+pub mod preview;
 pub mod record;
 pub mod replay;
 pub mod summary;
@@ -92,6 +93,9 @@ pub struct RenderJob {
     /// after the frames and model each frame (`cost_model`; `render
     /// --profile`).
     pub cost_model: bool,
+    /// A preview at 1/k of the pixels per side, upsampled (`preview`); 1:
+    /// the frame itself.
+    pub image_sample_distance: usize,
 }
 
 impl RenderJob {
@@ -119,6 +123,7 @@ impl RenderJob {
             values: ValueFormat::R32F,
             replay_rounds: 0,
             cost_model: false,
+            image_sample_distance: 1,
         }
     }
 }
@@ -151,6 +156,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     if job.frames == 0 {
         return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
     }
+    preview::check_image_sample_distance(job.image_sample_distance)?;
     // Before any GL context: Mesa reads LP_NUM_THREADS and GALLIUM_DRIVER
     // once, at the display.
     match job.threads {
@@ -196,7 +202,8 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
                     .max(0.0);
             renderer.set_pipeline(job.pipeline);
             renderer.set_repairs(job.repairs);
-            let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
+            let k = job.image_sample_distance;
+            let (image, mut stats) = preview::render(&mut renderer, &config, &scene.transfer, k)?;
             // The warm-up ran in the first frame's prepare.
             stats.setup.warmup_s = renderer.gl_setup().warmup_s;
             let mut profiles = vec![(stats.thread_cpu, stats.loop_phases)];
@@ -206,7 +213,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
                 let mut turned = config.clone();
                 for _ in 1..job.frames {
                     turned.camera = turned.camera.azimuth(job.azimuth_step);
-                    let frame = renderer.render(&turned, &scene.transfer)?.1;
+                    let frame = preview::render(&mut renderer, &turned, &scene.transfer, k)?.1;
                     later.push(frame.total_s);
                     profiles.push((frame.thread_cpu, frame.loop_phases));
                     counts.push(frame.peel);

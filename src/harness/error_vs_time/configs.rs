@@ -11,6 +11,12 @@
 //! - the paper's whole configuration (`--pipeline paper`: two passes,
 //!   sampled, no CPU cull, whole image), a labelled curve over Δs.
 //!
+//! - fast previews on the default closed-form frame: the image sample
+//!   distance (the frame at ½, ¼ and ⅛ of the pixels per side, upsampled, as
+//!   VTK's ray caster's `ImageSampleDistance`; `render
+//!   --image-sample-distance`) and early ray termination at 0.99 (the
+//!   study's frames otherwise run without it), alone and together.
+//!
 //! Knobs that change only the time (`--passes 2`, `--cpu-cull off`,
 //! `--scissor off` on the default closed-form frame): marked so, and the
 //! sweep checks that their image is bit for bit the default's.
@@ -41,6 +47,10 @@ pub struct Setting {
     pub values: ValueFormat,
     pub pipeline: Pipeline,
     pub changes: Changes,
+    /// Rendered at 1/k of the pixels per side and upsampled (1: not).
+    pub image_sample_distance: usize,
+    /// Early ray termination (1: none, the study's default).
+    pub termination: f64,
 }
 
 pub const CURVE_SAMPLED: &str = "sampled";
@@ -49,6 +59,10 @@ pub const CURVE_PAPER: &str = "--pipeline paper";
 pub const CURVE_TWO_PASSES: &str = "time only: --passes 2";
 pub const CURVE_NO_CULL: &str = "time only: --cpu-cull off";
 pub const CURVE_NO_SCISSOR: &str = "time only: --scissor off";
+pub const CURVE_PREVIEW: &str = "preview";
+
+/// The previews swept: (image sample distance, termination).
+pub const PREVIEWS: [(usize, f64); 5] = [(2, 1.0), (4, 1.0), (8, 1.0), (1, 0.99), (8, 0.99)];
 
 /// The value/depth formats swept: the paper's (D24 + R32F here), D32F, and
 /// 8-bit values.
@@ -82,6 +96,8 @@ pub fn settings(sizes: &[usize], factors: &[f64]) -> Vec<Setting> {
         values,
         pipeline,
         changes,
+        image_sample_distance: 1,
+        termination: 1.0,
     };
     let paper_formats = FORMATS[0];
     let mut out = Vec::new();
@@ -154,6 +170,21 @@ pub fn settings(sizes: &[usize], factors: &[f64]) -> Vec<Setting> {
                 Changes::TimeOnly,
             ));
         }
+        for (k, termination) in PREVIEWS {
+            out.push(Setting {
+                image_sample_distance: k,
+                termination,
+                ..base(
+                    CURVE_PREVIEW,
+                    size,
+                    IntegrationMethod::ClosedForm,
+                    1.0,
+                    paper_formats,
+                    fast,
+                    Changes::Error,
+                )
+            });
+        }
     }
     out
 }
@@ -165,7 +196,14 @@ pub fn point_label(s: &Setting) -> String {
         IntegrationMethod::ClosedForm => "CF".to_string(),
         IntegrationMethod::Sampled => format!("×{}", s.factor),
     };
-    format!("{ds} {}", format_name(s.depth, s.values))
+    let mut label = format!("{ds} {}", format_name(s.depth, s.values));
+    if s.image_sample_distance > 1 {
+        label += &format!(" 1/{} px", s.image_sample_distance);
+    }
+    if s.termination < 1.0 {
+        label += &format!(" ert {}", s.termination);
+    }
+    label
 }
 
 #[cfg(test)]
@@ -175,8 +213,15 @@ mod tests {
     #[test]
     fn every_error_knob_and_every_time_knob_is_swept() {
         let s = settings(&[64, 128], &[2.0, 1.0]);
-        // Per size: 2 factors × 3 formats sampled, 3 closed form, 2 paper, 3 time-only.
-        assert_eq!(s.len(), 2 * (6 + 3 + 2 + 3));
+        // Per size: 2 factors × 3 formats sampled, 3 closed form, 2 paper,
+        // 3 time-only, 5 previews.
+        assert_eq!(s.len(), 2 * (6 + 3 + 2 + 3 + 5));
+        let previews: Vec<_> = s.iter().filter(|s| s.curve == CURVE_PREVIEW).collect();
+        assert_eq!(previews.len(), 10);
+        assert!(previews
+            .iter()
+            .all(|p| p.image_sample_distance > 1 || p.termination < 1.0));
+        assert_eq!(point_label(previews[4]), "CF D24 R32F 1/8 px ert 0.99");
         let time_only: Vec<_> = s
             .iter()
             .filter(|s| s.changes == Changes::TimeOnly)

@@ -29,13 +29,59 @@ pub mod vtk_model;
 pub use configs::{format_name, point_label, Changes, Setting, FORMATS};
 pub use output::{findings, plot, table, write, COLUMNS};
 
+use crate::render::preview;
+
 use super::views::ViewSetup;
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, Image};
+use crate::grid::CurvilinearGrid;
 use crate::metrics;
 use crate::peel::PeelingRenderer;
+use crate::preprocess::seams::SeamMode;
 use crate::preprocess::PeelingMesh;
 use crate::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
+use crate::scene::{CameraSpec, TransferFunction};
+
+/// What the study looks at: a grid, its camera, transfer function and
+/// sample distance — a Table 1 view ([`ViewSetup`]) or any scene `render`
+/// reads (`--xyz/--q`, `--vts`, … with `--camera` and `--tf`).
+#[derive(Clone, Debug)]
+pub struct StudyScene {
+    /// "(a) Blunt Fin", or the grid's name.
+    pub label: String,
+    pub grid: CurvilinearGrid,
+    pub camera: CameraSpec,
+    pub transfer: TransferFunction,
+    pub sample_distance: f64,
+    pub seams: SeamMode,
+}
+
+impl StudyScene {
+    /// The frame at `width`×`height`, everything else `render`'s default.
+    pub fn config(&self, width: usize, height: usize) -> FrameConfig {
+        let mut c = FrameConfig::new(width, height, self.camera);
+        c.integration.sample_distance = self.sample_distance;
+        c
+    }
+
+    /// §3.1's mesh of the grid, with its seams as `seams` says.
+    pub fn mesh(&self) -> PeelingMesh {
+        PeelingMesh::with_seam_mode(&self.grid, self.seams)
+    }
+}
+
+impl From<&ViewSetup> for StudyScene {
+    fn from(v: &ViewSetup) -> StudyScene {
+        StudyScene {
+            label: v.label(),
+            grid: v.grid.clone(),
+            camera: v.camera,
+            transfer: v.transfer.clone(),
+            sample_distance: v.sample_distance,
+            seams: v.seams,
+        }
+    }
+}
 
 /// The renderer of curvipeel's points.
 pub const CURVIPEEL: &str = "curvipeel";
@@ -86,7 +132,7 @@ pub const VTK_MODEL_SIZE: usize = 256;
 
 /// The study's frame of `setup` at `size`: the view's own, without early
 /// ray termination (see the module docs).
-pub fn frame_config(setup: &ViewSetup, size: usize) -> FrameConfig {
+pub fn frame_config(setup: &StudyScene, size: usize) -> FrameConfig {
     let mut c = setup.config(size, size);
     c.integration.termination_opacity = 1.0;
     c
@@ -95,7 +141,7 @@ pub fn frame_config(setup: &ViewSetup, size: usize) -> FrameConfig {
 /// The truth at one size: the exact reference (every entry, no early
 /// termination) and, with `keep_paths`, each pixel's path through the grid.
 pub fn exact_reference(
-    setup: &ViewSetup,
+    setup: &StudyScene,
     mesh: &PeelingMesh,
     size: usize,
     keep_paths: bool,
@@ -123,7 +169,7 @@ pub fn rgb_error(image: &Image, truth: &Image) -> Result<(f64, f64)> {
 /// against `truth` (the exact reference at that size) and, when given, the
 /// reference of VTK's model.
 pub fn sweep_size(
-    setup: &ViewSetup,
+    setup: &StudyScene,
     renderer: &mut PeelingRenderer,
     study: &Study,
     size: usize,
@@ -147,12 +193,14 @@ pub fn sweep_size(
         config.integration.sample_distance = setup.sample_distance * s.factor;
         config.depth_format = s.depth;
         config.value_format = s.values;
+        config.integration.termination_opacity = s.termination;
         renderer.set_pipeline(s.pipeline);
-        let (image, stats) = renderer.render(&config, &setup.transfer)?;
+        let k = s.image_sample_distance;
+        let (image, stats) = preview::render(renderer, &config, &setup.transfer, k)?;
         let mut warm = Vec::with_capacity(study.frames - 1);
         let mut last = image.clone();
         for _ in 1..study.frames {
-            let (im, st) = renderer.render(&config, &setup.transfer)?;
+            let (im, st) = preview::render(renderer, &config, &setup.transfer, k)?;
             warm.push(st.total_s);
             last = im;
         }
@@ -165,7 +213,9 @@ pub fn sweep_size(
         }
         let is_default = s.method == crate::integrate::IntegrationMethod::ClosedForm
             && (s.depth, s.values) == FORMATS[0]
-            && s.pipeline == crate::peel::Pipeline::default();
+            && s.pipeline == crate::peel::Pipeline::default()
+            && s.image_sample_distance == 1
+            && s.termination == 1.0;
         let mut changes = s.changes;
         if is_default {
             default_image = Some(image.clone());
@@ -233,7 +283,13 @@ fn flags(s: &Setting, sample_distance: f64) -> String {
     if s.values == ValueFormat::Unorm8 {
         f.push("--values u8".into());
     }
-    f.push("--termination 1".into());
+    if s.image_sample_distance > 1 {
+        f.push(format!(
+            "--image-sample-distance {}",
+            s.image_sample_distance
+        ));
+    }
+    f.push(format!("--termination {}", s.termination));
     f.join(" ")
 }
 
@@ -264,11 +320,12 @@ pub struct Outcome {
 /// and, with `vtk`, VTK's mappers; at [`VTK_MODEL_SIZE`] with `vtk` also
 /// the brute-force reference of VTK's model, checked against VTK's probe.
 pub fn sweep(
-    setup: &ViewSetup,
+    setup: impl Into<StudyScene>,
     study: &Study,
     vtk: Option<&VtkSetup>,
     progress: &mut dyn FnMut(&Point),
 ) -> Result<Outcome> {
+    let setup = &setup.into();
     let mesh = setup.mesh();
     let mut renderer = PeelingRenderer::new(&setup.grid, setup.mesh())?;
     let vtk_tf = vtk_model::VtkTransfer::from_curvipeel(&setup.transfer);
