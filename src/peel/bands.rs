@@ -12,14 +12,15 @@
 //! Why the bits cannot change: a band is drawn with the render list's
 //! triangles that may touch its rows, in the list's order (a subsequence:
 //! the cells whose corners' window y range reaches one of its pixel
-//! centres, `ExitFaceCuller::touches_rows`), under a scissor of its rows;
+//! centres, `cull::ExitFaceCuller::touches_rows`), under a scissor of its rows;
 //! every fragment of a band's pixels comes from a triangle in its list, in
 //! the same order, under the same depth test, so every pixel holds what
 //! the one pass over the whole region writes. Every ray reads only its own
 //! pixel and changes only itself; the bands' steps are joined in ray order.
 
 use super::band_contexts::BandContext;
-use super::geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
+use super::cull::ExitFaceCuller;
+use super::geometry::{StaticGeometry, TriangleList};
 use super::pass_state::PassState;
 use super::passes::{BandReadback, GridPasses, Readback};
 use super::rays::{Rays, RunPiece};

@@ -16,8 +16,9 @@
 
 use super::band_contexts::BandContext;
 use super::bands;
+use super::cull::ExitFaceCuller;
 use super::entry::{self, EntryLists, EntrySummary};
-use super::geometry::{ExitFaceCuller, ALL_TRIANGLES};
+use super::geometry::ALL_TRIANGLES;
 use super::pass_state::PassState;
 use super::passes::GridPasses;
 use super::rays::Rays;

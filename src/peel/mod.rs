@@ -11,6 +11,7 @@
 //! | 3–6, 12–16| the GL passes: objects, draw and readback         | [`passes`]   |
 //! |           | their GL state (culling, depth test, fill)        | [`pass_state`] |
 //! |           | the static vertex buffer and per-pass index lists | [`geometry`] |
+//! |           | the CPU cull of triangles that draw nothing       | [`cull`]     |
 //! | —         | the repairs, on top of the rules (not in the paper) | [`repairs`] |
 //! | —         | a frame's GL part and CPU part, each alone        | [`replay`]   |
 //!
@@ -23,7 +24,7 @@
 //! 1. `pass_state`, `geometry`, `rle`, `limits` (none of `peel`);
 //!    `pass_log` (→ `pass_state`);
 //! 2. `rays` (→ `rle`), `options` (→ `pass_state`), `passes` (→ `geometry`,
-//!    `pass_state`, `pass_log`);
+//!    `pass_state`, `pass_log`), `cull` (→ `geometry`);
 //! 3. `state` (→ `geometry`, `options`, `passes`, `rays`, `rle`);
 //! 4. `rule` (→ `passes`, `rays`, `rle`, `state`), `entry`;
 //! 5. `band_contexts` (→ `geometry`, `pass_state`, `passes`), then `bands`
@@ -59,6 +60,7 @@
 pub mod band_contexts;
 pub mod bands;
 pub mod core;
+pub mod cull;
 pub mod entry;
 pub mod geometry;
 pub mod limits;
@@ -87,7 +89,8 @@ use crate::frame::{FrameConfig, FrameStats, Image};
 use crate::grid::{Bounds, CurvilinearGrid};
 use crate::preprocess::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::scene::{Camera, TransferFunction};
-use geometry::{ExitFaceCuller, StaticGeometry, TriangleList};
+use cull::ExitFaceCuller;
+use geometry::{StaticGeometry, TriangleList};
 use glam::{DVec3, Mat4};
 use passes::GridPasses;
 use rays::Rays;

@@ -54,7 +54,7 @@ pub struct Pipeline {
     /// One draw into two attachments per pass, or the paper's two passes.
     pub passes: PassCount,
     /// Leave out on the CPU the triangles of the active cells that are
-    /// surely front faces (`geometry::ExitFaceCuller`), before the GL's
+    /// surely front faces (`cull::ExitFaceCuller`), before the GL's
     /// front-face culling sees them.
     pub cpu_cull: bool,
     /// Clear, draw and read only the bounding box of the live rays.
