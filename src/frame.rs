@@ -486,6 +486,9 @@ pub struct FrameStats {
     /// `render --replay`: the GL part and the CPU part, each alone.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub replay: Option<ReplayTimes>,
+    /// How the grid's faces are joined (`render`; `preprocess::joins`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joins: Option<crate::preprocess::joins::JoinReport>,
 }
 
 impl FrameStats {

@@ -192,6 +192,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
     outcome.image.save_png(&args.out)?;
     print!("{}", summary::statistics(outcome.scene.grid.name(), stats));
+    if let Some(joins) = &stats.joins {
+        print!("{}", joins.describe());
+        for warning in joins.warnings() {
+            eprintln!("{warning}");
+        }
+    }
     print!("{}", summary::scalar(&outcome.scene.grid));
     if let Some((view, changed)) = row {
         print!(

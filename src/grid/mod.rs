@@ -9,6 +9,7 @@
 pub mod datasets;
 pub mod deltawing;
 pub mod geometric;
+pub mod iblank;
 pub mod multiblock;
 pub mod plot3d;
 pub mod pvts;
@@ -90,6 +91,58 @@ pub struct CurvilinearGrid {
     scalar_name: String,
     iblank: Option<Vec<i32>>,
     blocks: Vec<GridBlock>,
+    /// Whether some node's iblank marks a hole ([`iblank`]): cells with a
+    /// hole node are void, as the cells between blocks are.
+    has_holes: bool,
+    coordinate_precision: CoordinatePrecision,
+    welded: NodeWeld,
+}
+
+/// How precisely the node coordinates were stored: the round-off by which
+/// two copies of one node, written with separate blocks, may differ
+/// (`preprocess::seams` joins faces within a few of its ulps).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoordinatePrecision {
+    Float32,
+    Float64,
+}
+
+impl CoordinatePrecision {
+    /// Machine epsilon: one ulp of a coordinate in [1, 2).
+    pub fn epsilon(self) -> f64 {
+        match self {
+            CoordinatePrecision::Float32 => f32::EPSILON as f64,
+            CoordinatePrecision::Float64 => f64::EPSILON,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            CoordinatePrecision::Float32 => "float32",
+            CoordinatePrecision::Float64 => "float64",
+        }
+    }
+    /// Float32 when every coordinate is a float32 value (what a reader that
+    /// does not say gets: a grid computed in f64 is rarely f32-exact).
+    pub fn of_positions(positions: &[DVec3]) -> CoordinatePrecision {
+        let f32_exact = |v: f64| (v as f32) as f64 == v;
+        if positions
+            .iter()
+            .all(|p| f32_exact(p.x) && f32_exact(p.y) && f32_exact(p.z))
+        {
+            CoordinatePrecision::Float32
+        } else {
+            CoordinatePrecision::Float64
+        }
+    }
+}
+
+/// Nodes moved onto the node they were joined with (`preprocess::seams::weld`):
+/// how many, and the farthest any moved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct NodeWeld {
+    pub nodes: usize,
+    pub max_distance: f64,
 }
 
 /// Where one block of a multi-block grid sits in the lattice: its node dims
@@ -169,6 +222,11 @@ impl CurvilinearGrid {
                 ));
             }
         }
+        let has_holes = iblank.as_ref().is_some_and(|ib| {
+            ib.iter()
+                .any(|&v| iblank::classify(v) == iblank::NodeBlank::Hole)
+        });
+        let coordinate_precision = CoordinatePrecision::of_positions(&positions);
         Ok(CurvilinearGrid {
             name,
             kind,
@@ -178,7 +236,45 @@ impl CurvilinearGrid {
             scalar_name: scalar_name.into(),
             iblank,
             blocks: Vec::new(),
+            has_holes,
+            coordinate_precision,
+            welded: NodeWeld::default(),
         })
+    }
+
+    /// Says how precisely the coordinates were stored (a reader that knows:
+    /// PLOT3D's precision); otherwise inferred from the values.
+    pub fn with_coordinate_precision(mut self, precision: CoordinatePrecision) -> Self {
+        self.coordinate_precision = precision;
+        self
+    }
+
+    pub fn coordinate_precision(&self) -> CoordinatePrecision {
+        self.coordinate_precision
+    }
+
+    /// Moves each `(node, onto)`'s node to the position of `onto` (the
+    /// weld of joined nodes, `preprocess::seams::weld`); counted in
+    /// [`CurvilinearGrid::welded`]. Positions stay finite: they are copies.
+    pub fn weld_nodes(&mut self, moves: &[(usize, usize)]) -> NodeWeld {
+        let mut done = NodeWeld::default();
+        for &(node, onto) in moves {
+            let target = self.positions[onto];
+            let d = (self.positions[node] - target).length();
+            if d > 0.0 {
+                self.positions[node] = target;
+                done.nodes += 1;
+                done.max_distance = done.max_distance.max(d);
+            }
+        }
+        self.welded.nodes += done.nodes;
+        self.welded.max_distance = self.welded.max_distance.max(done.max_distance);
+        done
+    }
+
+    /// What [`CurvilinearGrid::weld_nodes`] moved so far.
+    pub fn welded(&self) -> NodeWeld {
+        self.welded
     }
 
     /// Marks the grid as multi-block: `blocks` are the boxes of the lattice
@@ -210,10 +306,38 @@ impl CurvilinearGrid {
         &self.blocks
     }
 
-    /// Whether lattice cell `c` belongs to no block (never for a
-    /// single-block grid).
+    /// Whether lattice cell `c` holds no volume of the scene: it belongs to
+    /// no block of a multi-block grid, or one of its nodes is a hole of the
+    /// iblank (OVERFLOW's blanking, [`iblank`]). Never for a single-block
+    /// grid without holes.
     pub fn is_void_cell(&self, c: [usize; 3]) -> bool {
-        !self.blocks.is_empty() && !self.blocks.iter().any(|b| b.holds_cell(c))
+        (!self.blocks.is_empty() && !self.blocks.iter().any(|b| b.holds_cell(c)))
+            || (self.has_holes && self.is_blanked_cell(c))
+    }
+
+    /// Whether some node of cell `c` is a hole of the iblank.
+    pub fn is_blanked_cell(&self, c: [usize; 3]) -> bool {
+        let Some(ib) = self.iblank.as_deref().filter(|_| self.has_holes) else {
+            return false;
+        };
+        (0..8).any(|n| {
+            let node = self.node_index(c[0] + (n & 1), c[1] + ((n >> 1) & 1), c[2] + (n >> 2));
+            iblank::classify(ib[node]) == iblank::NodeBlank::Hole
+        })
+    }
+
+    /// Whether some cell is void ([`CurvilinearGrid::is_void_cell`]): the
+    /// grid is multi-block or has holes.
+    pub fn has_void_cells(&self) -> bool {
+        !self.blocks.is_empty() || self.has_holes
+    }
+
+    /// The block holding lattice cell `c` (0 for a single-block grid).
+    pub fn block_of_cell(&self, c: [usize; 3]) -> Option<usize> {
+        if self.blocks.is_empty() {
+            return Some(0);
+        }
+        self.blocks.iter().position(|b| b.holds_cell(c))
     }
 
     /// The cells of the blocks: `cell_count()` less the void cells.

@@ -258,7 +258,20 @@ pub fn grid_with_function_file(
         1 => name.to_string(),
         n => format!("{name} ({n} blocks)"),
     };
-    multiblock::assemble(&name, GridKind::Curvilinear, blocks, &label)
+    Ok(
+        multiblock::assemble(&name, GridKind::Curvilinear, blocks, &label)?
+            .with_coordinate_precision(coordinate_precision(layout.precision)),
+    )
+}
+
+/// The file's real precision: the round-off of its coordinates
+/// (`preprocess::seams` joins faces of separately written blocks within a
+/// few of its ulps).
+fn coordinate_precision(p: Precision) -> super::CoordinatePrecision {
+    match p {
+        Precision::F32 => super::CoordinatePrecision::Float32,
+        Precision::F64 => super::CoordinatePrecision::Float64,
+    }
 }
 
 /// [`read_grid_named`] for files already in memory: the XYZ bytes and, when
@@ -305,6 +318,9 @@ fn grid_from_blocks(
     }
     let mut scalar_name = String::new();
     let mut blocks = Vec::with_capacity(grids.len());
+    let precision = grids
+        .first()
+        .map(|g| coordinate_precision(g.layout.precision));
     for (b, grid) in grids.into_iter().enumerate() {
         let (scalars, sname) =
             block_scalars(xyz, q, &grid, solutions.as_ref().map(|s| &s[b]), function)?;
@@ -320,7 +336,10 @@ fn grid_from_blocks(
         1 => name.to_string(),
         n => format!("{name} ({n} blocks)"),
     };
-    let grid = multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name)?;
+    let mut grid = multiblock::assemble(&name, GridKind::Curvilinear, blocks, &scalar_name)?;
+    if let Some(p) = precision {
+        grid = grid.with_coordinate_precision(p);
+    }
     if q.is_none() {
         // No solution: a scalar the user can see, over the whole scene.
         return super::geometric::with_distance_along_longest_axis(grid, "no Q file");

@@ -28,6 +28,8 @@
 //! this is detected per cell, never assumed.
 
 pub mod convexity;
+pub mod joins;
+pub mod overlap;
 pub mod seams;
 pub mod tetra;
 
@@ -194,7 +196,8 @@ pub struct PeelingMesh {
     seam_mode: seams::SeamMode,
     node_dims: [usize; 3],
     /// Per cell, whether it belongs to no block of a multi-block grid
-    /// (`grid::multiblock`); `None` for a single-block grid.
+    /// (`grid::multiblock`) or is blanked by the iblank (`grid::iblank`);
+    /// `None` for a single-block grid without holes.
     void: Option<Vec<bool>>,
 }
 
@@ -215,7 +218,8 @@ impl PeelingMesh {
             void: None,
         };
         let cells = lattice.cell_count() as u32;
-        if !grid.blocks().is_empty() {
+        // Void: cells of no block (multi-block) and blanked cells (iblank holes).
+        if grid.has_void_cells() {
             mesh.void = Some(
                 (0..cells)
                     .map(|c| grid.is_void_cell(lattice.cell_coords(c)))

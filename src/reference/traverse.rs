@@ -9,7 +9,7 @@
 //!   alone on the ray. The value there is the barycentric interpolation of
 //!   the triangle's node scalars (GL's perspective-correct interpolation).
 //! - Through the exit triangle to the next cell with
-//!   `PeelingMesh::neighbor_triangle` (LUT, then seam table); a hull
+//!   `PeelingMesh::neighbor_cell` (LUT, then seam table); a hull
 //!   triangle ends the run, and the next entry is the nearest front-facing
 //!   hull triangle at or beyond that distance (every re-entry, not only the
 //!   GL's one; [`Reentry`] chooses which runs are integrated).
@@ -358,10 +358,16 @@ impl<'a> Tracer<'a> {
                     summary.stopped = true;
                     return summary;
                 }
-                match self.mesh.neighbor_triangle(tri) {
-                    // §3.1: the neighbour through the LUT (or a seam).
+                // §3.1: the neighbour through the LUT, or across a seam by
+                // the cell on its other side, as the GL loop steps
+                // (`peel::rule`). By the cell, not the triangle: a seam
+                // whose two sides are split along different diagonals (a
+                // C-grid's cut, its index direction mirrored) has a cell
+                // but no triangle behind it, and ending the run there would
+                // drop everything beyond the cut.
+                match self.mesh.neighbor_cell(tri) {
                     Some(next) => {
-                        cell = split_triangle_id(next).0;
+                        cell = next;
                         t_in = t_out;
                         v_in = v_out;
                     }

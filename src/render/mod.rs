@@ -32,8 +32,9 @@ use crate::grid::CurvilinearGrid;
 use crate::integrate::IntegrationMethod;
 use crate::metrics;
 use crate::peel::{PeelingRenderer, Pipeline, RepairSet};
+use crate::preprocess::joins::JoinReport;
 use crate::preprocess::seams::SeamMode;
-use crate::preprocess::PeelingMesh;
+use crate::preprocess::{overlap, PeelingMesh};
 use crate::reference::{self, ReferenceMode};
 use crate::scene::input::{load_scene, GridInput, Scene, ViewInput};
 use crate::thread_cpu::ThreadCpu;
@@ -147,6 +148,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     refuse_eye_inside_multi_block(&scene.grid, &config)?;
     let preprocess_started = Instant::now();
     let mesh = PeelingMesh::with_seam_mode(&scene.grid, job.seams);
+    let joins = JoinReport::new(&scene.grid, &mesh, overlap::detect(&scene.grid, &mesh));
     let mut preprocess_s = preprocess_started.elapsed().as_secs_f64();
     let outer_cells = mesh.lattice.outer_cell_count();
     // The re-entry rule of the GL run, for the reference that stands for it.
@@ -207,6 +209,7 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     };
     stats.setup.read_s = read_s;
     stats.setup.preprocess_s = preprocess_s;
+    stats.joins = (!joins.is_empty()).then_some(joins);
     Ok(RenderOutcome {
         scene,
         image,
@@ -237,14 +240,15 @@ fn frame_config(job: &RenderJob, scene: &Scene) -> FrameConfig {
 /// rendered wrong.
 pub fn refuse_eye_inside_multi_block(grid: &CurvilinearGrid, config: &FrameConfig) -> Result<()> {
     let bounds = grid.bounds();
-    if grid.blocks().is_empty() || !reference::frame_camera(grid, config).eye_inside(&bounds) {
+    if !grid.has_void_cells() || !reference::frame_camera(grid, config).eye_inside(&bounds) {
         return Ok(());
     }
     Err(Error::argument(
         "--camera/--azimuth/--elevation/--zoom",
         format!(
-            "an eye outside the bounding box {:?}..{:?} of the multi-block grid {} (inside it, \
-             the entry pass would also draw the void cells between its blocks)",
+            "an eye outside the bounding box {:?}..{:?} of the multi-block or blanked grid {} \
+             (inside it, the entry pass would also draw the void cells between its blocks or \
+             in its holes)",
             bounds.min.to_array(),
             bounds.max.to_array(),
             grid.name()

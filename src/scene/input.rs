@@ -183,8 +183,19 @@ fn load_p3d(path: &std::path::Path, input: &GridInput) -> Result<CurvilinearGrid
     )
 }
 
-/// Reads the grid the input flags name, and which preset fits it.
+/// Reads the grid the input flags name, and which preset fits it, with
+/// the copies of the nodes its joined faces share welded onto one position
+/// (`preprocess::seams::weld`: blocks written separately store them a few
+/// ulps apart; bit-equal copies, as the paper's datasets have, are left as
+/// they are).
 pub fn load_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
+    let (mut grid, preset) = read_grid(input)?;
+    crate::preprocess::seams::weld(&mut grid);
+    Ok((grid, preset))
+}
+
+/// [`load_grid`] without the weld: the grid as the file holds it.
+pub fn read_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
     if let Some(name) = &input.dataset {
         return load_named(name, input);
     }
