@@ -19,7 +19,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(xyz q raw slc vts vts_vtk vtk pvts overflow_q function p3d camera tf)
+[ ${#targets[@]} -gt 0 ] || targets=(xyz q raw slc vts vts_vtk vtk pvts overflow_q function p3d camera tf seams)
 fuzz_dir="$root/scripts/fuzz"
 target_dir="${TARGET_DIR:-$fuzz_dir/target}"
 corpus="${CORPUS:-$fuzz_dir/corpus}"

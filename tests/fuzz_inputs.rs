@@ -18,8 +18,12 @@ fn regression(name: &str) -> PathBuf {
 fn ten_thousand_mutations_per_kind_give_no_panic_and_no_garbage() {
     // A seed other than the CLI's default, so the test and a default
     // `curvipeel fuzz` run cover different inputs.
+    // The face matcher's kind below: its inputs are scenes, not files.
     let config = FuzzConfig {
-        kinds: InputKind::ALL.to_vec(),
+        kinds: InputKind::ALL
+            .into_iter()
+            .filter(|&k| k != InputKind::Seams)
+            .collect(),
         count: 10_000,
         seed: 20261215,
         out_dir: None,
@@ -52,6 +56,29 @@ fn ten_thousand_mutations_per_kind_give_no_panic_and_no_garbage() {
             s.clean_errors
         );
     }
+}
+
+/// The face matcher (`harness::fuzz::seams`): every mutated scene keeps
+/// its invariants (joins within the tolerance, welds that merge no two
+/// nodes of a cell, a consistent table, the shared face joined when its
+/// copies are within half the tolerance). 2,000 scenes of up to two 4³-cell
+/// blocks take a few seconds; `curvipeel fuzz --input seams` runs more.
+#[test]
+fn the_face_matcher_keeps_its_invariants_on_mutated_scenes() {
+    let config = FuzzConfig {
+        kinds: vec![InputKind::Seams],
+        count: 2_000,
+        seed: 20261215,
+        out_dir: None,
+    };
+    let stats = fuzz::run(&config, |_| {}).unwrap();
+    let table = fuzz::table(&stats);
+    println!("{table}");
+    let s = &stats[0];
+    assert_eq!((s.panics, s.garbage), (0, 0), "{table}");
+    // Nearly every mutation still names a scene (only those cut below
+    // nine bytes do not): the invariants were checked on most inputs.
+    assert!(s.accepted >= 1_500, "{table}");
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct FuzzArgs {
-    /// Input kind: all, xyz, q, raw, slc, vts, vts_vtk, vtk, pvts, overflow_q, function, p3d, camera or tf.
+    /// Input kind: all, xyz, q, raw, slc, vts, vts_vtk, vtk, pvts, overflow_q, function, p3d, camera, tf or seams (the face matcher).
     #[arg(long, default_value = "all")]
     input: String,
     /// Mutated inputs per kind.
@@ -26,7 +26,7 @@ pub fn run(args: FuzzArgs) -> Result<()> {
         InputKind::ALL.to_vec()
     } else {
         vec![args.input.parse::<InputKind>().map_err(|e| {
-            Error::argument("--input", "all, xyz, q, raw, slc, vts, vts_vtk, vtk, pvts, overflow_q, function, p3d, camera or tf", e)
+            Error::argument("--input", "all, xyz, q, raw, slc, vts, vts_vtk, vtk, pvts, overflow_q, function, p3d, camera, tf or seams (the face matcher)", e)
         })?]
     };
     if args.count == 0 {

@@ -226,14 +226,28 @@ impl PeelingMesh {
                     .collect(),
             );
         }
-        let majority = grid_orientation(grid);
+        // A degenerate cell takes the orientation most cells of its block
+        // have (the whole lattice's for a single block): a flat cell next to
+        // a left-handed block's must not take the other block's winding.
+        let whole = grid_orientation(grid, [0; 3], grid.cell_dims());
+        let per_block: Vec<i8> = grid
+            .blocks()
+            .iter()
+            .map(|b| {
+                let hi = std::array::from_fn(|a| b.node_offset[a] + b.node_dims[a] - 1);
+                grid_orientation(grid, b.node_offset, hi)
+            })
+            .collect();
         mesh.cell_orientation = (0..cells)
             .map(|c| {
-                let s = cell_jacobian_sign(grid, lattice.cell_coords(c));
-                if s == 0 {
-                    majority
-                } else {
-                    s
+                let coords = lattice.cell_coords(c);
+                let s = cell_jacobian_sign(grid, coords);
+                if s != 0 {
+                    return s;
+                }
+                match grid.blocks().iter().position(|b| b.holds_cell(coords)) {
+                    Some(b) => per_block[b],
+                    None => whole,
                 }
             })
             .collect();
@@ -431,15 +445,15 @@ fn cell_jacobian_sign(grid: &CurvilinearGrid, c: [usize; 3]) -> i8 {
     }
 }
 
-/// The orientation most cells have; used for degenerate cells.
-fn grid_orientation(grid: &CurvilinearGrid) -> i8 {
-    let cd = grid.cell_dims();
+/// The orientation most cells of the box `lo..hi` of cells have; used for
+/// degenerate cells.
+fn grid_orientation(grid: &CurvilinearGrid, lo: [usize; 3], hi: [usize; 3]) -> i8 {
     let mut sum = 0i64;
     // A sparse sample is enough to decide the majority.
-    let step = |n: usize| (n / 8).max(1);
-    for k in (0..cd[2]).step_by(step(cd[2])) {
-        for j in (0..cd[1]).step_by(step(cd[1])) {
-            for i in (0..cd[0]).step_by(step(cd[0])) {
+    let step = |a: usize| ((hi[a] - lo[a]) / 8).max(1);
+    for k in (lo[2]..hi[2]).step_by(step(2)) {
+        for j in (lo[1]..hi[1]).step_by(step(1)) {
+            for i in (lo[0]..hi[0]).step_by(step(0)) {
                 sum += cell_jacobian_sign(grid, [i, j, k]) as i64;
             }
         }

@@ -1,6 +1,7 @@
 //! `curvipeel fuzz`: a seeded mutation fuzzer for every input the tool reads
 //! (PLOT3D XYZ and Q in all layouts, raw volumes, SLC, `.vts`, camera and
-//! transfer-function JSON). Each input is a valid seed file ([`targets`])
+//! transfer-function JSON), and the face matcher on blocks decoded from
+//! the bytes ([`seams`]). Each input is a valid seed file ([`targets`])
 //! with one to four stacked mutations ([`mutate`]), read in memory through
 //! the same bytes entry points `render` uses. Per kind it counts inputs,
 //! accepted files, clean errors, panics, inputs slower than
@@ -14,6 +15,7 @@
 
 pub mod memory;
 pub mod mutate;
+pub mod seams;
 pub mod targets;
 
 use mutate::Rng;

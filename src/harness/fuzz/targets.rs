@@ -55,10 +55,13 @@ pub enum InputKind {
     Camera,
     /// Transfer-function JSON (`--tf`, ParaView preset).
     Tf,
+    /// The face matcher (`preprocess::seams`): two blocks sharing a face,
+    /// from the input's bytes ([`super::seams`]).
+    Seams,
 }
 
 impl InputKind {
-    pub const ALL: [InputKind; 13] = [
+    pub const ALL: [InputKind; 14] = [
         InputKind::Xyz,
         InputKind::Q,
         InputKind::Raw,
@@ -72,6 +75,7 @@ impl InputKind {
         InputKind::P3d,
         InputKind::Camera,
         InputKind::Tf,
+        InputKind::Seams,
     ];
     pub fn as_str(self) -> &'static str {
         match self {
@@ -88,6 +92,7 @@ impl InputKind {
             InputKind::P3d => "p3d",
             InputKind::Camera => "camera",
             InputKind::Tf => "tf",
+            InputKind::Seams => "seams",
         }
     }
     pub fn index(self) -> u64 {
@@ -100,7 +105,8 @@ impl InputKind {
             | InputKind::Raw
             | InputKind::VtsVtk
             | InputKind::OverflowQ
-            | InputKind::Function => Flavor::Binary,
+            | InputKind::Function
+            | InputKind::Seams => Flavor::Binary,
             _ => Flavor::Text,
         }
     }
@@ -120,6 +126,7 @@ impl InputKind {
             InputKind::P3d => "fuzz.p3d",
             InputKind::Camera => "fuzz.camera.json",
             InputKind::Tf => "fuzz.tf.json",
+            InputKind::Seams => "fuzz.seams",
         }
     }
 
@@ -173,6 +180,7 @@ impl InputKind {
             .iter()
             .map(|s| s.as_bytes().to_vec())
             .collect(),
+            InputKind::Seams => super::seams::seeds(),
         }
     }
 
@@ -305,6 +313,7 @@ impl InputKind {
                 }
                 Ok(())
             }
+            InputKind::Seams => super::seams::run(bytes),
         }
     }
 }
@@ -325,7 +334,7 @@ impl FromStr for InputKind {
 /// The prefix of an error that marks an accepted but unusable result.
 pub const GARBAGE: &str = "accepted but unusable:";
 
-fn garbage(what: String) -> Error {
+pub(super) fn garbage(what: String) -> Error {
     Error::Other(format!("{GARBAGE} {what}"))
 }
 

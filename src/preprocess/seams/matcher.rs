@@ -14,7 +14,8 @@
 //! float64, `CurvilinearGrid::coordinate_precision`), m the largest
 //! coordinate magnitude of the corners (so ε·m is one to two ulps of them),
 //! L the longer of the two faces' longest edges, and s the shortest
-//! distance between two nodes at distinct positions of either face's cell.
+//! distance between two nodes at distinct positions of any cell around a
+//! corner of either face.
 //! The cap is what makes a join safe: a node moves by less than an eighth
 //! of the closest distinct node of its cell, so no join (and no weld) can
 //! merge two distinct nodes of one cell.
@@ -60,7 +61,8 @@ pub(super) struct BoundaryFace {
     pub longest_edge: f64,
     /// Shortest edge of non-zero length.
     pub shortest_edge: f64,
-    /// Shortest distance between two nodes of the cell at distinct positions.
+    /// Shortest distance between two nodes at distinct positions of any
+    /// cell that holds one of the face's corners ("around" them).
     pub cell_gap: f64,
     /// Largest coordinate magnitude of the corners.
     pub magnitude: f64,
@@ -71,12 +73,14 @@ pub(super) struct BoundaryFace {
 }
 
 impl BoundaryFace {
-    /// The face of `cell` through its triangles `(t0, t1)` (node triples),
+    /// The face of a cell through its triangles `(t0, t1)` (node triples),
     /// or `None` when it has zero area (collapsed to an edge or a point).
+    /// `node_gap(n)`: the closest distinct nodes of the cells around node n.
     pub fn new(
         grid: &CurvilinearGrid,
         tris: ([usize; 3], [usize; 3]),
         cell_nodes: [usize; 8],
+        mut node_gap: impl FnMut(usize) -> f64,
     ) -> Option<BoundaryFace> {
         let p = grid.positions();
         let nodes = quad_corners(tris.0, tris.1);
@@ -94,15 +98,10 @@ impl BoundaryFace {
         if area_vector.length() <= 1e-12 * longest_edge * longest_edge {
             return None;
         }
-        let mut cell_gap = f64::INFINITY;
-        for x in 0..8 {
-            for y in x + 1..8 {
-                let d = (p[cell_nodes[x]] - p[cell_nodes[y]]).length();
-                if d > 0.0 {
-                    cell_gap = cell_gap.min(d);
-                }
-            }
-        }
+        let cell_gap = nodes
+            .iter()
+            .map(|&n| node_gap(n))
+            .fold(f64::INFINITY, f64::min);
         Some(BoundaryFace {
             triangles: [0, 0],
             cell: 0,
@@ -418,5 +417,68 @@ mod tests {
         let mut thin = far(7.0, f32e);
         thin.cell_gap = 5e-4;
         assert!(matches!(judge(&base, &thin, &t), Verdict::Sliver { .. }));
+    }
+}
+
+/// The closest distinct nodes of each cell and around each node, computed
+/// once per cell and node that a boundary face asks for.
+pub(super) struct Gaps<'a> {
+    grid: &'a CurvilinearGrid,
+    mesh: &'a crate::preprocess::PeelingMesh,
+    cells: HashMap<u32, f64>,
+    nodes: HashMap<usize, f64>,
+}
+
+impl<'a> Gaps<'a> {
+    pub fn new(grid: &'a CurvilinearGrid, mesh: &'a crate::preprocess::PeelingMesh) -> Self {
+        Gaps {
+            grid,
+            mesh,
+            cells: HashMap::new(),
+            nodes: HashMap::new(),
+        }
+    }
+
+    /// Shortest distance between two nodes of `cell` at distinct positions
+    /// (∞ for a cell collapsed to a point).
+    fn cell(&mut self, cell: u32) -> f64 {
+        let (grid, mesh) = (self.grid, self.mesh);
+        *self.cells.entry(cell).or_insert_with(|| {
+            let p = mesh.cell_nodes(cell).map(|n| grid.positions()[n]);
+            let mut gap = f64::INFINITY;
+            for x in 0..8 {
+                for y in x + 1..8 {
+                    let d = (p[x] - p[y]).length();
+                    if d > 0.0 {
+                        gap = gap.min(d);
+                    }
+                }
+            }
+            gap
+        })
+    }
+
+    /// The smallest [`Gaps::cell`] of the (non-void) cells holding `node`.
+    pub fn node(&mut self, node: usize) -> f64 {
+        if let Some(&g) = self.nodes.get(&node) {
+            return g;
+        }
+        let nd = self.grid.node_dims();
+        let cd = self.mesh.lattice.cells;
+        let at = [node % nd[0], (node / nd[0]) % nd[1], node / (nd[0] * nd[1])];
+        let mut gap = f64::INFINITY;
+        for n in 0..8 {
+            let d = [n & 1, (n >> 1) & 1, n >> 2];
+            let c: Option<Vec<usize>> = (0..3)
+                .map(|a| at[a].checked_sub(d[a]).filter(|&c| c < cd[a]))
+                .collect();
+            let Some(c) = c else { continue };
+            let cell = self.mesh.lattice.cell_id(c[0], c[1], c[2]);
+            if !self.mesh.is_void_cell(cell) {
+                gap = gap.min(self.cell(cell));
+            }
+        }
+        self.nodes.insert(node, gap);
+        gap
     }
 }

@@ -367,7 +367,10 @@ impl SeamTable {
         let mut nearest_miss: Vec<Option<(usize, f64)>> = vec![None; faces.len()];
         let mut slivers = Vec::new();
         for a in 0..faces.len() {
-            for b in hash.candidates(&faces[a]).filter(|&b| b != a) {
+            // Never a face with a face of its own cell (a cell flat to the
+            // round-off is not its own neighbour).
+            let own = |b: usize| faces[b].cell == faces[a].cell;
+            for b in hash.candidates(&faces[a]).filter(|&b| b != a && !own(b)) {
                 match matcher::judge(&faces[a], &faces[b], &tolerance) {
                     Verdict::Coincident { map, distance } => coincident[a].push((b, map, distance)),
                     Verdict::Sliver { .. } if a < b => slivers.push((a, b)),
@@ -486,6 +489,7 @@ fn collect_boundary_faces(
     let mesh = block.mesh;
     let grid = block.grid;
     let base = block.first_cell * TRIANGLES_PER_CELL;
+    let mut gaps = matcher::Gaps::new(grid, mesh);
     for cell in 0..mesh.cell_count() as u32 {
         // A multi-block grid laid out as one lattice (`grid::multiblock`),
         // or one with blanked cells: the faces toward void cells are
@@ -506,7 +510,9 @@ fn collect_boundary_faces(
             }
             report.boundary_faces += 1;
             let tris = (mesh.triangle_nodes(t0), mesh.triangle_nodes(t1));
-            let Some(mut f) = BoundaryFace::new(grid, tris, mesh.cell_nodes(cell)) else {
+            let Some(mut f) =
+                BoundaryFace::new(grid, tris, mesh.cell_nodes(cell), |n| gaps.node(n))
+            else {
                 report.degenerate_faces += 1;
                 continue;
             };

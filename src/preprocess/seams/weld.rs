@@ -109,8 +109,19 @@ pub(super) fn drop_merging_joins(
 /// copies: see the module doc. Returns what moved (also kept in
 /// `CurvilinearGrid::welded`); nothing moves when every join is bit-equal.
 pub fn weld(grid: &mut CurvilinearGrid) -> NodeWeld {
-    let mesh = PeelingMesh::with_seams(grid);
-    weld_with(grid, &mesh)
+    // Welding moves copies onto positions the grid holds, so each round
+    // only merges positions; a round can make a join possible that was not
+    // (a near sliver now clear of the cap), so repeat until nothing moves.
+    let mut total = NodeWeld::default();
+    loop {
+        let mesh = PeelingMesh::with_seams(grid);
+        let done = weld_with(grid, &mesh);
+        if done.nodes == 0 {
+            return total;
+        }
+        total.nodes += done.nodes;
+        total.max_distance = total.max_distance.max(done.max_distance);
+    }
 }
 
 /// [`weld`] with the joins of `mesh` (built on `grid`, seams on).
