@@ -450,3 +450,109 @@ fn overset_blocks_without_iblank_are_reported() {
         joins.describe()
     );
 }
+
+/// Writes `blocks` as a multi-block PLOT3D XYZ file (big-endian float32,
+/// no record markers, iblank when every block has one), as CFD codes do.
+fn write_plot3d(name: &str, blocks: &[Block]) -> std::path::PathBuf {
+    use curvipeel::grid::plot3d::write::{encode_xyz, XyzBlockData};
+    use curvipeel::grid::plot3d::{Endian, Plot3dLayout, Precision};
+    let iblank = blocks.iter().all(|b| b.iblank.is_some());
+    let layout = Plot3dLayout {
+        endian: Endian::Big,
+        precision: Precision::F32,
+        record_markers: false,
+        multi_block: true,
+        iblank,
+    };
+    let data: Vec<XyzBlockData> = blocks
+        .iter()
+        .map(|b| XyzBlockData {
+            dims: b.dims,
+            positions: &b.positions,
+            iblank: b.iblank.as_deref().filter(|_| iblank),
+        })
+        .collect();
+    let path = common::scratch_dir("multiblock_joins").join(name);
+    std::fs::write(&path, encode_xyz(layout, &data)).unwrap();
+    path
+}
+
+/// `curvipeel render` on the file: (stdout, stderr, the `joins` of --stats).
+fn render_cli(xyz: &std::path::Path) -> (String, String, serde_json::Value) {
+    let dir = xyz.parent().unwrap();
+    let stem = xyz.file_stem().unwrap().to_string_lossy().to_string();
+    let stats = dir.join(format!("{stem}.json"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
+        .args(["render", "--size", "24", "--xyz"])
+        .arg(xyz)
+        .arg("--out")
+        .arg(dir.join(format!("{stem}.png")))
+        .arg("--stats")
+        .arg(&stats)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    );
+    assert!(out.status.success(), "{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    (stdout, stderr, json["joins"].clone())
+}
+
+/// What `render` says, read from a file as a user has it: joins (and the
+/// weld) in the summary and under `joins` in --stats, silently; a gap
+/// between blocks and an overlap with warnings on stderr naming the blocks;
+/// the iblank's holes, fringes and orphans counted.
+#[test]
+fn render_reports_joins_near_misses_and_overlap() {
+    // Joined: B's copies a few ulps off A's, welded at load.
+    let (a, b) = on_part_of_the_face("plain");
+    let (out, err, joins) = render_cli(&write_plot3d("joined.xyz", &[a.clone(), b.clone()]));
+    assert_eq!(joins["faces"]["matched_face_pairs"], 16, "{joins}");
+    assert_eq!(joins["coordinate_precision"], "float32");
+    assert!(joins["welded_nodes"].as_u64().unwrap() > 0, "{joins}");
+    assert!(
+        out.contains("joins            2 block(s), float32 coordinates: 16 face pairs joined"),
+        "{out}"
+    );
+    assert!(!err.contains("warning"), "{err}");
+    // A gap of 0.01 (4 % of the 0.25 edge): 16 near misses between blocks
+    // 0 and 1, none joined, and a warning.
+    let mut apart = b.clone();
+    for p in &mut apart.positions {
+        p.x += 0.01;
+    }
+    let (out, err, joins) = render_cli(&write_plot3d("gap.xyz", &[a, apart]));
+    assert_eq!(joins["faces"]["joined_pairs"], serde_json::Value::Null);
+    assert_eq!(joins["faces"]["matched_face_pairs"], 0, "{joins}");
+    assert_eq!(
+        joins["near_misses"][0]["blocks"],
+        serde_json::json!([0, 1]),
+        "{joins}"
+    );
+    assert_eq!(joins["near_misses"][0]["face_pairs"], 16, "{joins}");
+    let d = joins["near_misses"][0]["max_distance"].as_f64().unwrap();
+    assert!((0.009..0.012).contains(&d), "{joins}");
+    assert!(err.contains("warning: near misses: 16 face pairs"), "{err}");
+    assert!(out.contains("blocks 0–1: 16"), "{out}");
+    // Overset without iblank: the overlap, with a warning.
+    let (a, b) = overset_pair(false);
+    let (_, err, joins) = render_cli(&write_plot3d("overset.xyz", &[a, b]));
+    assert_eq!(joins["overlap"]["cells"], 32, "{joins}");
+    assert!(err.contains("warning: overlap: 32 cells"), "{err}");
+    // With the iblank: holes cut, joined to B, no overlap left.
+    let (a, b) = overset_pair(true);
+    let (out, err, joins) = render_cli(&write_plot3d("overset_blanked.xyz", &[a, b]));
+    assert_eq!(joins["overlap"]["cells"], 0, "{joins}");
+    assert_eq!(joins["faces"]["matched_face_pairs"], 40, "{joins}");
+    assert_eq!(joins["iblank"]["holes"], 3, "{joins}");
+    assert_eq!(joins["iblank"]["orphans"], 1, "{joins}");
+    assert_eq!(joins["blanked_cells"], 16, "{joins}");
+    assert!(
+        out.contains("iblank: 3 hole nodes (16 cells left out)"),
+        "{out}"
+    );
+    assert!(!err.contains("warning"), "{err}");
+}
