@@ -156,7 +156,13 @@ fn main() -> curvipeel::Result<()> {
             }
         }
     }
-    let raw = multiblock::assemble(raw.name(), GridKind::Curvilinear, blocks.clone(), "s")?;
+    let precision = if perturb > 0 {
+        curvipeel::grid::CoordinatePrecision::Float32
+    } else {
+        raw.coordinate_precision()
+    };
+    let raw = multiblock::assemble(raw.name(), GridKind::Curvilinear, blocks.clone(), "s")?
+        .with_coordinate_precision(precision);
     let mut union = raw.clone();
     let welded = if old_tolerance {
         Default::default()

@@ -38,7 +38,8 @@ fn slab() -> Block {
 /// variant says; its copies of the shared nodes 1–5 ulps off.
 fn on_part_of_the_face(variant: &str) -> (Block, Block) {
     let a = slab();
-    let (f, interface): (Box<dyn Fn(f64, f64, f64) -> DVec3>, usize) = match variant {
+    type Place = Box<dyn Fn(f64, f64, f64) -> DVec3>;
+    let (f, interface): (Place, usize) = match variant {
         "plain" => (
             Box::new(|i, j, k| DVec3::new(2.0 + 0.25 * i, 0.5 + 0.25 * j, 0.25 * k)),
             0,
@@ -207,7 +208,7 @@ fn c_grid() -> (Block, usize) {
 #[test]
 fn a_c_grid_round_an_airfoil_across_its_wake_cut() {
     let (grid, cut_faces) = c_grid();
-    let union = scene("C-grid", &[grid.clone()]);
+    let union = scene("C-grid", std::slice::from_ref(&grid));
     let r = report(&union);
     assert_eq!(
         (
@@ -271,7 +272,7 @@ fn three_blocks_meeting_along_an_edge() {
     let parts: Vec<CurvilinearGrid> = blocks
         .iter()
         .enumerate()
-        .map(|(q, b)| scene(&format!("block {q}"), &[b.clone()]))
+        .map(|(q, b)| scene(&format!("block {q}"), std::slice::from_ref(b)))
         .collect();
     check_case("three_along_an_edge", &union, &parts, camera);
 }

@@ -300,6 +300,69 @@ impl FaceHash {
     }
 }
 
+/// The closest distinct nodes of each cell and around each node, computed
+/// once per cell and node that a boundary face asks for.
+pub(super) struct Gaps<'a> {
+    grid: &'a CurvilinearGrid,
+    mesh: &'a crate::preprocess::PeelingMesh,
+    cells: HashMap<u32, f64>,
+    nodes: HashMap<usize, f64>,
+}
+
+impl<'a> Gaps<'a> {
+    pub fn new(grid: &'a CurvilinearGrid, mesh: &'a crate::preprocess::PeelingMesh) -> Self {
+        Gaps {
+            grid,
+            mesh,
+            cells: HashMap::new(),
+            nodes: HashMap::new(),
+        }
+    }
+
+    /// Shortest distance between two nodes of `cell` at distinct positions
+    /// (∞ for a cell collapsed to a point).
+    fn cell(&mut self, cell: u32) -> f64 {
+        let (grid, mesh) = (self.grid, self.mesh);
+        *self.cells.entry(cell).or_insert_with(|| {
+            let p = mesh.cell_nodes(cell).map(|n| grid.positions()[n]);
+            let mut gap = f64::INFINITY;
+            for x in 0..8 {
+                for y in x + 1..8 {
+                    let d = (p[x] - p[y]).length();
+                    if d > 0.0 {
+                        gap = gap.min(d);
+                    }
+                }
+            }
+            gap
+        })
+    }
+
+    /// The smallest [`Gaps::cell`] of the (non-void) cells holding `node`.
+    pub fn node(&mut self, node: usize) -> f64 {
+        if let Some(&g) = self.nodes.get(&node) {
+            return g;
+        }
+        let nd = self.grid.node_dims();
+        let cd = self.mesh.lattice.cells;
+        let at = [node % nd[0], (node / nd[0]) % nd[1], node / (nd[0] * nd[1])];
+        let mut gap = f64::INFINITY;
+        for n in 0..8 {
+            let d = [n & 1, (n >> 1) & 1, n >> 2];
+            let c: Option<Vec<usize>> = (0..3)
+                .map(|a| at[a].checked_sub(d[a]).filter(|&c| c < cd[a]))
+                .collect();
+            let Some(c) = c else { continue };
+            let cell = self.mesh.lattice.cell_id(c[0], c[1], c[2]);
+            if !self.mesh.is_void_cell(cell) {
+                gap = gap.min(self.cell(cell));
+            }
+        }
+        self.nodes.insert(node, gap);
+        gap
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -417,68 +480,5 @@ mod tests {
         let mut thin = far(7.0, f32e);
         thin.cell_gap = 5e-4;
         assert!(matches!(judge(&base, &thin, &t), Verdict::Sliver { .. }));
-    }
-}
-
-/// The closest distinct nodes of each cell and around each node, computed
-/// once per cell and node that a boundary face asks for.
-pub(super) struct Gaps<'a> {
-    grid: &'a CurvilinearGrid,
-    mesh: &'a crate::preprocess::PeelingMesh,
-    cells: HashMap<u32, f64>,
-    nodes: HashMap<usize, f64>,
-}
-
-impl<'a> Gaps<'a> {
-    pub fn new(grid: &'a CurvilinearGrid, mesh: &'a crate::preprocess::PeelingMesh) -> Self {
-        Gaps {
-            grid,
-            mesh,
-            cells: HashMap::new(),
-            nodes: HashMap::new(),
-        }
-    }
-
-    /// Shortest distance between two nodes of `cell` at distinct positions
-    /// (∞ for a cell collapsed to a point).
-    fn cell(&mut self, cell: u32) -> f64 {
-        let (grid, mesh) = (self.grid, self.mesh);
-        *self.cells.entry(cell).or_insert_with(|| {
-            let p = mesh.cell_nodes(cell).map(|n| grid.positions()[n]);
-            let mut gap = f64::INFINITY;
-            for x in 0..8 {
-                for y in x + 1..8 {
-                    let d = (p[x] - p[y]).length();
-                    if d > 0.0 {
-                        gap = gap.min(d);
-                    }
-                }
-            }
-            gap
-        })
-    }
-
-    /// The smallest [`Gaps::cell`] of the (non-void) cells holding `node`.
-    pub fn node(&mut self, node: usize) -> f64 {
-        if let Some(&g) = self.nodes.get(&node) {
-            return g;
-        }
-        let nd = self.grid.node_dims();
-        let cd = self.mesh.lattice.cells;
-        let at = [node % nd[0], (node / nd[0]) % nd[1], node / (nd[0] * nd[1])];
-        let mut gap = f64::INFINITY;
-        for n in 0..8 {
-            let d = [n & 1, (n >> 1) & 1, n >> 2];
-            let c: Option<Vec<usize>> = (0..3)
-                .map(|a| at[a].checked_sub(d[a]).filter(|&c| c < cd[a]))
-                .collect();
-            let Some(c) = c else { continue };
-            let cell = self.mesh.lattice.cell_id(c[0], c[1], c[2]);
-            if !self.mesh.is_void_cell(cell) {
-                gap = gap.min(self.cell(cell));
-            }
-        }
-        self.nodes.insert(node, gap);
-        gap
     }
 }

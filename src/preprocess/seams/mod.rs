@@ -374,10 +374,10 @@ impl SeamTable {
                 match matcher::judge(&faces[a], &faces[b], &tolerance) {
                     Verdict::Coincident { map, distance } => coincident[a].push((b, map, distance)),
                     Verdict::Sliver { .. } if a < b => slivers.push((a, b)),
-                    Verdict::NearMiss { distance } => {
-                        if nearest_miss[a].is_none_or(|(_, d)| distance < d) {
-                            nearest_miss[a] = Some((b, distance));
-                        }
+                    Verdict::NearMiss { distance }
+                        if nearest_miss[a].is_none_or(|(_, d)| distance < d) =>
+                    {
+                        nearest_miss[a] = Some((b, distance));
                     }
                     _ => {}
                 }
@@ -429,9 +429,9 @@ impl SeamTable {
         map: &CornerMap,
         report: &mut SeamReport,
     ) {
-        for c in 0..4 {
+        for (c, &m) in map.iter().enumerate() {
             self.node_joins
-                .push([(a.source, a.nodes[c]), (b.source, b.nodes[map[c]])]);
+                .push([(a.source, a.nodes[c]), (b.source, b.nodes[m])]);
         }
         // Corners 0 and 2 are each face's diagonal (q0–q2).
         let diagonal_agrees = map[0] == 0 || map[0] == 2;

@@ -78,11 +78,8 @@ pub(super) fn drop_merging_joins(
         let mut groups = Groups::new(offsets[blocks.len()]);
         for &(a, b, map, _) in &joins {
             let (fa, fb) = (&faces[a], &faces[b]);
-            for c in 0..4 {
-                groups.union(
-                    key((fa.source, fa.nodes[c])),
-                    key((fb.source, fb.nodes[map[c]])),
-                );
+            for (c, &m) in map.iter().enumerate() {
+                groups.union(key((fa.source, fa.nodes[c])), key((fb.source, fb.nodes[m])));
             }
         }
         let mut merges = |f: &BoundaryFace| {
