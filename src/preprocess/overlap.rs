@@ -72,10 +72,23 @@ pub fn detect(grid: &CurvilinearGrid, mesh: &PeelingMesh) -> OverlapReport {
             })
         })
         .collect();
+    // Each block's box: a cell whose box meets no other block's cannot
+    // overlap it (most cells of blocks that only touch).
+    let mut block_boxes =
+        vec![(DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)); grid.blocks().len()];
+    for b in &boxes {
+        let bb = &mut block_boxes[b.block as usize];
+        *bb = (bb.0.min(b.min), bb.1.max(b.max));
+    }
+    let near_another = |x: &CellBox| {
+        block_boxes.iter().enumerate().any(|(k, (lo, hi))| {
+            k != x.block as usize && x.min.cmple(*hi).all() && x.max.cmpge(*lo).all()
+        })
+    };
     let hash = BoxHash::build(&boxes);
     let mut pairs: HashMap<[u32; 2], usize> = HashMap::new();
     let mut cells = 0;
-    for x in &boxes {
+    for x in boxes.iter().filter(|x| near_another(x)) {
         let nodes = mesh.cell_nodes(x.cell).map(|n| p[n]);
         let centre = nodes.iter().sum::<DVec3>() / 8.0;
         let samples = std::iter::once(centre).chain(nodes.iter().map(|q| 0.5 * (*q + centre)));

@@ -304,7 +304,9 @@ fn check_joins(
     let eps = grid.coordinate_precision().epsilon();
     for [(_, a), (_, b)] in mesh.seams.node_joins() {
         let d = (p[*a] - p[*b]).length();
-        let m = p[*a].abs().max_element().max(p[*b].abs().max_element());
+        // The matcher takes m over all eight corners of the two faces:
+        // within one longest edge of either node.
+        let m = p[*a].abs().max_element().max(p[*b].abs().max_element()) + longest;
         let roundoff = (tol.ulps * eps * m).max(tol.relative * longest);
         let cap = tol.cell_share * node_gap[*a].min(node_gap[*b]);
         if d > roundoff.min(cap) * (1.0 + 1e-12) {
