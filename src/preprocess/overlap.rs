@@ -16,6 +16,7 @@
 //! bound, exact for overlaps of whole cells). Candidates come from a hash of
 //! cell bounding boxes, one level per power of two of their size.
 
+use super::seams::matcher::{hash_key, hash_level};
 use super::{PeelingMesh, TRIANGLES_PER_CELL};
 use crate::grid::CurvilinearGrid;
 use glam::DVec3;
@@ -145,18 +146,10 @@ struct BoxHash {
 
 impl BoxHash {
     fn level(b: &CellBox) -> i32 {
-        (b.max - b.min)
-            .max_element()
-            .max(f64::MIN_POSITIVE)
-            .log2()
-            .ceil() as i32
+        hash_level((b.max - b.min).max_element())
     }
     fn key(p: DVec3, size: f64) -> [i64; 3] {
-        [
-            (p.x / size).floor() as i64,
-            (p.y / size).floor() as i64,
-            (p.z / size).floor() as i64,
-        ]
+        hash_key(p, size)
     }
     fn build(boxes: &[CellBox]) -> Self {
         let mut buckets: HashMap<(i32, [i64; 3]), Vec<usize>> = HashMap::new();

@@ -17,6 +17,7 @@ pub mod memory;
 pub mod mutate;
 pub mod seams;
 pub mod targets;
+mod vtk_seeds;
 
 use mutate::Rng;
 use std::cell::RefCell;

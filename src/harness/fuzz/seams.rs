@@ -268,17 +268,7 @@ pub fn run(bytes: &[u8]) -> Result<()> {
 
 /// Shortest distance between two distinct-position nodes of `cell`.
 fn cell_gap(grid: &CurvilinearGrid, mesh: &PeelingMesh, cell: u32) -> f64 {
-    let p = mesh.cell_nodes(cell).map(|n| grid.positions()[n]);
-    let mut gap = f64::INFINITY;
-    for x in 0..8 {
-        for y in x + 1..8 {
-            let d = (p[x] - p[y]).length();
-            if d > 0.0 {
-                gap = gap.min(d);
-            }
-        }
-    }
-    gap
+    seams::matcher::closest_distinct(&mesh.cell_nodes(cell).map(|n| grid.positions()[n]))
 }
 
 fn check_joins(

@@ -4,6 +4,7 @@
 //! driver mutates in memory.
 
 use super::mutate::Flavor;
+use super::vtk_seeds::{PVTS, PVTS_PIECES, VTK_LEGACY, VTK_WRITTEN_VTS};
 use crate::error::{Error, Result};
 use crate::grid::plot3d::write::{
     encode_function_file, encode_overflow_q, encode_q, encode_xyz, QBlockData, XyzBlockData,
@@ -497,68 +498,6 @@ fn slc_seed(rle: bool) -> Vec<u8> {
     f
 }
 
-/// A 3×2×2 structured grid in the three encodings ParaView writes
-/// (`grid::vts_samples`).
-/// Seeds written by VTK 9.7 (scripts/write_vts_samples.py): every codec in
-/// every block placement, both header types and byte orders.
-const VTK_WRITTEN_VTS: [(&str, &[u8]); 8] = [
-    (
-        "raw_zlib_u64_le.vts",
-        include_bytes!("../../../tests/data/vts/raw_zlib_u64_le.vts"),
-    ),
-    (
-        "raw_lz4_u64_be.vts",
-        include_bytes!("../../../tests/data/vts/raw_lz4_u64_be.vts"),
-    ),
-    (
-        "raw_lzma_u64_le.vts",
-        include_bytes!("../../../tests/data/vts/raw_lzma_u64_le.vts"),
-    ),
-    (
-        "raw_none_u64_be.vts",
-        include_bytes!("../../../tests/data/vts/raw_none_u64_be.vts"),
-    ),
-    (
-        "binary_zlib_u32_be_f32.vts",
-        include_bytes!("../../../tests/data/vts/binary_zlib_u32_be_f32.vts"),
-    ),
-    (
-        "binary_lzma_u64_be.vts",
-        include_bytes!("../../../tests/data/vts/binary_lzma_u64_be.vts"),
-    ),
-    (
-        "b64_lz4_u64_le.vts",
-        include_bytes!("../../../tests/data/vts/b64_lz4_u64_le.vts"),
-    ),
-    (
-        "b64_lzma_u32_le.vts",
-        include_bytes!("../../../tests/data/vts/b64_lzma_u32_le.vts"),
-    ),
-];
-
-const VTK_LEGACY: [&[u8]; 4] = [
-    include_bytes!("../../../tests/data/vtk/ascii_42.vtk"),
-    include_bytes!("../../../tests/data/vtk/binary_51.vtk"),
-    include_bytes!("../../../tests/data/vtk/ascii_42_scalars.vtk"),
-    include_bytes!("../../../tests/data/vtk/binary_51_scalars.vtk"),
-];
-
-const PVTS: &[u8] = include_bytes!("../../../tests/data/pvts/pieces.pvts");
-const PVTS_PIECES: [(&str, &[u8]); 3] = [
-    (
-        "pieces_0.vts",
-        include_bytes!("../../../tests/data/pvts/pieces_0.vts"),
-    ),
-    (
-        "pieces_1.vts",
-        include_bytes!("../../../tests/data/pvts/pieces_1.vts"),
-    ),
-    (
-        "pieces_2.vts",
-        include_bytes!("../../../tests/data/pvts/pieces_2.vts"),
-    ),
-];
-
 /// The layout of the XYZ file (`xyz_seed`: two blocks) that the OVERFLOW Q
 /// and function-file inputs belong to: OVERFLOW files are Fortran records.
 const EXTRA_LAYOUT: Plot3dLayout = Plot3dLayout {
@@ -586,6 +525,8 @@ fn extra_arrays(count: usize) -> Vec<([usize; 3], Vec<Vec<f64>>)> {
         .collect()
 }
 
+/// A 3×2×2 structured grid in the three encodings ParaView writes
+/// (`grid::vts_samples`).
 fn vts_seeds() -> Vec<Vec<u8>> {
     let mut p = Vec::new();
     let mut s = Vec::new();

@@ -248,17 +248,10 @@ pub(super) struct FaceHash {
 
 impl FaceHash {
     fn level(face: &BoundaryFace) -> i32 {
-        (SEARCH * face.longest_edge)
-            .max(f64::MIN_POSITIVE)
-            .log2()
-            .ceil() as i32
+        hash_level(SEARCH * face.longest_edge)
     }
     fn key(p: DVec3, size: f64) -> [i64; 3] {
-        [
-            (p.x / size).floor() as i64,
-            (p.y / size).floor() as i64,
-            (p.z / size).floor() as i64,
-        ]
+        hash_key(p, size)
     }
     pub fn build(faces: &[BoundaryFace]) -> Self {
         let mut buckets: HashMap<(i32, [i64; 3]), Vec<usize>> = HashMap::new();
@@ -300,6 +293,35 @@ impl FaceHash {
     }
 }
 
+/// Shortest distance between two of `points` at distinct positions (∞
+/// when all coincide): the closest distinct nodes of a cell.
+pub fn closest_distinct(points: &[DVec3]) -> f64 {
+    let mut gap = f64::INFINITY;
+    for (x, a) in points.iter().enumerate() {
+        for b in &points[x + 1..] {
+            let d = (*a - *b).length();
+            if d > 0.0 {
+                gap = gap.min(d);
+            }
+        }
+    }
+    gap
+}
+
+/// The hash level of an extent: the power of two at or above it.
+pub(crate) fn hash_level(extent: f64) -> i32 {
+    extent.max(f64::MIN_POSITIVE).log2().ceil() as i32
+}
+
+/// The bucket of point `p` in a grid of buckets of side `size`.
+pub(crate) fn hash_key(p: DVec3, size: f64) -> [i64; 3] {
+    [
+        (p.x / size).floor() as i64,
+        (p.y / size).floor() as i64,
+        (p.z / size).floor() as i64,
+    ]
+}
+
 /// The closest distinct nodes of each cell and around each node, computed
 /// once per cell and node that a boundary face asks for.
 pub(super) struct Gaps<'a> {
@@ -324,17 +346,7 @@ impl<'a> Gaps<'a> {
     fn cell(&mut self, cell: u32) -> f64 {
         let (grid, mesh) = (self.grid, self.mesh);
         *self.cells.entry(cell).or_insert_with(|| {
-            let p = mesh.cell_nodes(cell).map(|n| grid.positions()[n]);
-            let mut gap = f64::INFINITY;
-            for x in 0..8 {
-                for y in x + 1..8 {
-                    let d = (p[x] - p[y]).length();
-                    if d > 0.0 {
-                        gap = gap.min(d);
-                    }
-                }
-            }
-            gap
+            closest_distinct(&mesh.cell_nodes(cell).map(|n| grid.positions()[n]))
         })
     }
 
