@@ -263,6 +263,12 @@ pub(super) fn report(
     if let Some(gl) = &outcome.gl {
         println!("gl               {}, {}", gl.renderer, gl.version);
     }
+    if let Some(joins) = &stats.joins {
+        print!("{}", joins.describe());
+        for warning in joins.warnings() {
+            eprintln!("{warning}");
+        }
+    }
     print!("{}", summary::scalar(&outcome.scene.grid));
     if let Some((view, changed)) = row {
         print!(
