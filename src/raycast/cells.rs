@@ -68,7 +68,13 @@ impl CellSpace<'_> {
     }
 
     /// Among `cells`, the one that holds the ray at distance `from` (entered
-    /// at or before it) with the nearest exit beyond it.
+    /// at or before it) with the nearest exit beyond it. A cell whose exit
+    /// lies within the slack *before* `from` is one the ray has just left
+    /// (at a shared face the cell before and the cell after both hold it
+    /// within the slack): it is taken only if no cell has its exit ahead,
+    /// else the ray would be put back where it came from with no progress,
+    /// and a ray that a tie then sends sideways again goes round that pair
+    /// of cells until its stall count ends it.
     pub fn nearest_exit_among(
         &self,
         cells: impl Iterator<Item = u32>,
@@ -76,10 +82,11 @@ impl CellSpace<'_> {
         from: f64,
         slack: f64,
     ) -> Option<Hit> {
+        let left_behind = |hit: &Hit| hit.1 <= from;
         cells
             .filter_map(|cell| self.exit_of(rs, cell, from, slack, false))
             .fold(None, |best: Option<Hit>, hit| match best {
-                Some(b) if b.1 <= hit.1 => Some(b),
+                Some(b) if (left_behind(&b), b.1) <= (left_behind(&hit), hit.1) => Some(b),
                 _ => Some(hit),
             })
     }
@@ -118,5 +125,51 @@ impl CellSpace<'_> {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::synthetic;
+
+    /// Two unit cells along x, a ray along +x through their shared face at
+    /// x = 1, standing on it: both cells hold it within the slack (the first
+    /// exits there, the second is entered there). The neighbour search
+    /// picks the one with its exit ahead, the second cell (exit at x = 2),
+    /// not the first (exit at x = 1, the ray's own position, no progress);
+    /// the first only when it is the only candidate.
+    #[test]
+    fn the_neighbour_search_prefers_an_exit_ahead() {
+        let grid = synthetic::rectilinear(2, 1, 1);
+        let mesh = PeelingMesh::new(&grid);
+        let space = CellSpace {
+            mesh: &mesh,
+            positions: grid.positions(),
+            shift: DVec3::ZERO,
+        };
+        let origin = DVec3::new(-1.0, 0.31, 0.47);
+        let rs = RaySpace::new(origin, DVec3::X);
+        // At x = 1 (t = 2), a hair past it as a quantised depth would put it.
+        let (from, slack) = (2.0 + 1e-7, 1e-6);
+        let (tri, t, _) = space
+            .nearest_exit_among([0, 1].into_iter(), &rs, from, slack)
+            .expect("both cells hold the ray");
+        assert_eq!((tri / TRIANGLES_PER_CELL, t), (1, 3.0));
+        // Either order of the candidates.
+        let (tri, _, _) = space
+            .nearest_exit_among([1, 0].into_iter(), &rs, from, slack)
+            .unwrap();
+        assert_eq!(tri / TRIANGLES_PER_CELL, 1);
+        // Alone, the cell left behind is still found (its exit, at x = 1).
+        let (tri, t, _) = space
+            .nearest_exit_among([0].into_iter(), &rs, from, slack)
+            .unwrap();
+        assert_eq!((tri / TRIANGLES_PER_CELL, t), (0, 2.0));
+        // Before the shared face, the first cell's exit is ahead and nearest.
+        let (tri, _, _) = space
+            .nearest_exit_among([0, 1].into_iter(), &rs, 1.5, slack)
+            .unwrap();
+        assert_eq!(tri / TRIANGLES_PER_CELL, 0);
     }
 }
