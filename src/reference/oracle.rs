@@ -29,7 +29,12 @@
 //! those of the rendering.
 
 use super::traverse::{Reentry, INSIDE_START};
-use super::RayPath;
+use super::{RayPath, ReferenceMode, ReferenceOptions};
+use crate::error::Result;
+use crate::frame::FrameConfig;
+use crate::grid::CurvilinearGrid;
+use crate::preprocess::PeelingMesh;
+use crate::scene::TransferFunction;
 use serde::Serialize;
 
 /// How the oracle reads the paths.
@@ -79,6 +84,67 @@ pub struct Schedule {
     /// Rays still holding a cell when an iteration advanced none (a cycle in
     /// the visibility order: the GL loop would never end). 0 normally.
     pub deadlocked_rays: usize,
+}
+
+/// The oracle's schedule of one frame, as `render --reference` counts it:
+/// the reference traced with the GL run's re-entry rule (`reentry`:
+/// `Reentry::GlSingle` for the default GL loop), sampled as the GL
+/// samples, so that its rays terminate where the GL's do, and its paths
+/// simulated as rendered.
+pub fn predict(
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    tf: &TransferFunction,
+    config: &FrameConfig,
+    reentry: Reentry,
+) -> Result<Schedule> {
+    let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(reentry);
+    let frame = super::render_with(grid, mesh, tf, config, &options)?;
+    Ok(simulate(&frame.paths, &OracleOptions::as_rendered()))
+}
+
+/// How far the GL's rasteriser may move a ray against a cell edge, in
+/// pixels: llvmpipe snaps vertices to 1/256 px (SUBPIXEL_BITS = 8; the
+/// headless-GL notes), so near an edge the GL may decide as if the pixel
+/// centre lay that much to either side.
+pub const SNAP_PX: f64 = 1.0 / 256.0;
+
+/// The least and the greatest of the oracle's counts (`predict`) for
+/// `config` with every ray moved by `SNAP_PX` in eight directions (the
+/// camera panned: ±x, ±y and the diagonals) and unmoved. Where the paper's
+/// schedule is well conditioned they are all one number; where a ray
+/// crosses a cell corner for less than a snapping's width and its waits
+/// decide the frame's last iterations, they spread, and a GL count within
+/// that spread is the same schedule decided the other way at an edge.
+pub fn snapping_spread(
+    grid: &CurvilinearGrid,
+    mesh: &PeelingMesh,
+    tf: &TransferFunction,
+    config: &FrameConfig,
+    reentry: Reentry,
+) -> Result<(usize, usize)> {
+    let d = std::f64::consts::FRAC_1_SQRT_2;
+    let directions = [
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (-1.0, 0.0),
+        (0.0, 1.0),
+        (0.0, -1.0),
+        (d, d),
+        (-d, d),
+        (d, -d),
+        (-d, -d),
+    ];
+    let mut range = (usize::MAX, 0);
+    for (dx, dy) in directions {
+        let mut moved = config.clone();
+        moved.camera = config
+            .camera
+            .pan_pixels(dx * SNAP_PX, dy * SNAP_PX, config.height);
+        let n = predict(grid, mesh, tf, &moved, reentry)?.iterations;
+        range = (range.0.min(n), range.1.max(n));
+    }
+    Ok(range)
 }
 
 /// Simulates the GL peeling loop on the paths (index = pixel, `None` = a ray

@@ -153,6 +153,26 @@ impl CameraSpec {
         self
     }
 
+    /// The camera moved across its view, position and focal point alike, by
+    /// (`dx`, `dy`) pixels of an image `height` pixels tall, measured at the
+    /// focal distance (vtkCamera's pan): for a fraction of a pixel, every
+    /// ray shifted by about that much, the view otherwise the same.
+    pub fn pan_pixels(mut self, dx: f64, dy: f64, height: usize) -> CameraSpec {
+        let (position, focal) = (DVec3::from(self.position), DVec3::from(self.focal_point));
+        let dir = self.direction();
+        let right = dir.cross(DVec3::from(self.view_up)).normalize();
+        let up = right.cross(dir);
+        let view_height = if self.parallel_projection {
+            2.0 * self.parallel_scale
+        } else {
+            2.0 * (focal - position).length() * (self.view_angle.to_radians() / 2.0).tan()
+        };
+        let shift = (right * dx + up * dy) * (view_height / height as f64);
+        self.position = (position + shift).to_array();
+        self.focal_point = (focal + shift).to_array();
+        self
+    }
+
     /// vtkCamera::Zoom: divide the view angle (or parallel scale) by `factor`.
     pub fn zoom(mut self, factor: f64) -> CameraSpec {
         if self.parallel_projection {
@@ -341,6 +361,31 @@ mod tests {
         Bounds {
             min: DVec3::ZERO,
             max: DVec3::ONE,
+        }
+    }
+
+    /// Panning by (dx, dy) pixels puts the new focal point where the old
+    /// camera sees the pixel (dx, dy) from the image centre, at the focal
+    /// depth, perspective and parallel alike.
+    #[test]
+    fn panning_moves_the_view_by_pixels() {
+        for parallel in [false, true] {
+            let mut spec = CameraSpec::framing(&bounds()).azimuth(20.0);
+            spec.parallel_projection = parallel;
+            let (w, h) = (64, 48);
+            let cam = Camera::new(spec, w, h, &bounds(), DVec3::ZERO);
+            let (dx, dy) = (0.75, -0.5);
+            let moved = spec.pan_pixels(dx, dy, h);
+            let focal = DVec3::from(spec.focal_point);
+            let depth = cam.window_depth(focal);
+            let seen = cam.unproject(w as f64 / 2.0 + dx, h as f64 / 2.0 + dy, depth);
+            let target = DVec3::from(moved.focal_point);
+            assert!(
+                (seen - target).length() < 1e-9 * (1.0 + focal.length()),
+                "parallel={parallel}: {seen} vs {target}"
+            );
+            let shift = DVec3::from(moved.position) - DVec3::from(spec.position);
+            assert_relative_eq!((target - focal - shift).length(), 0.0, epsilon = 1e-12);
         }
     }
 
