@@ -1,7 +1,8 @@
 //! Figure 12 and error-against-time from the harness: the CSV structure,
-//! and that a sweep is deterministic apart from its timing columns (the
-//! same small rotation rendered twice gives the same cells, iterations and
-//! rays per frame). Blunt Fin at small sizes to stay fast.
+//! that a sweep is deterministic apart from its timing columns (the same
+//! small rotation rendered twice gives the same cells, iterations, oracle
+//! counts and rays per frame), and the oracle's column and curve beside the
+//! GL's. Blunt Fin at small sizes to stay fast.
 //!
 //! Needs EGL + Mesa and the datasets (through the data lookup, tests/common): fails
 //! loudly when either is missing.
@@ -35,6 +36,26 @@ fn sweep_is_deterministic_apart_from_timings() {
     assert_eq!(csv.rows.len(), 6);
     assert_eq!(csv.column("angle_deg").unwrap()[..3], ["0", "120", "240"]);
     assert!(dir.join("time.png").is_file() && dir.join("cells.png").is_file());
+    // Figure 12's iteration curve beside the oracle's: a column and a plot.
+    assert!(dir.join("iterations.png").is_file());
+    let oracle: Vec<usize> = csv
+        .column("oracle_iterations")
+        .unwrap()
+        .iter()
+        .map(|c| c.parse().unwrap_or_else(|e| panic!("{c:?}: {e}")))
+        .collect();
+    // The oracle is the paper's loop on the exact paths: every frame of
+    // Blunt Fin takes some iterations (the grid is 39 × 31 × 31 cells, so at
+    // least a few dozen for a view straight through it).
+    assert!(oracle.iter().all(|&n| n >= 20), "{oracle:?}");
+    for f in &a {
+        assert!(sweep::follows_the_oracle(f), "{f:?}");
+    }
+    let gaps = sweep::oracle_gaps(&a);
+    assert_eq!(
+        gaps.iter().map(|g| (g.size, g.views)).collect::<Vec<_>>(),
+        [(48, 3), (64, 3)]
+    );
     // Rotating changes the view: not every frame draws the same cells.
     let cells = csv.column("rendered_cells").unwrap();
     assert!(cells[..3].iter().any(|c| *c != cells[0]), "{cells:?}");

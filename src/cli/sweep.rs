@@ -138,13 +138,46 @@ pub fn run(args: SweepArgs) -> Result<()> {
             format!("{label}: rendered cells per frame"),
             &rel("cells.png"),
         );
+        index.image(
+            format!("{label}: iterations per frame, GL loop and oracle"),
+            &rel("iterations.png"),
+        );
         let summary = summary_line(&frames);
         index.text(format!("{summary} ([CSV]({}))", rel("sweep.csv")));
-        eprintln!("{label}: {summary}");
+        let against = oracle_line(&frames);
+        index.text(against.clone());
+        eprintln!("{label}: {summary}\n{label}: {against}");
     }
     index.write(&args.out)?;
     println!("{}", args.out.join("index.md").display());
     Ok(())
+}
+
+/// On how many views the GL loop's count differs from the schedule
+/// oracle's, per size, and how those beyond the tolerance stand.
+fn oracle_line(frames: &[sweep::SweepFrame]) -> String {
+    let t = sweep::ORACLE_TOLERANCE;
+    let parts: Vec<String> = sweep::oracle_gaps(frames)
+        .iter()
+        .map(|g| {
+            let beyond = match (g.beyond, g.within_snapping) {
+                (0, _) => format!("none by more than {t}"),
+                (b, w) => format!(
+                    "{b} by more than {t}, {w} of them within the oracle's own counts with the \
+                     rays moved by the rasteriser's 1/256-px snapping (± {t})"
+                ),
+            };
+            format!(
+                "{}²: {} of {} views differ, {beyond}",
+                g.size, g.differ, g.views
+            )
+        })
+        .collect();
+    format!(
+        "GL loop's iterations against the schedule oracle's (`render --reference`, the \
+         `oracle_iterations` column): {} (docs/results.md, \"The GL loop against the oracle\").",
+        parts.join("; ")
+    )
 }
 
 /// Per size: mean and range of the frame time and of the rendered cells.
