@@ -30,7 +30,10 @@ mod common;
 
 use curvipeel::harness::sweep::{self, SweepFrame};
 use curvipeel::harness::views::ViewSetup;
+use curvipeel::metrics;
+use curvipeel::peel::PeelingRenderer;
 use curvipeel::published::View;
+use curvipeel::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 
 /// What a failing view says: the view, both counts, the oracle's spread
 /// under snapping, and the repairs' counters.
@@ -104,4 +107,54 @@ fn the_views_that_spiked_follow_the_oracle() {
     follows_the_oracle(View::A, 256, &[190.0, 350.0]);
     follows_the_oracle(View::B, 256, &[70.0]);
     follows_the_oracle(View::C, 256, &[160.0, 350.0]);
+}
+
+/// The same views' images against the exact reference (the GL run's
+/// single re-entry, adaptive quadrature): the closed-form frame's RGBA RMSE
+/// within 0.01/255 (tests/render_pipeline.rs's bound for the datasets'
+/// default views: what is left is the depth buffer's quantisation of the
+/// segment ends) and no channel of any pixel off by one 8-bit level
+/// (tests/render_datasets.rs's). A ray that a cycle ends short of its exit
+/// loses the rest of its path: before the fix Blunt Fin at 190° had an
+/// RMSE of 1.2e-4 and a pixel 11 levels off, the stand-in at 350° 5.8e-5
+/// and 5.3 levels; after, 1.6e-6 / 0.08 levels and 8.9e-7 / 0.1 levels.
+#[test]
+fn the_views_that_spiked_match_the_exact_reference() {
+    for (view, angles) in [
+        (View::A, &[190.0, 350.0][..]),
+        (View::B, &[70.0][..]),
+        (View::C, &[160.0, 350.0][..]),
+    ] {
+        let setup = ViewSetup::load(view, &common::data()).unwrap_or_else(|e| panic!("{e}"));
+        let mut renderer =
+            PeelingRenderer::new(&setup.grid, setup.mesh()).unwrap_or_else(|e| panic!("{e}"));
+        for &angle in angles {
+            let mut config = setup.config(256, 256);
+            config.camera = setup.camera.azimuth(angle);
+            let (image, stats) = renderer.render(&config, &setup.transfer).unwrap();
+            let options = ReferenceOptions {
+                keep_paths: false,
+                ..ReferenceOptions::new(ReferenceMode::Exact).with_reentry(Reentry::GlSingle)
+            };
+            let truth = reference::render_with(
+                &setup.grid,
+                renderer.mesh(),
+                &setup.transfer,
+                &config,
+                &options,
+            )
+            .unwrap();
+            let e = metrics::compare(&image, &truth.image).unwrap().rgba;
+            let label = format!("{} 256² turned {angle}°", setup.label());
+            assert!(
+                e.rmse <= 0.01 / 255.0 && e.max_abs < 1.0 / 255.0,
+                "{label}: RMSE {:e}, max {:e} against the exact reference; {} iterations, {} rays \
+                 ended on a neighbour cycle",
+                e.rmse,
+                e.max_abs,
+                stats.peel.iterations,
+                stats.peel.cycled_rays
+            );
+        }
+    }
 }

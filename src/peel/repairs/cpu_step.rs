@@ -170,7 +170,9 @@ pub fn cpu_step(view: &FrameView<'_>, input: &PeelInputs<'_>, target: RayMut<'_>
         // The ray's line misses its cell: a rasteriser tie at a grazing
         // edge gave it a neighbour's face earlier. It is in one of the 26
         // cells around: the one it is inside of at its distance (a front
-        // hit at or before it, a back hit at or after it), nearest exit.
+        // hit at or before it, a back hit at or after it), nearest exit
+        // ahead of it (not the cell it has just left, whose exit lies a
+        // hair behind: that sent rays round a pair of cells).
         found = space.nearest_exit_among(
             space.cells_around(ray.cell),
             &rs,
