@@ -20,8 +20,8 @@
 //! ended a ray on a cycle, 68 to 119 iterations past the oracle, 5 of them
 //! on the 20° steps below (Blunt Fin 180°, LOX Post 80°, 140°, 300°, the
 //! stand-in 340°), and this file failed on each; after: none. (20° rather
-//! than 10° halves the file's cost: 53 CPU seconds, measured on the shared
-//! 2-core VM.)
+//! than 10° halves the rotations' cost: the whole file takes 64 CPU
+//! seconds, measured at 6a6925a on the shared 2-core VM, load 11.)
 //!
 //! Needs EGL + Mesa and the datasets (through the data lookup, tests/common):
 //! fails loudly when either is missing.
