@@ -77,8 +77,9 @@ fn error_vs_time_has_one_row_per_configuration_and_finite_errors() {
     let csv = Table::read_csv(&dir.join("error_vs_time.csv"), "csv").unwrap();
     assert_eq!(csv.header, error_vs_time::COLUMNS.to_vec());
     // 1 size: 2 sample distances × 3 formats sampled, 3 closed form, 2 of
-    // the paper's pipeline, 3 time-only knobs, 5 previews.
-    assert_eq!(csv.rows.len(), 2 * 3 + 3 + 2 + 3 + 5);
+    // the paper's pipeline, 3 time-only knobs, 3 previews (at 32 px the two
+    // at ⅛ of the pixels per side, 4 × 4, are left out).
+    assert_eq!(csv.rows.len(), 2 * 3 + 3 + 2 + 3 + 3);
     assert!(dir.join("error_vs_time_32.png").is_file());
     for p in &points {
         // Errors against the exact reference are finite and below 0.1 RMSE
@@ -148,7 +149,8 @@ fn error_vs_time_takes_any_render_input() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     let csv = Table::read_csv(&dir.join("out/error_vs_time.csv"), "csv").unwrap();
-    assert_eq!(csv.rows.len(), 3 + 3 + 1 + 3 + 5, "{:?}", csv.rows);
+    // At 16 px two previews keep 8 pixels per side (½, and termination).
+    assert_eq!(csv.rows.len(), 3 + 3 + 1 + 3 + 2, "{:?}", csv.rows);
     assert!(stderr.contains("preview"), "{stderr}");
     // A list of datasets goes only with Table 1's views.
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))

@@ -64,6 +64,11 @@ pub const CURVE_PREVIEW: &str = "preview";
 /// The previews swept: (image sample distance, termination).
 pub const PREVIEWS: [(usize, f64); 5] = [(2, 1.0), (4, 1.0), (8, 1.0), (1, 0.99), (8, 0.99)];
 
+/// The fewest pixels per side a preview is rendered at: a smaller frame
+/// (⅛ of a 32-pixel image is 4 × 4) is a few blocks of colour, no preview
+/// of the image, so the sweep leaves that preview out at that size.
+pub const MIN_PREVIEW_SIDE: usize = 8;
+
 /// The value/depth formats swept: the paper's (D24 + R32F here), D32F, and
 /// 8-bit values.
 pub const FORMATS: [(DepthFormat, ValueFormat); 3] = [
@@ -171,6 +176,9 @@ pub fn settings(sizes: &[usize], factors: &[f64]) -> Vec<Setting> {
             ));
         }
         for (k, termination) in PREVIEWS {
+            if size / k < MIN_PREVIEW_SIDE {
+                continue;
+            }
             out.push(Setting {
                 image_sample_distance: k,
                 termination,
@@ -237,5 +245,13 @@ mod tests {
             .iter()
             .any(|s| s.curve == CURVE_PAPER && s.pipeline == Pipeline::LITERAL));
         assert_eq!(point_label(&s[0]), "×2 D24 R32F");
+        // At 16 px only the ½-side preview and termination alone keep 8
+        // pixels per side.
+        let small = settings(&[16], &[1.0]);
+        let kept: Vec<_> = small.iter().filter(|s| s.curve == CURVE_PREVIEW).collect();
+        assert_eq!(kept.len(), 2, "{kept:?}");
+        assert!(kept
+            .iter()
+            .all(|p| 16 / p.image_sample_distance >= MIN_PREVIEW_SIDE));
     }
 }
