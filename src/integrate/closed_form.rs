@@ -23,9 +23,10 @@
 //!    `c(p) − e^{−τ(q)} c(q) + c′ ∫ e^{−τ}`: only the smooth, bounded,
 //!    monotone J = ∫ e^{−τ} dt is left, and only where the colour varies.
 //!    [`EmissionRule::Gauss`] (the renderer's) takes J by the trapezoid
-//!    rule with endpoint-derivative correction when its a-priori bound is
-//!    below [`TRAPEZOID_TOLERANCE`] (short pieces: no evaluation beyond
-//!    the ends), else by 4-point Gauss–Legendre on sub-pieces cut so that
+//!    rule with one endpoint-derivative correction, or with two
+//!    (Euler–Maclaurin), when its a-priori bound is below
+//!    [`TRAPEZOID_TOLERANCE`] (short and smooth pieces: no evaluation
+//!    beyond the ends), else by 4-point Gauss–Legendre on sub-pieces cut so that
 //!    on each the optical depth and the relative change of u are at most
 //!    [`GAUSS_SUBPIECE_RHO`];
 //!    [`EmissionRule::Adaptive`] (the exact reference's) by adaptive Simpson
@@ -43,6 +44,8 @@ use super::RayIntegral;
 use crate::scene::TransferFunction;
 use smallvec::SmallVec;
 
+mod euler_maclaurin;
+
 /// How J = ∫ e^{−τ} is taken on a piece (see module docs, step 3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EmissionRule {
@@ -58,7 +61,7 @@ pub enum EmissionRule {
 pub const GAUSS_SUBPIECE_RHO: f64 = 0.5;
 
 /// The most colour error per piece the corrected trapezoid rule may make
-/// (its a-priori bound, see `transmittance_integral_corrected_trapezoid`);
+/// (its a-priori bound, see the `euler_maclaurin` module);
 /// below the Gauss rule's own bound, so the stated bound is unchanged.
 pub const TRAPEZOID_TOLERANCE: f64 = 1e-9;
 
@@ -167,35 +170,6 @@ impl Piece {
             sum += 0.5 * h * part;
         }
         sum
-    }
-
-    /// J by the trapezoid rule with its endpoint-derivative correction,
-    /// L/2·(T(0) + T(L)) + L²/12·(T′(0) − T′(L)) with T′ = −κT, which needs
-    /// no evaluation beyond the piece's ends — when its error bound allows.
-    /// The rule's error is L⁵/720 · T⁗(ξ), and with T = e^{−τ}, τ′ = κ,
-    /// T⁗ = T·(κ⁴ − 6κ²κ′ + 4κκ″ + 3κ′² − κ‴); for κ = −ln(u)/ℓ with u
-    /// linear, |κ⁽ʲ⁾| ≤ (j−1)!·|u′|ʲ/(u_minʲ ℓ) (j ≥ 1) and κ ≤ −ln(u_min)/ℓ.
-    /// The piece's colour error |c′|·|ΔJ| is then at most
-    /// max|Δc|·L⁴·B/720 with B the bound on |T⁗|; the rule is taken only
-    /// when that is below [`TRAPEZOID_TOLERANCE`], else `None`.
-    fn transmittance_integral_corrected_trapezoid(&self, t_end: f64, steepest: f64) -> Option<f64> {
-        let u_min = self.u0.min(self.u1);
-        if u_min <= 0.0 {
-            return None;
-        }
-        let l = self.length;
-        let du = (self.u1 - self.u0).abs() / l;
-        let ell = self.unit_length;
-        let m1 = -u_min.ln() / ell;
-        let r = du / u_min;
-        let (m2, m3, m4) = (r / ell, r * r / ell, 2.0 * r * r * r / ell);
-        let bound = m1.powi(4) + 6.0 * m1 * m1 * m2 + 4.0 * m1 * m3 + 3.0 * m2 * m2 + m4;
-        if steepest * l.powi(5) * bound / 720.0 > TRAPEZOID_TOLERANCE {
-            return None;
-        }
-        let kappa0 = -self.ln_u0 / ell;
-        let kappa1 = -self.u1.ln() / ell;
-        Some(0.5 * l * (1.0 + t_end) + l * l / 12.0 * (-kappa0 + kappa1 * t_end))
     }
 
     /// J by adaptive Simpson to absolute `tol`.
@@ -329,7 +303,7 @@ pub fn integrate_segment(
         // extrapolated from the quarter points so that a step in the
         // table exactly at a cut cannot leak into the wrong piece.
         let (x1, x2) = (value_at(p + 0.25 * (q - p)), value_at(p + 0.75 * (q - p)));
-        let (a1, a2) = (tf.opacity(x1), tf.opacity(x2));
+        let ([a1, a2], [k1, k2]) = tf.lookup_pair(x1, x2);
         let ends = |f1: f64, f2: f64| ((1.5 * f1 - 0.5 * f2), (1.5 * f2 - 0.5 * f1));
         let (a_start, a_end) = ends(a1, a2);
         let (u0, u1) = (
@@ -339,7 +313,6 @@ pub fn integrate_segment(
         if u0 == 1.0 && u1 == 1.0 {
             return;
         }
-        let (k1, k2) = (tf.color(x1), tf.color(x2));
         let mut c0 = [0.0; 3];
         let mut c1 = [0.0; 3];
         for k in 0..3 {

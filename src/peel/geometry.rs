@@ -14,15 +14,12 @@
 //! measured a pass's cost in vertex processing, and 36 separate vertices per
 //! cell cost about twice as much.
 //!
-//! **Exit-face cull** ([`ExitFaceCuller`]). Front-face culling (§3.3) throws
-//! away about half of every active cell's triangles after the GL has
-//! transformed and set them up. The culler removes beforehand, on the CPU,
-//! the triangles that are front-facing by a margin no vertex snapping can
-//! overturn, so the GL still decides every near-edge-on triangle.
+//! **Exit-face cull** (`super::cull::ExitFaceCuller`). Before a pass's
+//! list is built the CPU removes the triangles the GL would draw nothing
+//! of (see that module).
 
 use crate::grid::CurvilinearGrid;
 use crate::preprocess::{triangle_corner_offsets, PeelingMesh, TRIANGLES_PER_CELL};
-use glam::{DMat4, DVec4, Mat4};
 use rayon::prelude::*;
 
 /// One vertex of the static buffer: node position (re-centred, f32) and the
@@ -41,7 +38,7 @@ pub struct Vertex {
 /// arithmetic.
 #[derive(Clone, Debug)]
 pub struct StaticGeometry {
-    corners: [[[u8; 3]; 12]; 2],
+    pub(super) corners: [[[u8; 3]; 12]; 2],
     /// Which corner the copy `r` stands at.
     copy_corner: [[u8; 12]; 2],
     /// The three vertices (copies 0..12) of triangle `r`, in winding order,
@@ -52,9 +49,9 @@ pub struct StaticGeometry {
     node_dims: [usize; 3],
     cell_dims: [usize; 3],
     /// Per cell: 1 when left-handed (windings flipped), else 0.
-    handedness: Vec<u8>,
+    pub(super) handedness: Vec<u8>,
     /// Node position (x, y, z, as the GL gets it) and scalar.
-    nodes: Vec<[f32; 4]>,
+    pub(super) nodes: Vec<[f32; 4]>,
 }
 
 /// Picks for each of the 12 triangles the corner its own copy stands at, so
@@ -150,7 +147,7 @@ impl StaticGeometry {
 
     /// The node at corner number `corner` (di + 2·dj + 4·dk) of `cell`.
     #[inline]
-    fn corner_node(&self, cell: u32, corner: u8) -> usize {
+    pub(super) fn corner_node(&self, cell: u32, corner: u8) -> usize {
         (self.first_node(cell) + self.corner_offset[corner as usize]) as usize
     }
 
@@ -324,251 +321,6 @@ const FILL_CHUNK_CELLS: usize = 2048;
 /// A mask with all twelve triangles of a cell.
 pub const ALL_TRIANGLES: u16 = (1 << TRIANGLES_PER_CELL) - 1;
 
-/// The CPU cull of faces that cannot be any ray's exit (see module docs).
-/// It removes two kinds of triangles, each one the GL would draw nothing
-/// of: surely front-facing ones, and those that cover no pixel centre
-/// ([`misses_every_pixel_centre`]). (Triangles whose pixels hold no live
-/// ray could go too, since a ray reads only its own pixel; measured, they
-/// are 0.3 % of the rest on the VTK views, not worth a per-iteration table.)
-///
-/// The GL culls a triangle of an exit pass when its window-space winding is
-/// counter-clockwise (front face). The culler projects the cell's corners
-/// exactly as the GL does (same f32 positions, same view-projection, in
-/// f64) and removes a triangle only when twice its signed window area
-/// exceeds `perimeter / 64` px². The rasteriser snaps each vertex to 1/256
-/// px (at most 1/512 px per coordinate), which changes twice the area by at
-/// most about `perimeter · √2/512 + 3·2/512²` px², so a removed triangle is
-/// one the GL would have culled whatever the snapping, with a factor of
-/// more than 2 to spare (f32 transformation errors, ~1e-7 · 256 px, are
-/// far below). A cell with a corner at or behind the eye plane keeps all
-/// its triangles. The mask of a cell is computed the first time it is
-/// active in a frame and then reused.
-#[derive(Default, Debug)]
-pub struct ExitFaceCuller {
-    window: DMat4,
-    width: f64,
-    height: f64,
-    /// Per cell: the frame stamp its mask was computed for.
-    stamp: Vec<u32>,
-    masks: Vec<u16>,
-    /// Per cell: the window y range of its corners (−∞..∞ for a cell with
-    /// a corner at or behind the eye plane), which bands of rows it may
-    /// touch.
-    rows: Vec<[f32; 2]>,
-    epoch: u32,
-    scratch: Vec<u32>,
-}
-
-/// How far beyond a triangle's window bounding box a pixel centre must lie
-/// for the triangle to surely miss it: 1/64 px, eight times the most that
-/// snapping to 1/256 px moves a vertex (1/512 px per coordinate), with f32
-/// transformation errors (~1e-7 · 256 px) far below.
-pub const PIXEL_CENTRE_MARGIN: f64 = 1.0 / 64.0;
-
-/// Whether the triangle's window bounding box, grown by
-/// [`PIXEL_CENTRE_MARGIN`], holds no pixel centre (k + ½) along x or along
-/// y: then it covers no pixel whatever the fill rule, writes nothing, and
-/// no ray can see it (slivers of thin boundary-layer cells, faces seen
-/// edge-on, cells smaller than a pixel).
-fn misses_every_pixel_centre(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
-    (0..2).any(|axis| {
-        let lo = a[axis].min(b[axis]).min(c[axis]) - PIXEL_CENTRE_MARGIN;
-        let hi = a[axis].max(b[axis]).max(c[axis]) + PIXEL_CENTRE_MARGIN;
-        floor(hi - 0.5) < ceil(lo - 0.5)
-    })
-}
-
-/// Below this magnitude every f64 converts to i64 and back exactly
-/// (2^52: from there on every f64 is an integer).
-const EXACT_INTEGER_RANGE: f64 = 4_503_599_627_370_496.0;
-
-/// `x.floor()` without a libm call where |x| < 2^52 (the baseline x86-64
-/// target has no rounding instruction, and the cull takes up to 48 floors
-/// and ceilings per cell); the same value but for the sign of a zero,
-/// which comparisons ignore.
-#[inline]
-fn floor(x: f64) -> f64 {
-    if x.abs() < EXACT_INTEGER_RANGE {
-        let truncated = x as i64 as f64;
-        if truncated > x {
-            truncated - 1.0
-        } else {
-            truncated
-        }
-    } else {
-        x.floor()
-    }
-}
-
-/// `x.ceil()` as [`floor`] is `x.floor()`.
-#[inline]
-fn ceil(x: f64) -> f64 {
-    if x.abs() < EXACT_INTEGER_RANGE {
-        let truncated = x as i64 as f64;
-        if truncated < x {
-            truncated + 1.0
-        } else {
-            truncated
-        }
-    } else {
-        x.ceil()
-    }
-}
-
-/// Twice the signed window area above which a triangle counts as surely
-/// front-facing, per pixel of its perimeter (see [`ExitFaceCuller`]).
-pub const CULL_MARGIN_PER_PERIMETER: f64 = 1.0 / 64.0;
-
-/// Whether `twice_area > CULL_MARGIN_PER_PERIMETER · perimeter` of the
-/// window triangle a, b, c, the perimeter summed from three `hypot`s:
-/// decided without them where the sides' cheap bounds settle it. Each
-/// side's length lies between max(|dx|, |dy|) and |dx| + |dy|, and the
-/// computed sums are within 1e-15 of the exact ones (a few roundings), so
-/// with a relative slack of 1e-9 a decision from the bounds is the one the
-/// hypot sum gives, bit for bit; only a triangle whose area lies between
-/// the two bounds' margins takes the three hypot calls (they were most of
-/// a cell mask's cost).
-fn exceeds_cull_margin(twice_area: f64, a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
-    const SLACK: f64 = 1e-9;
-    let sides = [
-        [b[0] - a[0], b[1] - a[1]],
-        [c[0] - b[0], c[1] - b[1]],
-        [a[0] - c[0], a[1] - c[1]],
-    ];
-    let (mut longest_sum, mut taxicab_sum) = (0.0, 0.0);
-    for [dx, dy] in sides {
-        longest_sum += dx.abs().max(dy.abs());
-        taxicab_sum += dx.abs() + dy.abs();
-    }
-    if twice_area > CULL_MARGIN_PER_PERIMETER * taxicab_sum * (1.0 + SLACK) {
-        return true;
-    }
-    if twice_area <= CULL_MARGIN_PER_PERIMETER * longest_sum * (1.0 - SLACK) {
-        return false;
-    }
-    let perimeter = sides[0][0].hypot(sides[0][1])
-        + sides[1][0].hypot(sides[1][1])
-        + sides[2][0].hypot(sides[2][1]);
-    twice_area > CULL_MARGIN_PER_PERIMETER * perimeter
-}
-
-impl ExitFaceCuller {
-    /// Starts a frame: the view-projection the GL uses and the target size.
-    pub fn begin_frame(
-        &mut self,
-        view_projection: &Mat4,
-        width: usize,
-        height: usize,
-        cells: usize,
-    ) {
-        self.window = view_projection.as_dmat4();
-        self.width = width as f64;
-        self.height = height as f64;
-        if self.stamp.len() != cells {
-            self.stamp = vec![0; cells];
-            self.masks = vec![ALL_TRIANGLES; cells];
-            self.rows = vec![[f32::NEG_INFINITY, f32::INFINITY]; cells];
-            self.epoch = 0;
-        }
-        if self.epoch == u32::MAX {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.epoch = 0;
-        }
-        self.epoch += 1;
-    }
-
-    /// Computes the masks of the `cells` not yet seen this frame (in
-    /// parallel; each mask depends on its cell only, so the result is the
-    /// same on any number of threads).
-    pub fn prepare(&mut self, geometry: &StaticGeometry, cells: &[u32]) {
-        let epoch = self.epoch;
-        self.scratch.clear();
-        self.scratch.extend(
-            cells
-                .iter()
-                .copied()
-                .filter(|&c| self.stamp[c as usize] != epoch),
-        );
-        let fresh: Vec<(u16, [f32; 2])> = self
-            .scratch
-            .par_iter()
-            .map(|&c| self.exit_mask(geometry, c))
-            .collect();
-        for (&c, (m, rows)) in self.scratch.iter().zip(fresh) {
-            self.stamp[c as usize] = epoch;
-            self.masks[c as usize] = m;
-            self.rows[c as usize] = rows;
-        }
-    }
-
-    /// The mask of `cell` (after `prepare`).
-    #[inline]
-    pub fn mask(&self, cell: u32) -> u16 {
-        debug_assert_eq!(self.stamp[cell as usize], self.epoch);
-        self.masks[cell as usize]
-    }
-
-    /// Whether `cell` (after `prepare`) may cover a pixel centre of the
-    /// rows `first..end`: its corners' window y range, grown by
-    /// [`PIXEL_CENTRE_MARGIN`], reaches a centre y + ½ of one of them. A
-    /// cell that does not covers none of their pixels, whatever the
-    /// snapping, so a band of those rows can be drawn without it.
-    #[inline]
-    pub fn touches_rows(&self, cell: u32, first: usize, end: usize) -> bool {
-        debug_assert_eq!(self.stamp[cell as usize], self.epoch);
-        let [lo, hi] = self.rows[cell as usize];
-        let margin = PIXEL_CENTRE_MARGIN as f32;
-        lo - margin <= end as f32 - 0.5 && hi + margin >= first as f32 + 0.5
-    }
-
-    /// Bit r set: triangle r of `cell` may be an exit face (kept); and the
-    /// window y range of its corners.
-    fn exit_mask(&self, geometry: &StaticGeometry, cell: u32) -> (u16, [f32; 2]) {
-        let hand = geometry.handedness[cell as usize] as usize;
-        let mut window = [[0.0f64; 2]; 8];
-        let everywhere = (ALL_TRIANGLES, [f32::NEG_INFINITY, f32::INFINITY]);
-        for (corner, w) in window.iter_mut().enumerate() {
-            let n = geometry.nodes[geometry.corner_node(cell, corner as u8)];
-            let clip = self.window * DVec4::new(n[0] as f64, n[1] as f64, n[2] as f64, 1.0);
-            if clip.w <= 0.0 || !clip.w.is_finite() {
-                return everywhere;
-            }
-            *w = [
-                (clip.x / clip.w + 1.0) * 0.5 * self.width,
-                (clip.y / clip.w + 1.0) * 0.5 * self.height,
-            ];
-        }
-        let (lo, hi) = window
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), w| {
-                (lo.min(w[1]), hi.max(w[1]))
-            });
-        if !(lo.is_finite() && hi.is_finite()) {
-            return everywhere;
-        }
-        // To f32, widened by 1/1000 px: far more than the rounding
-        // (≤ 3e-5 px at 512 rows).
-        let rows = [lo as f32 - 1e-3, hi as f32 + 1e-3];
-        let mut mask = ALL_TRIANGLES;
-        for (rel, tri) in geometry.corners[hand].iter().enumerate() {
-            let [a, b, c] = tri.map(|k| window[k as usize]);
-            let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-            let surely_front = twice_area > 0.0 && exceeds_cull_margin(twice_area, a, b, c);
-            if surely_front || misses_every_pixel_centre(a, b, c) {
-                mask &= !(1 << rel);
-            }
-        }
-        (mask, rows)
-    }
-
-    pub fn bytes(&self) -> usize {
-        4 * self.stamp.capacity()
-            + 2 * self.masks.capacity()
-            + 8 * self.rows.capacity()
-            + 4 * self.scratch.capacity()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -629,78 +381,6 @@ mod tests {
         }
     }
 
-    /// A sliver between two pixel-centre columns covers none of them, and
-    /// one that reaches within the margin of a centre is kept.
-    #[test]
-    fn slivers_between_pixel_centres_are_found() {
-        // x from 3.55 to 4.45: no centre (3.5 or 4.5) within 1/64 px.
-        assert!(misses_every_pixel_centre(
-            [3.55, 0.0],
-            [4.45, 0.0],
-            [4.0, 9.0]
-        ));
-        // x up to 4.49: 4.5 is within the margin, kept.
-        assert!(!misses_every_pixel_centre(
-            [3.55, 0.0],
-            [4.49, 0.0],
-            [4.0, 9.0]
-        ));
-        // Wide in x but between rows 7.5 and 8.5 in y.
-        assert!(misses_every_pixel_centre(
-            [0.0, 7.6],
-            [20.0, 7.7],
-            [10.0, 8.4]
-        ));
-        // A big triangle covers centres.
-        assert!(!misses_every_pixel_centre(
-            [0.0, 0.0],
-            [10.0, 0.0],
-            [0.0, 10.0]
-        ));
-    }
-
-    /// The cull keeps every triangle that faces away from the eye (an exit
-    /// face) and removes only faces turned toward it or covering no pixel
-    /// centre: seen straight down the z axis from +z (orthographic), a
-    /// rectilinear cell's +Z face (toward the eye) goes, its −Z face (the
-    /// exit) stays; the four side faces are edge-on, lines on pixel edges
-    /// that cover no centre, and go too. Turned by 10° about y (+x toward
-    /// −z, away from the eye), +X becomes an exit (kept) and −X faces the eye.
-    #[test]
-    fn cull_removes_only_faces_no_ray_can_exit_through() {
-        let g = synthetic::rectilinear(1, 1, 1);
-        let m = PeelingMesh::new(&g);
-        let geometry = StaticGeometry::new(&g, &m);
-        let ortho = Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, -10.0, 10.0);
-        let mask_of = |vp: Mat4| {
-            let mut culler = ExitFaceCuller::default();
-            culler.begin_frame(&vp, 64, 64, 1);
-            culler.prepare(&geometry, &[0]);
-            let mask = culler.mask(0);
-            (mask, (ALL_TRIANGLES & !mask).count_ones())
-        };
-        // Paper order: −X, −Y, −Z, +X, +Y, +Z faces, two triangles each.
-        let (mask, removed) = mask_of(ortho);
-        assert_eq!(
-            mask, 0b000000_110000,
-            "only −Z, the exit, is kept: {mask:012b}"
-        );
-        assert_eq!(removed, 10);
-        let turned = ortho * Mat4::from_rotation_y(10f32.to_radians());
-        let (mask, _) = mask_of(turned);
-        assert_eq!(mask & 0b110000, 0b110000, "−Z still the exit: {mask:012b}");
-        assert_eq!(
-            mask & 0b000011_000000,
-            0b11_000000,
-            "+X seen from behind: kept ({mask:012b})"
-        );
-        assert_eq!(
-            mask & 0b000011,
-            0,
-            "−X faces the eye: removed ({mask:012b})"
-        );
-    }
-
     /// The parallel list is the serial one: the same triangles in the same
     /// order (the draw order decides equal-depth ties, so any difference
     /// would change the image), over more than three chunks of cells, with
@@ -739,94 +419,5 @@ mod tests {
             }
             assert_eq!(parallel.indices, serial.indices);
         }
-    }
-
-    /// The bounds' shortcut decides every triangle as the three hypot
-    /// calls do: random triangles of 1e-3 to 1e3 px, and slivers built to
-    /// lie at the margin itself (twice their area within 1e-6 of
-    /// `CULL_MARGIN_PER_PERIMETER` · perimeter, where the shortcut must
-    /// fall back to hypot). Threshold: exact agreement, since any
-    /// difference would change which triangles the GL gets.
-    #[test]
-    fn cull_margin_shortcut_agrees_with_the_hypot_sum() {
-        let direct = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-            let twice_area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-            let perimeter = (b[0] - a[0]).hypot(b[1] - a[1])
-                + (c[0] - b[0]).hypot(c[1] - b[1])
-                + (a[0] - c[0]).hypot(a[1] - c[1]);
-            (
-                twice_area,
-                twice_area > CULL_MARGIN_PER_PERIMETER * perimeter,
-            )
-        };
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (mut near, mut fallbacks) = (0, 0);
-        for k in 0..200_000 {
-            let scale = 10f64.powf(6.0 * uniform() - 3.0);
-            let mut point = || [100.0 + scale * uniform(), 100.0 + scale * uniform()];
-            let (a, b, mut c) = (point(), point(), point());
-            if k % 2 == 1 {
-                // c above the midpoint of ab at the height that puts twice
-                // the area at the margin, times 1 ± 1e-6.
-                let ab = (b[0] - a[0]).hypot(b[1] - a[1]);
-                if ab == 0.0 {
-                    continue;
-                }
-                let normal = [-(b[1] - a[1]) / ab, (b[0] - a[0]) / ab];
-                // twice area = ab·h, perimeter ≈ 2·ab for a low sliver.
-                let h = CULL_MARGIN_PER_PERIMETER * 2.0 * ab / ab
-                    * (1.0 + 1e-6 * (2.0 * uniform() - 1.0));
-                let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
-                c = [mid[0] + h * normal[0], mid[1] + h * normal[1]];
-                near += 1;
-            }
-            let (twice_area, expected) = direct(a, b, c);
-            if twice_area <= 0.0 {
-                continue;
-            }
-            let longest: f64 = [[a, b], [b, c], [c, a]]
-                .iter()
-                .map(|[p, q]| (q[0] - p[0]).abs().max((q[1] - p[1]).abs()))
-                .sum();
-            if twice_area > CULL_MARGIN_PER_PERIMETER * longest * (1.0 - 1e-9) {
-                fallbacks += 1;
-            }
-            assert_eq!(
-                exceeds_cull_margin(twice_area, a, b, c),
-                expected,
-                "{a:?} {b:?} {c:?}"
-            );
-        }
-        assert!(near > 90_000 && fallbacks > 1000, "{near} {fallbacks}");
-    }
-
-    /// The cull's floor and ceiling are libm's (compared with `==`, for
-    /// which −0 = 0): integers, halves, values a rounding step from an
-    /// integer, both signs, the edges of the exact range and past it,
-    /// infinities and NaN.
-    #[test]
-    fn floor_and_ceil_are_libms() {
-        let mut values = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e300, -1e300];
-        values.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE]);
-        for e in [EXACT_INTEGER_RANGE, 2.0 * EXACT_INTEGER_RANGE] {
-            for v in [e, e - 0.5, e - 1.0, e + 1.0] {
-                values.extend([v, -v]);
-            }
-        }
-        for k in -600..600 {
-            let x = k as f64 * 0.37;
-            values.extend([x, x.floor(), x.next_up(), x.floor().next_down()]);
-        }
-        for x in values {
-            assert!(floor(x) == x.floor(), "floor {x}: {}", floor(x));
-            assert!(ceil(x) == x.ceil(), "ceil {x}: {}", ceil(x));
-        }
-        assert!(floor(f64::NAN).is_nan() && ceil(f64::NAN).is_nan());
     }
 }
