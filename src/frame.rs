@@ -55,29 +55,29 @@ impl FrameConfig {
     /// Rejects sizes and sampling the renderer cannot honour.
     pub fn validate(&self, max_size: usize) -> Result<()> {
         if self.width == 0 || self.height == 0 || self.width > max_size || self.height > max_size {
-            return Err(Error::argument(
-                "--size",
+            return Err(Error::setting(
+                "size",
                 format!("width and height in 1..={max_size}"),
                 format!("{}x{}", self.width, self.height),
             ));
         }
         let ds = self.integration.sample_distance;
         if !(ds > 0.0 && ds.is_finite()) {
-            return Err(Error::argument(
-                "--sample-distance",
+            return Err(Error::setting(
+                "sample_distance",
                 "a finite distance > 0",
                 format!("{ds}"),
             ));
         }
         let t = self.integration.termination_opacity;
         if !(t > 0.0 && t <= 1.0) {
-            return Err(Error::argument(
-                "--termination",
+            return Err(Error::setting(
+                "termination",
                 "an opacity in (0, 1]",
                 format!("{t}"),
             ));
         }
-        self.camera.validate("--camera")
+        self.camera.validate("camera")
     }
 }
 

@@ -23,12 +23,20 @@
 //! choice, reference, error, frames) is the library's `render` module; the
 //! CLI (`src/cli/`, called from `main.rs`) only parses flags, calls these
 //! and prints. The README maps the paper to the code in more detail.
+//!
+//! Cargo features add the front ends' parts (`Cargo.toml` says what each
+//! brings in): `harness` (the results harness, [`harness`]), `plots` (its
+//! plots), `view` (the window), `download` (fetching a missing data file)
+//! and `cli` (the command, all of them). `--no-default-features` builds
+//! the renderer library alone: grid input, pre-processing, peeling,
+//! integration, the reference, the GL plumbing, scenes and the data lookup.
 
 pub mod data;
 pub mod error;
 pub mod frame;
 pub mod gl;
 pub mod grid;
+#[cfg(feature = "harness")]
 pub mod harness;
 pub mod integrate;
 pub mod metrics;

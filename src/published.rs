@@ -165,7 +165,7 @@ impl View {
         View::ALL
             .into_iter()
             .find(|v| v.letter() == k)
-            .ok_or_else(|| Error::argument("--view", "one of a, b, c, d (Table 1)", s))
+            .ok_or_else(|| Error::setting("view", "one of a, b, c, d (Table 1)", s))
     }
 }
 
@@ -221,6 +221,9 @@ mod tests {
         assert!(View::C.dataset_name().contains("stand-in"));
         assert!(View::ALL.iter().filter(|v| v.is_stand_in()).count() == 1);
         assert_eq!(View::parse("(c)").unwrap(), View::C);
-        assert!(View::parse("e").unwrap_err().to_string().contains("--view"));
+        assert!(View::parse("e")
+            .unwrap_err()
+            .to_string()
+            .starts_with("view:"));
     }
 }

@@ -80,8 +80,8 @@ impl PoolSizes {
     /// Call it before any other thread runs (the CLI's first step).
     pub fn apply(&self) -> Result<()> {
         if crate::gl::context::display_is_open() {
-            return Err(Error::argument(
-                "--threads",
+            return Err(Error::setting(
+                "threads",
                 "thread counts set before the first GL context (Mesa reads LP_NUM_THREADS once)",
                 "a GL context already exists in this process",
             ));

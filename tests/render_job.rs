@@ -118,16 +118,24 @@ fn later_frames_leave_the_first_frames_image_and_counts() {
     assert!(one.stats.frames.is_none());
 }
 
-/// No frame at all is refused before anything is read, naming the flag.
+/// No frame at all is refused before anything is read, naming the
+/// setting by its library name (the CLI maps it to `--frames`).
 #[test]
-fn zero_frames_is_refused_naming_the_flag() {
+fn zero_frames_is_refused_naming_the_setting() {
     let e = run(&RenderJob {
         frames: 0,
         ..shell_job(16)
     })
     .err()
     .expect("refused");
-    assert!(e.to_string().contains("--frames"), "{e}");
+    assert!(
+        matches!(&e, curvipeel::Error::Setting { setting, .. } if setting == "frames"),
+        "{e}"
+    );
+    assert!(
+        !e.to_string().contains("--"),
+        "no CLI flag in a library error: {e}"
+    );
 }
 
 /// `--profile`'s loop parts are laps of one clock inside the frame's: they

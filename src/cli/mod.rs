@@ -7,6 +7,7 @@ mod data;
 mod error_vs_time;
 mod figures;
 mod fit_view;
+mod flags;
 mod fuzz;
 mod info;
 mod pipeline;
@@ -79,7 +80,20 @@ pub fn run() -> curvipeel::Result<()> {
     // Before any thread or GL context: the pools' sizes where the
     // environment does not give them (`render --threads N` overrides).
     curvipeel::thread_pools::PoolSizes::from_environment().apply()?;
-    match cli.command {
+    let result = dispatch(cli.command, &matches);
+    // The library's settings named by this command's flags.
+    result.map_err(|e| {
+        let root = Cli::command();
+        let command = matches
+            .subcommand_name()
+            .and_then(|name| root.find_subcommand(name))
+            .unwrap_or(&root);
+        e.with_flags(|setting| flags::flag_of(command, setting))
+    })
+}
+
+fn dispatch(command: Command, matches: &clap::ArgMatches) -> curvipeel::Result<()> {
+    match command {
         Command::Render(a) => render::run(*a, matches.subcommand_matches("render")),
         Command::Data(a) => data::run(a),
         Command::Info(a) => info::run(a),

@@ -61,8 +61,8 @@ pub fn select(names: &[String]) -> Result<Vec<(&'static RegisteredDataset, &'sta
             .collect();
         if matched.is_empty() {
             let files: Vec<&str> = registry::all_files().map(|f| f.flat).collect();
-            return Err(Error::argument(
-                "data fetch NAME",
+            return Err(Error::setting(
+                "data file name",
                 format!(
                     "bluntfin, post, neghip or a file name ({})",
                     files.join(", ")

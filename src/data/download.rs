@@ -9,26 +9,13 @@
 //! both renames put the same verified bytes in place.
 
 use super::registry::DataFile;
+use super::remote::Remote;
 use super::verify::{hex, Mismatch};
 use crate::error::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use sha2::{Digest, Sha256};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::time::Duration;
-
-/// Where files come from and how long to wait for them.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Remote {
-    /// Files are fetched as `BASE/<file name>`.
-    pub base_url: String,
-    /// The longest wait to connect, and for each read of the body.
-    pub timeout: Duration,
-}
-
-/// The default wait: long enough for a slow link, short enough that a dead
-/// one is reported within a minute.
-pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// Downloads `file` from `remote` into `cache_dir` (created if needed) and
 /// returns its path there.

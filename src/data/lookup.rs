@@ -15,8 +15,8 @@
 //! sha256 before it is returned: a file that is not the registered one is
 //! never read.
 
-use super::download::{self, Remote, DEFAULT_TIMEOUT};
 use super::registry::{DataFile, DEFAULT_BASE_URL};
+use super::remote::{Remote, DEFAULT_TIMEOUT};
 use super::verify;
 use crate::error::{Error, Result};
 use std::ffi::OsString;
@@ -172,7 +172,7 @@ impl DataLookup {
                 path.display(),
             ))),
             DataSource::Cache { path, remote } => {
-                download::fetch_into(file, remote, path).map_err(|e| match e {
+                fetch_into(file, remote, path).map_err(|e| match e {
                     Error::DataUnavailable(m) => Error::DataUnavailable(format!(
                         "{m}. The {dataset} data is not cached; {THREE_WAYS}"
                     )),
@@ -181,6 +181,24 @@ impl DataLookup {
             }
         }
     }
+}
+
+/// A missing file of the cache, downloaded (`super::download`).
+#[cfg(feature = "download")]
+fn fetch_into(file: &DataFile, remote: &Remote, cache_dir: &Path) -> Result<PathBuf> {
+    super::download::fetch_into(file, remote, cache_dir)
+}
+
+/// A missing file of the cache, in a build without downloads: said so.
+#[cfg(not(feature = "download"))]
+fn fetch_into(file: &DataFile, remote: &Remote, cache_dir: &Path) -> Result<PathBuf> {
+    Err(Error::DataUnavailable(format!(
+        "{}: not in the cache {}, and this build downloads nothing (built without the cargo \
+         feature `download`; it would come from {})",
+        file.flat,
+        cache_dir.display(),
+        file.url(&remote.base_url)
+    )))
 }
 
 /// `$XDG_CACHE_HOME/curvipeel/data`, else `$HOME/.cache/curvipeel/data`,

@@ -19,7 +19,8 @@ use crate::error::{Error, Result};
 use std::sync::OnceLock;
 
 /// A Mesa software rasteriser (`--rasterizer`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Rasterizer {
     Llvmpipe,
@@ -55,16 +56,16 @@ impl Rasterizer {
         if let Some(&chosen) = SELECTED.get() {
             return match chosen == self {
                 true => Ok(()),
-                false => Err(Error::argument(
-                    "--rasterizer",
+                false => Err(Error::setting(
+                    "rasterizer",
                     "one rasteriser per process",
                     format!("{} after {}", self.name(), chosen.name()),
                 )),
             };
         }
         if super::context::display_is_open() {
-            return Err(Error::argument(
-                "--rasterizer",
+            return Err(Error::setting(
+                "rasterizer",
                 "a rasteriser chosen before the first GL context (Mesa reads GALLIUM_DRIVER once)",
                 "a GL context already exists in this process",
             ));

@@ -160,8 +160,8 @@ pub fn load_with_function(
         ),
         Dataset::Neghip => {
             if let Some(f) = function {
-                return Err(Error::argument(
-                    "--function",
+                return Err(Error::setting(
+                    "function",
                     "no PLOT3D function for Neghip (a raw volume with one u8 value per node)",
                     format!("{f}"),
                 ));

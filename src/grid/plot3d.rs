@@ -229,8 +229,8 @@ pub fn grid_with_function_file(
     let mut blocks = Vec::with_capacity(grids.len());
     for ((b, grid), mut f) in grids.into_iter().enumerate().zip(functions) {
         if variable == 0 || variable > f.len() {
-            return Err(Error::argument(
-                "--variable",
+            return Err(Error::setting(
+                "variable",
                 format!(
                     "a variable from 1 to {} (the functions of block {b} of {})",
                     f.len(),
@@ -376,8 +376,8 @@ fn block_scalars(
         }
         _ => match function {
             None | Some(NO_FUNCTION) => Ok((vec![0.0; grid.positions.len()], "none".to_string())),
-            Some(f) => Err(Error::argument(
-                "--function",
+            Some(f) => Err(Error::setting(
+                "function",
                 format!(
                     "a Q file to compute function {f} from (or function {NO_FUNCTION}: no scalar)"
                 ),

@@ -94,8 +94,8 @@ impl State {
 /// a² ≤ 0), is an error naming the Q file, the node and the value.
 pub fn evaluate(function: u32, q: &Plot3dSolution) -> Result<(Vec<f32>, &'static str)> {
     let fname = name(function).ok_or_else(|| {
-        Error::argument(
-            "--function",
+        Error::setting(
+            "function",
             format!(
                 "a PLOT3D function number, one of {}",
                 FUNCTIONS
@@ -296,7 +296,7 @@ mod tests {
     fn unknown_function_names_flag_and_number() {
         let e = evaluate(999, &one_node(1.0)).unwrap_err().to_string();
         assert!(
-            e.contains("--function") && e.contains("999") && e.contains("153"),
+            e.starts_with("function:") && e.contains("999") && e.contains("153"),
             "{e}"
         );
     }

@@ -135,8 +135,8 @@ fn expected_bytes(
         other => other,
     })?;
     if let Some(bad) = spacing.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
-        return Err(Error::argument(
-            "--spacing",
+        return Err(Error::setting(
+            "spacing",
             "three finite voxel spacings > 0",
             format!("{bad} in {spacing:?}"),
         ));

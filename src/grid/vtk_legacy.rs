@@ -387,7 +387,7 @@ impl Reader<'_> {
                     [one] => one,
                     _ => {
                         return Err(self.error(
-                            "--array NAME to pick the point-data scalar, or exactly one one-component point-data array",
+                            "an array named to pick the point-data scalar, or exactly one one-component point-data array",
                             list(),
                         ))
                     }

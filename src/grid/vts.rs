@@ -204,7 +204,7 @@ fn point_scalar(
                 match scalar[..] {
                     [one] => one,
                     _ => return Err(file.error(
-                        "--array NAME to pick the point-data scalar, or a file with exactly one \
+                        "an array named to pick the point-data scalar, or a file with exactly one \
                          one-component point-data array",
                         list(),
                     )),

@@ -20,22 +20,30 @@
 //! - [`stress`]: the stiff and extreme cases of reference/stability.md against the reference.
 //! - [`fuzz`]: a seeded mutation fuzzer for every input format (`curvipeel fuzz`).
 //! - [`check`]: the regression mode of `table1 --check` and `stress --check`.
+//!
+//! The harness is the cargo feature `harness`; [`plot`], [`sweep`] and
+//! [`error_vs_time`] come with `plots` (plotters), [`view`] with `view`
+//! (winit, glutin).
 
 pub mod check;
+#[cfg(feature = "plots")]
 pub mod error_vs_time;
 pub mod figures;
 pub mod fit_view;
 pub mod fitted;
 pub mod fuzz;
 pub mod index;
+#[cfg(feature = "plots")]
 pub mod plot;
 pub mod report;
 pub mod seam_cost;
 pub mod steps;
 pub mod stress;
+#[cfg(feature = "plots")]
 pub mod sweep;
 pub mod table1;
 pub mod table2;
 pub mod trace;
+#[cfg(feature = "view")]
 pub mod view;
 pub mod views;

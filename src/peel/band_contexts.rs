@@ -111,7 +111,11 @@ impl BandContext {
                     }
                 }
             })
-            .map_err(|e| Error::Gl(format!("starting GL band context {index}: {e}")))?;
+            .map_err(|e| {
+                Error::Other(format!(
+                    "starting the thread of GL band context {index}: {e}"
+                ))
+            })?;
         let mut context = BandContext {
             requests: Some(requests),
             replies,
@@ -126,10 +130,10 @@ impl BandContext {
     fn wait_prepared(&mut self) -> Result<()> {
         match self.replies.recv() {
             Ok(Reply::Prepared(r)) => r,
-            Ok(Reply::Band(..)) => Err(Error::Gl(
+            Ok(Reply::Band(..)) => Err(Error::Other(
                 "GL band context: a band reply out of turn".into(),
             )),
-            Err(_) => Err(Error::Gl("GL band context: its thread ended".into())),
+            Err(_) => Err(Error::Other("GL band context: its thread ended".into())),
         }
     }
 
@@ -137,7 +141,7 @@ impl BandContext {
         self.requests
             .as_ref()
             .and_then(|s| s.send(request).ok())
-            .ok_or_else(|| Error::Gl("GL band context: its thread ended".into()))
+            .ok_or_else(|| Error::Other("GL band context: its thread ended".into()))
     }
 
     /// The same target as the calling context's `GridPasses::prepare`
@@ -194,7 +198,7 @@ impl BandContext {
         let reply = self
             .replies
             .recv()
-            .map_err(|_| Error::Gl("GL band context: its thread ended".into()))?;
+            .map_err(|_| Error::Other("GL band context: its thread ended".into()))?;
         self.pending -= 1;
         match reply {
             Reply::Band(job, drawn) => {
@@ -203,7 +207,7 @@ impl BandContext {
                 self.spare = Some(job);
                 Ok(out)
             }
-            Reply::Prepared(_) => Err(Error::Gl(
+            Reply::Prepared(_) => Err(Error::Other(
                 "GL band context: a prepare reply out of turn".into(),
             )),
         }

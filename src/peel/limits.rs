@@ -32,8 +32,8 @@ pub const VERTEX_BUFFER_BYTES_PER_CELL: u64 = 12 * 16;
 pub fn check_image_size(width: usize, height: usize, info: &GlInfo) -> Result<()> {
     let max = info.max_image_size();
     if width > max || height > max {
-        return Err(Error::argument(
-            "--size",
+        return Err(Error::setting(
+            "size",
             format!(
                 "width and height at most {max}: GL_MAX_RENDERBUFFER_SIZE {} and \
                  GL_MAX_VIEWPORT_DIMS {}×{} of {}",
@@ -55,8 +55,8 @@ pub fn check_image_memory(width: usize, height: usize, available: Option<u64>) -
         .saturating_mul(height as u64)
         .saturating_mul(BYTES_PER_PIXEL);
     match available {
-        Some(avail) if need > avail => Err(Error::argument(
-            "--size",
+        Some(avail) if need > avail => Err(Error::setting(
+            "size",
             format!(
                 "an image whose frame fits in the {:.1} GiB of memory available \
                  (MemAvailable or the address-space limit; about {BYTES_PER_PIXEL} B per pixel)",
@@ -213,7 +213,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         for part in [
-            "--size",
+            "size:",
             "GL_MAX_RENDERBUFFER_SIZE 16384",
             "GL_MAX_VIEWPORT_DIMS",
             "100000x100000",
@@ -231,7 +231,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("--size") && e.contains("32.0 GiB") && e.contains("24.0 GiB"),
+            e.starts_with("size:") && e.contains("32.0 GiB") && e.contains("24.0 GiB"),
             "{e}"
         );
         // 1024² needs 128 MiB.

@@ -540,8 +540,8 @@ impl PeelingRenderer {
         self.pending_log = self.passes.take_log();
         let (entry, peel) = frame?;
         if entry.rays == 0 {
-            return Err(Error::argument(
-                "--camera",
+            return Err(Error::setting(
+                "camera",
                 "a view in which some pixel's ray enters the grid",
                 format!(
                     "no ray enters the grid \"{}\" (position {:?}, focal point {:?})",
@@ -639,7 +639,7 @@ impl PeelingRenderer {
             )?;
         }
         config.validate(self.gl_info().max_image_size())?;
-        self.camera(config).check("--camera")?;
+        self.camera(config).check("camera")?;
         self.passes.prepare(
             config.width,
             config.height,
@@ -709,7 +709,7 @@ impl PeelingRenderer {
         self.prepare_passes(config)?;
         let limit = self.mesh.triangle_count() as u32;
         if let Some(&bad) = triangles.iter().find(|&&t| t >= limit) {
-            return Err(Error::argument(
+            return Err(Error::setting(
                 "triangles",
                 format!("triangle IDs below {limit}"),
                 format!("{bad}"),

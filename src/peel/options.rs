@@ -259,8 +259,8 @@ impl RepairSet {
             match set.flag(name) {
                 Some(on) => *on = true,
                 None => {
-                    return Err(Error::argument(
-                        "--repairs",
+                    return Err(Error::setting(
+                        "repairs",
                         expected,
                         format!("\"{s}\" (\"{name}\" is not a repair)"),
                     ))
@@ -345,7 +345,7 @@ mod tests {
     fn an_unknown_repair_names_the_flag_and_the_choices() {
         let e = RepairSet::parse("edge-ties,magic").unwrap_err().to_string();
         assert!(
-            e.contains("--repairs") && e.contains("magic") && e.contains("wait-cycles"),
+            e.starts_with("repairs:") && e.contains("magic") && e.contains("wait-cycles"),
             "{e}"
         );
     }

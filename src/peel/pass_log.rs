@@ -61,8 +61,8 @@ impl PassRecording {
     fn keep(&mut self, bytes: usize) -> Result<()> {
         self.held_bytes += bytes as u64;
         match self.budget_bytes {
-            Some(budget) if self.held_bytes > budget => Err(Error::argument(
-                "--replay",
+            Some(budget) if self.held_bytes > budget => Err(Error::setting(
+                "recording",
                 format!(
                     "a recording of the frame within {} MB, three quarters of the memory \
                      available (a smaller --size, or fewer passes)",
@@ -107,8 +107,8 @@ pub(crate) enum PassLog {
 }
 
 fn diverged(what: &str, index: usize) -> Error {
-    Error::Gl(format!(
-        "replay of a recorded frame: GL call {index} asked for {what}, which is not what the \
+    Error::Replay(format!(
+        "GL call {index} asked for {what}, which is not what the \
          recorded frame did there (a different view, transfer function or pipeline?)"
     ))
 }
@@ -211,8 +211,8 @@ impl PassLog {
     pub(crate) fn finish(&self) -> Result<()> {
         match self {
             PassLog::Serving { recording, next } if *next != recording.events.len() => {
-                Err(Error::Gl(format!(
-                    "replay of a recorded frame: the frame made {next} of the recording's {} GL \
+                Err(Error::Replay(format!(
+                    "the frame made {next} of the recording's {} GL \
                      calls and finished",
                     recording.events.len()
                 )))
@@ -275,7 +275,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("--replay") && err.contains("2x1 frame"),
+            err.starts_with("recording:") && err.contains("2x1 frame"),
             "{err}"
         );
         // Without a budget (no /proc/meminfo) the same pass is kept.

@@ -89,8 +89,8 @@ impl PeelingRenderer {
         recording: PassRecording,
     ) -> Result<(Image, FrameStats)> {
         if (recording.width, recording.height) != (config.width, config.height) {
-            return Err(Error::Gl(format!(
-                "replay of a recorded frame: recorded at {}x{}, asked for {}x{}",
+            return Err(Error::Replay(format!(
+                "recorded at {}x{}, asked for {}x{}",
                 recording.width, recording.height, config.width, config.height
             )));
         }

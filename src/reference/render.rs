@@ -73,7 +73,7 @@ pub fn render_with(
     let start = Instant::now();
     config.validate(MAX_IMAGE_SIZE)?;
     let camera = frame_camera(grid, config);
-    camera.check("--camera")?;
+    camera.check("camera")?;
     let tracer = Tracer::new(grid, mesh, camera.origin)?;
     let reentry = options.reentry.unwrap_or(if config.reentry {
         Reentry::All

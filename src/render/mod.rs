@@ -141,12 +141,12 @@ pub struct RenderOutcome {
 /// Loads the scene, renders the job's frames and measures what it asks.
 pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     if job.frames == 0 {
-        return Err(Error::argument("--frames", "a frame count ≥ 1", "0"));
+        return Err(Error::setting("frames", "a frame count ≥ 1", "0"));
     }
     // Before any GL context: Mesa reads LP_NUM_THREADS and GALLIUM_DRIVER
     // once, at the display.
     match job.threads {
-        Some(0) => return Err(Error::argument("--threads", "a thread count ≥ 1", "0")),
+        Some(0) => return Err(Error::setting("threads", "a thread count ≥ 1", "0")),
         Some(n) => PoolSizes::for_threads(n).apply()?,
         None => {}
     }
@@ -258,8 +258,8 @@ pub fn refuse_eye_inside_multi_block(grid: &CurvilinearGrid, config: &FrameConfi
     if !grid.has_void_cells() || !reference::frame_camera(grid, config).eye_inside(&bounds) {
         return Ok(());
     }
-    Err(Error::argument(
-        "--camera/--azimuth/--elevation/--zoom",
+    Err(Error::setting(
+        "camera/azimuth/elevation/zoom",
         format!(
             "an eye outside the bounding box {:?}..{:?} of the multi-block or blanked grid {} \
              (inside it, the entry pass would also draw the void cells between its blocks or \

@@ -94,9 +94,7 @@ pub fn measure(
 }
 
 fn replay_error(what: &str) -> Error {
-    Error::Gl(format!(
-        "render --replay: {what} (the frame is not deterministic: a bug)"
-    ))
+    Error::Replay(format!("{what} (the frame is not deterministic: a bug)"))
 }
 
 /// The same image, bit for bit.

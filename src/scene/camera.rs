@@ -93,7 +93,7 @@ impl CameraSpec {
     /// Checks the camera is usable: finite, position ≠ focal point, view up
     /// not parallel to the view direction, angle in (0, 180), scale > 0.
     pub fn validate(&self, source: &str) -> Result<()> {
-        let bad = |what: &str, found: String| Err(Error::argument(source, what, found));
+        let bad = |what: &str, found: String| Err(Error::setting(source, what, found));
         let all = [self.position, self.focal_point, self.view_up].concat();
         if all.iter().any(|v| !v.is_finite()) {
             return bad("finite camera vectors", format!("{all:?}"));
@@ -262,7 +262,7 @@ impl Camera {
         let span = (self.far - self.near).abs();
         let scale = self.far.abs().max(self.near.abs());
         if !(finite && self.near.is_finite() && self.far.is_finite() && span > 1e-9 * scale) {
-            return Err(Error::argument(
+            return Err(Error::setting(
                 source,
                 "a camera whose clipping range around the grid has depth resolution \
                  (far and near apart, finite matrices)",
@@ -379,9 +379,9 @@ mod tests {
     fn rejects_degenerate_camera() {
         let mut s = CameraSpec::framing(&bounds());
         s.view_up = [0.0, 0.0, 1.0];
-        assert!(s.validate("--camera").is_err());
+        assert!(s.validate("camera").is_err());
         s = CameraSpec::framing(&bounds());
         s.view_angle = 0.0;
-        assert!(s.validate("--camera").is_err());
+        assert!(s.validate("camera").is_err());
     }
 }

@@ -2,7 +2,8 @@
 //! of the readers' formats) and how it is looked at (camera, transfer
 //! function, image size), loaded with the preset that fits it
 //! (`scene::presets`). The `render`, `trace` and other commands' input
-//! flags fill [`GridInput`] and [`ViewInput`]; the errors name those flags.
+//! flags fill [`GridInput`] and [`ViewInput`]; the errors name their
+//! settings as these call them (the CLI names its flags for them).
 
 use crate::error::{Error, Result};
 use crate::grid::datasets::{self, Dataset, UnknownDataset};
@@ -74,13 +75,7 @@ pub struct Scene {
 
 /// Parses `W` or `WxH` (positive integers).
 pub fn parse_size(s: &str) -> Result<(usize, usize)> {
-    let bad = || {
-        Error::argument(
-            "--size",
-            "W or WxH with integers ≥ 1, e.g. 256 or 320x200",
-            s,
-        )
-    };
+    let bad = || Error::setting("size", "W or WxH with integers ≥ 1, e.g. 256 or 320x200", s);
     let (w, h) = match s.split_once(['x', 'X']) {
         Some((w, h)) => (w.trim(), h.trim()),
         None => (s.trim(), s.trim()),
@@ -95,7 +90,7 @@ pub fn parse_size(s: &str) -> Result<(usize, usize)> {
 
 /// Parses `X,Y,Z` node dimensions.
 fn parse_dims(s: &str) -> Result<[usize; 3]> {
-    let bad = || Error::argument("--dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
+    let bad = || Error::setting("dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
     let v: Vec<usize> = s
         .split(',')
         .map(|p| p.trim().parse::<usize>())
@@ -109,9 +104,9 @@ fn parse_dims(s: &str) -> Result<[usize; 3]> {
 
 /// `--function` on an input without PLOT3D functions.
 fn no_function_for(what: &str) -> Error {
-    Error::argument(
-        "--function",
-        "a PLOT3D input (--dataset bluntfin|post, or --xyz with --q)",
+    Error::setting(
+        "function",
+        "a PLOT3D input (the dataset bluntfin or post, or an xyz file with a q file)",
         what,
     )
 }
@@ -133,7 +128,7 @@ fn load_named(name: &str, input: &GridInput) -> Result<(CurvilinearGrid, PresetK
     }
     let dataset: Dataset = name
         .parse()
-        .map_err(|e: UnknownDataset| Error::argument("--dataset", DATASET_NAMES, e.to_string()))?;
+        .map_err(|e: UnknownDataset| Error::setting("dataset", DATASET_NAMES, e.to_string()))?;
     let dir = datasets::DataLookup::from_flag(input.data_dir.as_deref());
     let grid = datasets::load_with_function(dataset, &dir, input.function)?;
     Ok((grid, PresetKind::from_dataset_name(dataset.key())))
@@ -152,8 +147,8 @@ fn load_p3d(path: &std::path::Path, input: &GridInput) -> Result<CurvilinearGrid
     };
     if let Some((f, v)) = from_function_file {
         if input.function.is_some() {
-            return Err(Error::argument(
-                "--function",
+            return Err(Error::setting(
+                "function",
                 "a Q file in the .p3d",
                 "its function file only",
             ));
@@ -168,8 +163,8 @@ fn load_p3d(path: &std::path::Path, input: &GridInput) -> Result<CurvilinearGrid
         );
     }
     if input.variable.is_some() {
-        return Err(Error::argument(
-            "--variable",
+        return Err(Error::setting(
+            "variable",
             format!("a function file in {}", path.display()),
             "none",
         ));
@@ -216,9 +211,9 @@ pub fn read_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
         return Ok((grid, PresetKind::Generic));
     }
     if input.variable.is_some() {
-        return Err(Error::argument(
-            "--variable",
-            "a function file to pick it from (--function-file, or a .p3d that names one)",
+        return Err(Error::setting(
+            "variable",
+            "a function file to pick it from (a function_file, or a .p3d that names one)",
             "none",
         ));
     }
@@ -251,9 +246,9 @@ pub fn read_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
         return Ok((grid, PresetKind::Generic));
     }
     if array.is_some() {
-        return Err(Error::argument(
-            "--array",
-            "an input with named point-data arrays (--vts, --vtk or --pvts)",
+        return Err(Error::setting(
+            "array",
+            "an input with named point-data arrays (vts, vtk or pvts)",
             "none of them",
         ));
     }
@@ -263,7 +258,7 @@ pub fn read_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
             None => RawType::U8,
             Some(t) => t
                 .parse()
-                .map_err(|e: String| Error::argument("--type", "u8, u16 or f32", e))?,
+                .map_err(|e: String| Error::setting("raw_type", "u8, u16 or f32", e))?,
         };
         if input.function.is_some() {
             return Err(no_function_for("a raw volume (--raw)"));
@@ -335,8 +330,8 @@ pub fn check_zoom(zoom: f64) -> Result<()> {
     if zoom > 0.0 && zoom.is_finite() {
         Ok(())
     } else {
-        Err(Error::argument(
-            "--zoom",
+        Err(Error::setting(
+            "zoom",
             "a finite factor > 0",
             format!("{zoom}"),
         ))
@@ -347,9 +342,9 @@ pub fn check_zoom(zoom: f64) -> Result<()> {
 pub fn load_scene(input: &GridInput, view: &ViewInput) -> Result<Scene> {
     let (width, height) = parse_size(&view.size)?;
     check_zoom(view.zoom)?;
-    for (flag, v) in [("--azimuth", view.azimuth), ("--elevation", view.elevation)] {
+    for (flag, v) in [("azimuth", view.azimuth), ("elevation", view.elevation)] {
         if !v.is_finite() {
-            return Err(Error::argument(
+            return Err(Error::setting(
                 flag,
                 "a finite angle in degrees",
                 format!("{v}"),
@@ -370,7 +365,7 @@ pub fn load_scene(input: &GridInput, view: &ViewInput) -> Result<Scene> {
         .azimuth(view.azimuth)
         .elevation(view.elevation)
         .zoom(view.zoom);
-    camera.validate("--azimuth/--elevation/--zoom")?;
+    camera.validate("azimuth/elevation/zoom")?;
     let transfer = match &view.tf {
         Some(path) => TransferFunction::load(path)?,
         None => transfer,
@@ -394,7 +389,7 @@ mod tests {
         assert_eq!(parse_dims("64,64,64").unwrap(), [64, 64, 64]);
         for bad in ["64,64", "a,b,c", "", "1,2,3,4"] {
             let e = parse_dims(bad).unwrap_err().to_string();
-            assert!(e.contains("--dims"), "{e}");
+            assert!(e.starts_with("dims:"), "{e}");
         }
     }
 
@@ -404,7 +399,7 @@ mod tests {
         assert_eq!(parse_size("320x200").unwrap(), (320, 200));
         for bad in ["0", "12x0", "x", "-3", "1.5"] {
             let e = parse_size(bad).unwrap_err().to_string();
-            assert!(e.contains("--size") && e.contains(bad), "{e}");
+            assert!(e.starts_with("size:") && e.contains(bad), "{e}");
         }
     }
 }

@@ -101,7 +101,7 @@ impl SeamMode {
         match text.trim() {
             "on" => Ok(SeamMode::On),
             "off" => Ok(SeamMode::Off),
-            _ => Err(crate::error::Error::argument(
+            _ => Err(crate::error::Error::setting(
                 flag,
                 "on (a block's coincident boundary faces joined) or off (left as hull faces)",
                 text,
