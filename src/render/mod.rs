@@ -140,6 +140,24 @@ pub struct RenderOutcome {
 
 /// Loads the scene, renders the job's frames and measures what it asks.
 pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
+    apply_process_settings(job)?;
+    let read_started = Instant::now();
+    let scene = load_scene(&job.input, &job.view)?;
+    render_scene(job, scene, read_started.elapsed().as_secs_f64())
+}
+
+/// [`run`] on a scene the front end has already loaded or built (a grid
+/// from memory, a camera and transfer function given as values): the job's
+/// `input` and `view` are not read, and `read_s` is reported as the time
+/// the scene took to read.
+pub fn run_scene(job: &RenderJob, scene: Scene, read_s: f64) -> Result<RenderOutcome> {
+    apply_process_settings(job)?;
+    render_scene(job, scene, read_s)
+}
+
+/// The frame count checked, and what the process must set before its
+/// first GL context: the thread pools and the rasteriser.
+fn apply_process_settings(job: &RenderJob) -> Result<()> {
     if job.frames == 0 {
         return Err(Error::setting("frames", "a frame count ≥ 1", "0"));
     }
@@ -153,9 +171,10 @@ pub fn run(job: &RenderJob) -> Result<RenderOutcome> {
     if let Some(r) = job.rasterizer {
         r.select()?;
     }
-    let read_started = Instant::now();
-    let scene = load_scene(&job.input, &job.view)?;
-    let read_s = read_started.elapsed().as_secs_f64();
+    Ok(())
+}
+
+fn render_scene(job: &RenderJob, scene: Scene, read_s: f64) -> Result<RenderOutcome> {
     let config = frame_config(job, &scene);
     refuse_eye_inside_multi_block(&scene.grid, &config)?;
     let preprocess_started = Instant::now();
