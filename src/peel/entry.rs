@@ -320,6 +320,9 @@ pub fn value_inside_cell(
 /// hull without self-intersections local convexity is convexity
 /// (Tietze–Nakajima), and a convex hull is entered once by every ray, so the
 /// GREATER pass would find the same triangle as the LESS pass everywhere.
+/// A hull of several pieces (blocks apart from each other, each convex)
+/// is not connected: a ray may leave one piece and enter another, so it
+/// counts as "re-entry possible" too.
 pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u32]) -> bool {
     let p = grid.positions();
     let mut edges: HashMap<(usize, usize), Vec<(usize, usize)>> =
@@ -342,6 +345,15 @@ pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u
                 .push((k, opposite));
         }
     }
+    // Union–find over the hull's triangles, joined across shared edges.
+    let mut piece: Vec<usize> = (0..hull.len()).collect();
+    fn root(piece: &mut [usize], mut t: usize) -> usize {
+        while piece[t] != t {
+            piece[t] = piece[piece[t]];
+            t = piece[t];
+        }
+        t
+    }
     for sharing in edges.values() {
         if sharing.len() != 2 {
             return true;
@@ -354,14 +366,22 @@ pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u
                 return true;
             }
         }
+        let (a, b) = (
+            root(&mut piece, sharing[0].0),
+            root(&mut piece, sharing[1].0),
+        );
+        piece[a] = b;
     }
-    false
+    let Some(first) = (!hull.is_empty()).then(|| root(&mut piece, 0)) else {
+        return false;
+    };
+    (1..hull.len()).any(|t| root(&mut piece, t) != first)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::synthetic;
+    use crate::grid::{synthetic, GridKind};
 
     #[test]
     fn box_hull_is_convex_and_a_bent_shell_is_not() {
@@ -378,6 +398,35 @@ mod tests {
         let s = synthetic::default_scene();
         let ms = PeelingMesh::new(&s);
         assert!(hull_allows_reentry(&s, &ms, &ms.hull_triangles()));
+    }
+
+    /// Two boxes apart from each other: each piece of the hull is convex,
+    /// but a ray through both enters twice.
+    #[test]
+    fn a_hull_of_two_pieces_allows_reentry() {
+        use crate::grid::multiblock::{self, BlockData};
+        let boxed = |z0: f64| {
+            let g = synthetic::rectilinear(1, 1, 1);
+            BlockData {
+                node_dims: g.node_dims(),
+                positions: g.positions().iter().map(|&p| p + DVec3::Z * z0).collect(),
+                scalars: g.scalars().to_vec(),
+                iblank: None,
+            }
+        };
+        let one =
+            multiblock::assemble("one", GridKind::Curvilinear, vec![boxed(0.0)], "s").unwrap();
+        let m1 = PeelingMesh::with_seams(&one);
+        assert!(!hull_allows_reentry(&one, &m1, &m1.hull_triangles()));
+        let two = multiblock::assemble(
+            "two apart",
+            GridKind::Curvilinear,
+            vec![boxed(0.0), boxed(1.5)],
+            "s",
+        )
+        .unwrap();
+        let m2 = PeelingMesh::with_seams(&two);
+        assert!(hull_allows_reentry(&two, &m2, &m2.hull_triangles()));
     }
 
     #[test]
