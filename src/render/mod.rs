@@ -15,6 +15,7 @@
 //! - the reference follows the re-entry rule of the GL run it stands for
 //!   ([`reentry_rule`]).
 
+pub mod preview;
 pub mod record;
 pub mod replay;
 pub mod summary;
@@ -89,6 +90,13 @@ pub struct RenderJob {
     /// CPU part, each alone on a recording of the first view ([`replay`];
     /// `FrameStats::replay`); 0: none.
     pub replay_rounds: usize,
+    /// With the GL renderer: measure the cost model's unit costs alone
+    /// after the frames and model each frame (`cost_model`; `render
+    /// --profile`).
+    pub cost_model: bool,
+    /// A preview at 1/k of the pixels per side, upsampled (`preview`); 1:
+    /// the frame itself.
+    pub image_sample_distance: usize,
 }
 
 impl RenderJob {
@@ -115,6 +123,8 @@ impl RenderJob {
             depth: DepthFormat::Depth24,
             values: ValueFormat::R32F,
             replay_rounds: 0,
+            cost_model: false,
+            image_sample_distance: 1,
         }
     }
 }
@@ -130,6 +140,10 @@ pub struct RenderOutcome {
     /// Each frame's CPU seconds per thread kind (GL renderer; empty for
     /// the CPU reference).
     pub profiles: Vec<(ThreadCpu, LoopPhases)>,
+    /// `RenderJob::cost_model`: the unit costs measured alone, and each
+    /// frame's model (empty without).
+    pub unit_costs: Option<crate::peel::unit_costs::UnitCosts>,
+    pub cost_models: Vec<crate::cost_model::FrameModel>,
     /// §3.1's outer cells (the entry passes' render list), for the second
     /// reading of Table 1's rendered cells.
     pub outer_cells: usize,
@@ -161,6 +175,7 @@ fn apply_process_settings(job: &RenderJob) -> Result<()> {
     if job.frames == 0 {
         return Err(Error::setting("frames", "a frame count ≥ 1", "0"));
     }
+    preview::check_image_sample_distance(job.image_sample_distance)?;
     // Before any GL context: Mesa reads LP_NUM_THREADS and GALLIUM_DRIVER
     // once, at the display.
     match job.threads {
@@ -185,6 +200,7 @@ fn render_scene(job: &RenderJob, scene: Scene, read_s: f64) -> Result<RenderOutc
     // The re-entry rule of the GL run, for the reference that stands for it.
     let reentry = reentry_rule(&config, job.repairs);
     let mut gl_info = None;
+    let (mut unit_costs, mut cost_models) = (None, Vec::new());
     let (image, mut stats, truth, profiles) = match job.renderer {
         RendererChoice::Reference(mode) => {
             let (image, stats) = truth::reference_frame(&scene, &mesh, &config, mode, reentry)?;
@@ -207,20 +223,32 @@ fn render_scene(job: &RenderJob, scene: Scene, read_s: f64) -> Result<RenderOutc
                     .max(0.0);
             renderer.set_pipeline(job.pipeline);
             renderer.set_repairs(job.repairs);
-            let (image, mut stats) = renderer.render(&config, &scene.transfer)?;
+            let k = job.image_sample_distance;
+            let (image, mut stats) = preview::render(&mut renderer, &config, &scene.transfer, k)?;
             // The warm-up ran in the first frame's prepare.
             stats.setup.warmup_s = renderer.gl_setup().warmup_s;
             let mut profiles = vec![(stats.thread_cpu, stats.loop_phases)];
+            let mut counts = vec![stats.peel];
             if job.frames > 1 {
                 let mut later = Vec::with_capacity(job.frames - 1);
                 let mut turned = config.clone();
                 for _ in 1..job.frames {
                     turned.camera = turned.camera.azimuth(job.azimuth_step);
-                    let frame = renderer.render(&turned, &scene.transfer)?.1;
+                    let frame = preview::render(&mut renderer, &turned, &scene.transfer, k)?.1;
                     later.push(frame.total_s);
                     profiles.push((frame.thread_cpu, frame.loop_phases));
+                    counts.push(frame.peel);
                 }
                 stats.frames = Some(FrameSeries::new(stats.total_s, later));
+            }
+            if job.cost_model {
+                let units = renderer.measure_unit_costs(&config, &scene.transfer)?;
+                cost_models = counts
+                    .iter()
+                    .zip(&profiles)
+                    .map(|(peel, (cpu, _))| crate::cost_model::model(peel, cpu, &units))
+                    .collect();
+                unit_costs = Some(units);
             }
             if job.replay_rounds > 0 {
                 stats.replay = Some(replay::measure(
@@ -249,6 +277,8 @@ fn render_scene(job: &RenderJob, scene: Scene, read_s: f64) -> Result<RenderOutc
         stats,
         truth,
         profiles,
+        unit_costs,
+        cost_models,
         outer_cells,
         gl: gl_info,
     })
