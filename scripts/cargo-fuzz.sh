@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Coverage-guided fuzzing (cargo-fuzz, libFuzzer) of every input kind, each
-# target for SECONDS, then a table: executions, coverage at the end (cov:
+# Coverage-guided fuzzing (cargo-fuzz, libFuzzer) of every input kind (the
+# one target `input`, its kind named by $CURVIPEEL_FUZZ_INPUT; the kinds are
+# those `make_corpus --list` prints, made from the input formats' table),
+# each kind for SECONDS, then a table: executions, coverage at the end (cov:
 # edges, ft: features), corpus size, slowest input (s), peak RSS (MB, with
 # AddressSanitizer) and what libFuzzer saved (crash-, timeout-, oom- files
 # under scripts/fuzz/artifacts/TARGET/; libFuzzer stops a target at its
@@ -19,7 +21,6 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(xyz q raw slc vts vts_vtk vtk pvts overflow_q function p3d camera tf seams)
 fuzz_dir="$root/scripts/fuzz"
 target_dir="${TARGET_DIR:-$fuzz_dir/target}"
 corpus="${CORPUS:-$fuzz_dir/corpus}"
@@ -27,13 +28,17 @@ logs="${LOGS:-$target_dir/logs}"
 jobs="${JOBS:-1}"
 cd "$root"
 cargo +nightly fuzz build --fuzz-dir "$fuzz_dir" --target-dir "$target_dir"
-"$target_dir/x86_64-unknown-linux-gnu/release/make_corpus" "$corpus" >/dev/null
+make_corpus="$target_dir/x86_64-unknown-linux-gnu/release/make_corpus"
+[ ${#targets[@]} -gt 0 ] || mapfile -t targets < <("$make_corpus" --list)
+"$make_corpus" "$corpus" >/dev/null
 mkdir -p "$logs"
 
 run_one() {
     local t="$1"
-    cargo +nightly fuzz run --fuzz-dir "$fuzz_dir" --target-dir "$target_dir" "$t" "$corpus/$t" -- \
-        -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=1 -print_final_stats=1 \
+    mkdir -p "$fuzz_dir/artifacts/$t"
+    CURVIPEEL_FUZZ_INPUT="$t" cargo +nightly fuzz run --fuzz-dir "$fuzz_dir" \
+        --target-dir "$target_dir" input "$corpus/$t" -- \
+        -artifact_prefix="$fuzz_dir/artifacts/$t/" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=1 -print_final_stats=1 \
         >"$logs/$t.log" 2>&1 || true
 }
 running=0

@@ -14,15 +14,20 @@ fn regression(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// The kind called `name` (every kind of the formats' table and the harness).
+fn kind(name: &str) -> InputKind {
+    InputKind::named(name).unwrap_or_else(|| panic!("no input kind {name}"))
+}
+
 #[test]
 fn ten_thousand_mutations_per_kind_give_no_panic_and_no_garbage() {
     // A seed other than the CLI's default, so the test and a default
     // `curvipeel fuzz` run cover different inputs.
     // The face matcher's kind below: its inputs are scenes, not files.
     let config = FuzzConfig {
-        kinds: InputKind::ALL
+        kinds: InputKind::all()
             .into_iter()
-            .filter(|&k| k != InputKind::Seams)
+            .filter(|k| k.as_str() != "seams")
             .collect(),
         count: 10_000,
         seed: 20261215,
@@ -66,7 +71,7 @@ fn ten_thousand_mutations_per_kind_give_no_panic_and_no_garbage() {
 #[test]
 fn the_face_matcher_keeps_its_invariants_on_mutated_scenes() {
     let config = FuzzConfig {
-        kinds: vec![InputKind::Seams],
+        kinds: vec![kind("seams")],
         count: 2_000,
         seed: 20261215,
         out_dir: None,
@@ -83,18 +88,18 @@ fn the_face_matcher_keeps_its_invariants_on_mutated_scenes() {
 
 #[test]
 fn the_same_seed_gives_the_same_inputs_and_outcomes() {
-    let seeds = InputKind::Xyz.seeds();
+    let seeds = kind("xyz").seeds();
     for i in [0u64, 1, 977] {
-        let a = fuzz::input(InputKind::Xyz, &seeds, 5, i);
-        assert_eq!(a, fuzz::input(InputKind::Xyz, &seeds, 5, i));
+        let a = fuzz::input(kind("xyz"), &seeds, 5, i);
+        assert_eq!(a, fuzz::input(kind("xyz"), &seeds, 5, i));
         assert_eq!(
-            fuzz::run_one(InputKind::Xyz, &a),
-            fuzz::run_one(InputKind::Xyz, &a)
+            fuzz::run_one(kind("xyz"), &a),
+            fuzz::run_one(kind("xyz"), &a)
         );
     }
     assert_ne!(
-        fuzz::input(InputKind::Xyz, &seeds, 5, 3),
-        fuzz::input(InputKind::Xyz, &seeds, 6, 3)
+        fuzz::input(kind("xyz"), &seeds, 5, 3),
+        fuzz::input(kind("xyz"), &seeds, 6, 3)
     );
 }
 
@@ -122,7 +127,7 @@ fn the_driver_classifies_panics_and_garbage() {
 
 #[test]
 fn seeds_are_accepted_and_an_empty_file_is_a_clean_error() {
-    for kind in InputKind::ALL {
+    for kind in InputKind::all() {
         for seed in kind.seeds() {
             assert_eq!(fuzz::run_one(kind, &seed).0, Outcome::Accepted, "{kind:?}");
         }
@@ -144,7 +149,7 @@ fn vts_files_on_which_vtkio_panicked_are_clean_errors() {
         );
         // Through the driver: a clean error, no panic raised on the way.
         let bytes = std::fs::read(&path).unwrap();
-        let (outcome, contained) = fuzz::run_one(InputKind::Vts, &bytes);
+        let (outcome, contained) = fuzz::run_one(kind("vts"), &bytes);
         assert_eq!(outcome, Outcome::CleanError);
         assert_eq!(contained, None);
     }

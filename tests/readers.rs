@@ -513,7 +513,7 @@ fn unknown_function_number_is_rejected() {
     let e = plot3d::read_grid(&xyz, Some(&q), Some(999), &Plot3dOverrides::default())
         .unwrap_err()
         .to_string();
-    assert_mentions(&e, &["--function", "found 999", "100 (density)"]);
+    assert_mentions(&e, &["function:", "found 999", "100 (density)"]);
 }
 
 #[test]
@@ -544,7 +544,7 @@ fn grid_without_q_has_a_named_zero_scalar_and_refuses_functions() {
     let e = plot3d::read_grid(&xyz, None, Some(110), &Plot3dOverrides::default())
         .unwrap_err()
         .to_string();
-    assert_mentions(&e, &["--function", "no Q file", "g.xyz"]);
+    assert_mentions(&e, &["function:", "no Q file", "g.xyz"]);
 }
 
 #[test]
@@ -629,7 +629,7 @@ fn raw_bad_dims_spacing_and_values_are_rejected() {
     let e = read_raw(&p, [2, 2, 2], RawType::U8, [1.0, 0.0, 1.0])
         .unwrap_err()
         .to_string();
-    assert_mentions(&e, &["--spacing", "> 0"]);
+    assert_mentions(&e, &["spacing:", "> 0"]);
     let nan: Vec<u8> = [0.0f32, 1.0, f32::NAN, 3.0, 4.0, 5.0, 6.0, 7.0]
         .iter()
         .flat_map(|v| v.to_le_bytes())
@@ -815,7 +815,7 @@ fn function_files_give_the_chosen_variable() {
     let e = plot3d::read_grid_function_file("g", &xyz, &f, 3, &[], &ov)
         .unwrap_err()
         .to_string();
-    assert_mentions(&e, &["--variable", "1 to 2", "g.f", "found 3"]);
+    assert_mentions(&e, &["variable:", "1 to 2", "g.f", "found 3"]);
 
     // The same set through a .p3d (auto-detected layout), with names.
     let p3d = write(

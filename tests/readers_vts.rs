@@ -286,11 +286,16 @@ fn the_cli_renders_a_vts_file() {
     // Some pixel is lit: the grid is in view and its field is visible.
     let img = image::open(&png).unwrap().to_rgba8();
     assert!(img.pixels().any(|p| p.0[3] > 0), "an empty image");
-    // --array without --vts is refused by name.
+    // --array without a VTK input is refused by name, naming the inputs
+    // that take it.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_curvipeel"))
         .args(["render", "--array", "density"])
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--vts"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--array") && stderr.contains("vts, vtk or pvts"),
+        "{stderr}"
+    );
 }

@@ -2,65 +2,127 @@
 //! is looked at (camera, transfer function, image size), the seam and the
 //! repairs. `scene::input` loads what they name.
 
+use clap::{Arg, ArgGroup, ArgMatches, Command};
 use curvipeel::grid::datasets;
+use curvipeel::grid::formats::{self, InputFlag, Takes};
 use curvipeel::peel::RepairSet;
 use curvipeel::preprocess::seams::SeamMode;
-use curvipeel::scene::input::{GridInput, ViewInput};
+use curvipeel::scene::input::{GridInput, InputValue, ViewInput, DATASET_NAMES, DEFAULT_DATASET};
 use curvipeel::Result;
 use std::path::PathBuf;
 
-/// Input selection: Blunt Fin (Table 1 row (a)) when none is given.
-#[derive(clap::Args, Clone, Debug, Default)]
-pub struct InputArgs {
-    /// A named scene: bluntfin (the default when no input flag is given), post or neghip (the paper's data files, from the data directory), deltawing (the synthetic Delta Wing stand-in) or shell (the synthetic curved shell).
-    #[arg(long, value_name = "NAME")]
-    pub dataset: Option<String>,
-    #[arg(long, value_name = "DIR", help = datasets::DATA_DIR_HELP)]
-    pub data_dir: Option<PathBuf>,
-    /// A PLOT3D grid (XYZ) file; every block of a multi-block file is rendered, as one scene.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["dataset", "raw"])]
-    pub xyz: Option<PathBuf>,
-    /// The PLOT3D solution (Q) file of --xyz.
-    #[arg(long, value_name = "FILE", requires = "xyz")]
-    pub q: Option<PathBuf>,
-    /// PLOT3D function number of the scalar (VTK's numbering, e.g. 100 density).
-    #[arg(long, value_name = "N")]
-    pub function: Option<u32>,
-    /// A PLOT3D function file (.f) of --xyz: its variable --variable N (default 1) is the scalar.
-    #[arg(long, value_name = "FILE", requires = "xyz", conflicts_with_all = ["q", "function"])]
-    pub function_file: Option<PathBuf>,
-    /// Which variable of --function-file (or of a .p3d's function file): 1 is the first.
-    #[arg(long, value_name = "N")]
-    pub variable: Option<usize>,
-    /// VTK's .p3d JSON naming a PLOT3D set: its xyz, q and function files and their layout.
-    #[arg(long, value_name = "F.p3d", conflicts_with_all = ["dataset", "xyz", "raw", "vts", "vtk", "pvts"])]
-    pub p3d: Option<PathBuf>,
-    /// A raw rectilinear volume.
-    #[arg(
-        long,
-        value_name = "FILE",
-        conflicts_with = "dataset",
-        requires = "dims"
-    )]
-    pub raw: Option<PathBuf>,
-    /// Node dimensions of --raw.
-    #[arg(long, value_name = "X,Y,Z", requires = "raw")]
-    pub dims: Option<String>,
-    /// Voxel type of --raw: u8 | u16 | f32.
-    #[arg(long = "type", value_name = "TYPE", requires = "raw")]
-    pub raw_type: Option<String>,
-    /// A VTK XML structured grid (.vts: every encoding VTK writes: ASCII, binary, appended raw or base64, uncompressed, zlib, LZ4 or LZMA).
-    #[arg(long, value_name = "F.vts", conflicts_with_all = ["dataset", "xyz", "raw", "vtk", "pvts"])]
-    pub vts: Option<PathBuf>,
-    /// A VTK legacy structured grid (.vtk: DATASET STRUCTURED_GRID, ASCII or binary, versions up to 5.1).
-    #[arg(long, value_name = "F.vtk", conflicts_with_all = ["dataset", "xyz", "raw", "pvts"])]
-    pub vtk: Option<PathBuf>,
-    /// A ParaView parallel structured grid (.pvts): its .vts pieces rendered as one scene.
-    #[arg(long, value_name = "F.pvts", conflicts_with_all = ["dataset", "xyz", "raw"])]
-    pub pvts: Option<PathBuf>,
-    /// The point-data scalar array of --vts, --vtk or --pvts (default: the only one-component point-data array).
-    #[arg(long, value_name = "NAME")]
-    pub array: Option<String>,
+/// Input selection: Blunt Fin (Table 1 row (a)) when none is given. The
+/// flags are made from the input formats' table (`grid::formats`): each
+/// format's file flag joins `--dataset` in the group `input` (one of them
+/// at most), and each option it takes is a flag of its own.
+#[derive(Clone, Debug, Default)]
+pub struct InputArgs(pub GridInput);
+
+/// The id of the group of input flags (for `conflicts_with`).
+pub const INPUT_GROUP: &str = "input";
+
+impl InputArgs {
+    /// The grid these flags name, for `scene::input`.
+    pub fn to_input(&self) -> GridInput {
+        self.0.clone()
+    }
+}
+
+fn input_arg(flag: &InputFlag) -> Arg {
+    let arg = Arg::new(flag.name)
+        .long(flag.name)
+        .value_name(flag.value_name)
+        .help(flag.help);
+    match flag.takes {
+        Takes::File => arg.value_parser(clap::value_parser!(PathBuf)),
+        Takes::Number => arg.value_parser(clap::value_parser!(u64)),
+        Takes::Text => arg.value_parser(clap::value_parser!(String)),
+    }
+}
+
+impl clap::Args for InputArgs {
+    fn augment_args(cmd: Command) -> Command {
+        let mut cmd = cmd
+            .arg(
+                Arg::new("dataset")
+                    .long("dataset")
+                    .value_name("NAME")
+                    .help(format!(
+                        "A named scene: {DATASET_NAMES}; the default, {DEFAULT_DATASET}, when no \
+                         input flag is given."
+                    )),
+            )
+            .arg(
+                Arg::new("data_dir")
+                    .long("data-dir")
+                    .value_name("DIR")
+                    .value_parser(clap::value_parser!(PathBuf))
+                    .help(datasets::DATA_DIR_HELP),
+            );
+        let mut group = ArgGroup::new(INPUT_GROUP).arg("dataset").multiple(false);
+        for format in &formats::FORMATS {
+            cmd = cmd.arg(input_arg(&format.file));
+            group = group.arg(format.file.name);
+        }
+        for option in formats::all_options() {
+            let mut arg = input_arg(option);
+            // An option of one format only needs that format's file.
+            let owners: Vec<&str> = formats::FORMATS
+                .iter()
+                .filter(|f| f.options.contains(&option))
+                .map(|f| f.file.name)
+                .collect();
+            if let ([only], false) = (&owners[..], formats::DATASET_OPTIONS.contains(&option)) {
+                arg = arg.requires(*only);
+            }
+            cmd = cmd.arg(arg);
+        }
+        cmd.group(group)
+    }
+
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}
+
+impl clap::FromArgMatches for InputArgs {
+    fn from_arg_matches(m: &ArgMatches) -> std::result::Result<Self, clap::Error> {
+        let file = formats::FORMATS.iter().find_map(|format| {
+            m.get_one::<PathBuf>(format.file.name)
+                .map(|path| (format, path.clone()))
+        });
+        let mut options = std::collections::BTreeMap::new();
+        for option in formats::all_options() {
+            let value = match option.takes {
+                Takes::File => m
+                    .get_one::<PathBuf>(option.name)
+                    .cloned()
+                    .map(InputValue::File),
+                Takes::Number => m
+                    .get_one::<u64>(option.name)
+                    .copied()
+                    .map(InputValue::Number),
+                Takes::Text => m
+                    .get_one::<String>(option.name)
+                    .cloned()
+                    .map(InputValue::Text),
+            };
+            if let Some(value) = value {
+                options.insert(option.name.to_string(), value);
+            }
+        }
+        Ok(InputArgs(GridInput {
+            dataset: m.get_one::<String>("dataset").cloned(),
+            data_dir: m.get_one::<PathBuf>("data_dir").cloned(),
+            file,
+            options,
+        }))
+    }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> std::result::Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
 }
 
 /// How the grid is looked at.
@@ -129,29 +191,6 @@ pub fn repair_set(literal: bool, list: Option<&str>) -> Result<RepairSet> {
         (true, _) => Ok(RepairSet::NONE),
         (false, Some(list)) => RepairSet::parse(list),
         (false, None) => Ok(RepairSet::default()),
-    }
-}
-
-impl InputArgs {
-    /// The grid these flags name, for `scene::input`.
-    pub fn to_input(&self) -> GridInput {
-        GridInput {
-            dataset: self.dataset.clone(),
-            data_dir: self.data_dir.clone(),
-            xyz: self.xyz.clone(),
-            q: self.q.clone(),
-            function: self.function,
-            function_file: self.function_file.clone(),
-            variable: self.variable,
-            p3d: self.p3d.clone(),
-            raw: self.raw.clone(),
-            dims: self.dims.clone(),
-            raw_type: self.raw_type.clone(),
-            vts: self.vts.clone(),
-            vtk: self.vtk.clone(),
-            pvts: self.pvts.clone(),
-            array: self.array.clone(),
-        }
     }
 }
 

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct FuzzArgs {
-    /// Input kind: all, xyz, q, raw, slc, vts, vts_vtk, vtk, pvts, overflow_q, function, p3d, camera, tf or seams (the face matcher).
-    #[arg(long, default_value = "all")]
+    /// Input kind: all, or one kind of file of the input formats, the camera and transfer-function JSON, or seams (the face matcher).
+    #[arg(long, default_value = "all", value_parser = kinds())]
     input: String,
     /// Mutated inputs per kind.
     #[arg(long, default_value_t = 10_000)]
@@ -21,12 +21,22 @@ pub struct FuzzArgs {
     out: PathBuf,
 }
 
+/// `all` and every kind's name (`harness::fuzz::InputKind::all`).
+fn kinds() -> clap::builder::PossibleValuesParser {
+    let names = InputKind::all().into_iter().map(InputKind::as_str);
+    clap::builder::PossibleValuesParser::new(std::iter::once("all").chain(names))
+}
+
 pub fn run(args: FuzzArgs) -> Result<()> {
     let kinds = if args.input == "all" {
-        InputKind::ALL.to_vec()
+        InputKind::all()
     } else {
         vec![args.input.parse::<InputKind>().map_err(|e| {
-            Error::argument("--input", "all, xyz, q, raw, slc, vts, vts_vtk, vtk, pvts, overflow_q, function, p3d, camera, tf or seams (the face matcher)", e)
+            Error::argument(
+                "--input",
+                format!("all or one of {}", InputKind::names()),
+                e,
+            )
         })?]
     };
     if args.count == 0 {

@@ -321,7 +321,7 @@ fn flags_off_table1(args: &RenderArgs) -> Vec<&'static str> {
         ("--no-reentry", args.no_reentry),
         ("--depth", args.depth != "24"),
         ("--values", !matches!(args.values.as_str(), "r32f" | "R32F")),
-        ("--function", args.input.function.is_some()),
+        ("--function", args.input.0.options.contains_key("function")),
         ("--literal", args.literal),
         ("--repairs", args.repairs.is_some()),
     ] {

@@ -22,7 +22,7 @@ pub struct SceneArgs {
     #[command(flatten)]
     input: InputArgs,
     /// A synthetic warped grid of CXxCYxCZ cells (the default, 3x3x3, when no input flag is given).
-    #[arg(long, value_name = "CXxCYxCZ", conflicts_with_all = ["dataset", "xyz", "raw", "vts"])]
+    #[arg(long, value_name = "CXxCYxCZ", conflicts_with = super::common::INPUT_GROUP)]
     grid: Option<String>,
     /// Camera JSON in VTK's terms.
     #[arg(long, value_name = "FILE")]
@@ -65,10 +65,10 @@ pub struct TraceArgs {
     #[arg(long, value_name = "DIR", default_value = "trace")]
     out: PathBuf,
     /// Instead: regenerate the worked example (a fixed scene) inside this markdown file, between its markers (docs/walkthrough.md).
-    #[arg(long, value_name = "FILE.md", conflicts_with_all = ["grid", "dataset", "xyz", "raw", "vts", "camera", "tf", "literal", "repairs", "rays"])]
+    #[arg(long, value_name = "FILE.md", conflicts_with_all = ["grid", super::common::INPUT_GROUP, "camera", "tf", "literal", "repairs", "rays"])]
     walkthrough: Option<PathBuf>,
     /// Instead: regenerate the example web pages (a fixed scene) in this folder (docs).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["grid", "dataset", "xyz", "raw", "vts", "camera", "tf", "literal", "repairs", "rays", "walkthrough"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["grid", super::common::INPUT_GROUP, "camera", "tf", "literal", "repairs", "rays", "walkthrough"])]
     example_pages: Option<PathBuf>,
 }
 
@@ -136,14 +136,7 @@ pub fn load(args: &SceneArgs) -> Result<(Scene, FrameConfig)> {
         size: args.size.clone(),
     };
     let i = &args.input;
-    let no_input = i.dataset.is_none()
-        && i.xyz.is_none()
-        && i.raw.is_none()
-        && i.vts.is_none()
-        && i.vtk.is_none()
-        && i.pvts.is_none()
-        && i.p3d.is_none();
-    let scene = if no_input {
+    let scene = if !i.0.names_an_input() {
         synthetic_scene(args)?
     } else {
         load_scene(&i.to_input(), &view)?

@@ -8,6 +8,7 @@
 
 pub mod datasets;
 pub mod deltawing;
+pub mod formats;
 pub mod geometric;
 pub mod iblank;
 pub mod multiblock;

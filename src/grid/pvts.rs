@@ -30,6 +30,23 @@ pub fn read_pvts(path: &Path, array: Option<&str>) -> Result<CurvilinearGrid> {
     })
 }
 
+/// The pieces a `.pvts` names (relative to its folder), for a run's
+/// record; none when it does not parse (the reader says why).
+pub fn piece_paths(path: &Path) -> Vec<std::path::PathBuf> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let Ok(doc) = roxmltree::Document::parse(&text) else {
+        return Vec::new();
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    doc.descendants()
+        .filter(|n| n.has_tag_name("Piece"))
+        .filter_map(|n| n.attribute("Source"))
+        .map(|s| dir.join(s))
+        .collect()
+}
+
 /// [`read_pvts`] with the pieces read by `open` (a Source attribute → the
 /// piece's path and bytes): files on disk, or memory for `harness::fuzz`.
 pub fn pvts_from_bytes(

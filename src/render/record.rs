@@ -27,7 +27,7 @@ use crate::frame::{FrameStats, Image};
 use crate::gl::GlInfo;
 use crate::grid::datasets::{DataLookup, Dataset};
 use crate::grid::{deltawing, synthetic};
-use crate::scene::input::{GridInput, ViewInput, DEFAULT_DATASET};
+use crate::scene::input::{GridInput, InputValue, ViewInput, DEFAULT_DATASET};
 use crate::scene::{CameraSpec, TransferFunction};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -132,24 +132,10 @@ pub fn file_sha256(path: &Path) -> Result<String> {
     Ok(InputFile::hash("", path)?.sha256)
 }
 
-/// The pieces a `.pvts` names (relative to its folder), for hashing; none
-/// when it does not parse (the reader has said why by then).
-fn pvts_pieces(path: &Path) -> Vec<PathBuf> {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return Vec::new();
-    };
-    let Ok(doc) = roxmltree::Document::parse(&text) else {
-        return Vec::new();
-    };
-    let dir = path.parent().unwrap_or(Path::new("."));
-    doc.descendants()
-        .filter(|n| n.has_tag_name("Piece"))
-        .filter_map(|n| n.attribute("Source"))
-        .map(|s| dir.join(s))
-        .collect()
-}
-
-/// Every file a run of `input` seen through `view` reads, hashed.
+/// Every file a run of `input` seen through `view` reads, hashed: a
+/// dataset's files, or the input file (its role its flag, `--vts`), the
+/// files it names (`grid::formats::Format::companions`) and the files of
+/// its options (`--q`), then the camera and transfer-function files.
 pub fn input_files(input: &GridInput, view: &ViewInput) -> Result<Vec<InputFile>> {
     let mut files: Vec<(String, PathBuf)> = Vec::new();
     let named = input
@@ -164,31 +150,16 @@ pub fn input_files(input: &GridInput, view: &ViewInput) -> Result<Vec<InputFile>
             }
         }
     }
-    if let Some(p3d) = &input.p3d {
-        let set = crate::grid::plot3d::p3d::read_p3d(p3d)?;
-        files.push(("--p3d".into(), p3d.clone()));
-        files.push((".p3d xyz".into(), set.xyz));
-        files.extend(set.q.map(|q| (".p3d q".into(), q)));
-        files.extend(set.function.map(|f| (".p3d function".into(), f)));
+    if let Some((format, path)) = &input.file {
+        files.push((format!("--{}", format.file.name), path.clone()));
+        files.extend((format.companions)(path));
     }
-    if let Some(pvts) = &input.pvts {
-        files.push(("--pvts".into(), pvts.clone()));
-        files.extend(
-            pvts_pieces(pvts)
-                .into_iter()
-                .map(|p| (".pvts piece".into(), p)),
-        );
+    for (name, value) in &input.options {
+        if let InputValue::File(path) = value {
+            files.push((format!("--{name}"), path.clone()));
+        }
     }
-    for (flag, path) in [
-        ("--xyz", &input.xyz),
-        ("--q", &input.q),
-        ("--function-file", &input.function_file),
-        ("--raw", &input.raw),
-        ("--vts", &input.vts),
-        ("--vtk", &input.vtk),
-        ("--camera", &view.camera),
-        ("--tf", &view.tf),
-    ] {
+    for (flag, path) in [("--camera", &view.camera), ("--tf", &view.tf)] {
         files.extend(path.clone().map(|p| (flag.to_string(), p)));
     }
     files

@@ -7,13 +7,13 @@
 
 use crate::error::{Error, Result};
 use crate::grid::datasets::{self, Dataset, UnknownDataset};
-use crate::grid::plot3d::{self, Plot3dOverrides};
-use crate::grid::raw::{self, RawType};
+use crate::grid::formats::{self, Format, InputFlag, Takes};
 use crate::grid::{deltawing, synthetic, CurvilinearGrid};
 use crate::published::View;
 use crate::scene::presets::{self, PresetKind, ScenePreset};
 use crate::scene::{CameraSpec, TransferFunction};
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// Every name `--dataset` accepts, as its help and its errors say it.
 pub const DATASET_NAMES: &str = "bluntfin, post or neghip (the paper's data files, from the data \
@@ -22,31 +22,149 @@ directory), deltawing (the synthetic Delta Wing stand-in) or shell (the syntheti
 /// What `render` shows without an input: Table 1's row (a).
 pub const DEFAULT_DATASET: &str = "bluntfin";
 
-/// Which grid to read (the input flags, one field per flag): a named scene
-/// (`dataset`), or a PLOT3D set (`xyz` with `q` or `function_file`, or a
-/// `p3d`), a raw volume, or a VTK structured grid; Blunt Fin when none.
+/// Which grid to read: a named scene (`dataset`), or a file in one of the
+/// formats of `grid::formats::FORMATS` with the options it takes (a PLOT3D
+/// grid with its Q file, a raw volume with its dims, …); Blunt Fin when
+/// none. The CLI's input flags fill it (`--xyz FILE --q FILE`: the file
+/// `(xyz, FILE)` and the option `q`).
 #[derive(Clone, Debug, Default)]
 pub struct GridInput {
     pub dataset: Option<String>,
     pub data_dir: Option<PathBuf>,
-    pub xyz: Option<PathBuf>,
-    pub q: Option<PathBuf>,
-    /// PLOT3D function number of the scalar (VTK's numbering).
-    pub function: Option<u32>,
-    pub function_file: Option<PathBuf>,
-    /// Which variable of the function file: 1 is the first.
-    pub variable: Option<usize>,
-    pub p3d: Option<PathBuf>,
-    pub raw: Option<PathBuf>,
-    /// Node dimensions of `raw`, `X,Y,Z`.
-    pub dims: Option<String>,
-    /// Voxel type of `raw`: u8 | u16 | f32.
-    pub raw_type: Option<String>,
-    pub vts: Option<PathBuf>,
-    pub vtk: Option<PathBuf>,
-    pub pvts: Option<PathBuf>,
-    /// The point-data scalar array of `vts`, `vtk` or `pvts`.
-    pub array: Option<String>,
+    /// The file named, and its format.
+    pub file: Option<(&'static Format, PathBuf)>,
+    /// The options given, by their flag's name (`InputFlag::name`).
+    pub options: BTreeMap<String, InputValue>,
+}
+
+/// The value of an input option, as its flag takes it (`formats::Takes`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum InputValue {
+    File(PathBuf),
+    Number(u64),
+    Text(String),
+}
+
+impl GridInput {
+    /// The named scene `name` (a dataset of the paper's, or a synthetic one).
+    pub fn dataset(name: impl Into<String>) -> GridInput {
+        GridInput {
+            dataset: Some(name.into()),
+            ..Default::default()
+        }
+    }
+
+    /// The file `path` in the format whose file flag is `flag` (`vts`).
+    pub fn file(flag: &str, path: impl Into<PathBuf>) -> Result<GridInput> {
+        let format = formats::by_flag(flag).ok_or_else(|| {
+            let names: Vec<&str> = formats::FORMATS.iter().map(|f| f.file.name).collect();
+            Error::setting("format", names.join(", "), flag)
+        })?;
+        Ok(GridInput {
+            file: Some((format, path.into())),
+            ..Default::default()
+        })
+    }
+
+    /// The file `path` in the format its name's ending says (`.vts`).
+    pub fn detect(path: impl Into<PathBuf>) -> Result<GridInput> {
+        let path = path.into();
+        let format = formats::detect(&path).ok_or_else(|| {
+            let endings: Vec<&str> = formats::FORMATS
+                .iter()
+                .flat_map(|f| f.endings.iter().copied())
+                .collect();
+            Error::format(
+                &path,
+                format!("a grid file whose name ends in {}", endings.join(", ")),
+                "another name",
+            )
+        })?;
+        Ok(GridInput {
+            file: Some((format, path)),
+            ..Default::default()
+        })
+    }
+
+    /// This input with option `name` (`InputFlag::name`) set to `value`.
+    pub fn with(mut self, name: &str, value: InputValue) -> GridInput {
+        self.options.insert(name.to_string(), value);
+        self
+    }
+
+    fn value(&self, flag: &InputFlag) -> Option<&InputValue> {
+        self.options.get(flag.name)
+    }
+
+    /// The file of option `flag`, if given.
+    pub fn path(&self, flag: &InputFlag) -> Option<&Path> {
+        match self.value(flag) {
+            Some(InputValue::File(p)) => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The text of option `flag`, if given.
+    pub fn text(&self, flag: &InputFlag) -> Option<&str> {
+        match self.value(flag) {
+            Some(InputValue::Text(t)) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// The number of option `flag`, if given, in `T`'s range.
+    pub fn number<T: TryFrom<u64>>(&self, flag: &InputFlag) -> Result<Option<T>> {
+        match self.value(flag) {
+            None => Ok(None),
+            Some(InputValue::Number(n)) => T::try_from(*n)
+                .map(Some)
+                .map_err(|_| Error::setting(flag.name, "a number in range", n.to_string())),
+            Some(other) => Err(Error::setting(flag.name, "a number", format!("{other:?}"))),
+        }
+    }
+
+    /// Each option given is one the input takes, with the value its flag
+    /// takes (a number for `function`, a file for `q`).
+    fn check_options(&self) -> Result<()> {
+        let (takes, what): (&[&InputFlag], String) = match (&self.file, &self.dataset) {
+            (Some((format, path)), _) => (
+                format.options,
+                format!(
+                    "the {} file {} (--{})",
+                    format.name,
+                    path.display(),
+                    format.file.name
+                ),
+            ),
+            (None, name) => (
+                &formats::DATASET_OPTIONS,
+                format!("the dataset {}", name.as_deref().unwrap_or(DEFAULT_DATASET)),
+            ),
+        };
+        for (name, value) in &self.options {
+            let Some(flag) = takes.iter().find(|f| f.name == name) else {
+                return Err(Error::setting(
+                    name.as_str(),
+                    format!("an input that takes it ({})", formats::takers(name)),
+                    what,
+                ));
+            };
+            let fits = matches!(
+                (flag.takes, value),
+                (Takes::File, InputValue::File(_))
+                    | (Takes::Number, InputValue::Number(_))
+                    | (Takes::Text, InputValue::Text(_))
+            );
+            if !fits {
+                return Err(Error::setting(
+                    name.as_str(),
+                    format!("{:?} ({})", flag.takes, flag.value_name),
+                    format!("{value:?}"),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// How the grid is looked at: a camera file or the preset's camera, turned
@@ -88,21 +206,7 @@ pub fn parse_size(s: &str) -> Result<(usize, usize)> {
     Ok((w, h))
 }
 
-/// Parses `X,Y,Z` node dimensions.
-fn parse_dims(s: &str) -> Result<[usize; 3]> {
-    let bad = || Error::setting("dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
-    let v: Vec<usize> = s
-        .split(',')
-        .map(|p| p.trim().parse::<usize>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| bad())?;
-    match v[..] {
-        [x, y, z] => Ok([x, y, z]),
-        _ => Err(bad()),
-    }
-}
-
-/// `--function` on an input without PLOT3D functions.
+/// `function` for a dataset without PLOT3D functions.
 fn no_function_for(what: &str) -> Error {
     Error::setting(
         "function",
@@ -115,7 +219,7 @@ fn no_function_for(what: &str) -> Error {
 fn load_named(name: &str, input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
     // Table 1 (c) and the curved shell are built in code, not read.
     if name == deltawing::KEY || name == synthetic::SHELL_KEY {
-        if let Some(f) = input.function {
+        if let Some(f) = input.number::<u32>(&formats::FUNCTION)? {
             return Err(no_function_for(&format!(
                 "function {f} for the synthetic scene {name}"
             )));
@@ -130,52 +234,9 @@ fn load_named(name: &str, input: &GridInput) -> Result<(CurvilinearGrid, PresetK
         .parse()
         .map_err(|e: UnknownDataset| Error::setting("dataset", DATASET_NAMES, e.to_string()))?;
     let dir = datasets::DataLookup::from_flag(input.data_dir.as_deref());
-    let grid = datasets::load_with_function(dataset, &dir, input.function)?;
+    let function = input.number::<u32>(&formats::FUNCTION)?;
+    let grid = datasets::load_with_function(dataset, &dir, function)?;
     Ok((grid, PresetKind::from_dataset_name(dataset.key())))
-}
-
-/// The PLOT3D set a `.p3d` names: with --variable its function file, else
-/// its Q file (--function), else its function file's first variable, else
-/// the grid alone (a geometric scalar).
-fn load_p3d(path: &std::path::Path, input: &GridInput) -> Result<CurvilinearGrid> {
-    let set = plot3d::p3d::read_p3d(path)?;
-    let name = path.display().to_string();
-    let from_function_file = match (&set.q, &set.function, input.variable) {
-        (_, Some(f), Some(v)) => Some((f, v)),
-        (None, Some(f), None) => Some((f, 1)),
-        _ => None,
-    };
-    if let Some((f, v)) = from_function_file {
-        if input.function.is_some() {
-            return Err(Error::setting(
-                "function",
-                "a Q file in the .p3d",
-                "its function file only",
-            ));
-        }
-        return plot3d::read_grid_function_file(
-            &name,
-            &set.xyz,
-            f,
-            v,
-            &set.function_names,
-            &set.overrides,
-        );
-    }
-    if input.variable.is_some() {
-        return Err(Error::setting(
-            "variable",
-            format!("a function file in {}", path.display()),
-            "none",
-        ));
-    }
-    plot3d::read_grid_named(
-        &name,
-        &set.xyz,
-        set.q.as_deref(),
-        input.function,
-        &set.overrides,
-    )
 }
 
 /// Reads the grid the input flags name, and which preset fits it, with
@@ -191,80 +252,12 @@ pub fn load_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
 
 /// [`load_grid`] without the weld: the grid as the file holds it.
 pub fn read_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
+    input.check_options()?;
     if let Some(name) = &input.dataset {
         return load_named(name, input);
     }
-    if let Some(p3d) = &input.p3d {
-        return Ok((load_p3d(p3d, input)?, PresetKind::Generic));
-    }
-    if let (Some(xyz), Some(f)) = (&input.xyz, &input.function_file) {
-        let name = xyz.display().to_string();
-        let variable = input.variable.unwrap_or(1);
-        let grid = plot3d::read_grid_function_file(
-            &name,
-            xyz,
-            f,
-            variable,
-            &[],
-            &Plot3dOverrides::default(),
-        )?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    if input.variable.is_some() {
-        return Err(Error::setting(
-            "variable",
-            "a function file to pick it from (a function_file, or a .p3d that names one)",
-            "none",
-        ));
-    }
-    if let Some(xyz) = &input.xyz {
-        let grid = plot3d::read_grid(
-            xyz,
-            input.q.as_deref(),
-            input.function,
-            &Plot3dOverrides::default(),
-        )?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    let array = input.array.as_deref();
-    let vtk_input = [
-        ("--vts", &input.vts),
-        ("--vtk", &input.vtk),
-        ("--pvts", &input.pvts),
-    ]
-    .into_iter()
-    .find_map(|(flag, p)| p.as_ref().map(|p| (flag, p)));
-    if let Some((flag, path)) = vtk_input {
-        if input.function.is_some() {
-            return Err(no_function_for(&format!("a VTK structured grid ({flag})")));
-        }
-        let grid = match flag {
-            "--vts" => crate::grid::vts::read_vts(path, array)?,
-            "--vtk" => crate::grid::vtk_legacy::read_vtk(path, array)?,
-            _ => crate::grid::pvts::read_pvts(path, array)?,
-        };
-        return Ok((grid, PresetKind::Generic));
-    }
-    if array.is_some() {
-        return Err(Error::setting(
-            "array",
-            "an input with named point-data arrays (vts, vtk or pvts)",
-            "none of them",
-        ));
-    }
-    if let Some(path) = &input.raw {
-        let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
-        let ty: RawType = match &input.raw_type {
-            None => RawType::U8,
-            Some(t) => t
-                .parse()
-                .map_err(|e: String| Error::setting("raw_type", "u8, u16 or f32", e))?,
-        };
-        if input.function.is_some() {
-            return Err(no_function_for("a raw volume (--raw)"));
-        }
-        let grid = raw::read_raw(path, dims, ty, [1.0; 3])?;
-        return Ok((grid, PresetKind::Generic));
+    if let Some((format, path)) = &input.file {
+        return Ok(((format.read)(path, input)?, PresetKind::Generic));
     }
     load_named(DEFAULT_DATASET, input)
 }
@@ -277,12 +270,7 @@ impl GridInput {
 
     /// True when a flag names a grid file of the user's (not a named scene).
     pub fn names_a_file(&self) -> bool {
-        self.xyz.is_some()
-            || self.raw.is_some()
-            || self.vts.is_some()
-            || self.vtk.is_some()
-            || self.pvts.is_some()
-            || self.p3d.is_some()
+        self.file.is_some()
     }
 }
 
@@ -383,15 +371,6 @@ pub fn load_scene(input: &GridInput, view: &ViewInput) -> Result<Scene> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dims_parse_and_bad_ones_name_the_flag() {
-        assert_eq!(parse_dims("64,64,64").unwrap(), [64, 64, 64]);
-        for bad in ["64,64", "a,b,c", "", "1,2,3,4"] {
-            let e = parse_dims(bad).unwrap_err().to_string();
-            assert!(e.starts_with("dims:"), "{e}");
-        }
-    }
 
     #[test]
     fn sizes_parse_and_bad_ones_name_the_flag() {

@@ -1,16 +1,24 @@
 //! `make_corpus DIR`: writes each kind's seed files (the valid files
 //! `curvipeel fuzz` mutates) to DIR/KIND/seed-N, the corpus the cargo-fuzz
-//! targets start from.
+//! target starts from. `make_corpus --list`: the kinds' names, one a line
+//! (what `scripts/cargo-fuzz.sh` fuzzes).
 
 use curvipeel_fuzz::InputKind;
 use std::path::PathBuf;
 
 fn main() {
-    let Some(dir) = std::env::args_os().nth(1).map(PathBuf::from) else {
-        eprintln!("usage: make_corpus DIR (the corpus goes to DIR/KIND/)");
+    let Some(arg) = std::env::args_os().nth(1) else {
+        eprintln!("usage: make_corpus DIR (the corpus goes to DIR/KIND/) | make_corpus --list");
         std::process::exit(2);
     };
-    for kind in InputKind::ALL {
+    if arg == "--list" {
+        for kind in InputKind::all() {
+            println!("{}", kind.as_str());
+        }
+        return;
+    }
+    let dir = PathBuf::from(arg);
+    for kind in InputKind::all() {
         let sub = dir.join(kind.as_str());
         let written = std::fs::create_dir_all(&sub).and_then(|()| {
             let seeds = kind.seeds();

@@ -1,7 +1,8 @@
 //! `curvipeel fuzz`: a seeded mutation fuzzer for every input the tool reads
 //! (PLOT3D XYZ and Q in all layouts, raw volumes, SLC, `.vts`, camera and
 //! transfer-function JSON), and the face matcher on blocks decoded from
-//! the bytes ([`seams`]). Each input is a valid seed file ([`targets`])
+//! the bytes ([`seams`]). Each input is a valid seed file ([`targets`]; the
+//! grid formats' kinds and seeds are their entries in `grid::formats`)
 //! with one to four stacked mutations ([`mutate`]), read in memory through
 //! the same bytes entry points `render` uses. Per kind it counts inputs,
 //! accepted files, clean errors, panics, inputs slower than
@@ -17,7 +18,6 @@ pub mod memory;
 pub mod mutate;
 pub mod seams;
 pub mod targets;
-mod vtk_seeds;
 
 use mutate::Rng;
 use std::cell::RefCell;

@@ -45,7 +45,7 @@ pub(super) const VTK_LEGACY: [&[u8]; 4] = [
     include_bytes!("../../../tests/data/vtk/binary_51_scalars.vtk"),
 ];
 
-pub(super) const PVTS: &[u8] = include_bytes!("../../../tests/data/pvts/pieces.pvts");
+pub(super) const PVTS_FILE: &[u8] = include_bytes!("../../../tests/data/pvts/pieces.pvts");
 pub(super) const PVTS_PIECES: [(&str, &[u8]); 3] = [
     (
         "pieces_0.vts",

@@ -1,4 +1,0 @@
-#![no_main]
-//! cargo-fuzz target: `curvipeel fuzz --input p3d`'s path, coverage-guided.
-use curvipeel_fuzz::{check, InputKind};
-libfuzzer_sys::fuzz_target!(|bytes: &[u8]| check(InputKind::P3d, bytes));
