@@ -413,14 +413,14 @@ fn bad_frames_are_clear_errors() {
                 width: 0,
                 ..good.clone()
             },
-            "--size",
+            "size:",
         ),
         (
             FrameConfig {
                 height: limit + 1,
                 ..good.clone()
             },
-            "--size",
+            "size:",
         ),
         (
             {
@@ -428,7 +428,7 @@ fn bad_frames_are_clear_errors() {
                 c.integration.sample_distance = 0.0;
                 c
             },
-            "--sample-distance",
+            "sample_distance:",
         ),
         (
             {
@@ -436,7 +436,7 @@ fn bad_frames_are_clear_errors() {
                 c.integration.sample_distance = -1.0;
                 c
             },
-            "--sample-distance",
+            "sample_distance:",
         ),
         (
             {
@@ -444,7 +444,7 @@ fn bad_frames_are_clear_errors() {
                 c.integration.termination_opacity = 1.5;
                 c
             },
-            "--termination",
+            "termination:",
         ),
         (
             {
@@ -466,6 +466,7 @@ fn bad_frames_are_clear_errors() {
             "no ray enters",
         ),
     ];
+    // The library names its settings (the CLI maps them to its flags).
     for (config, words) in cases {
         let e = r.render(&config, &tf).expect_err(words).to_string();
         assert!(e.contains(words), "expected \"{words}\" in: {e}");

@@ -174,13 +174,18 @@ impl GlArgs {
 #[derive(clap::Args, Clone, Debug)]
 pub struct SeamArgs {
     /// The periodic seam: on (joined, rays cross it) or off (its faces are hull faces, as in the paper: rays end there and re-enter); interfaces between blocks stay joined either way.
-    #[arg(long, value_name = "on|off", default_value = "on")]
-    pub seams: String,
+    #[arg(long, value_enum, value_name = "on|off", default_value = "on")]
+    pub seams: super::pipeline::OnOff,
 }
 
 impl SeamArgs {
+    /// The mode (a `Result` still, as the commands call it: the flag's
+    /// values are typed, so it is always `Ok`).
     pub fn mode(&self) -> Result<SeamMode> {
-        SeamMode::parse(&self.seams, "--seams")
+        Ok(match self.seams.on() {
+            true => SeamMode::On,
+            false => SeamMode::Off,
+        })
     }
 }
 

@@ -78,19 +78,36 @@ pub struct FitViewArgs {
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
     /// The periodic seam: on (joined), off (its faces on the hull, as in the paper) or both (the two searches side by side).
-    #[arg(long, value_name = "on|off|both", default_value = "on")]
-    pub seams: String,
+    #[arg(long, value_enum, value_name = "on|off|both", default_value = "on")]
+    pub seams: Seams,
     #[command(flatten)]
     pub rasterizer: super::common::GlArgs,
 }
 
 /// `--seams on|off|both`.
-fn parse_seams(text: &str) -> Result<Vec<SeamMode>> {
-    match text.trim() {
-        "both" => Ok(SeamMode::ALL.to_vec()),
-        other => SeamMode::parse(other, "--seams")
-            .map(|m| vec![m])
-            .map_err(|_| Error::argument("--seams", "on, off or both", text)),
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Seams {
+    On,
+    Off,
+    Both,
+}
+
+impl Seams {
+    /// The searches it asks for.
+    fn modes(self) -> Vec<SeamMode> {
+        match self {
+            Seams::On => vec![SeamMode::On],
+            Seams::Off => vec![SeamMode::Off],
+            Seams::Both => SeamMode::ALL.to_vec(),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Seams::On => "on",
+            Seams::Off => "off",
+            Seams::Both => "both",
+        }
     }
 }
 
@@ -125,7 +142,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
             args.size.to_string(),
         ));
     }
-    let modes = parse_seams(&args.seams)?;
+    let modes = args.seams.modes();
     let row = published::table1()?.row(view)?.clone();
     let target = Target {
         iterations: args.iterations.unwrap_or(row.iterations as usize),
@@ -167,7 +184,7 @@ pub fn run(args: FitViewArgs) -> Result<()> {
         100.0 * fit_view::CELLS_TOLERANCE,
         args.size,
         defaults.sample_distance,
-        args.seams
+        args.seams.name()
     );
     println!(
         "space: azimuth {}, elevation {}, zoom {}, projection {}; {} refinement rounds around the \

@@ -6,23 +6,61 @@ use curvipeel::integrate::IntegrationMethod;
 use curvipeel::peel::{PassCount, Pipeline};
 use curvipeel::{Error, Result};
 
+/// `--pipeline`: the four drawing choices below at once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PipelinePreset {
+    /// 1 draw, closed-form, CPU cull, scissor.
+    Fast,
+    /// 2 passes, sampled, no CPU cull, whole image.
+    Paper,
+}
+
+/// `--passes`: draws per pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Passes {
+    #[value(name = "1")]
+    One,
+    #[value(name = "2")]
+    Two,
+}
+
+/// `--integration`: how a segment is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Integration {
+    ClosedForm,
+    Sampled,
+}
+
+/// A switch flag's value: `on` or `off`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
+impl OnOff {
+    pub fn on(self) -> bool {
+        self == OnOff::On
+    }
+}
+
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct PipelineArgs {
     /// All of the four below at once: `fast` (the default: 1 draw, closed-form, CPU cull, scissor) or `paper` (2 passes, sampled, no CPU cull, whole image); the flags below override it.
-    #[arg(long, value_name = "fast|paper")]
-    pub pipeline: Option<String>,
+    #[arg(long, value_enum, value_name = "fast|paper")]
+    pub pipeline: Option<PipelinePreset>,
     /// Draws per pass: 1 (IDs and values into two attachments in one draw) or 2 (the paper's ID pass, then value pass).
-    #[arg(long, value_name = "1|2")]
-    pub passes: Option<String>,
+    #[arg(long, value_enum, value_name = "1|2")]
+    pub passes: Option<Passes>,
     /// Segment integration: closed-form (exact per piece of the transfer function) or sampled (the paper's §3.4 global sample grid).
-    #[arg(long, value_name = "closed-form|sampled")]
-    pub integration: Option<String>,
+    #[arg(long, value_enum, value_name = "closed-form|sampled")]
+    pub integration: Option<Integration>,
     /// Leave out on the CPU the faces of the active cells that are surely front faces (the GL would cull them): on or off.
-    #[arg(long, value_name = "on|off")]
-    pub cpu_cull: Option<String>,
+    #[arg(long, value_enum, value_name = "on|off")]
+    pub cpu_cull: Option<OnOff>,
     /// Clear, draw and read only the bounding box of the live rays: on or off.
-    #[arg(long, value_name = "on|off")]
-    pub scissor: Option<String>,
+    #[arg(long, value_enum, value_name = "on|off")]
+    pub scissor: Option<OnOff>,
     /// Split each iteration's exit pass into at most N bands of rows, the rays of one band stepped while the next is drawn (1: one pass; needs the CPU cull and one draw per pass). Never changes the image.
     #[arg(long, value_name = "N")]
     pub bands: Option<usize>,
@@ -34,47 +72,32 @@ pub struct PipelineArgs {
     pub band_cells: Option<usize>,
 }
 
-fn on_off(flag: &str, value: &str) -> Result<bool> {
-    match value {
-        "on" => Ok(true),
-        "off" => Ok(false),
-        other => Err(Error::argument(flag, "on or off", other)),
-    }
-}
-
 impl PipelineArgs {
     /// The drawing pipeline and the integration method these flags select.
     pub fn resolve(&self) -> Result<(Pipeline, IntegrationMethod)> {
-        let (mut pipeline, mut method) = match self.pipeline.as_deref() {
-            None | Some("fast") => (Pipeline::default(), IntegrationMethod::ClosedForm),
-            Some("paper") => (Pipeline::LITERAL, IntegrationMethod::Sampled),
-            Some(other) => return Err(Error::argument("--pipeline", "fast or paper", other)),
+        let (mut pipeline, mut method) = match self.pipeline {
+            None | Some(PipelinePreset::Fast) => {
+                (Pipeline::default(), IntegrationMethod::ClosedForm)
+            }
+            Some(PipelinePreset::Paper) => (Pipeline::LITERAL, IntegrationMethod::Sampled),
         };
-        if let Some(p) = &self.passes {
-            pipeline.passes = match p.as_str() {
-                "1" => PassCount::One,
-                "2" => PassCount::Two,
-                other => return Err(Error::argument("--passes", "1 or 2", other)),
+        if let Some(p) = self.passes {
+            pipeline.passes = match p {
+                Passes::One => PassCount::One,
+                Passes::Two => PassCount::Two,
             };
         }
-        if let Some(m) = &self.integration {
-            method = match m.as_str() {
-                "closed-form" => IntegrationMethod::ClosedForm,
-                "sampled" => IntegrationMethod::Sampled,
-                other => {
-                    return Err(Error::argument(
-                        "--integration",
-                        "closed-form or sampled",
-                        other,
-                    ))
-                }
+        if let Some(m) = self.integration {
+            method = match m {
+                Integration::ClosedForm => IntegrationMethod::ClosedForm,
+                Integration::Sampled => IntegrationMethod::Sampled,
             };
         }
-        if let Some(c) = &self.cpu_cull {
-            pipeline.cpu_cull = on_off("--cpu-cull", c)?;
+        if let Some(c) = self.cpu_cull {
+            pipeline.cpu_cull = c.on();
         }
-        if let Some(s) = &self.scissor {
-            pipeline.scissor = on_off("--scissor", s)?;
+        if let Some(s) = self.scissor {
+            pipeline.scissor = s.on();
         }
         match self.bands {
             Some(0) => return Err(Error::argument("--bands", "a band count ≥ 1", "0")),
@@ -137,7 +160,7 @@ mod tests {
         let fast = PipelineArgs::default().resolve().unwrap();
         assert_eq!(fast, (Pipeline::default(), IntegrationMethod::ClosedForm));
         let paper = PipelineArgs {
-            pipeline: Some("paper".into()),
+            pipeline: Some(PipelinePreset::Paper),
             ..Default::default()
         };
         assert_eq!(
@@ -145,47 +168,40 @@ mod tests {
             (Pipeline::LITERAL, IntegrationMethod::Sampled)
         );
         let mixed = PipelineArgs {
-            pipeline: Some("paper".into()),
-            passes: Some("1".into()),
+            pipeline: Some(PipelinePreset::Paper),
+            passes: Some(Passes::One),
+            cpu_cull: Some(OnOff::On),
             ..Default::default()
         };
-        assert_eq!(mixed.resolve().unwrap().0.passes, PassCount::One);
+        let (p, _) = mixed.resolve().unwrap();
+        assert_eq!(
+            (p.passes, p.cpu_cull, p.scissor),
+            (PassCount::One, true, false)
+        );
     }
 
+    /// The values are typed: clap refuses others, naming the flag and the
+    /// values it takes.
     #[test]
     fn bad_values_name_the_flag() {
-        for (args, flag) in [
-            (
-                PipelineArgs {
-                    passes: Some("3".into()),
-                    ..Default::default()
-                },
-                "--passes",
-            ),
-            (
-                PipelineArgs {
-                    integration: Some("exact".into()),
-                    ..Default::default()
-                },
-                "--integration",
-            ),
-            (
-                PipelineArgs {
-                    cpu_cull: Some("yes".into()),
-                    ..Default::default()
-                },
-                "--cpu-cull",
-            ),
-            (
-                PipelineArgs {
-                    pipeline: Some("turbo".into()),
-                    ..Default::default()
-                },
-                "--pipeline",
-            ),
-        ] {
-            let e = args.resolve().unwrap_err().to_string();
-            assert!(e.contains(flag), "{e}");
+        use clap::Parser;
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            pipeline: PipelineArgs,
         }
+        for (args, flag) in [
+            (["x", "--passes", "3"], "--passes"),
+            (["x", "--integration", "exact"], "--integration"),
+            (["x", "--cpu-cull", "yes"], "--cpu-cull"),
+            (["x", "--pipeline", "turbo"], "--pipeline"),
+        ] {
+            let e = Cli::try_parse_from(args).err().map(|e| e.to_string());
+            let e = e.unwrap_or_else(|| panic!("{args:?} accepted"));
+            assert!(e.contains(flag) && e.contains(args[2]), "{e}");
+        }
+        let ok = Cli::try_parse_from(["x", "--passes", "2", "--scissor", "off"]).unwrap();
+        assert_eq!(ok.pipeline.passes, Some(Passes::Two));
+        assert_eq!(ok.pipeline.scissor, Some(OnOff::Off));
     }
 }

@@ -92,11 +92,11 @@ pub struct RenderArgs {
     #[arg(long)]
     no_reentry: bool,
     /// Depth buffer: 24 (DEPTH_COMPONENT24, the paper's card) or 32f.
-    #[arg(long, value_name = "24|32f", default_value = "24")]
-    depth: String,
+    #[arg(long, value_enum, value_name = "24|32f", default_value = "24")]
+    depth: Depth,
     /// Data-value target: r32f, or u8 (normalised, as a 2004 card's framebuffer).
-    #[arg(long, value_name = "r32f|u8", default_value = "r32f")]
-    values: String,
+    #[arg(long, value_enum, value_name = "r32f|u8", default_value = "r32f")]
+    values: Values,
     /// Output image.
     #[arg(long, value_name = "F.png", default_value = "curvipeel.png")]
     out: PathBuf,
@@ -154,19 +154,39 @@ fn replay_rounds(replay: Option<usize>, renderer: RendererChoice) -> Result<usiz
     }
 }
 
-fn depth_format(s: &str) -> Result<DepthFormat> {
-    match s {
-        "24" => Ok(DepthFormat::Depth24),
-        "32f" | "32F" => Ok(DepthFormat::Depth32F),
-        other => Err(Error::argument("--depth", "24 or 32f", other)),
+/// `--depth`: the depth buffer's format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Depth {
+    #[value(name = "24")]
+    D24,
+    #[value(name = "32f", alias = "32F")]
+    D32F,
+}
+
+/// `--values`: the data-value target's format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Values {
+    #[value(name = "r32f", alias = "R32F")]
+    R32F,
+    #[value(name = "u8", alias = "unorm8")]
+    U8,
+}
+
+impl Depth {
+    fn format(self) -> DepthFormat {
+        match self {
+            Depth::D24 => DepthFormat::Depth24,
+            Depth::D32F => DepthFormat::Depth32F,
+        }
     }
 }
 
-fn value_format(s: &str) -> Result<ValueFormat> {
-    match s {
-        "r32f" | "R32F" => Ok(ValueFormat::R32F),
-        "u8" | "unorm8" => Ok(ValueFormat::Unorm8),
-        other => Err(Error::argument("--values", "r32f or u8", other)),
+impl Values {
+    fn format(self) -> ValueFormat {
+        match self {
+            Values::R32F => ValueFormat::R32F,
+            Values::U8 => ValueFormat::Unorm8,
+        }
     }
 }
 
@@ -199,8 +219,8 @@ pub(super) fn job_of(args: &RenderArgs) -> Result<(RenderJob, Table1Row)> {
     if let Some(notice) = scene_input::stand_in_when_data_unreachable(&mut input)? {
         println!("{notice}");
     }
-    let depth = depth_format(&args.depth)?;
-    let values = value_format(&args.values)?;
+    let depth = args.depth.format();
+    let values = args.values.format();
     let (pipeline, method) = args.pipeline.resolve()?;
     let repairs = repair_set(args.literal, args.repairs.as_deref())?;
     let row = table1_view(&input).map(|v| (v, flags_off_table1(args)));
@@ -319,8 +339,8 @@ fn flags_off_table1(args: &RenderArgs) -> Vec<&'static str> {
         ("--no-opacity-correction", args.no_opacity_correction),
         ("--termination", args.termination != 0.99),
         ("--no-reentry", args.no_reentry),
-        ("--depth", args.depth != "24"),
-        ("--values", !matches!(args.values.as_str(), "r32f" | "R32F")),
+        ("--depth", args.depth != Depth::D24),
+        ("--values", args.values != Values::R32F),
         ("--function", args.input.0.options.contains_key("function")),
         ("--literal", args.literal),
         ("--repairs", args.repairs.is_some()),
