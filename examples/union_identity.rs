@@ -23,7 +23,7 @@ use curvipeel::grid::multiblock::{self, BlockData};
 use curvipeel::grid::plot3d::{self, Plot3dOverrides};
 use curvipeel::grid::{vts, CurvilinearGrid, GridKind};
 use curvipeel::integrate::IntegrationMethod;
-use curvipeel::peel::{PeelingRenderer, RepairSet};
+use curvipeel::peel::{PeelingRenderer, RepairKind, RepairSet};
 use curvipeel::preprocess::{joins::JoinReport, overlap, seams, PeelingMesh};
 use curvipeel::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -62,10 +62,7 @@ fn frames(
     let options = ReferenceOptions::new(ReferenceMode::Sampled).with_reentry(Reentry::All);
     let truth = reference::render_with(grid, &mesh, tf, config, &options)?;
     let mut r = PeelingRenderer::new(grid, mesh)?;
-    r.set_repairs(RepairSet {
-        every_reentry: true,
-        ..RepairSet::DEFAULT
-    });
+    r.set_repairs(RepairSet::DEFAULT.with(RepairKind::EveryReentry, true));
     let (gl, stats) = r.render(config, tf)?;
     if std::env::var_os("UNION_IDENTITY_DEBUG").is_some() {
         let e = curvipeel::metrics::compare(&gl, &truth.image)?;

@@ -7,7 +7,7 @@
 use curvipeel::frame::LoopEnd;
 use curvipeel::frame::{DepthFormat, FrameConfig, Image, ValueFormat};
 use curvipeel::grid::{synthetic, CurvilinearGrid, GridKind};
-use curvipeel::peel::{PeelingRenderer, RepairSet, Shortcuts};
+use curvipeel::peel::{PeelingRenderer, RepairKind, RepairSet, Shortcuts};
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -309,10 +309,7 @@ fn the_watchdog_alone_finishes_what_the_literal_rules_leave() {
     let mut config = FrameConfig::new(128, 128, preset.camera);
     config.integration.sample_distance = preset.sample_distance;
     let mut r = renderer(&grid);
-    r.set_repairs(RepairSet {
-        watchdog: true,
-        ..RepairSet::NONE
-    });
+    r.set_repairs(RepairSet::NONE.with(RepairKind::Watchdog, true));
     r.set_max_iterations(2000);
     let (_, s) = r.render(&config, &preset.transfer).unwrap();
     assert_eq!(s.peel.end, LoopEnd::Finished, "{s:?}");

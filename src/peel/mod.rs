@@ -291,7 +291,7 @@ impl PeelingRenderer {
     /// (the every-re-entry repair; off by default: §3.2's single GREATER
     /// re-entry and the paper's schedule).
     pub fn set_every_reentry(&mut self, on: bool) {
-        self.repair_set.every_reentry = on;
+        self.repair_set = self.repair_set.with(RepairKind::EveryReentry, on);
     }
     /// Cells classified non-convex at the default tolerance (sorted).
     pub fn non_convex_cells(&self) -> &[u32] {
@@ -408,7 +408,7 @@ impl PeelingRenderer {
         let mut skipped = Vec::new();
 
         // Decide what this scene needs; each skip is exact.
-        let need_reentry = if config.reentry && self.repair_set.every_reentry {
+        let need_reentry = if config.reentry && self.repair_set.contains(RepairKind::EveryReentry) {
             skipped.push(
                 "re-entry passes (GL_GREATER, §3.2 rows 8–9): every re-entry comes from the hull \
                  entry peel (the every-reentry repair)"

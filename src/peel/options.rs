@@ -2,12 +2,16 @@
 //! choices:
 //!
 //! - [`RepairSet`]: which of the repairs run on top of the paper's rules
-//!   (what a ray does with what it sees); empty: Figure 6 literally;
+//!   (what a ray does with what it sees); empty: Figure 6 literally; the
+//!   repairs themselves are the table of `peel::repairs`;
 //! - [`Pipeline`]: how an iteration is drawn (passes, CPU cull, scissor);
 //!   no choice changes an image;
 //! - [`Shortcuts`]: work a scene does not need, left out exactly.
 
 use super::pass_state::PassCount;
+/// The repairs' kinds are their table's (`peel::repairs`); here too, so
+/// that the shared types (`state`) name them beside the switches.
+pub use super::repairs::RepairKind;
 use crate::error::{Error, Result};
 use crate::integrate::IntegrationSettings;
 
@@ -157,97 +161,74 @@ impl Pipeline {
 
 /// The repairs: what the peeling loop does, on top of Figure 6's rules, for
 /// rays that the rules leave waiting forever on real grids. Each is one
-/// module of `peel::repairs`, whose doc names the failure it repairs and the
-/// measurement that shows it (reference/stability.md). [`RepairSet::NONE`]
-/// is the paper's method and nothing else (`render --literal`); the default
-/// is every repair but `every_reentry` (which changes the paper's schedule).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RepairSet {
-    /// Rays that see another cell's face beyond their position (an edge
-    /// tie), nothing at all, or their own exit leading straight back get
-    /// their exit from a filtered re-pass of their own cells.
-    pub edge_ties: bool,
-    /// Waiting rays on a cycle of waits (Tarjan) join that re-pass.
-    pub wait_cycles: bool,
-    /// Rules B and C: the exact CPU step for a ray the GL cannot move (its
-    /// own exit in front of it in a non-convex cell; the re-pass showed it
-    /// nothing; no ray advanced even after the own-cell pass).
-    pub cpu_step: bool,
-    /// Rule D: a ray that waited more than W iterations takes the CPU step.
-    pub watchdog: bool,
-    /// An iteration that advanced no ray: the own-cell pass of every active
-    /// ray, then (with `cpu_step`) the CPU step, then give up.
-    pub no_progress: bool,
-    /// Every re-entry, by peeling the hull's front faces beyond each exit,
-    /// instead of §3.2's single GL_GREATER one.
-    pub every_reentry: bool,
-}
+/// module of `peel::repairs` and one entry of its table (`repairs!`: name,
+/// switch, counters, trace label, order), whose doc names the failure it
+/// repairs and the measurement that shows it (reference/stability.md).
+/// [`RepairSet::NONE`] is the paper's method and nothing else (`render
+/// --literal`); the default is every repair the table marks so (all but
+/// `every-reentry`, which changes the paper's schedule). A set is one bit
+/// per [`RepairKind`], its switch.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RepairSet(u32);
 
-/// Every repair but `every_reentry`, which changes the paper's schedule.
+/// The table's default set.
 impl Default for RepairSet {
     fn default() -> Self {
         RepairSet::DEFAULT
     }
 }
 
+impl std::fmt::Debug for RepairSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_set().entries(self.names()).finish()
+    }
+}
+
 impl RepairSet {
     /// The paper's rules and nothing else.
-    pub const NONE: RepairSet = RepairSet {
-        edge_ties: false,
-        wait_cycles: false,
-        cpu_step: false,
-        watchdog: false,
-        no_progress: false,
-        every_reentry: false,
-    };
+    pub const NONE: RepairSet = RepairSet(0);
     /// What a frame runs unless told otherwise (`RepairSet::default()`).
-    pub const DEFAULT: RepairSet = RepairSet {
-        edge_ties: true,
-        wait_cycles: true,
-        cpu_step: true,
-        watchdog: true,
-        no_progress: true,
-        every_reentry: false,
-    };
-    pub const ALL: RepairSet = RepairSet {
-        edge_ties: true,
-        wait_cycles: true,
-        cpu_step: true,
-        watchdog: true,
-        no_progress: true,
-        every_reentry: true,
-    };
+    pub const DEFAULT: RepairSet = RepairSet::of_table(true);
+    pub const ALL: RepairSet = RepairSet::of_table(false);
 
-    /// Every repair by its `--repairs` name, in the order `--repairs` and
-    /// the statistics list them (the order they run is `RepairList`'s).
-    pub const NAMES: [&'static str; 6] = [
-        "edge-ties",
-        "wait-cycles",
-        "cpu-step",
-        "watchdog",
-        "no-progress",
-        "every-reentry",
-    ];
-
-    fn flag(&mut self, name: &str) -> Option<&mut bool> {
-        Some(match name {
-            "edge-ties" => &mut self.edge_ties,
-            "wait-cycles" => &mut self.wait_cycles,
-            "cpu-step" => &mut self.cpu_step,
-            "watchdog" => &mut self.watchdog,
-            "no-progress" => &mut self.no_progress,
-            "every-reentry" => &mut self.every_reentry,
-            _ => return None,
-        })
+    /// Every repair of the table (`defaults_only`: those on by default).
+    const fn of_table(defaults_only: bool) -> RepairSet {
+        let mut set = RepairSet::NONE;
+        let mut i = 0;
+        while i < RepairKind::ALL.len() {
+            let kind = RepairKind::ALL[i];
+            if !defaults_only || kind.on_by_default() {
+                set = set.with(kind, true);
+            }
+            i += 1;
+        }
+        set
     }
 
-    /// Parses `--repairs`: `none`, `default`, `all`, or a comma-separated
-    /// list of [`RepairSet::NAMES`].
+    /// Whether repair `kind` is on.
+    pub const fn contains(self, kind: RepairKind) -> bool {
+        self.0 & (1 << kind as u32) != 0
+    }
+
+    /// This set with repair `kind` on or off.
+    pub const fn with(self, kind: RepairKind, on: bool) -> RepairSet {
+        match on {
+            true => RepairSet(self.0 | 1 << kind as u32),
+            false => RepairSet(self.0 & !(1 << kind as u32)),
+        }
+    }
+
+    /// The repairs on, in the table's order.
+    pub fn kinds(self) -> impl Iterator<Item = RepairKind> {
+        RepairKind::ALL
+            .iter()
+            .copied()
+            .filter(move |&k| self.contains(k))
+    }
+
+    /// Parses a list of repairs (`render --repairs`): `none`, `default`,
+    /// `all`, or comma-separated names of [`RepairKind::ALL`].
     pub fn parse(s: &str) -> Result<RepairSet> {
-        let expected = format!(
-            "none, default, all, or a comma-separated list of {}",
-            RepairSet::NAMES.join(", ")
-        );
         match s.trim() {
             "none" => return Ok(RepairSet::NONE),
             "default" => return Ok(RepairSet::default()),
@@ -256,27 +237,27 @@ impl RepairSet {
         }
         let mut set = RepairSet::NONE;
         for name in s.split(',').map(str::trim) {
-            match set.flag(name) {
-                Some(on) => *on = true,
+            match RepairKind::ALL.iter().find(|k| k.name() == name) {
+                Some(&kind) => set = set.with(kind, true),
                 None => {
+                    let names: Vec<&str> = RepairKind::ALL.iter().map(|k| k.name()).collect();
                     return Err(Error::setting(
                         "repairs",
-                        expected,
+                        format!(
+                            "none, default, all, or a comma-separated list of {}",
+                            names.join(", ")
+                        ),
                         format!("\"{s}\" (\"{name}\" is not a repair)"),
-                    ))
+                    ));
                 }
             }
         }
         Ok(set)
     }
 
-    /// The names of the repairs on, in the order of [`RepairSet::NAMES`].
+    /// The names of the repairs on, in the table's order.
     pub fn names(&self) -> Vec<&'static str> {
-        let mut copy = *self;
-        RepairSet::NAMES
-            .into_iter()
-            .filter(|n| *copy.flag(n).expect("a known name"))
-            .collect()
+        self.kinds().map(RepairKind::name).collect()
     }
 
     /// In words, for the statistics.
@@ -285,39 +266,6 @@ impl RepairSet {
             "none (Figure 6's rules only)".to_string()
         } else {
             self.names().join(", ")
-        }
-    }
-}
-
-/// Which repair moved a ray on (the trace's record: `RepairList::log`).
-/// Here, beside the switches, so that the shared types (`state`) name it
-/// without importing the repairs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum RepairKind {
-    /// The own-cell re-pass of a ray in an edge tie (or blind, or backward).
-    EdgeTie,
-    /// The same re-pass, for a ray on a cycle of waits.
-    WaitCycle,
-    /// The exact CPU step for rule C (own exit in front, non-convex cell).
-    CpuStep,
-    /// The exact CPU step the watchdog ordered for a ray that waited too long (rule D).
-    Watchdog,
-    /// The no-progress repair of an iteration that advanced no ray.
-    NoProgress,
-    /// The hull entry peel that found a ray's next entry.
-    EveryReentry,
-}
-
-impl RepairKind {
-    /// The name `render --repairs` knows it by.
-    pub fn name(self) -> &'static str {
-        match self {
-            RepairKind::EdgeTie => "edge-ties",
-            RepairKind::WaitCycle => "wait-cycles",
-            RepairKind::CpuStep => "cpu-step",
-            RepairKind::Watchdog => "watchdog",
-            RepairKind::NoProgress => "no-progress",
-            RepairKind::EveryReentry => "every-reentry",
         }
     }
 }
@@ -331,7 +279,7 @@ mod tests {
         assert_eq!(RepairSet::parse("none").unwrap(), RepairSet::NONE);
         assert_eq!(RepairSet::parse("all").unwrap(), RepairSet::ALL);
         assert_eq!(RepairSet::parse("default").unwrap(), RepairSet::default());
-        assert!(!RepairSet::default().every_reentry);
+        assert!(!RepairSet::default().contains(RepairKind::EveryReentry));
         let some = RepairSet::parse("edge-ties, watchdog").unwrap();
         assert_eq!(some.names(), ["edge-ties", "watchdog"]);
         assert_eq!(RepairSet::parse(&some.names().join(",")).unwrap(), some);
@@ -339,10 +287,26 @@ mod tests {
             assert_eq!(RepairSet::parse(&set.names().join(",")).unwrap(), set);
         }
         assert_eq!(RepairSet::NONE.describe(), "none (Figure 6's rules only)");
+        assert_eq!(format!("{some:?}"), r#"{"edge-ties", "watchdog"}"#);
+    }
+
+    /// Each switch is its own bit: on and off again gives the set back.
+    #[test]
+    fn each_switch_is_one_repair() {
+        for &kind in RepairKind::ALL {
+            let one = RepairSet::NONE.with(kind, true);
+            assert_eq!(one.kinds().collect::<Vec<_>>(), [kind]);
+            assert_eq!(
+                RepairSet::ALL.with(kind, false).with(kind, true),
+                RepairSet::ALL
+            );
+            assert_eq!(RepairSet::DEFAULT.contains(kind), kind.on_by_default());
+        }
+        assert_eq!(RepairSet::ALL.kinds().count(), RepairKind::ALL.len());
     }
 
     #[test]
-    fn an_unknown_repair_names_the_flag_and_the_choices() {
+    fn an_unknown_repair_names_the_setting_and_the_choices() {
         let e = RepairSet::parse("edge-ties,magic").unwrap_err().to_string();
         assert!(
             e.starts_with("repairs:") && e.contains("magic") && e.contains("wait-cycles"),

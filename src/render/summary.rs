@@ -6,6 +6,7 @@
 use crate::error::Result;
 use crate::frame::{FrameStats, LoopPhases, Renderer};
 use crate::grid::CurvilinearGrid;
+use crate::peel::RepairKind;
 use crate::published::{self, View};
 use crate::thread_cpu::ThreadCpu;
 use std::fmt::Write;
@@ -144,23 +145,25 @@ pub fn statistics(name: &str, s: &FrameStats) -> String {
     }
     let _ = writeln!(o, "repairs          {}", s.repairs);
     if !reference {
-        // Every counter of what ran besides the paper's rules (all 0 with
-        // --literal but the neighbour cycles, a bound that always holds).
+        // Every counter of what ran besides the paper's rules, repair by
+        // repair as their table lists them (all 0 with --literal but the
+        // neighbour cycles, a bound that always holds).
+        let by_repair: Vec<String> = RepairKind::ALL
+            .iter()
+            .map(|k| {
+                let counts: Vec<String> = k
+                    .counters(p)
+                    .into_iter()
+                    .map(|(_, words, n)| format!("{words} {n}"))
+                    .collect();
+                format!("{}: {}", k.name(), counts.join(", "))
+            })
+            .collect();
         let _ = writeln!(
             o,
-            "                 re-passes {} (rays: {} ties or edge-on faces, {} on wait cycles), \
-             CPU steps {} (rules B, C) + {} by the watchdog (rule D), off-grid look-ups {}, \
-             no-progress iterations {}, given up {}, re-entries by the entry peel {}, \
-             rays ended on neighbour cycles {}",
-            p.edge_tie_passes,
-            p.edge_tie_rays,
-            p.deadlocked_rays,
-            p.cpu_steps,
-            p.watchdog_steps,
-            p.off_grid_rays,
-            p.stuck_resolutions,
+            "                 {}; given up {}, rays ended on neighbour cycles {}",
+            by_repair.join("; "),
             p.stuck_rays,
-            p.reentries,
             p.cycled_rays
         );
         let _ = writeln!(o, "loop             {}", p.end.describe());

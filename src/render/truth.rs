@@ -17,7 +17,7 @@ use crate::scene::input::Scene;
 pub fn reentry_rule(config: &FrameConfig, repairs: crate::peel::RepairSet) -> Reentry {
     if !config.reentry {
         Reentry::FirstOnly
-    } else if repairs.every_reentry {
+    } else if repairs.contains(crate::peel::RepairKind::EveryReentry) {
         Reentry::All
     } else {
         Reentry::GlSingle

@@ -23,7 +23,7 @@ use curvipeel::grid::multiblock::{self, BlockData};
 use curvipeel::grid::{Bounds, CurvilinearGrid, GridKind};
 use curvipeel::integrate::IntegrationMethod;
 use curvipeel::metrics;
-use curvipeel::peel::{PeelingRenderer, RepairSet};
+use curvipeel::peel::{PeelingRenderer, RepairKind, RepairSet};
 use curvipeel::preprocess::{seams, PeelingMesh};
 use curvipeel::reference::{self, Reentry, ReferenceMode, ReferenceOptions};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -227,10 +227,7 @@ pub fn render(grid: &CurvilinearGrid, config: &FrameConfig, tf: &TransferFunctio
         truth.summary
     );
     let mut r = PeelingRenderer::new(grid, mesh).unwrap_or_else(|e| panic!("{e}"));
-    r.set_repairs(RepairSet {
-        every_reentry: true,
-        ..RepairSet::DEFAULT
-    });
+    r.set_repairs(RepairSet::DEFAULT.with(RepairKind::EveryReentry, true));
     let (gl, stats) = r.render(config, tf).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(stats.peel.stuck_rays, 0, "{}", grid.name());
     Frames {

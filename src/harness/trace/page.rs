@@ -28,15 +28,9 @@ const TEMPLATE: &str = include_str!("page/index.html");
 const SCRIPT: &str = include_str!("page/page.js");
 const STYLE: &str = include_str!("page/page.css");
 
-/// The repairs by the index a record's repair column holds.
-const REPAIRS: [RepairKind; 6] = [
-    RepairKind::EdgeTie,
-    RepairKind::WaitCycle,
-    RepairKind::CpuStep,
-    RepairKind::Watchdog,
-    RepairKind::NoProgress,
-    RepairKind::EveryReentry,
-];
+/// The repairs by the index a record's repair column holds: the table's
+/// (`peel::repairs`), so every repair has its name and label on the page.
+const REPAIRS: &[RepairKind] = RepairKind::ALL;
 
 /// The picture's zoom: the largest integer that keeps it within 512 pixels
 /// (64² at 8, 256² at 2), at least 1.
@@ -58,6 +52,7 @@ struct PageData<'a> {
     events: Vec<&'static str>,
     legend: &'a [(&'static str, [u8; 3])],
     repair_names: Vec<&'static str>,
+    repair_labels: Vec<&'static str>,
     chosen: Vec<[usize; 2]>,
     every_ray: bool,
     every_ray_pixels: usize,
@@ -205,6 +200,7 @@ pub fn html(trace: &Trace, walkthrough: &str) -> Result<String> {
         events: RayEvent::ALL.iter().map(|e| e.name()).collect(),
         legend: &trace.legend,
         repair_names: REPAIRS.iter().map(|k| k.name()).collect(),
+        repair_labels: REPAIRS.iter().map(|k| k.label()).collect(),
         chosen: trace.rays.iter().map(|r| [r.x, r.y]).collect(),
         every_ray: trace.every_ray.is_some(),
         every_ray_pixels: EVERY_RAY_PIXELS,

@@ -16,23 +16,80 @@
 //! row 17 their hooks for a frame ([`RepairList::begin_frame`]: the
 //! `RayRule`) and runs them at one place per iteration, after row 17
 //! ([`RepairList::after_step`]). The core (`peel::core`) and the rule
-//! (`peel::rule`) know only this interface: adding a repair touches this
-//! file, its own module and `RepairSet`, never them. With `RepairSet::NONE`
-//! the list is empty, the rule has no hooks, and the loop is Figure 6
-//! literally.
+//! (`peel::rule`) know only this interface. Every repair is one entry of
+//! the table below (`repairs!`, [`registry`]): its module, kind, name,
+//! trace label, place in the order, default, counters and constructor; a
+//! new repair is its module plus one entry (and a field of `PeelSummary`
+//! for a counter of its own). With `RepairSet::NONE` the list is empty,
+//! the rule has no hooks, and the loop is Figure 6 literally.
 
-pub mod cpu_step;
-pub mod edge_ties;
-pub mod every_reentry;
+#[macro_use]
+mod registry;
 pub mod filtered;
-pub mod no_progress;
 pub mod repair;
 pub mod repass;
-pub mod wait_cycles;
-pub mod watchdog;
 
-pub use super::options::{RepairKind, RepairSet};
+pub use super::options::RepairSet;
 pub use repair::{Iteration, Repair, RepairLog, Shared};
+
+// The table of the repairs (`registry`): one entry per repair, in the
+// order `--repairs` and the statistics list them.
+repairs! {
+    /// The own-cell re-pass of a ray in an edge tie (or blind, or backward).
+    EdgeTie => edge_ties {
+        name: "edge-ties",
+        label: "its exit from the own-cell re-pass (an edge tie, a blind or a backward ray)",
+        order: 0,
+        default: true,
+        counters: [edge_tie_rays: "rays of ties or edge-on faces", edge_tie_passes: "re-passes"],
+        make: Box::new(edge_ties::EdgeTies),
+    },
+    /// The same re-pass, for a ray on a cycle of waits.
+    WaitCycle => wait_cycles {
+        name: "wait-cycles",
+        label: "its exit from the own-cell re-pass (a ray on a cycle of waits)",
+        order: 3,
+        default: true,
+        counters: [deadlocked_rays: "rays on wait cycles"],
+        make: Box::<wait_cycles::WaitCycles>::default(),
+    },
+    /// The exact CPU step for rule C (own exit in front, non-convex cell).
+    CpuStep => cpu_step {
+        name: "cpu-step",
+        label: "the exact CPU step (rules B, C: the GL cannot move it)",
+        order: 1,
+        default: true,
+        counters: [cpu_steps: "CPU steps (rules B, C)", off_grid_rays: "off-grid look-ups"],
+        make: Box::new(cpu_step::CpuStep),
+    },
+    /// The exact CPU step the watchdog ordered for a ray that waited too long (rule D).
+    Watchdog => watchdog {
+        name: "watchdog",
+        label: "the exact CPU step after waiting too long (rule D)",
+        order: 2,
+        default: true,
+        counters: [watchdog_steps: "CPU steps (rule D)"],
+        make: Box::new(watchdog::Watchdog),
+    },
+    /// The no-progress repair of an iteration that advanced no ray.
+    NoProgress => no_progress {
+        name: "no-progress",
+        label: "the no-progress repair of an iteration that advanced no ray",
+        order: 4,
+        default: true,
+        counters: [stuck_resolutions: "iterations"],
+        make: Box::<no_progress::NoProgress>::default(),
+    },
+    /// The hull entry peel that found a ray's next entry.
+    EveryReentry => every_reentry {
+        name: "every-reentry",
+        label: "its next entry from the hull entry peel",
+        order: 5,
+        default: false,
+        counters: [reentries: "re-entries", entry_peels: "entry peels"],
+        make: Box::<every_reentry::EveryReentry>::default(),
+    },
+}
 
 use super::rays::RayStatus;
 use super::state::{timed, RayRule, Step};
@@ -48,21 +105,18 @@ pub struct RepairList {
 }
 
 impl RepairList {
-    /// The order of the list (see [`Repair`] for the stages). In stage 1
-    /// the edge ties take the tied, blind and backward rays before the
-    /// watchdog counts waits (so, with them on, those rays never wait), the
-    /// CPU step takes the rays behind (rule C), the watchdog the overdue
-    /// waits (rule D), the wait cycles record the other waits; the hooks
-    /// into row 17 are asked in the same order (edge ties before the CPU
-    /// step).
-    pub const ORDER: [RepairKind; 6] = [
-        RepairKind::EdgeTie,
-        RepairKind::CpuStep,
-        RepairKind::Watchdog,
-        RepairKind::WaitCycle,
-        RepairKind::NoProgress,
-        RepairKind::EveryReentry,
-    ];
+    /// The order of the list, the table's `order` (see [`Repair`] for
+    /// the stages). In stage 1 the edge ties take the tied, blind and
+    /// backward rays before the watchdog counts waits (so, with them on,
+    /// those rays never wait), the CPU step takes the rays behind (rule C),
+    /// the watchdog the overdue waits (rule D), the wait cycles record the
+    /// other waits; the hooks into row 17 are asked in the same order (edge
+    /// ties before the CPU step).
+    pub fn order() -> Vec<RepairKind> {
+        let mut kinds = RepairKind::ALL.to_vec();
+        kinds.sort_by_key(|k| k.order());
+        kinds
+    }
 
     pub fn new(set: RepairSet) -> RepairList {
         let mut list = RepairList {
@@ -85,23 +139,10 @@ impl RepairList {
     fn rebuild(&mut self) {
         let set = self.set;
         self.list.clear();
-        for kind in RepairList::ORDER {
-            let repair: Box<dyn Repair> = match kind {
-                RepairKind::EdgeTie if set.edge_ties => Box::new(edge_ties::EdgeTies),
-                RepairKind::CpuStep if set.cpu_step => Box::new(cpu_step::CpuStep),
-                RepairKind::Watchdog if set.watchdog => Box::new(watchdog::Watchdog),
-                RepairKind::WaitCycle if set.wait_cycles => {
-                    Box::<wait_cycles::WaitCycles>::default()
-                }
-                RepairKind::NoProgress if set.no_progress => {
-                    Box::<no_progress::NoProgress>::default()
-                }
-                RepairKind::EveryReentry if set.every_reentry => {
-                    Box::<every_reentry::EveryReentry>::default()
-                }
-                _ => continue,
-            };
-            self.list.push(repair);
+        for kind in RepairList::order() {
+            if set.contains(kind) {
+                self.list.push(kind.make());
+            }
         }
         self.shared.exact_fallback = self.list.iter().any(|r| r.steps_exactly());
     }
@@ -297,6 +338,28 @@ impl Default for RepairList {
 mod tests {
     use super::*;
 
+    /// The table is whole: distinct names and labels, an order that is a
+    /// permutation of the list's places, and every constructor makes the
+    /// repair of its entry.
+    #[test]
+    fn the_table_is_whole() {
+        let all = RepairKind::ALL;
+        let mut orders: Vec<usize> = all.iter().map(|k| k.order()).collect();
+        orders.sort_unstable();
+        assert_eq!(orders, (0..all.len()).collect::<Vec<_>>());
+        for (i, a) in all.iter().enumerate() {
+            assert!(!a.label().is_empty() && !a.name().is_empty(), "{a:?}");
+            assert_eq!(a.make().kind(), *a, "the constructor of {a:?}");
+            for b in &all[i + 1..] {
+                assert_ne!(a.name(), b.name());
+                assert_ne!(a.label(), b.label());
+            }
+            let summary = crate::frame::PeelSummary::default();
+            assert!(!a.counters(&summary).is_empty(), "{a:?} counts nothing");
+        }
+        assert!(all.len() <= 32, "a RepairSet is 32 bits");
+    }
+
     /// The empty list is Figure 6: no repair, no hook into row 17, and
     /// nothing that turns the loop's own end off.
     #[test]
@@ -359,7 +422,7 @@ mod tests {
                 "every-reentry"
             ]
         );
-        for name in RepairSet::NAMES {
+        for name in RepairKind::ALL.iter().map(|k| k.name()) {
             let mut list = RepairList::new(RepairSet::parse(name).unwrap());
             assert_eq!(list.names(), [name]);
             assert_eq!(list.bounds_every_wait(), name == "watchdog", "{name}");

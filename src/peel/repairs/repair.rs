@@ -28,7 +28,7 @@ pub struct Iteration<'a, 'i, 'f> {
 /// One repair (see the table of `repairs`). Every method has a default
 /// that does nothing; a repair overrides the stages it works in. Per
 /// iteration the list runs the stages in this order, each over the
-/// repairs in list order (`RepairList::ORDER`):
+/// repairs in list order (`RepairList::order`, the table's):
 ///
 /// 1. [`Repair::take`], per ray that row 17 left waiting, in ray order:
 ///    the first repair that takes the ray handles it (the rays the rule

@@ -190,7 +190,8 @@
         '<td class="cells">' + cell(r[BEFORE]) + " → " + cell(r[AFTER]) + "</td>" +
         '<td class="sees">' + cell(r[SEES]) + "</td>" +
         '<td class="waits">' + cell(r[WAITS]) + "</td>" +
-        '<td class="repair">' + (r[REPAIR] < 0 ? "—" : T.repair_names[r[REPAIR]]) + "</td>" +
+        (r[REPAIR] < 0 ? '<td class="repair">—' :
+          '<td class="repair" title="' + esc(T.repair_labels[r[REPAIR]]) + '">' + T.repair_names[r[REPAIR]]) + "</td>" +
         '<td class="distance">' + r[DIST].toFixed(3) + "</td>" +
         '<td class="depth">' + r[DEPTH].toFixed(4) + "</td>" +
         '<td class="opacity">' + r[OPACITY].toFixed(3) + "</td>" +
