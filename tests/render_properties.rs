@@ -363,6 +363,9 @@ fn the_observer_sees_every_iteration_and_the_final_image() {
     assert_eq!(last.as_ref().map(bits), Some(bits(&image)));
 }
 
+/// A depth or value format other than the default renders close to the
+/// default, and differently from it: a setting the renderer ignored would
+/// give the default's bits and fail here.
 #[test]
 fn other_depth_and_value_formats_render_close_to_the_default() {
     let grid = synthetic::warped(6, 5, 4, 0.15);
@@ -370,14 +373,18 @@ fn other_depth_and_value_formats_render_close_to_the_default() {
     let base = oblique(&grid, 64);
     let mut r = renderer(&grid);
     let (reference, _) = r.render(&base, &tf).unwrap();
-    for (depth, values, tolerance) in [
-        // 32-bit float depth only moves segment ends by ~1e-7 of the depth
-        // range: colours agree to far below one 8-bit level.
-        (DepthFormat::Depth32F, ValueFormat::R32F, 2e-3),
+    let pixels = reference.rgba.len();
+    // (depth, values, most mean opacity difference, fewest pixels that
+    // differ in tenths of the image). Measured at 58c1a73 on llvmpipe:
+    for (depth, values, tolerance, tenths) in [
+        // 32-bit float depth moves segment ends by ~1e-7 of the depth
+        // range: a mean opacity difference of 6.6e-9, bounded at 2e-8 (3×);
+        // 853 of 4096 pixels (21 %) differ in some bit, required ≥ 10 %.
+        (DepthFormat::Depth32F, ValueFormat::R32F, 2e-8, 1),
         // 8-bit values are off by up to half a step of the scalar range
-        // (1/510): opacities 0.6·(range fraction) shift by ~1e-3 per unit
-        // length; over a few units a few hundredths at most.
-        (DepthFormat::Depth24, ValueFormat::Unorm8, 0.05),
+        // (1/510): a mean opacity difference of 1.4e-4, bounded at 5e-4
+        // (3.5×); 1975 of 4096 pixels (48 %) differ, required ≥ 30 %.
+        (DepthFormat::Depth24, ValueFormat::Unorm8, 5e-4, 3),
     ] {
         let mut c = base.clone();
         c.depth_format = depth;
@@ -389,10 +396,21 @@ fn other_depth_and_value_formats_render_close_to_the_default() {
             .zip(&reference.rgba)
             .map(|(p, q)| (p[3] - q[3]).abs() as f64)
             .sum::<f64>()
-            / img.rgba.len() as f64;
+            / pixels as f64;
         assert!(
             mean <= tolerance,
             "{depth:?} {values:?}: mean opacity difference {mean}"
+        );
+        let differing = img
+            .rgba
+            .iter()
+            .zip(&reference.rgba)
+            .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+            .count();
+        assert!(
+            differing * 10 >= tenths * pixels,
+            "{depth:?} {values:?}: only {differing} of {pixels} pixels differ from the \
+             default's: is the format ignored?"
         );
     }
 }

@@ -125,3 +125,78 @@ fn a_replay_of_another_frame_is_refused() {
     let (_, stats) = renderer.render(&config, &p.transfer).unwrap();
     assert!(stats.peel.iterations > 0);
 }
+
+/// `assert_same_frame` compares every count of the schedule and of the
+/// repairs: a frame that differs from another in any one of them (the
+/// re-entries, entry peels, no-progress iterations and off-grid look-ups
+/// among them, which it once left out) is not the same frame, while the
+/// drawing's counts may differ. Every repair's counters (the table of
+/// `peel::repairs`) are among those compared.
+#[test]
+fn same_frame_compares_every_schedule_and_repair_count() {
+    use curvipeel::frame::{FrameStats, LoopEnd, PeelSummary};
+    use curvipeel::peel::RepairKind;
+    /// A count's name and a change of that count alone.
+    type Change = (&'static str, fn(&mut PeelSummary));
+    let base = FrameStats::default();
+    let changes: [Change; 15] = [
+        ("iterations", |p| p.iterations += 1),
+        ("rendered_cells", |p| p.rendered_cells += 1),
+        ("distinct_cells", |p| p.distinct_cells += 1),
+        ("loop_end", |p| {
+            p.end = LoopEnd::Bound {
+                iteration: 1,
+                unfinished_rays: 1,
+            }
+        }),
+        ("stuck_rays", |p| p.stuck_rays += 1),
+        ("stuck_resolutions", |p| p.stuck_resolutions += 1),
+        ("edge_tie_rays", |p| p.edge_tie_rays += 1),
+        ("edge_tie_passes", |p| p.edge_tie_passes += 1),
+        ("deadlocked_rays", |p| p.deadlocked_rays += 1),
+        ("cpu_steps", |p| p.cpu_steps += 1),
+        ("watchdog_steps", |p| p.watchdog_steps += 1),
+        ("reentries", |p| p.reentries += 1),
+        ("entry_peels", |p| p.entry_peels += 1),
+        ("cycled_rays", |p| p.cycled_rays += 1),
+        ("off_grid_rays", |p| p.off_grid_rays += 1),
+    ];
+    for (name, change) in changes {
+        let mut other = base.clone();
+        change(&mut other.peel);
+        assert_ne!(
+            common::frame_counts(&base),
+            common::frame_counts(&other),
+            "a different {name} passed for the same frame"
+        );
+    }
+    let mut fewer_rays = base.clone();
+    fewer_rays.rays += 1;
+    assert_ne!(
+        common::frame_counts(&base),
+        common::frame_counts(&fewer_rays)
+    );
+    // Drawn in bands or not, the schedule is the same.
+    let mut drawn_otherwise = base.clone();
+    drawn_otherwise.peel.drawn_triangles += 7;
+    drawn_otherwise.peel.pass_pixels += 7;
+    drawn_otherwise.peel.band_passes += 1;
+    drawn_otherwise.peel.culled_triangles += 7;
+    assert_eq!(
+        common::frame_counts(&base),
+        common::frame_counts(&drawn_otherwise)
+    );
+    let names: Vec<String> = common::frame_counts(&base)
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    for kind in RepairKind::ALL {
+        for (counter, _, _) in kind.counters(&base.peel) {
+            assert!(
+                names.iter().any(|n| n == counter),
+                "{counter} of {} not compared",
+                kind.name()
+            );
+        }
+    }
+}

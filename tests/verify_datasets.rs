@@ -3,7 +3,8 @@
 //!
 //! - the image error against the *exact* reference (no sampling error, every
 //!   re-entry integrated): the whole error a user sees, quantisation and
-//!   sampling together. Target RMSE ≤ 1/255 with the default 24-bit depth.
+//!   sampling together, bounded near what is measured (`rmse_bound`): far
+//!   below one 8-bit level in any single pixel.
 //!   (tests/render_datasets.rs already bounds the error against the
 //!   *sampled* reference, i.e. the GL's quantisation alone.)
 //! - cracks: no ray that the reference finds crossing the grid is missed by
@@ -26,10 +27,36 @@ use verify_support::*;
 
 const SIZE: usize = 256;
 
-/// One 8-bit level: the error target of issue 4 for every real dataset.
+/// One 8-bit level.
 const ONE_LEVEL: f64 = 1.0 / 255.0;
 
+/// The RMSE one channel of one pixel off by one 8-bit level gives over the
+/// 256² RGBA image: (1/255) / √(4·256²) = 7.7e-6. An RMSE bound below it
+/// fails when any single value is wrong by a level.
+const ONE_VALUE_ONE_LEVEL: f64 = ONE_LEVEL / 512.0;
+
+/// A dataset's RMSE bound over RGBA, near what was measured at 58c1a73
+/// (llvmpipe, 24-bit depth, the preset view at 256²: the GL's error against
+/// the exact integral is the depth buffer's quantisation of the segment
+/// ends and f32 accumulation, ~1e-6), and below [`ONE_VALUE_ONE_LEVEL`].
+fn rmse_bound(dataset: Dataset) -> f64 {
+    match dataset {
+        // Measured 1.15e-6 (max 3.1e-4): 2.6× room.
+        Dataset::BluntFin => 3e-6,
+        // Measured 9.8e-7 (max 2.1e-4): 3× room.
+        Dataset::Post => 3e-6,
+        // Measured 2.2e-7 (max 4.9e-5): 4.5× room.
+        Dataset::Neghip => 1e-6,
+    }
+}
+
+/// No pixel's channel off by a quarter of an 8-bit level: measured at most
+/// 3.1e-4 (Blunt Fin), 3.2× below it.
+const MAX_ABS: f64 = ONE_LEVEL / 4.0;
+
 fn check(dataset: Dataset) {
+    let rmse = rmse_bound(dataset);
+    assert!(rmse < ONE_VALUE_ONE_LEVEL);
     let grid = datasets::load(dataset, &common::data()).unwrap_or_else(|e| panic!("{e}"));
     let p = preset(PresetKind::from_dataset_name(dataset.key()), &grid);
     let mut config = FrameConfig::new(SIZE, SIZE, p.camera);
@@ -57,10 +84,14 @@ fn check(dataset: Dataset) {
         truth.stats.total_s
     );
     assert!(
-        e.rgba.rmse <= ONE_LEVEL,
-        "{dataset}: rmse {:.3e} exceeds 1/255 by {:.3e}",
-        e.rgba.rmse,
-        e.rgba.rmse - ONE_LEVEL
+        e.rgba.rmse <= rmse,
+        "{dataset}: rmse {:.3e} exceeds its bound {rmse:.1e}",
+        e.rgba.rmse
+    );
+    assert!(
+        e.rgba.max_abs <= MAX_ABS,
+        "{dataset}: a channel off by {:.3e}, over a quarter level",
+        e.rgba.max_abs
     );
 
     // Cracks, with the dataset's transfer function. The reference with the
@@ -83,37 +114,39 @@ fn check(dataset: Dataset) {
         c.examples
     );
     // Early termination one cell sooner on the GL is a rounding accident at
-    // the 0.99 threshold: fewer than 1 ray in 1,000.
+    // the 0.99 threshold: measured 0, 0 and 2 of 36,956 rays (Neghip, 0.54
+    // in 10,000); at most 1 in 10,000.
     assert!(
-        c.terminated_sooner * 1000 <= c.reference_rays,
+        c.terminated_sooner * 10_000 <= c.reference_rays,
         "{dataset}: {c:?}"
     );
 
     // The harmless differences: pixel centres within rounding of an edge,
     // where the GL's snapped rasteriser and the exact test disagree about a
-    // sliver of a cell. Measured 0.3 to 0.7 per 1,000 rays on the three
-    // datasets; 2 per 1,000 leaves room for other views without hiding a
-    // real crack, which is counted above however small its share.
+    // sliver of a cell. Measured at 58c1a73: 0.10 (Blunt Fin), 0.31 (LOX
+    // Post) and 0.70 (Neghip) per 1,000 rays; at most 1 per 1,000 (a real
+    // crack is counted above however small its share).
     let slivers = c.short_by_a_sliver + c.skipped_corners + c.missed_slivers;
-    assert!(slivers * 500 <= c.reference_rays, "{dataset}: {c:?}");
+    assert!(slivers * 1000 <= c.reference_rays, "{dataset}: {c:?}");
     // A skipped corner is a chord through cells that the ray passes within
     // rounding of their common edge or vertex: far shorter than a pixel
-    // (measured at most 0.12 px); the GL integrates that stretch anyway,
-    // in the segment that follows.
-    assert!(c.longest_skip_px < 0.5, "{dataset}: {c:?}");
+    // (measured at most 0.020 px, LOX Post); the GL integrates that stretch
+    // anyway, in the segment that follows. At most 0.1 px (5×); a crack
+    // would skip a whole cell, a pixel or more at these views.
+    assert!(c.longest_skip_px < 0.1, "{dataset}: {c:?}");
 }
 
 #[test]
-fn blunt_fin_is_within_one_level_of_the_exact_reference_and_has_no_cracks() {
+fn blunt_fin_is_near_the_exact_reference_and_has_no_cracks() {
     check(Dataset::BluntFin);
 }
 
 #[test]
-fn lox_post_is_within_one_level_of_the_exact_reference_and_has_no_cracks() {
+fn lox_post_is_near_the_exact_reference_and_has_no_cracks() {
     check(Dataset::Post);
 }
 
 #[test]
-fn neghip_is_within_one_level_of_the_exact_reference_and_has_no_cracks() {
+fn neghip_is_near_the_exact_reference_and_has_no_cracks() {
     check(Dataset::Neghip);
 }

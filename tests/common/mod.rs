@@ -95,28 +95,38 @@ pub fn differing_pixels(a: &Image, b: &Image) -> usize {
 
 /// Asserts that two frames are the same frame: every pixel's bits
 /// (threshold 0: the schedule and every image bit must be kept) and every
-/// schedule and repair count; `what` names the second frame.
+/// schedule and repair count ([`frame_counts`]); `what` names the second
+/// frame.
 pub fn assert_same_frame(what: &str, a: (&Image, &FrameStats), b: (&Image, &FrameStats)) {
     assert_eq!(differing_pixels(a.0, b.0), 0, "{what}: pixels differ");
     assert_eq!(frame_counts(a.1), frame_counts(b.1), "{what}: counts");
 }
 
-/// A frame's schedule and repair counts: what two frames of the same
-/// schedule share exactly.
-pub fn frame_counts(s: &FrameStats) -> [usize; 11] {
-    [
-        s.peel.iterations,
-        s.peel.rendered_cells,
-        s.peel.distinct_cells,
-        s.rays,
-        s.peel.edge_tie_rays,
-        s.peel.edge_tie_passes,
-        s.peel.deadlocked_rays,
-        s.peel.cpu_steps,
-        s.peel.watchdog_steps,
-        s.peel.stuck_rays,
-        s.peel.cycled_rays,
-    ]
+/// The counts of how a frame was drawn, which frames of one schedule drawn
+/// otherwise (in bands, on other contexts) do not share: the only fields
+/// of `PeelSummary` that [`frame_counts`] leaves out.
+pub const DRAWING_COUNTS: [&str; 4] = [
+    "drawn_triangles",
+    "culled_triangles",
+    "pass_pixels",
+    "band_passes",
+];
+
+/// A frame's schedule and repair counts by name: every field of
+/// `PeelSummary` as `--stats` writes it (iterations, cells, the loop's
+/// end, every repair's counters, the rays given up or ended on neighbour
+/// cycles; a field added later is in too) but [`DRAWING_COUNTS`], and the
+/// rays that entered.
+pub fn frame_counts(s: &FrameStats) -> Vec<(String, serde_json::Value)> {
+    let serde_json::Value::Object(fields) = serde_json::to_value(s.peel).expect("JSON") else {
+        panic!("PeelSummary is not written as an object");
+    };
+    let mut counts: Vec<(String, serde_json::Value)> = fields
+        .into_iter()
+        .filter(|(name, _)| !DRAWING_COUNTS.contains(&name.as_str()))
+        .collect();
+    counts.push(("rays".into(), s.rays.into()));
+    counts
 }
 
 /// Calls `check` with a renderer and the preset view of Blunt Fin, LOX
