@@ -7,7 +7,7 @@
 use curvipeel::frame::LoopEnd;
 use curvipeel::frame::{DepthFormat, FrameConfig, Image, ValueFormat};
 use curvipeel::grid::{synthetic, CurvilinearGrid, GridKind};
-use curvipeel::peel::{PeelingRenderer, RepairSet, Shortcuts};
+use curvipeel::peel::{PeelingRenderer, RepairKind, RepairSet, Shortcuts};
 use curvipeel::preprocess::PeelingMesh;
 use curvipeel::scene::presets::{self, PresetKind};
 use curvipeel::scene::{CameraSpec, TransferFunction};
@@ -309,10 +309,7 @@ fn the_watchdog_alone_finishes_what_the_literal_rules_leave() {
     let mut config = FrameConfig::new(128, 128, preset.camera);
     config.integration.sample_distance = preset.sample_distance;
     let mut r = renderer(&grid);
-    r.set_repairs(RepairSet {
-        watchdog: true,
-        ..RepairSet::NONE
-    });
+    r.set_repairs(RepairSet::NONE.with(RepairKind::Watchdog, true));
     r.set_max_iterations(2000);
     let (_, s) = r.render(&config, &preset.transfer).unwrap();
     assert_eq!(s.peel.end, LoopEnd::Finished, "{s:?}");
@@ -366,6 +363,9 @@ fn the_observer_sees_every_iteration_and_the_final_image() {
     assert_eq!(last.as_ref().map(bits), Some(bits(&image)));
 }
 
+/// A depth or value format other than the default renders close to the
+/// default, and differently from it: a setting the renderer ignored would
+/// give the default's bits and fail here.
 #[test]
 fn other_depth_and_value_formats_render_close_to_the_default() {
     let grid = synthetic::warped(6, 5, 4, 0.15);
@@ -373,14 +373,18 @@ fn other_depth_and_value_formats_render_close_to_the_default() {
     let base = oblique(&grid, 64);
     let mut r = renderer(&grid);
     let (reference, _) = r.render(&base, &tf).unwrap();
-    for (depth, values, tolerance) in [
-        // 32-bit float depth only moves segment ends by ~1e-7 of the depth
-        // range: colours agree to far below one 8-bit level.
-        (DepthFormat::Depth32F, ValueFormat::R32F, 2e-3),
+    let pixels = reference.rgba.len();
+    // (depth, values, most mean opacity difference, fewest pixels that
+    // differ in tenths of the image). Measured at 58c1a73 on llvmpipe:
+    for (depth, values, tolerance, tenths) in [
+        // 32-bit float depth moves segment ends by ~1e-7 of the depth
+        // range: a mean opacity difference of 6.6e-9, bounded at 2e-8 (3×);
+        // 853 of 4096 pixels (21 %) differ in some bit, required ≥ 10 %.
+        (DepthFormat::Depth32F, ValueFormat::R32F, 2e-8, 1),
         // 8-bit values are off by up to half a step of the scalar range
-        // (1/510): opacities 0.6·(range fraction) shift by ~1e-3 per unit
-        // length; over a few units a few hundredths at most.
-        (DepthFormat::Depth24, ValueFormat::Unorm8, 0.05),
+        // (1/510): a mean opacity difference of 1.4e-4, bounded at 5e-4
+        // (3.5×); 1975 of 4096 pixels (48 %) differ, required ≥ 30 %.
+        (DepthFormat::Depth24, ValueFormat::Unorm8, 5e-4, 3),
     ] {
         let mut c = base.clone();
         c.depth_format = depth;
@@ -392,10 +396,21 @@ fn other_depth_and_value_formats_render_close_to_the_default() {
             .zip(&reference.rgba)
             .map(|(p, q)| (p[3] - q[3]).abs() as f64)
             .sum::<f64>()
-            / img.rgba.len() as f64;
+            / pixels as f64;
         assert!(
             mean <= tolerance,
             "{depth:?} {values:?}: mean opacity difference {mean}"
+        );
+        let differing = img
+            .rgba
+            .iter()
+            .zip(&reference.rgba)
+            .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+            .count();
+        assert!(
+            differing * 10 >= tenths * pixels,
+            "{depth:?} {values:?}: only {differing} of {pixels} pixels differ from the \
+             default's: is the format ignored?"
         );
     }
 }
@@ -413,14 +428,14 @@ fn bad_frames_are_clear_errors() {
                 width: 0,
                 ..good.clone()
             },
-            "--size",
+            "size:",
         ),
         (
             FrameConfig {
                 height: limit + 1,
                 ..good.clone()
             },
-            "--size",
+            "size:",
         ),
         (
             {
@@ -428,7 +443,7 @@ fn bad_frames_are_clear_errors() {
                 c.integration.sample_distance = 0.0;
                 c
             },
-            "--sample-distance",
+            "sample_distance:",
         ),
         (
             {
@@ -436,7 +451,7 @@ fn bad_frames_are_clear_errors() {
                 c.integration.sample_distance = -1.0;
                 c
             },
-            "--sample-distance",
+            "sample_distance:",
         ),
         (
             {
@@ -444,7 +459,7 @@ fn bad_frames_are_clear_errors() {
                 c.integration.termination_opacity = 1.5;
                 c
             },
-            "--termination",
+            "termination:",
         ),
         (
             {
@@ -466,6 +481,7 @@ fn bad_frames_are_clear_errors() {
             "no ray enters",
         ),
     ];
+    // The library names its settings (the CLI maps them to its flags).
     for (config, words) in cases {
         let e = r.render(&config, &tf).expect_err(words).to_string();
         assert!(e.contains(words), "expected \"{words}\" in: {e}");

@@ -1,8 +1,9 @@
 """What `render` takes as a grid, turned into a :class:`curvipeel.Grid`.
 
 - a path (``str`` or ``os.PathLike``): read by the command's readers, the
-  format from the file's suffix (``.vts``, ``.pvts``, ``.vtk``, ``.p3d``,
-  ``.raw`` or anything with ``dims=``, else a PLOT3D grid file), with the
+  format from the file name's ending (the input formats' table:
+  ``.vts``, ``.pvts``, ``.vtk``, ``.p3d``, ``.slc``, ``.raw`` or anything
+  with ``dims=``, PLOT3D's ``.xyz``, ``.x``, ``.g``, ``.bin``), with the
   command's input flags as keywords (``q=``, ``function=``, ``array=``, ...);
 - numpy arrays: nodes ``(ni, nj, nk, 3)`` and node scalars ``(ni, nj, nk)``
   (``nodes[i, j, k]`` is node (i, j, k));
@@ -25,59 +26,73 @@ import numpy as np
 
 from . import _curvipeel
 
-#: The command's input flags, as keywords (``type`` is ``--type``).
-FILE_FLAGS = (
-    "dataset",
-    "data_dir",
-    "xyz",
-    "q",
-    "function",
-    "function_file",
-    "variable",
-    "p3d",
-    "raw",
-    "dims",
-    "type",
-    "vts",
-    "vtk",
-    "pvts",
-    "array",
-)
+def _input_flags():
+    """The command's input flags, from the input formats' table
+    (``grid::formats``): keyword → (flag name, what it takes, format)."""
+    flags = {"dataset": ("dataset", "text", None), "data_dir": ("data-dir", "file", None)}
+    for name, takes, format_name, _ in _curvipeel.input_flags():
+        flags[name.replace("-", "_")] = (name, takes, format_name)
+    return flags
 
-_SUFFIX_FLAG = {".vts": "vts", ".pvts": "pvts", ".vtk": "vtk", ".p3d": "p3d", ".raw": "raw"}
+
+#: The command's input flags as keywords (``function_file`` is
+#: ``--function-file``): ``dataset``, ``data_dir``, each format's file flag
+#: (``xyz``, ``p3d``, ``raw``, ``slc``, ``vts``, ``vtk``, ``pvts``) and the
+#: options (``q``, ``function``, ``function_file``, ``variable``, ``dims``,
+#: ``type``, ``array``).
+INPUT_FLAGS = _input_flags()
 
 
 def load(path=None, **flags):
     """Reads a grid as ``curvipeel render`` reads it.
 
-    ``path`` is a grid file whose format its suffix says (``.vts``,
-    ``.pvts``, ``.vtk``, ``.p3d``, ``.raw``; a PLOT3D grid file otherwise);
-    ``flags`` are the command's input flags by name (``dataset``,
-    ``data_dir``, ``xyz``, ``q``, ``function``, ``function_file``,
-    ``variable``, ``p3d``, ``raw``, ``dims``, ``type``, ``vts``, ``vtk``,
-    ``pvts``, ``array``), e.g. ``load("fin.bin", q="finq.bin",
-    function=100)`` or ``load(dataset="post")``.
+    ``path`` is a grid file in the format its name's ending says (``.vts``,
+    ``.pvts``, ``.vtk``, ``.p3d``, ``.slc``, ``.raw``, PLOT3D's ``.xyz``,
+    ``.x``, ``.g``, ``.bin``; a raw volume whenever ``dims`` is given), or
+    name it with its format's flag instead (``xyz="fin"``); ``flags`` are
+    the command's input flags by name with ``_`` for ``-`` (``dataset``,
+    ``data_dir``, ``q``, ``function``, ``function_file``, ``variable``,
+    ``dims``, ``type``, ``array``, ...), e.g. ``load("fin.bin",
+    q="finq.bin", function=100)`` or ``load(dataset="post")``.
     """
-    unknown = sorted(set(flags) - set(FILE_FLAGS))
+    unknown = sorted(set(flags) - set(INPUT_FLAGS))
     if unknown:
         raise TypeError(
             f"load: unknown keyword(s) {', '.join(unknown)}; the input keywords are "
-            f"{', '.join(FILE_FLAGS)}"
+            f"{', '.join(INPUT_FLAGS)}"
         )
     flags = {k: v for k, v in flags.items() if v is not None}
+    dataset, data_dir = flags.pop("dataset", None), flags.pop("data_dir", None)
+    files = [(INPUT_FLAGS[k][0], os.fspath(v)) for k, v in flags.items() if INPUT_FLAGS[k][2]]
     if path is not None:
-        path = os.fspath(path)
-        suffix = os.path.splitext(path)[1].lower()
-        flag = "raw" if "dims" in flags else _SUFFIX_FLAG.get(suffix, "xyz")
-        if flag in flags:
-            raise ValueError(f"{flag}: expected the grid file once, found {path!r} and {flags[flag]!r}")
-        flags[flag] = path
-    for key in ("data_dir", "xyz", "q", "function_file", "p3d", "raw", "vts", "vtk", "pvts"):
-        if key in flags:
-            flags[key] = os.fspath(flags[key])
-    if "dims" in flags and not isinstance(flags["dims"], str):
-        flags["dims"] = ",".join(str(int(d)) for d in flags["dims"])
-    return _curvipeel.load(**flags)
+        files.insert(0, ("raw" if "dims" in flags else None, os.fspath(path)))
+    if len(files) > 1:
+        raise ValueError(
+            "grid: expected one grid file, found "
+            + " and ".join(repr(p) if f is None else f"{f}={p!r}" for f, p in files)
+        )
+    options = []
+    for k, v in flags.items():
+        name, takes, format_name = INPUT_FLAGS[k]
+        if format_name:
+            continue
+        if takes == "file":
+            v = os.fspath(v)
+        elif takes == "number":
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+                raise ValueError(f"{k}: expected a whole number ≥ 0, found {v!r}")
+            v = int(v)
+        elif k == "dims" and not isinstance(v, str):
+            v = ",".join(str(int(d)) for d in v)
+        else:
+            v = str(v)
+        options.append((name, v))
+    return _curvipeel.load(
+        dataset=dataset,
+        data_dir=None if data_dir is None else os.fspath(data_dir),
+        file=files[0] if files else None,
+        options=options,
+    )
 
 
 def as_grid(grid, scalars=None, *, name=None, **flags):

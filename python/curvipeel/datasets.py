@@ -8,7 +8,7 @@ datasets"). The grid carries its Table 1 preset: ``render`` without a
 camera, transfer function or sample distance renders the dataset's row.
 """
 
-from . import _curvipeel
+from . import _curvipeel, _grids
 
 #: The names ``load`` and ``render --dataset`` take: the paper's data
 #: files, and the two synthetic scenes built in code.
@@ -24,11 +24,7 @@ def load(name, *, function=None, data_dir=None):
     when a file is in no data folder and cannot be downloaded, ValueError
     for an unknown name or a file whose checksum is not the registered one.
     """
-    return _curvipeel.load(
-        dataset=name,
-        function=function,
-        data_dir=None if data_dir is None else str(data_dir),
-    )
+    return _grids.load(dataset=name, function=function, data_dir=data_dir)
 
 
 def folder(data_dir=None):

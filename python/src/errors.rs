@@ -1,9 +1,9 @@
 //! The library's errors as Python exceptions, with the command's messages.
 //!
 //! The library names a setting as it calls it (`size`, `sample_distance`,
-//! `repairs`: `curvipeel::Error::Setting`); those are the keywords of the
-//! Python functions too, but for the raw volume's voxel type, the
-//! command's `--type`, which is the keyword `type`. The message is the one
+//! `repairs`, an input flag's name: `curvipeel::Error::Setting`); those are
+//! the keywords of the Python functions too, with `_` for `-`
+//! (`function_file`), and `type` for the raw volume's voxel type. The message is the one
 //! the command prints, with the keyword in place of the flag.
 //!
 //! | library error | Python |
@@ -27,10 +27,13 @@ pyo3::create_exception!(
 );
 
 /// The Python keyword of a library setting, where it is not the setting's
-/// own name.
+/// own name: an input flag's name with `_` for `-` (`function-file` is the
+/// keyword `function_file`), the raw volume's voxel type (`raw_type`, the
+/// command's `--type`) the keyword `type`.
 fn keyword_of(setting: &str) -> Option<String> {
     match setting {
         "raw_type" => Some("type".to_string()),
+        s if s.contains('-') => Some(s.replace('-', "_")),
         _ => None,
     }
 }

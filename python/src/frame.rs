@@ -400,7 +400,7 @@ fn changed_from_table1(s: &Settings, input: &GridInput) -> Vec<&'static str> {
         ("values", !matches!(s.values.as_str(), "r32f" | "R32F")),
         ("literal", s.literal),
         ("repairs", s.repairs.is_some()),
-        ("function", input.function.is_some()),
+        ("function", input.options.contains_key("function")),
     ]
     .into_iter()
     .filter_map(|(k, changed)| changed.then_some(k))

@@ -6,9 +6,10 @@
 //! function and sample distance, or the generic ones of any other grid.
 
 use crate::errors::{setting, OrPy};
+use curvipeel::grid::formats::{self, Takes};
 use curvipeel::grid::multiblock::{self, BlockData};
 use curvipeel::grid::{CurvilinearGrid, GridKind};
-use curvipeel::scene::input::{load_grid, GridInput};
+use curvipeel::scene::input::{load_grid, GridInput, InputValue};
 use curvipeel::scene::presets::PresetKind;
 use glam::DVec3;
 use numpy::ndarray::{Array3, Array4};
@@ -33,53 +34,79 @@ pub struct Grid {
     pub read_s: f64,
 }
 
-/// `curvipeel._curvipeel.load`: the grid the command's input flags name
-/// (keywords as the flags, `type` for `--type`), read with the GIL
-/// released (a first use may download a data file).
+/// `curvipeel._curvipeel.input_flags`: the command's input flags as the
+/// input formats' table (`grid::formats`) makes them: (name, what it takes:
+/// `"file"`, `"number"` or `"text"`, the format whose file it names or
+/// None for an option, the file names' endings of that format).
 #[pyfunction]
-#[pyo3(signature = (*, dataset=None, data_dir=None, xyz=None, q=None, function=None,
-    function_file=None, variable=None, p3d=None, raw=None, dims=None, r#type=None, vts=None,
-    vtk=None, pvts=None, array=None))]
-#[allow(clippy::too_many_arguments)]
+pub fn input_flags() -> Vec<(
+    &'static str,
+    &'static str,
+    Option<&'static str>,
+    Vec<&'static str>,
+)> {
+    let takes = |t: Takes| match t {
+        Takes::File => "file",
+        Takes::Number => "number",
+        Takes::Text => "text",
+    };
+    let files = formats::FORMATS.iter().map(|f| {
+        (
+            f.file.name,
+            takes(f.file.takes),
+            Some(f.name),
+            f.endings.to_vec(),
+        )
+    });
+    let options = formats::all_options()
+        .into_iter()
+        .map(|o| (o.name, takes(o.takes), None, Vec::new()));
+    files.chain(options).collect()
+}
+
+/// `curvipeel._curvipeel.load`: the grid the command's input flags name,
+/// read with the GIL released (a first use may download a data file):
+/// `dataset` (`--dataset`) and `data_dir` (`--data-dir`), `file` a grid
+/// file with the flag of its format (`"vts"`; None: the format its name's
+/// ending says), `options` the other input flags by their names
+/// (`"function-file"`), each value of the kind its flag takes.
+#[pyfunction]
+#[pyo3(signature = (*, dataset=None, data_dir=None, file=None, options=Vec::new()))]
 pub fn load(
     py: Python<'_>,
     dataset: Option<String>,
     data_dir: Option<PathBuf>,
-    xyz: Option<PathBuf>,
-    q: Option<PathBuf>,
-    function: Option<u32>,
-    function_file: Option<PathBuf>,
-    variable: Option<usize>,
-    p3d: Option<PathBuf>,
-    raw: Option<PathBuf>,
-    dims: Option<String>,
-    r#type: Option<String>,
-    vts: Option<PathBuf>,
-    vtk: Option<PathBuf>,
-    pvts: Option<PathBuf>,
-    array: Option<String>,
+    file: Option<(Option<String>, PathBuf)>,
+    options: Vec<(String, Bound<'_, PyAny>)>,
 ) -> PyResult<Grid> {
-    let input = GridInput {
-        dataset,
-        data_dir,
-        xyz,
-        q,
-        function,
-        function_file,
-        variable,
-        p3d,
-        raw,
-        dims,
-        raw_type: r#type,
-        vts,
-        vtk,
-        pvts,
-        array,
+    let mut input = match file {
+        Some((Some(flag), path)) => GridInput::file(&flag, path).or_py()?,
+        Some((None, path)) => GridInput::detect(path).or_py()?,
+        None => GridInput::default(),
     };
+    input.dataset = dataset;
+    input.data_dir = data_dir;
+    for (name, value) in options {
+        let Some(flag) = formats::all_options().into_iter().find(|o| o.name == name) else {
+            let names: Vec<&str> = formats::all_options().iter().map(|o| o.name).collect();
+            return Err(setting(
+                &name,
+                &format!("an input option ({})", names.join(", ")),
+                "an unknown name",
+            ));
+        };
+        let value = match flag.takes {
+            Takes::File => InputValue::File(value.extract::<PathBuf>()?),
+            Takes::Number => InputValue::Number(value.extract::<u64>()?),
+            Takes::Text => InputValue::Text(value.extract::<String>()?),
+        };
+        input = input.with(flag.name, value);
+    }
     if !input.names_an_input() {
+        let files: Vec<&str> = formats::FORMATS.iter().map(|f| f.file.name).collect();
         return Err(setting(
             "grid",
-            "a dataset name or a grid file (dataset, xyz, p3d, raw, vts, vtk or pvts)",
+            &format!("a dataset name or a grid file ({})", files.join(", ")),
             "none",
         ));
     }
@@ -250,38 +277,35 @@ impl Grid {
     /// The command's input flags that read the grid (long names, paths
     /// absolute), for the record of a frame; empty for a grid from arrays.
     #[getter]
-    fn input_flags(&self) -> BTreeMap<&'static str, String> {
+    fn input_flags(&self) -> BTreeMap<String, String> {
         let Some(i) = &self.input else {
             return BTreeMap::new();
         };
-        let path = |p: &Option<PathBuf>| {
-            p.as_ref().map(|p| {
-                std::path::absolute(p)
-                    .unwrap_or_else(|_| p.clone())
-                    .display()
-                    .to_string()
-            })
+        let path = |p: &std::path::Path| {
+            std::path::absolute(p)
+                .unwrap_or_else(|_| p.to_path_buf())
+                .display()
+                .to_string()
         };
-        [
-            ("dataset", i.dataset.clone()),
-            ("data-dir", path(&i.data_dir)),
-            ("xyz", path(&i.xyz)),
-            ("q", path(&i.q)),
-            ("function", i.function.map(|f| f.to_string())),
-            ("function-file", path(&i.function_file)),
-            ("variable", i.variable.map(|v| v.to_string())),
-            ("p3d", path(&i.p3d)),
-            ("raw", path(&i.raw)),
-            ("dims", i.dims.clone()),
-            ("type", i.raw_type.clone()),
-            ("vts", path(&i.vts)),
-            ("vtk", path(&i.vtk)),
-            ("pvts", path(&i.pvts)),
-            ("array", i.array.clone()),
-        ]
-        .into_iter()
-        .filter_map(|(k, v)| v.map(|v| (k, v)))
-        .collect()
+        let mut flags = BTreeMap::new();
+        if let Some(d) = &i.dataset {
+            flags.insert("dataset".to_string(), d.clone());
+        }
+        if let Some(d) = &i.data_dir {
+            flags.insert("data-dir".to_string(), path(d));
+        }
+        if let Some((format, p)) = &i.file {
+            flags.insert(format.file.name.to_string(), path(p));
+        }
+        for (name, value) in &i.options {
+            let text = match value {
+                InputValue::File(p) => path(p),
+                InputValue::Number(n) => n.to_string(),
+                InputValue::Text(t) => t.clone(),
+            };
+            flags.insert(name.clone(), text);
+        }
+        flags
     }
 
     /// Seconds the grid took to read or build.

@@ -37,6 +37,7 @@ fn _curvipeel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<harness::Trace>()?;
     m.add_class::<frame::FrameImage>()?;
     m.add_function(wrap_pyfunction!(grid::load, m)?)?;
+    m.add_function(wrap_pyfunction!(grid::input_flags, m)?)?;
     m.add_function(wrap_pyfunction!(grid::from_blocks, m)?)?;
     m.add_function(wrap_pyfunction!(frame::render_frame, m)?)?;
     m.add_function(wrap_pyfunction!(harness::table1, m)?)?;

@@ -89,9 +89,9 @@ pub fn run(args: ErrorVsTimeArgs) -> Result<()> {
         index.write(&args.out)?;
         return Ok(());
     }
-    let list = args.input.dataset.as_deref().unwrap_or("bluntfin");
+    let list = args.input.0.dataset.as_deref().unwrap_or("bluntfin");
     let keys: Vec<&str> = list.split(',').map(str::trim).collect();
-    let data = datasets::DataLookup::from_flag(args.input.data_dir.as_deref());
+    let data = datasets::DataLookup::from_flag(args.input.0.data_dir.as_deref());
     for key in &keys {
         let view = view_of_dataset(key, "--dataset")?;
         let setup = ViewSetup::load(view, &data)?.with_seams(args.seams.mode()?);
@@ -126,14 +126,13 @@ fn checked_sample_distance(d: f64) -> Result<f64> {
 /// other than Table 1's views: an input file, or a camera, transfer
 /// function or turn of the view.
 fn any_scene(args: &ErrorVsTimeArgs) -> Result<Option<StudyScene>> {
-    let i = &args.input;
-    let files = [&i.xyz, &i.p3d, &i.raw, &i.vts, &i.vtk, &i.pvts];
+    let i = &args.input.0;
     let own_view = args.camera.is_some()
         || args.tf.is_some()
         || args.azimuth != 0.0
         || args.elevation != 0.0
         || args.zoom != 1.0;
-    if !own_view && files.iter().all(|f| f.is_none()) {
+    if !own_view && !i.names_a_file() {
         return Ok(None);
     }
     if i.dataset.as_deref().is_some_and(|d| d.contains(',')) {
@@ -152,7 +151,7 @@ fn any_scene(args: &ErrorVsTimeArgs) -> Result<Option<StudyScene>> {
         // The study's sizes are --sizes; the scene's own is not used.
         size: "256".into(),
     };
-    let scene = load_scene(&i.to_input(), &view)?;
+    let scene = load_scene(i, &view)?;
     let sample_distance = match args.sample_distance {
         Some(d) => checked_sample_distance(d)?,
         None => scene.sample_distance,
