@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import curvipeel
-from conftest import box, warped
+from conftest import REPO, box, warped
 
 
 def raises(exc, *words):
@@ -132,3 +132,15 @@ def test_without_egl_the_error_is_a_gl_error_naming_the_packages(tmp_path):
     assert p.returncode == 0, p.stderr
     assert p.stdout.startswith("GLError True"), p.stdout + p.stderr
     assert "libegl1 libegl-mesa0 libgl1-mesa-dri" in p.stdout
+
+
+def test_an_option_its_input_does_not_take_is_the_commands_error():
+    # The command's check (scene::input): an option of one format only,
+    # given with another's file, names the option, who takes it and the file.
+    path = REPO / "tests" / "data" / "vts" / "b64_none_u64_le.vts"
+    with raises(ValueError, "q: expected an input that takes it", "xyz", "b64_none_u64_le.vts"):
+        curvipeel.load(path, q="x.q")
+    with raises(ValueError, "grid: expected one grid file", "vts="):
+        curvipeel.load(path, vts=path)
+    with raises(ValueError, "function: expected a whole number", "-1"):
+        curvipeel.load(path, function=-1)

@@ -1,6 +1,9 @@
 """Grids from Python: a duck-typed pyvista-like and VTK-like structured
 grid, and a list of two blocks, against the same grid given otherwise."""
 
+import json
+from pathlib import Path
+
 import numpy as np
 
 import curvipeel
@@ -147,3 +150,33 @@ def test_a_list_of_two_blocks_renders_as_the_single_block():
     d = curvipeel.as_grid([n for n, _ in blocks], [s for _, s in blocks])
     for g in (c, d):
         assert g.blocks == grid.blocks and (g.nodes == grid.nodes).all()
+
+
+def test_a_plot3d_path_with_the_commands_flags_is_the_dataset(bluntfin, cli, tmp_path):
+    # Blunt Fin's two files by path, with the command's input flags as
+    # keywords (q=, function=): the dataset's grid, and the frame of
+    # `curvipeel render --xyz --q --function` with the same view.
+    folder = Path(curvipeel.datasets.folder()) / "bluntfin"
+    xyz, q = folder / "bluntfinxyz.bin", folder / "bluntfinq.bin"
+    grid = curvipeel.load(xyz, q=q, function=100)
+    assert grid.dataset is None  # a file of the user's: the generic preset
+    assert grid.input_flags == {"xyz": str(xyz), "q": str(q), "function": "100"}
+    assert (grid.nodes == bluntfin.nodes).all() and (grid.scalars == bluntfin.scalars).all()
+    # The camera and transfer function as their files, as the command
+    # reads them (so that both records hash the same inputs).
+    camera = REPO / "reference" / "views" / "a_bluntfin.json"
+    tf = REPO / "reference" / "tf" / "bluntfin.json"
+    sample_distance = curvipeel.views.sample_distance("a")
+    frame = curvipeel.render(grid, size=64, camera=camera, tf=tf, sample_distance=sample_distance)
+    stats = tmp_path / "cli.json"
+    cli("render", "--xyz", xyz, "--q", q, "--function", "100", "--size", "64", "--camera", camera,
+        "--tf", tf, "--sample-distance", sample_distance, "--out", tmp_path / "cli.png",
+        "--stats", stats)
+    recorded = json.loads(stats.read_text())
+    assert frame.stats["image"]["sha256"] == recorded["image"]["sha256"]
+    assert frame.stats["inputs"] == recorded["inputs"]
+    # Another PLOT3D function is another scalar (VTK's 110: pressure).
+    pressure = curvipeel.load(xyz, q=q, function=110)
+    assert "110" in pressure.scalar_name and (pressure.scalars != grid.scalars).any()
+    # The format's own flag names the file as well as its ending does.
+    assert (curvipeel.load(xyz=xyz, q=q).scalars == grid.scalars).all()
