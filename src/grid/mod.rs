@@ -438,8 +438,8 @@ impl CurvilinearGrid {
 
     /// Positions for the GPU: re-centred on the bounds' centre in f64, then
     /// rounded to f32. A grid at 1e6 with cells of 1e-3 would lose every digit
-    /// of its cell size in f32 without the re-centring (issue: precision far
-    /// from the origin). The camera is re-centred by the same `origin`.
+    /// of its cell size in f32 without the re-centring (the precision lost
+    /// far from the origin). The camera is re-centred by the same `origin`.
     pub fn gl_positions(&self) -> (DVec3, Vec<[f32; 3]>) {
         let origin = self.bounds().center();
         let local = self

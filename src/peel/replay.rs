@@ -1,5 +1,5 @@
 //! The frame's two parts, each measured alone: a frame recorded pass by
-//! pass, then replayed twice (issue 19's "GL alone" and "CPU alone").
+//! pass, then replayed twice ("GL alone" and "CPU alone").
 //!
 //! - **GL alone** ([`PeelingRenderer::replay_gl`]): every recorded index
 //!   upload, cell filter and pass (rows 02–06, 08–09, 11–16 and the

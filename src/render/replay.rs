@@ -1,6 +1,7 @@
 //! `render --replay`: the job's frame beside its GL part and its CPU part,
 //! each run alone on a recording of the frame (`peel::replay`), the
-//! measure of issue 19's "frame ≤ 1.15 × max(GL alone, CPU alone)".
+//! measure of how far the frame is from "max(GL alone, CPU alone)", the
+//! floor of a frame whose two parts overlap perfectly.
 //!
 //! Each round, on the job's first view: the frame drawn one pass per
 //! iteration on one context (not recorded: its time), the same frame

@@ -39,7 +39,7 @@ pub use view::{Plausibility, ViewParams};
 use crate::error::{Error, Result};
 use serde::Serialize;
 
-/// Rendered cells within 5 % of the paper's count meet it (the issue's
+/// Rendered cells within 5 % of the paper's count meet it (the
 /// threshold: the count depends on early ray termination and so on a
 /// transfer function the paper does not publish; iterations must be exact).
 pub const CELLS_TOLERANCE: f64 = 0.05;
