@@ -119,7 +119,6 @@ fn main() {
             renderer.set_pipeline(Pipeline::LITERAL);
             let (literal, _, _, _) = frames(&mut renderer, &literal_config, &tf);
             renderer.set_pipeline(Pipeline {
-                bands: 1,
                 gl_contexts: 1,
                 ..Pipeline::default()
             });

@@ -2,9 +2,9 @@
 //! the next band is drawn (`peel::bands`), give the very same image bits
 //! and counts as the one pass over the region: on Blunt Fin, LOX Post and
 //! Neghip with and without re-entry, and on every stress case (which
-//! between them run every repair), on 1 and 2 ray threads, drawn by one GL
-//! context or by two (`peel::band_contexts`: every other band drawn by a
-//! second context on a thread of its own). Each banded frame must really
+//! between them run every repair), on 1 and 2 ray threads, drawn by two or
+//! three GL contexts (`peel::band_contexts`: one band per context, each
+//! but the first on a thread of its own). Each banded frame must really
 //! have drawn in bands (`band_passes`), so a pipeline that ignored the
 //! setting would fail here.
 //!
@@ -22,9 +22,9 @@ use curvipeel::scene::presets::{preset, PresetKind};
 /// profile and still gives the three bands of 32 rows below thousands of rays.
 const SIZE: usize = 96;
 
-/// One pass per iteration on 1 ray thread, then 2 bands on 1 ray thread
-/// and 3 and 7 bands on 2, on one GL context, and 2 and 3 bands on two
-/// contexts: every frame equal to the first, bit for bit.
+/// One pass per iteration on one GL context and 1 ray thread, then bands
+/// on 2 GL contexts with 1 and 2 ray threads and on 3 with 2: every frame
+/// equal to the first, bit for bit.
 fn check_bands(
     name: &str,
     renderer: &mut PeelingRenderer,
@@ -33,7 +33,6 @@ fn check_bands(
 ) -> usize {
     renderer.set_threads(Some(1)).unwrap();
     renderer.set_pipeline(Pipeline {
-        bands: 1,
         gl_contexts: 1,
         ..Pipeline::default()
     });
@@ -45,10 +44,9 @@ fn check_bands(
         "{name}: one pass drew bands"
     );
     let mut banded_passes = 0;
-    for (threads, bands, gl_contexts) in [(1, 2, 1), (2, 3, 1), (2, 7, 1), (2, 2, 2), (1, 3, 2)] {
+    for (threads, gl_contexts) in [(1, 2), (2, 2), (2, 3)] {
         renderer.set_threads(Some(threads)).unwrap();
         renderer.set_pipeline(Pipeline {
-            bands,
             gl_contexts,
             // Every iteration in bands, however few its active cells.
             band_cells: 0,
@@ -57,8 +55,7 @@ fn check_bands(
         let (image, stats) = renderer
             .render(config, tf)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let what =
-            format!("{name}, {bands} bands on {gl_contexts} GL contexts, {threads} ray threads");
+        let what = format!("{name}, bands on {gl_contexts} GL contexts, {threads} ray threads");
         assert_same_frame(&what, (&plain, &plain_stats), (&image, &stats));
         banded_passes += stats.peel.band_passes;
     }
@@ -102,7 +99,6 @@ fn the_default_bands_only_the_large_iterations() {
     let mut config = FrameConfig::new(160, 160, p.camera);
     config.integration.sample_distance = p.sample_distance;
     renderer.set_pipeline(Pipeline {
-        bands: 1,
         gl_contexts: 1,
         ..Pipeline::default()
     });
@@ -126,7 +122,7 @@ fn the_default_bands_only_the_large_iterations() {
         large > 0 && small > 0,
         "{large} large, {small} small iterations: pick another size"
     );
-    // A banded iteration draws at most `bands` passes, fewer only where
+    // A banded iteration draws one pass per GL context, fewer only where
     // its live rays span too few rows for two bands (not at 160²).
     assert_eq!(
         stats.peel.band_passes,

@@ -61,13 +61,10 @@ pub struct PipelineArgs {
     /// Clear, draw and read only the bounding box of the live rays: on or off.
     #[arg(long, value_enum, value_name = "on|off")]
     pub scissor: Option<OnOff>,
-    /// Split each iteration's exit pass into at most N bands of rows, the rays of one band stepped while the next is drawn (1: one pass; needs the CPU cull and one draw per pass). Never changes the image.
-    #[arg(long, value_name = "N")]
-    pub bands: Option<usize>,
-    /// Draw the bands with N GL contexts, each but the first on a thread of its own, so their vertex work and binning run side by side (1: one context draws every band; without --bands, N bands). With --bands or --gl-contexts every iteration is drawn in bands; the default (2 bands on 2 contexts) only iterations with at least --band-cells active cells. Never changes the image.
+    /// Draw each iteration's exit pass with N GL contexts, in N bands of rows, one per context, each but the first on a thread of its own, so their vertex work and binning run side by side and the rays of one band are stepped while the next is read (1: one pass on one context; needs the CPU cull and one draw per pass). With --gl-contexts every iteration is drawn in bands; the default (2 contexts) only iterations with at least --band-cells active cells. Never changes the image.
     #[arg(long, value_name = "N")]
     pub gl_contexts: Option<usize>,
-    /// Draw an iteration in bands only when its render list holds at least N active cells (0: every iteration; default 3000, or 0 with --bands / --gl-contexts).
+    /// Draw an iteration in bands only when its render list holds at least N active cells (0: every iteration; default 3000, or 0 with --gl-contexts).
     #[arg(long, value_name = "N")]
     pub band_cells: Option<usize>,
 }
@@ -99,22 +96,11 @@ impl PipelineArgs {
         if let Some(s) = self.scissor {
             pipeline.scissor = s.on();
         }
-        match self.bands {
-            Some(0) => return Err(Error::argument("--bands", "a band count ≥ 1", "0")),
-            Some(n) => {
-                pipeline.bands = n;
-                pipeline.band_cells = 0;
-            }
-            None => {}
-        }
         match self.gl_contexts {
             Some(0) => return Err(Error::argument("--gl-contexts", "a context count ≥ 1", "0")),
             Some(n) => {
                 pipeline.gl_contexts = n;
                 pipeline.band_cells = 0;
-                if self.bands.is_none() {
-                    pipeline.bands = n.max(1);
-                }
             }
             None => {}
         }
@@ -129,8 +115,8 @@ impl PipelineArgs {
 mod tests {
     use super::*;
 
-    /// `--gl-contexts N` without `--bands` draws N bands (one per context);
-    /// with `--bands` the count given stays; 0 is refused by name.
+    /// `--gl-contexts N` draws every iteration in N bands (one per
+    /// context), 1 in one pass; 0 is refused by name.
     #[test]
     fn gl_contexts_bring_their_bands() {
         let two = PipelineArgs {
@@ -139,14 +125,13 @@ mod tests {
         };
         let (p, _) = two.resolve().unwrap();
         // Asked for explicitly: every iteration in bands.
-        assert_eq!((p.gl_contexts, p.bands, p.band_cells), (2, 2, 0));
-        let given = PipelineArgs {
-            gl_contexts: Some(2),
-            bands: Some(5),
+        assert_eq!((p.gl_contexts, p.band_cells, p.banded()), (2, 0, true));
+        let one = PipelineArgs {
+            gl_contexts: Some(1),
             ..Default::default()
         };
-        let (p, _) = given.resolve().unwrap();
-        assert_eq!((p.gl_contexts, p.bands), (2, 5));
+        let (p, _) = one.resolve().unwrap();
+        assert!(!p.banded());
         let zero = PipelineArgs {
             gl_contexts: Some(0),
             ..Default::default()

@@ -4,10 +4,11 @@
 //!
 //! On llvmpipe the drawing thread does the vertex processing, triangle
 //! setup and binning of a draw, the raster threads shade its fragments,
-//! and the ray threads wait for the readback. Split into bands, an
-//! iteration draws and reads band b while the ray threads step the rays of
-//! band b − 1 (row 17), so the ray stepping of one band runs beside the GL
-//! work of the next.
+//! and the ray threads wait for the readback. Split into bands, one per GL
+//! context (`Pipeline::gl_contexts`, `band_contexts`), the contexts' drawing
+//! threads work side by side, and the ray threads step the rays of a band
+//! read (row 17) while the next band is read. (Bands on one context only
+//! added a pass's overhead per band: there are none.)
 //!
 //! Why the bits cannot change: a band is drawn with the render list's
 //! triangles that may touch its rows, in the list's order (a subsequence:
@@ -140,9 +141,10 @@ pub struct BandedPass<'a, 'i> {
     pub lists: &'a [TriangleList],
 }
 
-/// Rows 12–17 band by band: band b's exit pass is drawn and read on this
-/// thread (the GL context's) while the ray threads step the rays of the
-/// bands before it. Returns how many rays advanced; the steps of the others
+/// Rows 12–17 band by band: band 0's exit pass is drawn and read on this
+/// thread (the GL context's) while the other contexts draw bands 1, 2, …
+/// (one each), then the bands are read in order while the ray threads step
+/// the rays of the bands before. Returns how many rays advanced; the steps of the others
 /// go to `steps`, in ray order, as `rule::step_all_rays` leaves them.
 pub fn draw_and_step(
     passes: &mut GridPasses,
@@ -177,20 +179,13 @@ pub fn draw_and_step(
     }
     let mut results: Vec<(usize, Vec<(u32, Step)>)> =
         (0..bands.len()).map(|_| (0, Vec::new())).collect();
-    // Bands b with b mod K ≠ 0 go to the other contexts (K contexts in all,
-    // `band_contexts`): sent first, so they draw while this thread draws
-    // its own bands.
-    let contexts = others.len() + 1;
+    // Band b > 0 goes to the other context b (`band_contexts`; at most one
+    // band per context): sent first, so they draw while this thread draws
+    // band 0.
+    debug_assert!(bands.len() <= others.len() + 1);
     let sent = timed(gl_time, || -> Result<()> {
-        for (b, (band, list)) in bands.iter().zip(lists).enumerate() {
-            if b % contexts != 0 {
-                others[b % contexts - 1].send_band(
-                    &view.view_projection,
-                    need_values,
-                    *band,
-                    list,
-                )?;
-            }
+        for (b, (band, list)) in bands.iter().zip(lists).enumerate().skip(1) {
+            others[b - 1].send_band(&view.view_projection, need_values, *band, list)?;
         }
         Ok(())
     });
@@ -228,8 +223,8 @@ pub fn draw_and_step(
             // Rows 12–16 for this band's rows, on this thread's context or
             // read from the other context that drew them.
             timed(gl_time, || -> Result<()> {
-                if b % contexts != 0 {
-                    return others[b % contexts - 1].receive(|job| {
+                if b > 0 {
+                    return others[b - 1].receive(|job| {
                         band_ids.copy_from_slice(&job.ids);
                         band_depth.copy_from_slice(&job.depth);
                         band_values.copy_from_slice(&job.value_rows);

@@ -45,7 +45,7 @@ pub struct Peeler<'a, 'i> {
     pub culler: &'a mut ExitFaceCuller,
     pub repairs: &'a mut RepairList,
     /// The other GL contexts that draw bands (`band_contexts`; empty: the
-    /// passes' own context draws every band).
+    /// passes' own context draws each exit pass whole).
     pub band_contexts: &'a mut [BandContext],
 }
 
@@ -148,6 +148,7 @@ pub fn figure6(
                 buffers,
                 culler,
                 &mut summary,
+                1 + band_contexts.len(),
                 width,
                 height,
                 observer.is_some(),
@@ -279,9 +280,9 @@ pub fn figure6(
 /// Row 11 (rows 07/18 → 12): the render list's triangles as indices into
 /// the static vertex buffer, without those the CPU cull knows no ray can
 /// see (`Pipeline::cpu_cull`); returns the bounding box of the live rays
-/// (the scissor region). An iteration drawn in bands gets only the bands'
-/// lists, and the whole list as well where `whole_list` (an observer shows
-/// it).
+/// (the scissor region). An iteration drawn in bands (one per GL context
+/// of the `contexts`) gets only the bands' lists, and the whole list as
+/// well where `whole_list` (an observer shows it).
 #[allow(clippy::too_many_arguments)]
 fn build_render_list(
     input: &PeelInputs<'_>,
@@ -289,6 +290,7 @@ fn build_render_list(
     buffers: &mut LoopBuffers,
     culler: &mut ExitFaceCuller,
     summary: &mut PeelSummary,
+    contexts: usize,
     width: usize,
     height: usize,
     whole_list: bool,
@@ -300,8 +302,9 @@ fn build_render_list(
         buffers.drawn[cell as usize] = true;
     }
     // The same list in bands of the pass's rows (each band's triangles:
-    // those that may touch its rows), when the pipeline draws in bands and
-    // the list is large enough to pay for a pass per band.
+    // those that may touch its rows), one per GL context, when the pipeline
+    // draws in bands, its other contexts were started, and the list is
+    // large enough to pay for a pass per band.
     buffers.bands.clear();
     if input.pipeline.banded() && buffers.active_cells.len() >= input.pipeline.band_cells {
         let rows = if input.pipeline.scissor {
@@ -309,7 +312,7 @@ fn build_render_list(
         } else {
             Region::whole(width, height)
         };
-        bands::band_regions(rows, input.pipeline.bands, &mut buffers.bands);
+        bands::band_regions(rows, contexts, &mut buffers.bands);
     }
     let banded = buffers.bands.len() > 1;
     let LoopBuffers {

@@ -446,7 +446,7 @@ impl PeelingRenderer {
         } else {
             true
         };
-        if self.pipeline.banded() && self.pipeline.gl_contexts > 1 && !self.band_contexts_needed() {
+        if self.pipeline.banded() && !self.band_contexts_needed() {
             skipped.push(format!(
                 "exit passes in bands on {} GL contexts: the grid has {} cells, fewer than the {} \
                  active cells from which an iteration is drawn in bands",
@@ -653,9 +653,7 @@ impl PeelingRenderer {
     /// Whether some iteration may be drawn in bands by more than one GL
     /// context: no render list can hold more cells than the grid has.
     fn band_contexts_needed(&self) -> bool {
-        self.pipeline.banded()
-            && self.pipeline.gl_contexts > 1
-            && self.geometry.cell_count() >= self.pipeline.band_cells
+        self.pipeline.banded() && self.geometry.cell_count() >= self.pipeline.band_cells
     }
 
     /// The other GL contexts of a banded pipeline (`Pipeline::gl_contexts`),

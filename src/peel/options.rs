@@ -63,16 +63,16 @@ pub struct Pipeline {
     pub cpu_cull: bool,
     /// Clear, draw and read only the bounding box of the live rays.
     pub scissor: bool,
-    /// Bands of image rows an iteration's exit pass is split into (1: one
-    /// pass): each band is drawn with the triangles that may touch its rows
-    /// (the CPU cull's bounds; needs `cpu_cull` and one draw per pass) and
-    /// its rays are stepped while the next band is drawn (`peel::bands`).
-    /// The bits never depend on it.
-    pub bands: usize,
-    /// GL contexts that draw the bands (1: the calling thread's draws them
-    /// all): band b is drawn by context b mod `gl_contexts`, each other
-    /// context on a thread of its own (`peel::band_contexts`), so their
-    /// vertex work and binning run side by side. Only with `bands` > 1.
+    /// GL contexts that draw an iteration's exit pass (1: one pass on the
+    /// calling thread's context). With more, the pass is split into as many
+    /// bands of image rows (`peel::bands`), each drawn with the triangles
+    /// that may touch its rows (the CPU cull's bounds; needs `cpu_cull` and
+    /// one draw per pass): band 0 by the calling thread's context while
+    /// band b is drawn by context b on a thread of its own
+    /// (`peel::band_contexts`), so their vertex work and binning run side
+    /// by side, and the rays of a band read are stepped while the next is
+    /// drawn. Bands on one context would only add a pass's overhead per
+    /// band, so there are none. The bits never depend on it.
     pub gl_contexts: usize,
     /// An iteration is drawn in bands only when its render list holds at
     /// least this many active cells (0: every iteration); a smaller draw
@@ -87,19 +87,18 @@ impl Default for Pipeline {
             passes: PassCount::One,
             cpu_cull: true,
             scissor: true,
-            bands: DEFAULT_BANDS,
-            gl_contexts: DEFAULT_BANDS,
+            gl_contexts: DEFAULT_GL_CONTEXTS,
             band_cells: DEFAULT_BAND_CELLS,
         }
     }
 }
 
-/// The fast pipeline's bands per iteration, and the GL contexts drawing
-/// them: two, each band on its own context (docs/performance.md, "Two GL
-/// contexts": on one context bands only add a pass's overhead per band; on
-/// two, Neghip's frame is 15–19 % shorter at 256² and 512², LOX Post's and
-/// Blunt Fin's within the noise).
-pub const DEFAULT_BANDS: usize = 2;
+/// The fast pipeline's GL contexts, each drawing one band of the exit
+/// pass: two (docs/performance.md, "Two GL contexts": on two, Neghip's
+/// frame is 15–19 % shorter at 256² and 512², LOX Post's and Blunt Fin's
+/// within the noise; on one context bands only added a pass's overhead
+/// per band).
+pub const DEFAULT_GL_CONTEXTS: usize = 2;
 
 /// The fast pipeline draws in bands from this many active cells in an
 /// iteration's render list. Measured at 256² (docs/performance.md): from
@@ -116,27 +115,23 @@ impl Pipeline {
         passes: PassCount::Two,
         cpu_cull: false,
         scissor: false,
-        bands: 1,
         gl_contexts: 1,
         band_cells: 0,
     };
 
-    /// Whether the exit passes are drawn in bands (see `bands`).
+    /// Whether the exit passes are drawn in bands, one per GL context (see
+    /// `gl_contexts`).
     pub fn banded(&self) -> bool {
-        self.bands > 1 && self.cpu_cull && self.passes == PassCount::One
+        self.gl_contexts > 1 && self.cpu_cull && self.passes == PassCount::One
     }
 
     /// In words, for the statistics.
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
         let bands = if self.banded() {
             format!(
-                ", {} bands (rays of one stepped while the next is drawn){}{}",
-                self.bands,
-                if self.gl_contexts > 1 {
-                    format!(" on {} GL contexts", self.gl_contexts)
-                } else {
-                    String::new()
-                },
+                ", {} bands on as many GL contexts (rays of one stepped while the next is \
+                 drawn){}",
+                self.gl_contexts,
                 if self.band_cells > 0 {
                     format!(" from {} active cells", self.band_cells)
                 } else {

@@ -14,7 +14,7 @@
 //! In a frame drawn one pass per iteration the two take turns, each with
 //! both cores to itself; a frame that overlaps them perfectly would take
 //! max(GL alone, CPU alone). The recorded frame is drawn one pass per
-//! iteration on one GL context (`Pipeline { bands: 1, gl_contexts: 1 }`),
+//! iteration on one GL context (`Pipeline { gl_contexts: 1 }`),
 //! whatever the renderer's pipeline otherwise says: a pass per band would
 //! add passes that exist only to overlap, and the same bits come out
 //! either way (`tests/render_bands.rs`).
@@ -52,7 +52,6 @@ impl PeelingRenderer {
     /// iteration on one context.
     fn recorded_pipeline(&self) -> Pipeline {
         Pipeline {
-            bands: 1,
             gl_contexts: 1,
             ..self.pipeline
         }
