@@ -18,17 +18,15 @@ use super::band_contexts::BandContext;
 use super::bands;
 use super::entry::{self, EntryLists, EntrySummary};
 use super::geometry::{ExitFaceCuller, ALL_TRIANGLES};
+use super::observer::{IterationView, Observer};
+use super::pass_backend::PassBackend;
 use super::pass_state::PassState;
-use super::passes::GridPasses;
 use super::rays::Rays;
 use super::repairs::{watchdog, Iteration, RepairList};
 use super::rle::ImageRle;
 use super::rule;
-use super::state::{
-    in_pool, lap, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, Observer, PeelInputs,
-    PeelSummary,
-};
-use crate::error::Result;
+use super::state::{in_pool, lap, timed, FrameWork, LoopBuffers, LoopEnd, PeelInputs, PeelSummary};
+use crate::error::{Error, Result};
 use crate::gl::Region;
 use crate::preprocess::TRIANGLES_PER_CELL;
 use rayon::prelude::*;
@@ -37,7 +35,7 @@ use std::time::Instant;
 /// What the loop works on: the GL passes, the rays and their RLE, and the
 /// buffers reused from frame to frame.
 pub struct Peeler<'a, 'i> {
-    pub passes: &'a mut GridPasses,
+    pub passes: &'a mut dyn PassBackend,
     pub input: &'a PeelInputs<'i>,
     pub rays: &'a mut Rays,
     pub rle: &'a mut ImageRle,
@@ -166,8 +164,14 @@ pub fn figure6(
             summary.band_passes += buffers.bands.len();
             let started = Instant::now();
             let gl_before = work.gl_time.wall;
+            let gl = passes.for_bands().ok_or_else(|| {
+                Error::Replay(
+                    "a recorded or replayed frame is drawn one pass per iteration, not in bands"
+                        .into(),
+                )
+            })?;
             let advanced = bands::draw_and_step(
-                passes,
+                gl,
                 band_contexts,
                 bands::BandedPass {
                     input,

@@ -29,8 +29,9 @@
 //! pass out then is exact.
 
 use super::geometry::TriangleList;
+use super::pass_backend::PassBackend;
 use super::pass_state::PassState;
-use super::passes::GridPasses;
+use super::passes::Readback;
 use super::rays::{RayState, Rays, Reentry};
 use super::state::{timed, FrameView, FrameWork};
 use crate::error::Result;
@@ -59,7 +60,7 @@ pub struct EntryLists<'a> {
 /// Rows 1–9: creates one ray per pixel that sees the grid, in pixel order,
 /// with its entry cell, distance, value and potential re-entry.
 pub fn find_entries(
-    passes: &mut GridPasses,
+    passes: &mut dyn PassBackend,
     grid: &CurvilinearGrid,
     mesh: &PeelingMesh,
     lists: EntryLists<'_>,
@@ -81,9 +82,10 @@ pub fn find_entries(
     match lists.all_cells {
         // Row 07: every pixel that saw a triangle holds on to its cell.
         None => timed(&mut work.cpu_time, || {
-            for (pixel, &id) in passes.ids.iter().enumerate() {
+            let readback = passes.readback();
+            for (pixel, &id) in readback.ids.iter().enumerate() {
                 if id != NO_TRIANGLE {
-                    rays.push(entering_ray(passes, &work.view, pixel, id));
+                    rays.push(entering_ray(&readback, &work.view, pixel, id));
                 }
             }
         }),
@@ -106,14 +108,15 @@ pub fn find_entries(
             )
         })?;
         timed(&mut work.cpu_time, || {
+            let readback = passes.readback();
             for ray in rays.rays.iter_mut() {
                 let p = ray.pixel as usize;
-                let id = passes.ids[p];
+                let id = readback.id(p);
                 if ray.entered_through != NO_TRIANGLE
                     && id != NO_TRIANGLE
                     && id != ray.entered_through
                 {
-                    ray.reentry = Some(reentry_at(passes, &work.view, p, id));
+                    ray.reentry = Some(reentry_at(&readback, &work.view, p, id));
                 }
             }
         });
@@ -123,31 +126,31 @@ pub fn find_entries(
 }
 
 /// A ray entering at the triangle `id` seen at `pixel` in the last passes.
-fn entering_ray(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) -> RayState {
+fn entering_ray(readback: &Readback<'_>, view: &FrameView<'_>, pixel: usize, id: u32) -> RayState {
     let (x, y) = view.grid_xy(pixel);
     let distance = view
         .camera
-        .depth_to_distance(x, y, passes.depth[pixel] as f64);
+        .depth_to_distance(x, y, readback.depth(pixel) as f64);
     let mut ray = RayState::entering(
         pixel as u32,
         id / TRIANGLES_PER_CELL,
         distance,
-        passes.depth[pixel],
-        view.value_at(&passes.readback(), pixel),
+        readback.depth(pixel),
+        view.value_at(readback, pixel),
     );
     ray.entered_through = id;
     ray
 }
 
-fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) -> Reentry {
+fn reentry_at(readback: &Readback<'_>, view: &FrameView<'_>, pixel: usize, id: u32) -> Reentry {
     let (x, y) = view.grid_xy(pixel);
     Reentry {
         triangle: id,
         distance: view
             .camera
-            .depth_to_distance(x, y, passes.depth[pixel] as f64),
-        depth: passes.depth[pixel],
-        value: view.value_at(&passes.readback(), pixel),
+            .depth_to_distance(x, y, readback.depth(pixel) as f64),
+        depth: readback.depth(pixel),
+        value: view.value_at(readback, pixel),
     }
 }
 
@@ -155,7 +158,7 @@ fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) 
 /// that start inside a cell (all cells, front-face culled, GL_LESS) and
 /// creates every ray. Returns the number that start inside.
 fn inside_entries(
-    passes: &mut GridPasses,
+    passes: &mut dyn PassBackend,
     grid: &CurvilinearGrid,
     mesh: &PeelingMesh,
     all_cells: &TriangleList,
@@ -163,9 +166,10 @@ fn inside_entries(
     rays: &mut Rays,
 ) -> Result<usize> {
     // Keep the hull entries: the next pass overwrites the readbacks.
-    let hull_ids = passes.ids.clone();
-    let hull_depth = passes.depth.clone();
-    let hull_values = passes.values.clone();
+    let hull = passes.readback();
+    let hull_ids = hull.ids.to_vec();
+    let hull_depth = hull.depth.to_vec();
+    let hull_values = hull.values.to_vec();
     timed(&mut work.gl_time, || -> Result<()> {
         passes.upload(all_cells)?;
         passes.id_pass(&work.view.view_projection, PassState::EXIT)
@@ -173,7 +177,8 @@ fn inside_entries(
     let view = &work.view;
     let mut inside = 0;
     timed(&mut work.cpu_time, || {
-        for pixel in 0..passes.ids.len() {
+        let exits = passes.readback().ids;
+        for pixel in 0..exits.len() {
             let (x, y) = view.grid_xy(pixel);
             let hull_id = hull_ids[pixel];
             let hull_hit = (hull_id != NO_TRIANGLE).then(|| Reentry {
@@ -188,7 +193,7 @@ fn inside_entries(
                     0.0
                 },
             });
-            let exit = passes.ids[pixel];
+            let exit = exits[pixel];
             if exit != NO_TRIANGLE {
                 let (origin, _) = view.camera.pixel_ray(x, y);
                 let world = origin + view.camera.origin;

@@ -21,9 +21,9 @@
 //! `use` grep of every file of `peel/`):
 //!
 //! 1. `pass_state`, `geometry`, `rle`, `limits` (none of `peel`);
-//!    `pass_log` (→ `pass_state`);
 //! 2. `rays` (→ `rle`), `options` (→ `pass_state`), `passes` (→ `geometry`,
-//!    `pass_state`, `pass_log`);
+//!    `pass_state`), then `pass_backend` (the interface the loop draws
+//!    through, → `passes`) and `pass_log` (the replays' wrapper of it);
 //! 3. `state` (→ `geometry`, `options`, `passes`, `rays`, `rle`);
 //! 4. `rule` (→ `passes`, `rays`, `rle`, `state`), `entry`;
 //! 5. `band_contexts` (→ `geometry`, `pass_state`, `passes`), then `bands`
@@ -31,8 +31,9 @@
 //! 6. `repairs`: `filtered`, then `repass` (→ `filtered`, `rule`), then
 //!    `repair` (the interface, → `repass`), then the repairs (→ `repair`,
 //!    `cpu_step`, `filtered`, `repass`, `rule`), then the list (`repairs`
-//!    itself, → every repair);
-//! 7. `core` (→ `repairs`, `rule`, `bands`, `entry`, …);
+//!    itself and its table, → every repair; `RepairKind`, `RepairSet`);
+//! 7. `observer` (what a watcher of the frame sees, → `repairs`, `state`),
+//!    then `core` (→ `observer`, `repairs`, `rule`, `bands`, `entry`, …);
 //! 8. this module (→ `core`, …); nothing in `peel` imports `core`;
 //! 9. `replay` (→ this module, `passes`, `pass_log`): the renderer's
 //!    recorded frame and its replays, GL alone and CPU alone; the only
@@ -62,7 +63,9 @@ pub mod core;
 pub mod entry;
 pub mod geometry;
 pub mod limits;
+pub mod observer;
 pub mod options;
+pub mod pass_backend;
 pub mod pass_log;
 pub mod pass_state;
 pub mod passes;
@@ -73,13 +76,14 @@ pub mod rle;
 pub mod rule;
 pub mod state;
 
-pub use options::RepairKind;
-pub use options::{Pipeline, RepairSet, Shortcuts};
+pub use observer::IterationView;
+pub use options::{Pipeline, Shortcuts};
 pub use pass_state::{Cull, DepthTest, Fill, PassCount, PassState};
 pub use rays::{RayState, RayStatus};
 pub use repairs::watchdog::{iteration_bound, watchdog_waits};
+pub use repairs::{RepairKind, RepairSet};
 pub use state::Step;
-pub use state::{IterationView, LoopEnd, PeelSummary};
+pub use state::{LoopEnd, PeelSummary};
 
 use crate::error::{Error, Result};
 use crate::frame::{FrameConfig, FrameStats, Image};
@@ -131,7 +135,8 @@ pub struct PeelingRenderer {
     /// Cells non-convex at the default tolerance (§3.3; rule C applies).
     non_convex: Vec<u32>,
     /// The log the next frame's GL calls go to (`replay`: recorded, or
-    /// answered from a recording), handed to the passes for that frame.
+    /// answered from a recording): that frame draws through the passes
+    /// wrapped in it (`pass_log::LoggedPasses`).
     pending_log: Option<pass_log::PassLog>,
 }
 
@@ -363,7 +368,7 @@ impl PeelingRenderer {
         self.render_impl(
             config,
             tf,
-            Some(state::Observer {
+            Some(observer::Observer {
                 on_iteration: observer,
                 entry: false,
             }),
@@ -382,7 +387,7 @@ impl PeelingRenderer {
         let out = self.render_impl(
             config,
             tf,
-            Some(state::Observer {
+            Some(observer::Observer {
                 on_iteration: observer,
                 entry: true,
             }),
@@ -395,7 +400,7 @@ impl PeelingRenderer {
         &mut self,
         config: &FrameConfig,
         tf: &TransferFunction,
-        observer: Option<state::Observer<'_>>,
+        observer: Option<observer::Observer<'_>>,
     ) -> Result<(Image, FrameStats)> {
         // Outside the frame's clock: the target and the warm-up draws of
         // every shader variant (only when the size or formats changed).
@@ -521,12 +526,16 @@ impl PeelingRenderer {
             iteration_bound: self.iteration_bound(),
             max_segments: state::max_segments(self.mesh.cell_count(), self.hull.len()),
         };
-        // A recorded or replayed frame's log goes to the passes for the
-        // loop only (set after `prepare_passes`: the warm-up draws are no
-        // part of the frame).
-        self.passes.set_log(self.pending_log.take());
+        // The loop draws on the GL's passes, or, for a recorded or replayed
+        // frame only, on them wrapped in its log (set after
+        // `prepare_passes`: the warm-up draws are no part of the frame).
+        let mut logged = None;
+        let passes: &mut dyn pass_backend::PassBackend = match self.pending_log.take() {
+            Some(log) => logged.insert(pass_log::LoggedPasses::new(&mut self.passes, log)),
+            None => &mut self.passes,
+        };
         let peeler = core::Peeler {
-            passes: &mut self.passes,
+            passes,
             input: &inputs,
             rays: &mut self.rays,
             rle: &mut self.rle,
@@ -537,7 +546,7 @@ impl PeelingRenderer {
         };
         let frame = core::figure6(peeler, lists, &mut work, observer);
         // Back to the renderer, error or not.
-        self.pending_log = self.passes.take_log();
+        self.pending_log = logged.map(pass_log::LoggedPasses::into_log);
         let (entry, peel) = frame?;
         if entry.rays == 0 {
             return Err(Error::setting(

@@ -1,11 +1,17 @@
 //! The log of a frame's GL calls (`replay`): while a frame is recorded,
-//! `GridPasses` keeps every index upload, cell filter and pass, with whole
-//! copies of the three readback buffers after each pass; while one is
-//! replayed for its CPU work, it answers each call from the recording, in
-//! order, and makes none. A call that is not the one recorded at its place
-//! is an error naming the call, never an answer from the wrong pass.
+//! [`LoggedPasses`] (a [`PassBackend`] around the GL's `GridPasses`) keeps
+//! every index upload, cell filter and pass, with whole copies of the
+//! three readback buffers after each pass; while one is replayed for its
+//! CPU work, it answers each call from the recording, in order, and makes
+//! none. A call that is not the one recorded at its place is an error
+//! naming the call, never an answer from the wrong pass. Only the replays
+//! (`render --replay`, the bench) use it: an ordinary frame's passes go to
+//! the GL directly.
 
-use super::pass_state::PassState;
+use super::geometry::TriangleList;
+use super::pass_backend::PassBackend;
+use super::pass_state::{PassCount, PassState};
+use super::passes::{CellFilter, GridPasses, Readback};
 use crate::error::{Error, Result};
 use crate::gl::{Attachment, Region};
 use glam::Mat4;
@@ -95,7 +101,7 @@ impl PassRecording {
     }
 }
 
-/// What `GridPasses` does with its GL calls while a log is set.
+/// What [`LoggedPasses`] does with the GL calls of a frame.
 pub(crate) enum PassLog {
     /// Make every call, and keep it (and each pass's readbacks).
     Recording(PassRecording),
@@ -219,6 +225,105 @@ impl PassLog {
             }
             _ => Ok(()),
         }
+    }
+}
+
+/// The GL's passes with a log: recording (every call made and kept) or
+/// serving (every call answered from the recording, none made).
+pub(crate) struct LoggedPasses<'a> {
+    gl: &'a mut GridPasses,
+    log: PassLog,
+    /// The region and whether the cell filter is on, as the frame set them
+    /// (a recorded pass's `PassKey`).
+    region: Option<Region>,
+    filtered: bool,
+    /// Serving: the readbacks of the last pass answered.
+    ids: Vec<u32>,
+    depth: Vec<f32>,
+    values: Vec<f32>,
+}
+
+impl<'a> LoggedPasses<'a> {
+    pub(crate) fn new(gl: &'a mut GridPasses, log: PassLog) -> Self {
+        LoggedPasses {
+            gl,
+            log,
+            region: None,
+            filtered: false,
+            ids: Vec::new(),
+            depth: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    /// The log, after the frame.
+    pub(crate) fn into_log(self) -> PassLog {
+        self.log
+    }
+}
+
+impl PassBackend for LoggedPasses<'_> {
+    fn upload(&mut self, list: &TriangleList) -> Result<()> {
+        self.log.upload(&list.indices)?;
+        if self.log.serving() {
+            return Ok(());
+        }
+        self.gl.upload(list)
+    }
+
+    fn set_region(&mut self, region: Option<Region>) {
+        self.region = region;
+        if !self.log.serving() {
+            self.gl.set_region(region);
+        }
+    }
+
+    fn set_cell_filter(&mut self, filter: Option<CellFilter<'_>>) -> Result<()> {
+        self.log
+            .cell_filter(self.region, filter.map(|f| (f.cells, f.floors)))?;
+        self.filtered = filter.is_some();
+        if self.log.serving() {
+            return Ok(());
+        }
+        self.gl.set_cell_filter(filter)
+    }
+
+    fn draw_and_read(&mut self, vp: &Mat4, state: PassState, attachment: Attachment) -> Result<()> {
+        let key = PassKey {
+            view_projection: *vp,
+            state,
+            attachment,
+            region: self.region,
+            filtered: self.filtered,
+        };
+        if self.log.serving() {
+            let buffers = (&mut self.ids, &mut self.depth, &mut self.values);
+            return self.log.serve_pass(key, buffers);
+        }
+        self.gl.draw_and_read(vp, state, attachment)?;
+        let gl = &*self.gl;
+        let buffers = (&gl.ids[..], &gl.depth[..], &gl.values[..]);
+        self.log.record_pass(key, buffers)
+    }
+
+    fn pass_count(&self) -> PassCount {
+        self.gl.pass_count()
+    }
+
+    fn readback(&self) -> Readback<'_> {
+        if !self.log.serving() {
+            return self.gl.readback();
+        }
+        Readback {
+            ids: &self.ids,
+            depth: &self.depth,
+            values: &self.values,
+            first: 0,
+        }
+    }
+
+    fn for_bands(&mut self) -> Option<&mut GridPasses> {
+        None
     }
 }
 

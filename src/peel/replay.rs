@@ -7,8 +7,9 @@
 //!   on the same context, with no ray work between them.
 //! - **CPU alone** ([`PeelingRenderer::render_from_recording`]): Figure 6
 //!   run again with every pass answered from the recording instead of the
-//!   GL (the recorded IDs, depths and values are swapped into the readback
-//!   buffers: no GL call, no copy), so the rays do exactly the recorded
+//!   GL (`pass_log::LoggedPasses`: the recorded IDs, depths and values are
+//!   swapped into its readback buffers: no GL call, no copy), so the rays
+//!   do exactly the recorded
 //!   frame's work: rows 07, 10–11, 17–19, the RLE and the repairs.
 //!
 //! In a frame drawn one pass per iteration the two take turns, each with
@@ -171,7 +172,7 @@ impl PeelingRenderer {
                 }
                 PassEvent::Pass(p) => {
                     passes.set_region(p.key.region);
-                    passes.replay_pass(&p.key.view_projection, p.key.state, p.key.attachment)?;
+                    passes.draw_and_read(&p.key.view_projection, p.key.state, p.key.attachment)?;
                 }
             }
             gl_cpu += calling_thread_cpu().saturating_sub(cpu);
@@ -215,15 +216,4 @@ fn same_readbacks(passes: &GridPasses, recorded: &RecordedPass) -> bool {
     let values =
         recorded.key.attachment == Attachment::Ids || bits(&passes.values, &recorded.values);
     ids_and_depth && values
-}
-
-impl GridPasses {
-    /// Sets (or ends, with `None`) the log of the following GL calls.
-    pub(crate) fn set_log(&mut self, log: Option<PassLog>) {
-        self.log = log;
-    }
-
-    pub(crate) fn take_log(&mut self) -> Option<PassLog> {
-        self.log.take()
-    }
 }

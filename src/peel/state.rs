@@ -10,11 +10,11 @@
 //! on iterations is the watchdog's (`repairs::watchdog`).
 
 use super::geometry::{StaticGeometry, TriangleList};
-use super::options::{Pipeline, RepairKind};
+use super::options::Pipeline;
 use super::passes::Readback;
 use super::rays::{RayState, Rays};
 use super::rle::ImageRle;
-use crate::frame::{Image, LoopPhases};
+use crate::frame::LoopPhases;
 use crate::gl::Region;
 use crate::grid::CurvilinearGrid;
 use crate::integrate::IntegrationSettings;
@@ -26,43 +26,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 pub use crate::frame::{LoopEnd, PeelSummary};
-
-/// What the observer of `render_observed` sees after every peeling
-/// iteration (Figure 9: remaining cells and the image accumulated so far),
-/// and `render_traced`'s also after the entry (iteration 0).
-pub struct IterationView<'a> {
-    /// 1 for the first iteration of rows 10–19; 0 for the entry (rows
-    /// 01–09, `render_traced` only).
-    pub iteration: usize,
-    /// The cells rendered in this iteration (sorted IDs); at the entry, the
-    /// cells the rays entered (the render list of row 07).
-    pub active_cells: &'a [u32],
-    /// Rays still active after this iteration.
-    pub active_rays: usize,
-    pub image: &'a Image,
-    /// The exit pass's triangle list (after the CPU cull) and the region it
-    /// was drawn in (`None`: the whole image).
-    pub render_list: &'a TriangleList,
-    pub region: Option<Region>,
-    /// Every ray after this iteration, in pixel order.
-    pub rays: &'a [RayState],
-    /// Row 17's outcome for the rays it did not advance (ray index, how it
-    /// waits), in ray order; empty at the entry.
-    pub steps: &'a [(u32, Step)],
-    /// (ray, repair) for the rays a repair moved on this iteration
-    /// (`render_traced` only; empty otherwise).
-    pub repaired: &'a [(u32, RepairKind)],
-    /// How the loop stands: `LoopEnd::NoProgress` from the iteration at
-    /// which the waits deadlocked.
-    pub end: LoopEnd,
-}
-
-/// Who watches a frame: called after every iteration, and after the entry
-/// too when `entry` is set (`PeelingRenderer::render_traced`).
-pub struct Observer<'o> {
-    pub on_iteration: &'o mut dyn FnMut(&IterationView<'_>),
-    pub entry: bool,
-}
 
 /// Per-frame constants the steps share.
 pub struct FrameView<'a> {

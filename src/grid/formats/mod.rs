@@ -10,6 +10,7 @@
 //! `vts`, …); the adapters below only turn a [`GridInput`]'s options into
 //! their arguments, and the seeds are in [`seeds`].
 
+pub mod input;
 pub mod seeds;
 mod vtk_seeds;
 
@@ -17,7 +18,7 @@ use super::plot3d::{self, Plot3dOverrides};
 use super::raw::{self, slc, RawType};
 use super::{datasets, pvts, vtk_legacy, vts, CurvilinearGrid};
 use crate::error::{Error, Result};
-use crate::scene::input::GridInput;
+pub use input::{GridInput, InputValue};
 use std::path::{Path, PathBuf};
 
 /// What an input flag takes.

@@ -35,7 +35,7 @@
 //! itself, counted, is [`exact_steps`] (the one loop that counts it).
 
 use super::repair::{Iteration, Repair, Shared};
-use crate::peel::options::RepairKind;
+use super::RepairKind;
 use crate::peel::rays::{RayMut, RayState, RayStatus, Rays};
 use crate::peel::rule::finish_segment;
 use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};

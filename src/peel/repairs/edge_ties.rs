@@ -36,7 +36,7 @@
 
 use super::repair::{Iteration, Repair, Shared};
 use crate::gl::NO_TRIANGLE;
-use crate::peel::options::RepairKind;
+use super::RepairKind;
 use crate::peel::rays::RayState;
 use crate::peel::state::{FrameView, OwnExit, PeelInputs, RayRule, Step};
 

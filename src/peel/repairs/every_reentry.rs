@@ -27,9 +27,9 @@ use super::filtered::{PixelFilter, ANY_CELL};
 use super::repair::{Iteration, Repair, Shared};
 use crate::error::Result;
 use crate::gl::NO_TRIANGLE;
-use crate::peel::options::RepairKind;
+use super::RepairKind;
 use crate::peel::pass_state::PassState;
-use crate::peel::passes::GridPasses;
+use crate::peel::pass_backend::PassBackend;
 use crate::peel::rays::{RayState, RayStatus, Rays};
 use crate::peel::state::{timed, FrameWork, PeelInputs, RayRule, Step};
 use crate::preprocess::TRIANGLES_PER_CELL;
@@ -125,7 +125,7 @@ pub struct EntryPeel {
 /// Finds the next entry of every ray with `seeking_entry` set (`seekers`
 /// and `filter` are scratch).
 pub fn peel_next_entries(
-    passes: &mut GridPasses,
+    passes: &mut dyn PassBackend,
     input: &PeelInputs<'_>,
     work: &mut FrameWork<'_>,
     rays: &mut Rays,
@@ -159,21 +159,22 @@ pub fn peel_next_entries(
     // Rows 01–06 again, beyond each ray's exit.
     filter.draw(passes, work, input.hull, PassState::ENTRY)?;
     timed(&mut work.cpu_time, || {
+        let readback = passes.readback();
         for &r in seekers.iter() {
             let ray = &mut rays.rays[r as usize];
             let pixel = ray.pixel as usize;
-            let id = passes.ids[pixel];
+            let id = readback.id(pixel);
             if id == NO_TRIANGLE {
                 continue;
             }
             let (x, y) = work.view.grid_xy(pixel);
-            let depth = passes.depth[pixel];
+            let depth = readback.depth(pixel);
             let distance = work.view.camera.depth_to_distance(x, y, depth as f64);
             ray.cell = id / TRIANGLES_PER_CELL;
             ray.entered_through = id;
             ray.distance = distance.max(ray.distance);
             ray.depth = depth.max(ray.depth);
-            ray.value = work.view.value_at(&passes.readback(), pixel);
+            ray.value = work.view.value_at(&readback, pixel);
             ray.status = RayStatus::Active;
             ray.waited = 0;
             outcome.reentered += 1;

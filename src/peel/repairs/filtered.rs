@@ -7,8 +7,9 @@
 use crate::error::Result;
 use crate::gl::{Region, NO_TRIANGLE};
 use crate::peel::geometry::TriangleList;
+use crate::peel::pass_backend::PassBackend;
 use crate::peel::pass_state::PassState;
-use crate::peel::passes::{CellFilter, GridPasses};
+use crate::peel::passes::CellFilter;
 use crate::peel::rays::RayState;
 use crate::peel::state::{timed, FrameWork};
 
@@ -73,7 +74,7 @@ impl PixelFilter {
     /// filter off.
     pub fn draw(
         &self,
-        passes: &mut GridPasses,
+        passes: &mut dyn PassBackend,
         work: &mut FrameWork<'_>,
         list: &TriangleList,
         state: PassState,

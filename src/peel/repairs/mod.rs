@@ -29,8 +29,9 @@ pub mod filtered;
 pub mod repair;
 pub mod repass;
 
-pub use super::options::RepairSet;
+mod set;
 pub use repair::{Iteration, Repair, RepairLog, Shared};
+pub use set::RepairSet;
 
 // The table of the repairs (`registry`): one entry per repair, in the
 // order `--repairs` and the statistics list them.

@@ -20,7 +20,7 @@ use super::cpu_step::{exact_steps, ExactSteps};
 use super::repair::{Iteration, Repair, Shared};
 use super::repass::Cells;
 use crate::error::Result;
-use crate::peel::options::RepairKind;
+use super::RepairKind;
 use crate::peel::state::{timed, Step};
 
 /// The repair (see the module comment), and its scratch.

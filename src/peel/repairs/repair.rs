@@ -4,16 +4,16 @@
 //! that the repairs import it and it imports none of them.
 
 use super::repass::RepassBuffers;
+use super::RepairKind;
 use crate::error::Result;
-use crate::peel::options::RepairKind;
-use crate::peel::passes::GridPasses;
+use crate::peel::pass_backend::PassBackend;
 use crate::peel::rays::{RayStatus, Rays};
 use crate::peel::rle::ImageRle;
 use crate::peel::state::{FrameWork, LoopBuffers, PeelInputs, PeelSummary, RayRule, Step};
 
 /// One iteration of the loop, as the repairs see it after row 17.
 pub struct Iteration<'a, 'i, 'f> {
-    pub passes: &'a mut GridPasses,
+    pub passes: &'a mut dyn PassBackend,
     pub input: &'a PeelInputs<'i>,
     pub work: &'a mut FrameWork<'f>,
     pub rays: &'a mut Rays,

@@ -16,8 +16,8 @@
 use super::filtered::PixelFilter;
 use crate::error::Result;
 use crate::peel::geometry::TriangleList;
+use crate::peel::pass_backend::PassBackend;
 use crate::peel::pass_state::PassState;
-use crate::peel::passes::GridPasses;
 use crate::peel::rays::Rays;
 use crate::peel::rule::step_ray;
 use crate::peel::state::{timed, CellSet, FrameWork, PeelInputs, Step};
@@ -50,7 +50,7 @@ impl RepassBuffers {
     /// advance are left in `self.left`.
     pub fn own_cell_pass(
         &mut self,
-        passes: &mut GridPasses,
+        passes: &mut dyn PassBackend,
         input: &PeelInputs<'_>,
         work: &mut FrameWork<'_>,
         rays: &mut Rays,

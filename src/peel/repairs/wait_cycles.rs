@@ -19,7 +19,7 @@
 //! `FrameStats::deadlocked_rays`.
 
 use super::repair::{Iteration, Repair, Shared};
-use crate::peel::options::RepairKind;
+use super::RepairKind;
 use crate::peel::state::{timed, Step};
 
 /// The repair (see the module comment), and its scratch.

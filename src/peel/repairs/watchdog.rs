@@ -21,7 +21,7 @@
 use super::cpu_step::step_exactly;
 use super::repair::{Iteration, Repair, Shared};
 use crate::error::Error;
-use crate::peel::options::RepairKind;
+use super::RepairKind;
 use crate::peel::rays::RayState;
 use crate::peel::state::{max_segments, Step};
 
