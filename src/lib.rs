@@ -31,6 +31,7 @@
 //! the renderer library alone: grid input, pre-processing, peeling,
 //! integration, the reference, the GL plumbing, scenes and the data lookup.
 
+pub mod cost_model;
 pub mod data;
 pub mod error;
 pub mod frame;

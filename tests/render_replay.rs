@@ -139,7 +139,7 @@ fn same_frame_compares_every_schedule_and_repair_count() {
     /// A count's name and a change of that count alone.
     type Change = (&'static str, fn(&mut PeelSummary));
     let base = FrameStats::default();
-    let changes: [Change; 15] = [
+    let changes: [Change; 19] = [
         ("iterations", |p| p.iterations += 1),
         ("rendered_cells", |p| p.rendered_cells += 1),
         ("distinct_cells", |p| p.distinct_cells += 1),
@@ -160,6 +160,11 @@ fn same_frame_compares_every_schedule_and_repair_count() {
         ("entry_peels", |p| p.entry_peels += 1),
         ("cycled_rays", |p| p.cycled_rays += 1),
         ("off_grid_rays", |p| p.off_grid_rays += 1),
+        // The work the schedule did (the cost model's counts).
+        ("ray_visits", |p| p.ray_visits += 1),
+        ("segments", |p| p.segments += 1),
+        ("pieces", |p| p.pieces += 1),
+        ("fragments", |p| p.fragments += 1),
     ];
     for (name, change) in changes {
         let mut other = base.clone();
@@ -182,6 +187,7 @@ fn same_frame_compares_every_schedule_and_repair_count() {
     drawn_otherwise.peel.pass_pixels += 7;
     drawn_otherwise.peel.band_passes += 1;
     drawn_otherwise.peel.culled_triangles += 7;
+    drawn_otherwise.peel.exit_passes += 1;
     assert_eq!(
         common::frame_counts(&base),
         common::frame_counts(&drawn_otherwise)
