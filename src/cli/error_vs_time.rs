@@ -132,7 +132,7 @@ fn any_scene(args: &ErrorVsTimeArgs) -> Result<Option<StudyScene>> {
         || args.azimuth != 0.0
         || args.elevation != 0.0
         || args.zoom != 1.0;
-    if !own_view && !i.names_a_file() {
+    if !own_view && i.file.is_none() {
         return Ok(None);
     }
     if i.dataset.as_deref().is_some_and(|d| d.contains(',')) {

@@ -87,9 +87,7 @@ impl PeelingRenderer {
     /// Whether some iteration may be drawn in bands by more than one GL
     /// context: no render list can hold more cells than the grid has.
     pub(super) fn band_contexts_needed(&self) -> bool {
-        self.pipeline.banded()
-            && self.pipeline.gl_contexts > 1
-            && self.geometry.cell_count() >= self.pipeline.band_cells
+        self.pipeline.banded() && self.geometry.cell_count() >= self.pipeline.band_cells
     }
 
     /// The other GL contexts of a banded pipeline (`Pipeline::gl_contexts`),

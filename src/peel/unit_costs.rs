@@ -33,6 +33,7 @@
 //!   range, per piece of the transfer function integrated.
 
 use super::geometry::{TriangleList, Vertex};
+use super::pass_backend::PassBackend;
 use super::pass_state::PassState;
 use super::passes::{CellFilter, GridPasses, Readback};
 use super::rays::{RayState, Rays};

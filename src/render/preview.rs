@@ -17,13 +17,13 @@ use std::time::Instant;
 /// The largest image sample distance accepted (a 1024² frame at 16 is 64²).
 pub const MAX_IMAGE_SAMPLE_DISTANCE: usize = 16;
 
-/// Checks `--image-sample-distance`.
+/// Checks an image sample distance (the setting `image_sample_distance`).
 pub fn check_image_sample_distance(k: usize) -> Result<()> {
     if (1..=MAX_IMAGE_SAMPLE_DISTANCE).contains(&k) {
         Ok(())
     } else {
-        Err(Error::argument(
-            "--image-sample-distance",
+        Err(Error::setting(
+            "image_sample_distance",
             format!("a whole number of pixels from 1 to {MAX_IMAGE_SAMPLE_DISTANCE}"),
             k.to_string(),
         ))
@@ -131,7 +131,7 @@ mod tests {
         assert!(check_image_sample_distance(1).is_ok());
         assert!(check_image_sample_distance(4).is_ok());
         let e = check_image_sample_distance(0).unwrap_err().to_string();
-        assert!(e.contains("--image-sample-distance"), "{e}");
+        assert!(e.contains("image_sample_distance"), "{e}");
         assert!(check_image_sample_distance(17).is_err());
     }
 }

@@ -105,11 +105,13 @@ pub fn assert_same_frame(what: &str, a: (&Image, &FrameStats), b: (&Image, &Fram
 /// The counts of how a frame was drawn, which frames of one schedule drawn
 /// otherwise (in bands, on other contexts) do not share: the only fields
 /// of `PeelSummary` that [`frame_counts`] leaves out.
-pub const DRAWING_COUNTS: [&str; 4] = [
+pub const DRAWING_COUNTS: [&str; 5] = [
     "drawn_triangles",
     "culled_triangles",
     "pass_pixels",
     "band_passes",
+    // One per iteration, one per band of a banded one.
+    "exit_passes",
 ];
 
 /// A frame's schedule and repair counts by name: every field of
