@@ -5,7 +5,7 @@
 #      workspace so that the dependencies both crates share are built once,
 #      with the features of both (the wheel below then compiles only PyO3,
 #      numpy, the library with its features and the extension: 180 CPU
-#      seconds instead of 360 after a plain `cargo test`, measured);
+#      seconds instead of 370 or more over the crate's own, measured);
 #   2. the Python package (python/) installed into a virtual environment
 #      the way a user installs it (`pip install ./python`: maturin builds
 #      the abi3 wheel), and its pytest suite (python/tests), which compares
