@@ -19,17 +19,15 @@ use super::bands;
 use super::cull::ExitFaceCuller;
 use super::entry::{self, EntryLists, EntrySummary};
 use super::geometry::ALL_TRIANGLES;
+use super::observer::{IterationView, Observer};
+use super::pass_backend::PassBackend;
 use super::pass_state::PassState;
-use super::passes::GridPasses;
 use super::rays::Rays;
 use super::repairs::{watchdog, Iteration, RepairList};
 use super::rle::ImageRle;
 use super::rule;
-use super::state::{
-    in_pool, lap, timed, FrameWork, IterationView, LoopBuffers, LoopEnd, Observer, PeelInputs,
-    PeelSummary,
-};
-use crate::error::Result;
+use super::state::{in_pool, lap, timed, FrameWork, LoopBuffers, LoopEnd, PeelInputs, PeelSummary};
+use crate::error::{Error, Result};
 use crate::gl::Region;
 use crate::preprocess::TRIANGLES_PER_CELL;
 use rayon::prelude::*;
@@ -38,7 +36,7 @@ use std::time::Instant;
 /// What the loop works on: the GL passes, the rays and their RLE, and the
 /// buffers reused from frame to frame.
 pub struct Peeler<'a, 'i> {
-    pub passes: &'a mut GridPasses,
+    pub passes: &'a mut dyn PassBackend,
     pub input: &'a PeelInputs<'i>,
     pub rays: &'a mut Rays,
     pub rle: &'a mut ImageRle,
@@ -46,7 +44,7 @@ pub struct Peeler<'a, 'i> {
     pub culler: &'a mut ExitFaceCuller,
     pub repairs: &'a mut RepairList,
     /// The other GL contexts that draw bands (`band_contexts`; empty: the
-    /// passes' own context draws every band).
+    /// passes' own context draws each exit pass whole).
     pub band_contexts: &'a mut [BandContext],
 }
 
@@ -150,6 +148,7 @@ pub fn figure6(
                 buffers,
                 culler,
                 &mut summary,
+                1 + band_contexts.len(),
                 width,
                 height,
                 observer.is_some(),
@@ -168,8 +167,14 @@ pub fn figure6(
             summary.band_passes += buffers.bands.len();
             let started = Instant::now();
             let gl_before = work.gl_time.wall;
+            let gl = passes.for_bands().ok_or_else(|| {
+                Error::Replay(
+                    "a recorded or replayed frame is drawn one pass per iteration, not in bands"
+                        .into(),
+                )
+            })?;
             let advanced = bands::draw_and_step(
-                passes,
+                gl,
                 band_contexts,
                 bands::BandedPass {
                     input,
@@ -284,9 +289,9 @@ pub fn figure6(
 /// Row 11 (rows 07/18 → 12): the render list's triangles as indices into
 /// the static vertex buffer, without those the CPU cull knows no ray can
 /// see (`Pipeline::cpu_cull`); returns the bounding box of the live rays
-/// (the scissor region). An iteration drawn in bands gets only the bands'
-/// lists, and the whole list as well where `whole_list` (an observer shows
-/// it).
+/// (the scissor region). An iteration drawn in bands (one per GL context
+/// of the `contexts`) gets only the bands' lists, and the whole list as
+/// well where `whole_list` (an observer shows it).
 #[allow(clippy::too_many_arguments)]
 fn build_render_list(
     input: &PeelInputs<'_>,
@@ -294,6 +299,7 @@ fn build_render_list(
     buffers: &mut LoopBuffers,
     culler: &mut ExitFaceCuller,
     summary: &mut PeelSummary,
+    contexts: usize,
     width: usize,
     height: usize,
     whole_list: bool,
@@ -305,8 +311,9 @@ fn build_render_list(
         buffers.drawn[cell as usize] = true;
     }
     // The same list in bands of the pass's rows (each band's triangles:
-    // those that may touch its rows), when the pipeline draws in bands and
-    // the list is large enough to pay for a pass per band.
+    // those that may touch its rows), one per GL context, when the pipeline
+    // draws in bands, its other contexts were started, and the list is
+    // large enough to pay for a pass per band.
     buffers.bands.clear();
     if input.pipeline.banded() && buffers.active_cells.len() >= input.pipeline.band_cells {
         let rows = if input.pipeline.scissor {
@@ -314,7 +321,7 @@ fn build_render_list(
         } else {
             Region::whole(width, height)
         };
-        bands::band_regions(rows, input.pipeline.bands, &mut buffers.bands);
+        bands::band_regions(rows, contexts, &mut buffers.bands);
     }
     let banded = buffers.bands.len() > 1;
     let LoopBuffers {

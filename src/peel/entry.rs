@@ -29,8 +29,9 @@
 //! pass out then is exact.
 
 use super::geometry::TriangleList;
+use super::pass_backend::PassBackend;
 use super::pass_state::PassState;
-use super::passes::GridPasses;
+use super::passes::Readback;
 use super::rays::{RayState, Rays, Reentry};
 use super::state::{timed, FrameView, FrameWork};
 use crate::error::Result;
@@ -59,7 +60,7 @@ pub struct EntryLists<'a> {
 /// Rows 1–9: creates one ray per pixel that sees the grid, in pixel order,
 /// with its entry cell, distance, value and potential re-entry.
 pub fn find_entries(
-    passes: &mut GridPasses,
+    passes: &mut dyn PassBackend,
     grid: &CurvilinearGrid,
     mesh: &PeelingMesh,
     lists: EntryLists<'_>,
@@ -81,9 +82,10 @@ pub fn find_entries(
     match lists.all_cells {
         // Row 07: every pixel that saw a triangle holds on to its cell.
         None => timed(&mut work.cpu_time, || {
-            for (pixel, &id) in passes.ids.iter().enumerate() {
+            let readback = passes.readback();
+            for (pixel, &id) in readback.ids.iter().enumerate() {
                 if id != NO_TRIANGLE {
-                    rays.push(entering_ray(passes, &work.view, pixel, id));
+                    rays.push(entering_ray(&readback, &work.view, pixel, id));
                 }
             }
         }),
@@ -106,14 +108,15 @@ pub fn find_entries(
             )
         })?;
         timed(&mut work.cpu_time, || {
+            let readback = passes.readback();
             for ray in rays.rays.iter_mut() {
                 let p = ray.pixel as usize;
-                let id = passes.ids[p];
+                let id = readback.id(p);
                 if ray.entered_through != NO_TRIANGLE
                     && id != NO_TRIANGLE
                     && id != ray.entered_through
                 {
-                    ray.reentry = Some(reentry_at(passes, &work.view, p, id));
+                    ray.reentry = Some(reentry_at(&readback, &work.view, p, id));
                 }
             }
         });
@@ -123,31 +126,31 @@ pub fn find_entries(
 }
 
 /// A ray entering at the triangle `id` seen at `pixel` in the last passes.
-fn entering_ray(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) -> RayState {
+fn entering_ray(readback: &Readback<'_>, view: &FrameView<'_>, pixel: usize, id: u32) -> RayState {
     let (x, y) = view.grid_xy(pixel);
     let distance = view
         .camera
-        .depth_to_distance(x, y, passes.depth[pixel] as f64);
+        .depth_to_distance(x, y, readback.depth(pixel) as f64);
     let mut ray = RayState::entering(
         pixel as u32,
         id / TRIANGLES_PER_CELL,
         distance,
-        passes.depth[pixel],
-        view.value_at(&passes.readback(), pixel),
+        readback.depth(pixel),
+        view.value_at(readback, pixel),
     );
     ray.entered_through = id;
     ray
 }
 
-fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) -> Reentry {
+fn reentry_at(readback: &Readback<'_>, view: &FrameView<'_>, pixel: usize, id: u32) -> Reentry {
     let (x, y) = view.grid_xy(pixel);
     Reentry {
         triangle: id,
         distance: view
             .camera
-            .depth_to_distance(x, y, passes.depth[pixel] as f64),
-        depth: passes.depth[pixel],
-        value: view.value_at(&passes.readback(), pixel),
+            .depth_to_distance(x, y, readback.depth(pixel) as f64),
+        depth: readback.depth(pixel),
+        value: view.value_at(readback, pixel),
     }
 }
 
@@ -155,7 +158,7 @@ fn reentry_at(passes: &GridPasses, view: &FrameView<'_>, pixel: usize, id: u32) 
 /// that start inside a cell (all cells, front-face culled, GL_LESS) and
 /// creates every ray. Returns the number that start inside.
 fn inside_entries(
-    passes: &mut GridPasses,
+    passes: &mut dyn PassBackend,
     grid: &CurvilinearGrid,
     mesh: &PeelingMesh,
     all_cells: &TriangleList,
@@ -163,9 +166,10 @@ fn inside_entries(
     rays: &mut Rays,
 ) -> Result<usize> {
     // Keep the hull entries: the next pass overwrites the readbacks.
-    let hull_ids = passes.ids.clone();
-    let hull_depth = passes.depth.clone();
-    let hull_values = passes.values.clone();
+    let hull = passes.readback();
+    let hull_ids = hull.ids.to_vec();
+    let hull_depth = hull.depth.to_vec();
+    let hull_values = hull.values.to_vec();
     timed(&mut work.gl_time, || -> Result<()> {
         passes.upload(all_cells)?;
         passes.id_pass(&work.view.view_projection, PassState::EXIT)
@@ -173,7 +177,8 @@ fn inside_entries(
     let view = &work.view;
     let mut inside = 0;
     timed(&mut work.cpu_time, || {
-        for pixel in 0..passes.ids.len() {
+        let exits = passes.readback().ids;
+        for pixel in 0..exits.len() {
             let (x, y) = view.grid_xy(pixel);
             let hull_id = hull_ids[pixel];
             let hull_hit = (hull_id != NO_TRIANGLE).then(|| Reentry {
@@ -188,7 +193,7 @@ fn inside_entries(
                     0.0
                 },
             });
-            let exit = passes.ids[pixel];
+            let exit = exits[pixel];
             if exit != NO_TRIANGLE {
                 let (origin, _) = view.camera.pixel_ray(x, y);
                 let world = origin + view.camera.origin;
@@ -320,6 +325,9 @@ pub fn value_inside_cell(
 /// hull without self-intersections local convexity is convexity
 /// (Tietze–Nakajima), and a convex hull is entered once by every ray, so the
 /// GREATER pass would find the same triangle as the LESS pass everywhere.
+/// A hull of several pieces (blocks apart from each other, each convex)
+/// is not connected: a ray may leave one piece and enter another, so it
+/// counts as "re-entry possible" too.
 pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u32]) -> bool {
     let p = grid.positions();
     let mut edges: HashMap<(usize, usize), Vec<(usize, usize)>> =
@@ -342,6 +350,15 @@ pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u
                 .push((k, opposite));
         }
     }
+    // Union–find over the hull's triangles, joined across shared edges.
+    let mut piece: Vec<usize> = (0..hull.len()).collect();
+    fn root(piece: &mut [usize], mut t: usize) -> usize {
+        while piece[t] != t {
+            piece[t] = piece[piece[t]];
+            t = piece[t];
+        }
+        t
+    }
     for sharing in edges.values() {
         if sharing.len() != 2 {
             return true;
@@ -354,14 +371,22 @@ pub fn hull_allows_reentry(grid: &CurvilinearGrid, mesh: &PeelingMesh, hull: &[u
                 return true;
             }
         }
+        let (a, b) = (
+            root(&mut piece, sharing[0].0),
+            root(&mut piece, sharing[1].0),
+        );
+        piece[a] = b;
     }
-    false
+    let Some(first) = (!hull.is_empty()).then(|| root(&mut piece, 0)) else {
+        return false;
+    };
+    (1..hull.len()).any(|t| root(&mut piece, t) != first)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::synthetic;
+    use crate::grid::{synthetic, GridKind};
 
     #[test]
     fn box_hull_is_convex_and_a_bent_shell_is_not() {
@@ -378,6 +403,35 @@ mod tests {
         let s = synthetic::default_scene();
         let ms = PeelingMesh::new(&s);
         assert!(hull_allows_reentry(&s, &ms, &ms.hull_triangles()));
+    }
+
+    /// Two boxes apart from each other: each piece of the hull is convex,
+    /// but a ray through both enters twice.
+    #[test]
+    fn a_hull_of_two_pieces_allows_reentry() {
+        use crate::grid::multiblock::{self, BlockData};
+        let boxed = |z0: f64| {
+            let g = synthetic::rectilinear(1, 1, 1);
+            BlockData {
+                node_dims: g.node_dims(),
+                positions: g.positions().iter().map(|&p| p + DVec3::Z * z0).collect(),
+                scalars: g.scalars().to_vec(),
+                iblank: None,
+            }
+        };
+        let one =
+            multiblock::assemble("one", GridKind::Curvilinear, vec![boxed(0.0)], "s").unwrap();
+        let m1 = PeelingMesh::with_seams(&one);
+        assert!(!hull_allows_reentry(&one, &m1, &m1.hull_triangles()));
+        let two = multiblock::assemble(
+            "two apart",
+            GridKind::Curvilinear,
+            vec![boxed(0.0), boxed(1.5)],
+            "s",
+        )
+        .unwrap();
+        let m2 = PeelingMesh::with_seams(&two);
+        assert!(hull_allows_reentry(&two, &m2, &m2.hull_triangles()));
     }
 
     #[test]

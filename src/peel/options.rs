@@ -1,14 +1,14 @@
 //! What a frame is told besides its `FrameConfig`, three orthogonal
 //! choices:
 //!
-//! - [`RepairSet`]: which of the repairs run on top of the paper's rules
-//!   (what a ray does with what it sees); empty: Figure 6 literally;
+//! - `RepairSet`: which of the repairs run on top of the paper's rules
+//!   (what a ray does with what it sees); empty: Figure 6 literally; it
+//!   and the repairs themselves are made from the table of `peel::repairs`;
 //! - [`Pipeline`]: how an iteration is drawn (passes, CPU cull, scissor);
 //!   no choice changes an image;
 //! - [`Shortcuts`]: work a scene does not need, left out exactly.
 
 use super::pass_state::PassCount;
-use crate::error::{Error, Result};
 use crate::integrate::IntegrationSettings;
 
 /// The shortcuts that leave out work a scene does not need. All on by
@@ -59,16 +59,16 @@ pub struct Pipeline {
     pub cpu_cull: bool,
     /// Clear, draw and read only the bounding box of the live rays.
     pub scissor: bool,
-    /// Bands of image rows an iteration's exit pass is split into (1: one
-    /// pass): each band is drawn with the triangles that may touch its rows
-    /// (the CPU cull's bounds; needs `cpu_cull` and one draw per pass) and
-    /// its rays are stepped while the next band is drawn (`peel::bands`).
-    /// The bits never depend on it.
-    pub bands: usize,
-    /// GL contexts that draw the bands (1: the calling thread's draws them
-    /// all): band b is drawn by context b mod `gl_contexts`, each other
-    /// context on a thread of its own (`peel::band_contexts`), so their
-    /// vertex work and binning run side by side. Only with `bands` > 1.
+    /// GL contexts that draw an iteration's exit pass (1: one pass on the
+    /// calling thread's context). With more, the pass is split into as many
+    /// bands of image rows (`peel::bands`), each drawn with the triangles
+    /// that may touch its rows (the CPU cull's bounds; needs `cpu_cull` and
+    /// one draw per pass): band 0 by the calling thread's context while
+    /// band b is drawn by context b on a thread of its own
+    /// (`peel::band_contexts`), so their vertex work and binning run side
+    /// by side, and the rays of a band read are stepped while the next is
+    /// drawn. Bands on one context would only add a pass's overhead per
+    /// band, so there are none. The bits never depend on it.
     pub gl_contexts: usize,
     /// An iteration is drawn in bands only when its render list holds at
     /// least this many active cells (0: every iteration); a smaller draw
@@ -83,19 +83,18 @@ impl Default for Pipeline {
             passes: PassCount::One,
             cpu_cull: true,
             scissor: true,
-            bands: DEFAULT_BANDS,
-            gl_contexts: DEFAULT_BANDS,
+            gl_contexts: DEFAULT_GL_CONTEXTS,
             band_cells: DEFAULT_BAND_CELLS,
         }
     }
 }
 
-/// The fast pipeline's bands per iteration, and the GL contexts drawing
-/// them: two, each band on its own context (docs/performance.md, "Two GL
-/// contexts": on one context bands only add a pass's overhead per band; on
-/// two, Neghip's frame is 15–19 % shorter at 256² and 512², LOX Post's and
-/// Blunt Fin's within the noise).
-pub const DEFAULT_BANDS: usize = 2;
+/// The fast pipeline's GL contexts, each drawing one band of the exit
+/// pass: two (docs/performance.md, "Two GL contexts": on two, Neghip's
+/// frame is 15–19 % shorter at 256² and 512², LOX Post's and Blunt Fin's
+/// within the noise; on one context bands only added a pass's overhead
+/// per band).
+pub const DEFAULT_GL_CONTEXTS: usize = 2;
 
 /// The fast pipeline draws in bands from this many active cells in an
 /// iteration's render list. Measured at 256² (docs/performance.md): from
@@ -112,27 +111,23 @@ impl Pipeline {
         passes: PassCount::Two,
         cpu_cull: false,
         scissor: false,
-        bands: 1,
         gl_contexts: 1,
         band_cells: 0,
     };
 
-    /// Whether the exit passes are drawn in bands (see `bands`).
+    /// Whether the exit passes are drawn in bands, one per GL context (see
+    /// `gl_contexts`).
     pub fn banded(&self) -> bool {
-        self.bands > 1 && self.cpu_cull && self.passes == PassCount::One
+        self.gl_contexts > 1 && self.cpu_cull && self.passes == PassCount::One
     }
 
     /// In words, for the statistics.
     pub fn describe(&self, settings: &IntegrationSettings) -> String {
         let bands = if self.banded() {
             format!(
-                ", {} bands (rays of one stepped while the next is drawn){}{}",
-                self.bands,
-                if self.gl_contexts > 1 {
-                    format!(" on {} GL contexts", self.gl_contexts)
-                } else {
-                    String::new()
-                },
+                ", {} bands on as many GL contexts (rays of one stepped while the next is \
+                 drawn){}",
+                self.gl_contexts,
                 if self.band_cells > 0 {
                     format!(" from {} active cells", self.band_cells)
                 } else {
@@ -152,201 +147,5 @@ impl Pipeline {
             if self.cpu_cull { "on" } else { "off" },
             if self.scissor { "on" } else { "off" },
         )
-    }
-}
-
-/// The repairs: what the peeling loop does, on top of Figure 6's rules, for
-/// rays that the rules leave waiting forever on real grids. Each is one
-/// module of `peel::repairs`, whose doc names the failure it repairs and the
-/// measurement that shows it (reference/stability.md). [`RepairSet::NONE`]
-/// is the paper's method and nothing else (`render --literal`); the default
-/// is every repair but `every_reentry` (which changes the paper's schedule).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RepairSet {
-    /// Rays that see another cell's face beyond their position (an edge
-    /// tie), nothing at all, or their own exit leading straight back get
-    /// their exit from a filtered re-pass of their own cells.
-    pub edge_ties: bool,
-    /// Waiting rays on a cycle of waits (Tarjan) join that re-pass.
-    pub wait_cycles: bool,
-    /// Rules B and C: the exact CPU step for a ray the GL cannot move (its
-    /// own exit in front of it in a non-convex cell; the re-pass showed it
-    /// nothing; no ray advanced even after the own-cell pass).
-    pub cpu_step: bool,
-    /// Rule D: a ray that waited more than W iterations takes the CPU step.
-    pub watchdog: bool,
-    /// An iteration that advanced no ray: the own-cell pass of every active
-    /// ray, then (with `cpu_step`) the CPU step, then give up.
-    pub no_progress: bool,
-    /// Every re-entry, by peeling the hull's front faces beyond each exit,
-    /// instead of §3.2's single GL_GREATER one.
-    pub every_reentry: bool,
-}
-
-/// Every repair but `every_reentry`, which changes the paper's schedule.
-impl Default for RepairSet {
-    fn default() -> Self {
-        RepairSet::DEFAULT
-    }
-}
-
-impl RepairSet {
-    /// The paper's rules and nothing else.
-    pub const NONE: RepairSet = RepairSet {
-        edge_ties: false,
-        wait_cycles: false,
-        cpu_step: false,
-        watchdog: false,
-        no_progress: false,
-        every_reentry: false,
-    };
-    /// What a frame runs unless told otherwise (`RepairSet::default()`).
-    pub const DEFAULT: RepairSet = RepairSet {
-        edge_ties: true,
-        wait_cycles: true,
-        cpu_step: true,
-        watchdog: true,
-        no_progress: true,
-        every_reentry: false,
-    };
-    pub const ALL: RepairSet = RepairSet {
-        edge_ties: true,
-        wait_cycles: true,
-        cpu_step: true,
-        watchdog: true,
-        no_progress: true,
-        every_reentry: true,
-    };
-
-    /// Every repair by its `--repairs` name, in the order `--repairs` and
-    /// the statistics list them (the order they run is `RepairList`'s).
-    pub const NAMES: [&'static str; 6] = [
-        "edge-ties",
-        "wait-cycles",
-        "cpu-step",
-        "watchdog",
-        "no-progress",
-        "every-reentry",
-    ];
-
-    fn flag(&mut self, name: &str) -> Option<&mut bool> {
-        Some(match name {
-            "edge-ties" => &mut self.edge_ties,
-            "wait-cycles" => &mut self.wait_cycles,
-            "cpu-step" => &mut self.cpu_step,
-            "watchdog" => &mut self.watchdog,
-            "no-progress" => &mut self.no_progress,
-            "every-reentry" => &mut self.every_reentry,
-            _ => return None,
-        })
-    }
-
-    /// Parses `--repairs`: `none`, `default`, `all`, or a comma-separated
-    /// list of [`RepairSet::NAMES`].
-    pub fn parse(s: &str) -> Result<RepairSet> {
-        let expected = format!(
-            "none, default, all, or a comma-separated list of {}",
-            RepairSet::NAMES.join(", ")
-        );
-        match s.trim() {
-            "none" => return Ok(RepairSet::NONE),
-            "default" => return Ok(RepairSet::default()),
-            "all" => return Ok(RepairSet::ALL),
-            _ => {}
-        }
-        let mut set = RepairSet::NONE;
-        for name in s.split(',').map(str::trim) {
-            match set.flag(name) {
-                Some(on) => *on = true,
-                None => {
-                    return Err(Error::argument(
-                        "--repairs",
-                        expected,
-                        format!("\"{s}\" (\"{name}\" is not a repair)"),
-                    ))
-                }
-            }
-        }
-        Ok(set)
-    }
-
-    /// The names of the repairs on, in the order of [`RepairSet::NAMES`].
-    pub fn names(&self) -> Vec<&'static str> {
-        let mut copy = *self;
-        RepairSet::NAMES
-            .into_iter()
-            .filter(|n| *copy.flag(n).expect("a known name"))
-            .collect()
-    }
-
-    /// In words, for the statistics.
-    pub fn describe(&self) -> String {
-        if *self == RepairSet::NONE {
-            "none (Figure 6's rules only)".to_string()
-        } else {
-            self.names().join(", ")
-        }
-    }
-}
-
-/// Which repair moved a ray on (the trace's record: `RepairList::log`).
-/// Here, beside the switches, so that the shared types (`state`) name it
-/// without importing the repairs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum RepairKind {
-    /// The own-cell re-pass of a ray in an edge tie (or blind, or backward).
-    EdgeTie,
-    /// The same re-pass, for a ray on a cycle of waits.
-    WaitCycle,
-    /// The exact CPU step for rule C (own exit in front, non-convex cell).
-    CpuStep,
-    /// The exact CPU step the watchdog ordered for a ray that waited too long (rule D).
-    Watchdog,
-    /// The no-progress repair of an iteration that advanced no ray.
-    NoProgress,
-    /// The hull entry peel that found a ray's next entry.
-    EveryReentry,
-}
-
-impl RepairKind {
-    /// The name `render --repairs` knows it by.
-    pub fn name(self) -> &'static str {
-        match self {
-            RepairKind::EdgeTie => "edge-ties",
-            RepairKind::WaitCycle => "wait-cycles",
-            RepairKind::CpuStep => "cpu-step",
-            RepairKind::Watchdog => "watchdog",
-            RepairKind::NoProgress => "no-progress",
-            RepairKind::EveryReentry => "every-reentry",
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn repair_sets_parse_and_print_back() {
-        assert_eq!(RepairSet::parse("none").unwrap(), RepairSet::NONE);
-        assert_eq!(RepairSet::parse("all").unwrap(), RepairSet::ALL);
-        assert_eq!(RepairSet::parse("default").unwrap(), RepairSet::default());
-        assert!(!RepairSet::default().every_reentry);
-        let some = RepairSet::parse("edge-ties, watchdog").unwrap();
-        assert_eq!(some.names(), ["edge-ties", "watchdog"]);
-        assert_eq!(RepairSet::parse(&some.names().join(",")).unwrap(), some);
-        for set in [RepairSet::ALL, RepairSet::default()] {
-            assert_eq!(RepairSet::parse(&set.names().join(",")).unwrap(), set);
-        }
-        assert_eq!(RepairSet::NONE.describe(), "none (Figure 6's rules only)");
-    }
-
-    #[test]
-    fn an_unknown_repair_names_the_flag_and_the_choices() {
-        let e = RepairSet::parse("edge-ties,magic").unwrap_err().to_string();
-        assert!(
-            e.contains("--repairs") && e.contains("magic") && e.contains("wait-cycles"),
-            "{e}"
-        );
     }
 }

@@ -73,7 +73,7 @@ impl PeelingRenderer {
             )?;
         }
         config.validate(self.gl_info().max_image_size())?;
-        self.camera(config).check("--camera")?;
+        self.camera(config).check("camera")?;
         self.passes.prepare(
             config.width,
             config.height,
@@ -87,9 +87,7 @@ impl PeelingRenderer {
     /// Whether some iteration may be drawn in bands by more than one GL
     /// context: no render list can hold more cells than the grid has.
     pub(super) fn band_contexts_needed(&self) -> bool {
-        self.pipeline.banded()
-            && self.pipeline.gl_contexts > 1
-            && self.geometry.cell_count() >= self.pipeline.band_cells
+        self.pipeline.banded() && self.geometry.cell_count() >= self.pipeline.band_cells
     }
 
     /// The other GL contexts of a banded pipeline (`Pipeline::gl_contexts`),
@@ -143,7 +141,7 @@ impl PeelingRenderer {
         self.prepare_passes(config)?;
         let limit = self.mesh.triangle_count() as u32;
         if let Some(&bad) = triangles.iter().find(|&&t| t >= limit) {
-            return Err(Error::argument(
+            return Err(Error::setting(
                 "triangles",
                 format!("triangle IDs below {limit}"),
                 format!("{bad}"),

@@ -1,5 +1,5 @@
 //! The frame's two parts, each measured alone: a frame recorded pass by
-//! pass, then replayed twice (issue 19's "GL alone" and "CPU alone").
+//! pass, then replayed twice ("GL alone" and "CPU alone").
 //!
 //! - **GL alone** ([`PeelingRenderer::replay_gl`]): every recorded index
 //!   upload, cell filter and pass (rows 02–06, 08–09, 11–16 and the
@@ -7,14 +7,15 @@
 //!   on the same context, with no ray work between them.
 //! - **CPU alone** ([`PeelingRenderer::render_from_recording`]): Figure 6
 //!   run again with every pass answered from the recording instead of the
-//!   GL (the recorded IDs, depths and values are swapped into the readback
-//!   buffers: no GL call, no copy), so the rays do exactly the recorded
+//!   GL (`pass_log::LoggedPasses`: the recorded IDs, depths and values are
+//!   swapped into its readback buffers: no GL call, no copy), so the rays
+//!   do exactly the recorded
 //!   frame's work: rows 07, 10–11, 17–19, the RLE and the repairs.
 //!
 //! In a frame drawn one pass per iteration the two take turns, each with
 //! both cores to itself; a frame that overlaps them perfectly would take
 //! max(GL alone, CPU alone). The recorded frame is drawn one pass per
-//! iteration on one GL context (`Pipeline { bands: 1, gl_contexts: 1 }`),
+//! iteration on one GL context (`Pipeline { gl_contexts: 1 }`),
 //! whatever the renderer's pipeline otherwise says: a pass per band would
 //! add passes that exist only to overlap, and the same bits come out
 //! either way (`tests/render_bands.rs`).
@@ -52,7 +53,6 @@ impl PeelingRenderer {
     /// iteration on one context.
     fn recorded_pipeline(&self) -> Pipeline {
         Pipeline {
-            bands: 1,
             gl_contexts: 1,
             ..self.pipeline
         }
@@ -89,8 +89,8 @@ impl PeelingRenderer {
         recording: PassRecording,
     ) -> Result<(Image, FrameStats)> {
         if (recording.width, recording.height) != (config.width, config.height) {
-            return Err(Error::Gl(format!(
-                "replay of a recorded frame: recorded at {}x{}, asked for {}x{}",
+            return Err(Error::Replay(format!(
+                "recorded at {}x{}, asked for {}x{}",
                 recording.width, recording.height, config.width, config.height
             )));
         }
@@ -172,7 +172,7 @@ impl PeelingRenderer {
                 }
                 PassEvent::Pass(p) => {
                     passes.set_region(p.key.region);
-                    passes.replay_pass(&p.key.view_projection, p.key.state, p.key.attachment)?;
+                    passes.draw_and_read(&p.key.view_projection, p.key.state, p.key.attachment)?;
                 }
             }
             gl_cpu += calling_thread_cpu().saturating_sub(cpu);
@@ -216,15 +216,4 @@ fn same_readbacks(passes: &GridPasses, recorded: &RecordedPass) -> bool {
     let values =
         recorded.key.attachment == Attachment::Ids || bits(&passes.values, &recorded.values);
     ids_and_depth && values
-}
-
-impl GridPasses {
-    /// Sets (or ends, with `None`) the log of the following GL calls.
-    pub(crate) fn set_log(&mut self, log: Option<PassLog>) {
-        self.log = log;
-    }
-
-    pub(crate) fn take_log(&mut self) -> Option<PassLog> {
-        self.log.take()
-    }
 }

@@ -2,12 +2,13 @@
 //! of the readers' formats) and how it is looked at (camera, transfer
 //! function, image size), loaded with the preset that fits it
 //! (`scene::presets`). The `render`, `trace` and other commands' input
-//! flags fill [`GridInput`] and [`ViewInput`]; the errors name those flags.
+//! flags fill [`GridInput`] and [`ViewInput`]; the errors name their
+//! settings as these call them (the CLI names its flags for them).
 
 use crate::error::{Error, Result};
 use crate::grid::datasets::{self, Dataset, UnknownDataset};
-use crate::grid::plot3d::{self, Plot3dOverrides};
-use crate::grid::raw::{self, RawType};
+use crate::grid::formats;
+pub use crate::grid::formats::input::{GridInput, InputValue, DEFAULT_DATASET};
 use crate::grid::{deltawing, synthetic, CurvilinearGrid};
 use crate::published::View;
 use crate::scene::presets::{self, PresetKind, ScenePreset};
@@ -17,36 +18,6 @@ use std::path::PathBuf;
 /// Every name `--dataset` accepts, as its help and its errors say it.
 pub const DATASET_NAMES: &str = "bluntfin, post or neghip (the paper's data files, from the data \
 directory), deltawing (the synthetic Delta Wing stand-in) or shell (the synthetic curved shell)";
-
-/// What `render` shows without an input: Table 1's row (a).
-pub const DEFAULT_DATASET: &str = "bluntfin";
-
-/// Which grid to read (the input flags, one field per flag): a named scene
-/// (`dataset`), or a PLOT3D set (`xyz` with `q` or `function_file`, or a
-/// `p3d`), a raw volume, or a VTK structured grid; Blunt Fin when none.
-#[derive(Clone, Debug, Default)]
-pub struct GridInput {
-    pub dataset: Option<String>,
-    pub data_dir: Option<PathBuf>,
-    pub xyz: Option<PathBuf>,
-    pub q: Option<PathBuf>,
-    /// PLOT3D function number of the scalar (VTK's numbering).
-    pub function: Option<u32>,
-    pub function_file: Option<PathBuf>,
-    /// Which variable of the function file: 1 is the first.
-    pub variable: Option<usize>,
-    pub p3d: Option<PathBuf>,
-    pub raw: Option<PathBuf>,
-    /// Node dimensions of `raw`, `X,Y,Z`.
-    pub dims: Option<String>,
-    /// Voxel type of `raw`: u8 | u16 | f32.
-    pub raw_type: Option<String>,
-    pub vts: Option<PathBuf>,
-    pub vtk: Option<PathBuf>,
-    pub pvts: Option<PathBuf>,
-    /// The point-data scalar array of `vts`, `vtk` or `pvts`.
-    pub array: Option<String>,
-}
 
 /// How the grid is looked at: a camera file or the preset's camera, turned
 /// and zoomed (vtkCamera's Azimuth, Elevation, Zoom), a transfer function
@@ -74,13 +45,7 @@ pub struct Scene {
 
 /// Parses `W` or `WxH` (positive integers).
 pub fn parse_size(s: &str) -> Result<(usize, usize)> {
-    let bad = || {
-        Error::argument(
-            "--size",
-            "W or WxH with integers ≥ 1, e.g. 256 or 320x200",
-            s,
-        )
-    };
+    let bad = || Error::setting("size", "W or WxH with integers ≥ 1, e.g. 256 or 320x200", s);
     let (w, h) = match s.split_once(['x', 'X']) {
         Some((w, h)) => (w.trim(), h.trim()),
         None => (s.trim(), s.trim()),
@@ -93,25 +58,11 @@ pub fn parse_size(s: &str) -> Result<(usize, usize)> {
     Ok((w, h))
 }
 
-/// Parses `X,Y,Z` node dimensions.
-fn parse_dims(s: &str) -> Result<[usize; 3]> {
-    let bad = || Error::argument("--dims", "three node counts X,Y,Z, e.g. 64,64,64", s);
-    let v: Vec<usize> = s
-        .split(',')
-        .map(|p| p.trim().parse::<usize>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| bad())?;
-    match v[..] {
-        [x, y, z] => Ok([x, y, z]),
-        _ => Err(bad()),
-    }
-}
-
-/// `--function` on an input without PLOT3D functions.
+/// `function` for a dataset without PLOT3D functions.
 fn no_function_for(what: &str) -> Error {
-    Error::argument(
-        "--function",
-        "a PLOT3D input (--dataset bluntfin|post, or --xyz with --q)",
+    Error::setting(
+        "function",
+        "a PLOT3D input (the dataset bluntfin or post, or an xyz file with a q file)",
         what,
     )
 }
@@ -120,7 +71,7 @@ fn no_function_for(what: &str) -> Error {
 fn load_named(name: &str, input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
     // Table 1 (c) and the curved shell are built in code, not read.
     if name == deltawing::KEY || name == synthetic::SHELL_KEY {
-        if let Some(f) = input.function {
+        if let Some(f) = input.number::<u32>(&formats::FUNCTION)? {
             return Err(no_function_for(&format!(
                 "function {f} for the synthetic scene {name}"
             )));
@@ -133,54 +84,11 @@ fn load_named(name: &str, input: &GridInput) -> Result<(CurvilinearGrid, PresetK
     }
     let dataset: Dataset = name
         .parse()
-        .map_err(|e: UnknownDataset| Error::argument("--dataset", DATASET_NAMES, e.to_string()))?;
+        .map_err(|e: UnknownDataset| Error::setting("dataset", DATASET_NAMES, e.to_string()))?;
     let dir = datasets::DataLookup::from_flag(input.data_dir.as_deref());
-    let grid = datasets::load_with_function(dataset, &dir, input.function)?;
+    let function = input.number::<u32>(&formats::FUNCTION)?;
+    let grid = datasets::load_with_function(dataset, &dir, function)?;
     Ok((grid, PresetKind::from_dataset_name(dataset.key())))
-}
-
-/// The PLOT3D set a `.p3d` names: with --variable its function file, else
-/// its Q file (--function), else its function file's first variable, else
-/// the grid alone (a geometric scalar).
-fn load_p3d(path: &std::path::Path, input: &GridInput) -> Result<CurvilinearGrid> {
-    let set = plot3d::p3d::read_p3d(path)?;
-    let name = path.display().to_string();
-    let from_function_file = match (&set.q, &set.function, input.variable) {
-        (_, Some(f), Some(v)) => Some((f, v)),
-        (None, Some(f), None) => Some((f, 1)),
-        _ => None,
-    };
-    if let Some((f, v)) = from_function_file {
-        if input.function.is_some() {
-            return Err(Error::argument(
-                "--function",
-                "a Q file in the .p3d",
-                "its function file only",
-            ));
-        }
-        return plot3d::read_grid_function_file(
-            &name,
-            &set.xyz,
-            f,
-            v,
-            &set.function_names,
-            &set.overrides,
-        );
-    }
-    if input.variable.is_some() {
-        return Err(Error::argument(
-            "--variable",
-            format!("a function file in {}", path.display()),
-            "none",
-        ));
-    }
-    plot3d::read_grid_named(
-        &name,
-        &set.xyz,
-        set.q.as_deref(),
-        input.function,
-        &set.overrides,
-    )
 }
 
 /// Reads the grid the input flags name, and which preset fits it, with
@@ -196,80 +104,12 @@ pub fn load_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
 
 /// [`load_grid`] without the weld: the grid as the file holds it.
 pub fn read_grid(input: &GridInput) -> Result<(CurvilinearGrid, PresetKind)> {
+    input.check_options()?;
     if let Some(name) = &input.dataset {
         return load_named(name, input);
     }
-    if let Some(p3d) = &input.p3d {
-        return Ok((load_p3d(p3d, input)?, PresetKind::Generic));
-    }
-    if let (Some(xyz), Some(f)) = (&input.xyz, &input.function_file) {
-        let name = xyz.display().to_string();
-        let variable = input.variable.unwrap_or(1);
-        let grid = plot3d::read_grid_function_file(
-            &name,
-            xyz,
-            f,
-            variable,
-            &[],
-            &Plot3dOverrides::default(),
-        )?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    if input.variable.is_some() {
-        return Err(Error::argument(
-            "--variable",
-            "a function file to pick it from (--function-file, or a .p3d that names one)",
-            "none",
-        ));
-    }
-    if let Some(xyz) = &input.xyz {
-        let grid = plot3d::read_grid(
-            xyz,
-            input.q.as_deref(),
-            input.function,
-            &Plot3dOverrides::default(),
-        )?;
-        return Ok((grid, PresetKind::Generic));
-    }
-    let array = input.array.as_deref();
-    let vtk_input = [
-        ("--vts", &input.vts),
-        ("--vtk", &input.vtk),
-        ("--pvts", &input.pvts),
-    ]
-    .into_iter()
-    .find_map(|(flag, p)| p.as_ref().map(|p| (flag, p)));
-    if let Some((flag, path)) = vtk_input {
-        if input.function.is_some() {
-            return Err(no_function_for(&format!("a VTK structured grid ({flag})")));
-        }
-        let grid = match flag {
-            "--vts" => crate::grid::vts::read_vts(path, array)?,
-            "--vtk" => crate::grid::vtk_legacy::read_vtk(path, array)?,
-            _ => crate::grid::pvts::read_pvts(path, array)?,
-        };
-        return Ok((grid, PresetKind::Generic));
-    }
-    if array.is_some() {
-        return Err(Error::argument(
-            "--array",
-            "an input with named point-data arrays (--vts, --vtk or --pvts)",
-            "none of them",
-        ));
-    }
-    if let Some(path) = &input.raw {
-        let dims = parse_dims(input.dims.as_deref().unwrap_or(""))?;
-        let ty: RawType = match &input.raw_type {
-            None => RawType::U8,
-            Some(t) => t
-                .parse()
-                .map_err(|e: String| Error::argument("--type", "u8, u16 or f32", e))?,
-        };
-        if input.function.is_some() {
-            return Err(no_function_for("a raw volume (--raw)"));
-        }
-        let grid = raw::read_raw(path, dims, ty, [1.0; 3])?;
-        return Ok((grid, PresetKind::Generic));
+    if let Some((format, path)) = &input.file {
+        return Ok(((format.read)(path, input)?, PresetKind::Generic));
     }
     load_named(DEFAULT_DATASET, input)
 }
@@ -282,12 +122,7 @@ impl GridInput {
 
     /// True when a flag names a grid file of the user's (not a named scene).
     pub fn names_a_file(&self) -> bool {
-        self.xyz.is_some()
-            || self.raw.is_some()
-            || self.vts.is_some()
-            || self.vtk.is_some()
-            || self.pvts.is_some()
-            || self.p3d.is_some()
+        self.file.is_some()
     }
 }
 
@@ -335,8 +170,8 @@ pub fn check_zoom(zoom: f64) -> Result<()> {
     if zoom > 0.0 && zoom.is_finite() {
         Ok(())
     } else {
-        Err(Error::argument(
-            "--zoom",
+        Err(Error::setting(
+            "zoom",
             "a finite factor > 0",
             format!("{zoom}"),
         ))
@@ -347,9 +182,9 @@ pub fn check_zoom(zoom: f64) -> Result<()> {
 pub fn load_scene(input: &GridInput, view: &ViewInput) -> Result<Scene> {
     let (width, height) = parse_size(&view.size)?;
     check_zoom(view.zoom)?;
-    for (flag, v) in [("--azimuth", view.azimuth), ("--elevation", view.elevation)] {
+    for (flag, v) in [("azimuth", view.azimuth), ("elevation", view.elevation)] {
         if !v.is_finite() {
-            return Err(Error::argument(
+            return Err(Error::setting(
                 flag,
                 "a finite angle in degrees",
                 format!("{v}"),
@@ -370,7 +205,7 @@ pub fn load_scene(input: &GridInput, view: &ViewInput) -> Result<Scene> {
         .azimuth(view.azimuth)
         .elevation(view.elevation)
         .zoom(view.zoom);
-    camera.validate("--azimuth/--elevation/--zoom")?;
+    camera.validate("azimuth/elevation/zoom")?;
     let transfer = match &view.tf {
         Some(path) => TransferFunction::load(path)?,
         None => transfer,
@@ -390,21 +225,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn dims_parse_and_bad_ones_name_the_flag() {
-        assert_eq!(parse_dims("64,64,64").unwrap(), [64, 64, 64]);
-        for bad in ["64,64", "a,b,c", "", "1,2,3,4"] {
-            let e = parse_dims(bad).unwrap_err().to_string();
-            assert!(e.contains("--dims"), "{e}");
-        }
-    }
-
-    #[test]
     fn sizes_parse_and_bad_ones_name_the_flag() {
         assert_eq!(parse_size("256").unwrap(), (256, 256));
         assert_eq!(parse_size("320x200").unwrap(), (320, 200));
         for bad in ["0", "12x0", "x", "-3", "1.5"] {
             let e = parse_size(bad).unwrap_err().to_string();
-            assert!(e.contains("--size") && e.contains(bad), "{e}");
+            assert!(e.starts_with("size:") && e.contains(bad), "{e}");
         }
     }
 }
