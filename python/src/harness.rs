@@ -83,27 +83,12 @@ pub fn table1(
             )?);
         }
         if seams == SeamMode::On {
-            for m in t1::seams_off_rows(&views, &data, size)? {
-                let at = rows
-                    .iter()
-                    .rposition(|r| r.view == m.view)
-                    .map_or(rows.len(), |i| i + 1);
-                rows.insert(at, m);
-            }
+            t1::insert_seams_off_rows(&mut rows, &views, &data, size)?;
         }
-        let mut lines = Vec::new();
-        if let Some(recorded) = &recorded {
-            let paper = published::table1()?;
-            for m in rows.iter().filter(|m| m.seams == SeamMode::On) {
-                let p = paper.row(m.view)?;
-                lines.extend(recorded.check(
-                    m.view.letter(),
-                    m.stats.peel.iterations,
-                    m.stats.peel.rendered_cells,
-                    Some((p.iterations, p.rendered_cells)),
-                )?);
-            }
-        }
+        let lines = match &recorded {
+            Some(recorded) => t1::check_rows(recorded, &rows)?,
+            None => Vec::new(),
+        };
         Ok(t1::to_json(&rows, size, &lines)?.to_string())
     })
     .or_py()

@@ -97,30 +97,16 @@ pub fn run_table1(args: Table1Args) -> Result<()> {
     }
     // Under its row, each row whose fitted view needs the seam off (fitted.json).
     if args.seams.mode()? == SeamMode::On {
-        let extra = table1::seams_off_rows(&views, &data, args.size)?;
-        for m in extra {
-            let at = rows
-                .iter()
-                .rposition(|r| r.view == m.view)
-                .map_or(rows.len(), |i| i + 1);
-            rows.insert(at, m);
-        }
+        table1::insert_seams_off_rows(&mut rows, &views, &data, args.size)?;
     }
     let t = table1::table(&rows)?;
     print!("{}", t.to_markdown());
     // The regression mode: each row of the recorded views (seams on).
-    let mut lines = Vec::new();
-    if let Some(recorded) = &recorded {
-        let paper = curvipeel::published::table1()?;
-        for m in rows.iter().filter(|m| m.seams == SeamMode::On) {
-            let p = paper.row(m.view)?;
-            lines.extend(recorded.check(
-                m.view.letter(),
-                m.stats.peel.iterations,
-                m.stats.peel.rendered_cells,
-                Some((p.iterations, p.rendered_cells)),
-            )?);
-        }
+    let lines = match &recorded {
+        Some(recorded) => table1::check_rows(recorded, &rows)?,
+        None => Vec::new(),
+    };
+    if recorded.is_some() {
         println!();
         for line in &lines {
             println!("{line}");

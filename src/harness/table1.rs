@@ -7,6 +7,7 @@
 //! Row (c) is rendered on the synthetic Delta Wing stand-in; its dataset
 //! column, and a note under the table, say so.
 
+use super::check::{CheckLine, Recorded};
 use super::report::Table;
 use super::views::ViewSetup;
 use crate::data::DataLookup;
@@ -131,6 +132,42 @@ pub fn seams_off_rows(
         rows.push(m);
     }
     Ok(rows)
+}
+
+/// Puts each of [`seams_off_rows`] under the last row of its view in
+/// `rows`, as `table1` prints them (with the seams on only: off, every
+/// row already is).
+pub fn insert_seams_off_rows(
+    rows: &mut Vec<Table1Measurement>,
+    views: &[View],
+    data: &DataLookup,
+    size: usize,
+) -> Result<()> {
+    for m in seams_off_rows(views, data, size)? {
+        let at = rows
+            .iter()
+            .rposition(|r| r.view == m.view)
+            .map_or(rows.len(), |i| i + 1);
+        rows.insert(at, m);
+    }
+    Ok(())
+}
+
+/// `table1 --check`: the lines of each row measured with the seams on (the
+/// recorded views) against `recorded`, the published row beside.
+pub fn check_rows(recorded: &Recorded, rows: &[Table1Measurement]) -> Result<Vec<CheckLine>> {
+    let paper = published::table1()?;
+    let mut lines = Vec::new();
+    for m in rows.iter().filter(|m| m.seams == SeamMode::On) {
+        let p = paper.row(m.view)?;
+        lines.extend(recorded.check(
+            m.view.letter(),
+            m.stats.peel.iterations,
+            m.stats.peel.rendered_cells,
+            Some((p.iterations, p.rendered_cells)),
+        )?);
+    }
+    Ok(lines)
 }
 
 /// The columns of the table (CSV header), in order.

@@ -332,6 +332,21 @@ impl GridPasses {
             }
         }
         let started = Instant::now();
+        self.delete_target();
+        let gl = self.context.gl();
+        self.target = Some(OffscreenTarget::new(gl, width, height, depth, value)?);
+        let context = &self.context;
+        self.held_cells = Some(nearest_texture_2d(context, glow::R32UI, width, height)?);
+        self.depth_floor = Some(nearest_texture_2d(context, glow::R32F, width, height)?);
+        check_gl(gl, "cell-filter textures")?;
+        self.warm_up()?;
+        self.setup.warmup_s = started.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Deletes the frame-sized objects (the target and the cell filter's
+    /// textures), the context current: before a new size, and on drop.
+    fn delete_target(&mut self) {
         let gl = self.context.gl();
         if let Some(t) = self.target.take() {
             t.delete(gl);
@@ -343,14 +358,6 @@ impl GridPasses {
             // SAFETY: a texture this object created.
             unsafe { gl.delete_texture(tex) };
         }
-        self.target = Some(OffscreenTarget::new(gl, width, height, depth, value)?);
-        let context = &self.context;
-        self.held_cells = Some(nearest_texture_2d(context, glow::R32UI, width, height)?);
-        self.depth_floor = Some(nearest_texture_2d(context, glow::R32F, width, height)?);
-        check_gl(gl, "cell-filter textures")?;
-        self.warm_up()?;
-        self.setup.warmup_s = started.elapsed().as_secs_f64();
-        Ok(())
     }
 
     /// Draws the cube of cell 0 in every pass state and program a frame
@@ -390,17 +397,8 @@ impl Drop for GridPasses {
         // The context's destruction frees every object; delete explicitly
         // anyway when it can be made current, to keep drivers' bookkeeping short.
         if self.context.make_current().is_ok() {
+            self.delete_target();
             let gl = self.context.gl();
-            if let Some(t) = self.target.take() {
-                t.delete(gl);
-            }
-            for tex in [self.held_cells.take(), self.depth_floor.take()]
-                .into_iter()
-                .flatten()
-            {
-                // SAFETY: a texture this object created.
-                unsafe { gl.delete_texture(tex) };
-            }
             // SAFETY: objects created by this GridPasses.
             unsafe {
                 if self.owns_vertex_buffer {
