@@ -311,12 +311,19 @@ def _pyvista_block(g, scalars, b):
     arrays = {k: np.asarray(g.point_data[k]) for k in g.point_data.keys()}
     active = getattr(g, "active_scalars", None)
     values = _point_scalars(scalars, arrays, active, b, "the pyvista grid")
+    return nodes, _node_values(values, dims, b)
+
+
+def _node_values(values, dims, b):
+    """A grid's point scalars as node scalars: one component of a
+    one-column array, a flat array (i fastest, as VTK stores points) in the
+    nodes' shape; anything else as given, for the shape check after."""
     values = np.asarray(values)
     if values.ndim == 2 and values.shape[1] == 1:
         values = values[:, 0]
     if values.ndim == 1:
         values = _i_fastest(values, dims, 0, b, "scalars")
-    return nodes, values
+    return values
 
 
 def _vtk_array(data):
@@ -347,9 +354,4 @@ def _vtk_block(g, scalars, b):
     values = _point_scalars(scalars, arrays, active, b, "the vtkStructuredGrid")
     if hasattr(values, "GetNumberOfTuples"):
         values = _vtk_array(values)
-    values = np.asarray(values)
-    if values.ndim == 2 and values.shape[1] == 1:
-        values = values[:, 0]
-    if values.ndim == 1:
-        values = _i_fastest(values, dims, 0, b, "scalars")
-    return nodes, values
+    return nodes, _node_values(values, dims, b)
